@@ -317,6 +317,11 @@ class _Continuer:
             x = x + dx
             size = np.max(np.abs(dx))
             if self.converged(x, size):
+                # The last iterate's residual already small: the step's end has a smaller one still (Newton), and
+                # its J is that of a point within tol, as AUTO-07p keeps its last factorisation; else evaluate
+                # at x (a converged step that is no solution is refused there).
+                if np.max(np.abs(G), initial=0.0) <= 1e3 * self.tol * (1 + np.max(np.abs(x))):
+                    return x, J, it
                 done = self.accept(x)
                 if done is not None:
                     return x, done[1], it

@@ -157,6 +157,12 @@ def _input_names(function, allowed, role):
 # -- results ------------------------------------------------------------------------------------
 
 
+def harmonic_amplitudes(C):
+    """|a₀| and √(a_k² + b_k²) (…, H+1, n) of coefficient rows C (…, 2H+1, n) (HBSolution's layout)."""
+    C = np.asarray(C)
+    return np.concatenate([np.abs(C[..., :1, :]), np.hypot(C[..., 1::2, :], C[..., 2::2, :])], axis=-2)
+
+
 @dataclass(frozen=True)
 class HBSolution:
     """A periodic solution by harmonic balance.
@@ -416,9 +422,13 @@ class HarmonicBalance:
     def solution(self, Q, omega, iterations=0):
         """The HBSolution of coefficient vector ``Q`` (N,) at base frequency ``omega`` (rad/s)."""
         C = np.asarray(Q, float).reshape(2 * self.H + 1, self.n)
-        amp = np.vstack([np.abs(C[:1]), np.hypot(C[1::2], C[2::2])])
+        amp = harmonic_amplitudes(C)
         res = float(np.linalg.norm(np.asarray(self.residual(Q, omega)).ravel()))
         return HBSolution(float(omega), self.H, self.n_time, C, amp, res, iterations, self.nonsmooth)
+
+    def coefficients_along(self, Q, omegas):
+        """The coefficients (p, 2H+1, n) at p points (Q (p, N), ``omegas`` (p,)) of a branch: Q itself."""
+        return np.asarray(Q, float).reshape(len(np.atleast_1d(omegas)), 2 * self.H + 1, self.n)
 
     def solve(self, omega, Q0=None, tol=1e-12, max_iter=40):
         """Newton on R(Q, ω) = 0 at fixed ``omega`` (rad/s) from ``Q0`` (vector, HBSolution, or None: the linear response).
@@ -581,11 +591,11 @@ def continue_omega(hb, omega_start, omega_end, Q0=None, ds=0.02, ds_max=0.1, sta
     if branch.status == "gave up":
         raise ConvergenceError(f"harmonic-balance continuation, H = {hb.H}: {branch.message}")
     folds = [hb.solution(f.u, f.lam) for f in branch.points_of("fold")]
-    sols = [hb.solution(Q, w) for Q, w in zip(branch.u, branch.lam)]
+    C = hb.coefficients_along(branch.u, branch.lam)
     return HBBranch(
         omega=branch.lam,
-        coefficients=np.array([s.coefficients for s in sols]),
-        amplitude=np.array([s.amplitude for s in sols]),
+        coefficients=C,
+        amplitude=harmonic_amplitudes(C),
         stable=branch.stable if stability else None,
         multipliers=branch.spectrum if stability else None,
         folds=folds,

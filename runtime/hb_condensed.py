@@ -49,6 +49,7 @@ from .harmonic_balance import (
     checked_inputs,
     damped_newton,
     fourier_matrices,
+    harmonic_amplitudes,
 )
 from .compile import BufferedCall
 from .hb_structured import _full
@@ -58,6 +59,81 @@ def _dense(f):
     """``f`` with every output stored dense (for :class:`rotorgen.runtime.compile.BufferedCall`)."""
     ins = [f.sx_in(i) if f.is_a("SXFunction") else f.mx_in(i) for i in range(f.n_in())]
     return ca.Function(f.name(), ins, [ca.densify(o) for o in f.call(ins)], f.name_in(), f.name_out())
+
+
+def _conjugate_pairs(lam):
+    """Index p of each complex pair (λ_p, λ_p+1 = conj λ_p, Im λ_p > 0), as LAPACK orders the eigenpairs of a real
+    matrix (the eigenvectors conjugate too); None if ``lam`` is not laid out that way."""
+    p = np.flatnonzero(lam.imag > 0)
+    if np.any(p + 1 >= lam.size) or np.any(lam[np.minimum(p + 1, lam.size - 1)] != np.conj(lam[p])):
+        return None
+    if np.count_nonzero(lam.imag) != 2 * p.size:
+        return None
+    return p
+
+
+def _to_real_rows(X, pairs):
+    """T X for X whose rows of each pair are conjugate: rows (x_p, x̄_p) become (x_p + x̄_p, i(x_p − x̄_p)) =
+    (2 Re x_p, −2 Im x_p); the other rows are real."""
+    if pairs is None:
+        return X
+    out = X.real.copy()
+    out[pairs] *= 2
+    out[pairs + 1] = -2 * X[pairs].imag
+    return out
+
+
+def _to_real_columns(X, pairs):
+    """X T⁻¹ for X whose columns of each pair are conjugate: columns (x_p, x̄_p) become ((x_p + x̄_p)/2,
+    i(x̄_p − x_p)/2) = (Re x_p, Im x_p); the other columns are real."""
+    if pairs is None:
+        return X
+    out = X.real.copy()
+    out[..., pairs + 1] = X[..., pairs].imag
+    return out
+
+
+def _product(d, Ut, Vt, pairs, group=8):
+    """Π_j (diag d + Ut Vt_j), j = 0 … s−1 (the Lawson steps' maps in the modal coordinates ξ; d (N,), Ut (N, r),
+    Vt (s, r, N)), in the real modal coordinates T ξ when ``pairs`` is given (T Π T⁻¹, real: a quarter of the
+    complex flops).
+
+    The steps are taken ``group`` at a time: the product of k consecutive maps is D^k + Ũ P̃ with the same
+    Ũ = [D^{k−1}Ut … Ut] for every group and P̃ = [P_0; …; P_{k−1}], P_i = V_i D^i + Σ_{l<i} (V_i D^{i−1−l} Ut) P_l
+    (by induction on Π_{i+1} = (D + Ut V_i) Π_i), built for all groups at once; the groups' maps, formed densely in
+    one product, are then multiplied pairwise (log₂(s/k) batched products): about the flops of the step-by-step
+    product, in a few dozen NumPy calls instead of s."""
+    s, r, N = Vt.shape
+    X = np.eye(N) if pairs is not None else np.eye(N, dtype=complex)
+    k = min(group, s)
+    full = s // k * k
+    for start, stop, size in ((0, full, k), (full, s, s - full)):
+        if stop == start:
+            continue
+        V = Vt[start:stop].reshape(-1, size, r, N)  # (groups, size, r, N)
+        groups = V.shape[0]
+        powers = d[None, :] ** np.arange(size + 1)[:, None]  # D^p, p = 0 … size
+        Ug = (powers[size - 1::-1, :, None] * Ut).transpose(1, 0, 2).reshape(N, size * r)  # [D^{size−1}Ut … Ut]
+        Pt = np.empty((groups, size * r, N), complex)  # rows i·r … (i+1)·r − 1: P_i
+        for i in range(size):
+            Pi = Pt[:, i * r:(i + 1) * r]
+            np.multiply(V[:, i], powers[i], out=Pi)
+            if i:  # + Σ_l (V_i D^{i−1−l} Ut) P_l, l = 0 … i−1: [D^{i−1}Ut … Ut] is Ũ's last i·r columns
+                Pi += (V[:, i].reshape(-1, N) @ Ug[:, (size - i) * r:]).reshape(groups, r, i * r) @ Pt[:, :i * r]
+        dk = powers[size]
+        if pairs is not None:
+            Ug, Pt = _to_real_rows(Ug, pairs), _to_real_columns(Pt, pairs)
+        maps = Ug @ Pt  # (groups, N, N): each group's map D^k + Ũ P̃, then their product by pairs
+        diag = np.arange(N)
+        maps[:, diag, diag] += dk.real if pairs is not None else dk
+        if pairs is not None:  # T D^k T⁻¹: [[Re, Im], [−Im, Re]] on each pair
+            maps[:, pairs, pairs + 1] += dk[pairs].imag
+            maps[:, pairs + 1, pairs] -= dk[pairs].imag
+        while len(maps) > 1:  # later maps on the left: M_{g−1} ⋯ M_1 M_0
+            odd = maps[-1:] if len(maps) % 2 else maps[:0]
+            maps = np.concatenate([maps[1:len(maps) - len(odd):2] @ maps[0:len(maps) - len(odd):2], odd])
+        X = maps[0] @ X
+    return X
 
 
 @dataclass(frozen=True)
@@ -148,7 +224,7 @@ class CondensedHarmonicBalance:
         sym = ca.SX if f_nl.is_a("SXFunction") else ca.MX
         self._f_one = _dense(_full(f_nl, m, f_nl.name_in(), sym))  # f and its Jacobians in (q, qd, qdd, t, omega)
         self._f = BufferedCall(self._f_one.map(self.n_time))
-        self._g = None
+        self._g, self._g_fixed = None, False
         if f_ex is not None:
             gsym = ca.SX if f_ex.is_a("SXFunction") else ca.MX
             t, w = gsym.sym("t"), gsym.sym("omega")
@@ -158,7 +234,9 @@ class CondensedHarmonicBalance:
                 raise ModelError(f"f_ex '{f_ex.name()}': output has {out.numel()} entries; allowed is n = {n}")
             g = ca.Function("excitation_with_derivatives", [t, w], [out, ca.jacobian(out, t), ca.jacobian(out, w)])
             self._g = BufferedCall(_dense(g).map(self.n_time))
-        self._cache, self._maps, self._state = {}, {}, {}
+            # At fixed τ = ωt an excitation of ωt alone (F cos ωt) has the same harmonics at every ω: computed once
+            self._g_fixed = not ca.depends_on(ca.substitute(out, t, gsym.sym("tau") / w), w)
+        self._cache, self._maps, self._state, self._g_value = {}, {}, {}, None
         self._modes = self._modal()
 
     # -- the linear part, per ω ----------------------------------------------------------------
@@ -179,13 +257,18 @@ class CondensedHarmonicBalance:
         return dict(lam=lam, top=md["V"][:n], left=md["V"][:n][S], right=md["right"], right_S=md["right"][:, S])
 
     def _excitation(self, omega):
-        """f̂_ex and its total ω-derivative (at fixed τ) as complex harmonics (H+1, n)."""
+        """f̂_ex and its total ω-derivative (at fixed τ) as complex harmonics (H+1, n); not to be modified (cached)."""
         if self._g is None:
             zero = np.zeros((self.H + 1, self.n), complex)
             return zero, zero
+        if self._g_value is not None:
+            return self._g_value
         t = self.tau / omega
         g, gt, gw = self._g(t.reshape(1, -1), omega)
-        return self._complex((g @ self.E_inv.T).T), self._complex(((gw - gt * t / omega) @ self.E_inv.T).T)
+        out = self._complex((g @ self.E_inv.T).T), self._complex(((gw - gt * t / omega) @ self.E_inv.T).T)
+        if self._g_fixed:
+            self._g_value = out
+        return out
 
     def _linear(self, omega):
         """Receptances H_k (H+1, m, m) and the linear response Y_ex,k (H+1, m), with their ω-derivatives, at
@@ -324,13 +407,31 @@ class CondensedHarmonicBalance:
         omega = float(omega)
         if F is None:
             F = self._forces(Y, omega, False)[0]
-        rhs = self._excitation(omega)[0]
+        rhs = self._excitation(omega)[0].copy()
         rhs[:, self.nl_dofs] -= self._complex(F)
         if self._modes is not None:
             md = self._modes
             d = 1.0 / (1j * np.arange(self.H + 1)[:, None] * omega - md["lam"])
             return self._real((d * (rhs @ md["right"].T)) @ md["top"].T)
         return self._real(self._solve_Z(omega, rhs[:, :, None])[:, :, 0])
+
+    def coefficients_along(self, Y, omegas):
+        """The coefficients (p, 2H+1, n) of every coordinate at p points (Y (p, N), ``omegas`` (p,)) of a branch,
+        as :meth:`full_coefficients` gives them one by one, with the linear part by the modal receptances of all
+        points at once."""
+        omegas = np.asarray(omegas, float).ravel()
+        p, nt, S = omegas.size, self.n_time, self.nl_dofs
+        Y = np.asarray(Y, float).reshape(p, self.nh, self.m)
+        if self._modes is None or p == 0:
+            return np.array([self.full_coefficients(y, w) for y, w in zip(Y, omegas)]).reshape(p, self.nh, self.n)
+        rhs = np.empty((p, self.nh, self.n))
+        for j in range(p):  # one buffered call each of the forces and the excitation (a map over all, slower)
+            rhs[j] = self._real(self._excitation(omegas[j])[0])
+            rhs[j][:, S] -= self._forces(Y[j], omegas[j], False)[0]
+        c = self._complex(rhs.transpose(1, 0, 2))  # (H+1, p, n)
+        md = self._modes
+        d = 1.0 / (1j * np.arange(self.H + 1)[:, None, None] * omegas[None, :, None] - md["lam"])  # (H+1, p, 2n)
+        return self._real((d * (c @ md["right"].T)) @ md["top"].T).transpose(1, 0, 2)
 
     def solution(self, Y, omega, iterations=0):
         """The HBSolution (all n coordinates) of the unknowns ``Y`` (N,) at base frequency ``omega`` (rad/s);
@@ -339,7 +440,7 @@ class CondensedHarmonicBalance:
         F = self._forces(Y, omega, False)[0]
         R = self._R(Y, self._linear(omega), F)
         C = self.full_coefficients(Y, omega, F)
-        amp = np.vstack([np.abs(C[:1]), np.hypot(C[1::2], C[2::2])])
+        amp = harmonic_amplitudes(C)
         return HBSolution(omega, self.H, self.n_time, C, amp, float(np.linalg.norm(R)), iterations, self.nonsmooth)
 
     def solve(self, omega, Y0=None, tol=1e-12, max_iter=40):
@@ -404,8 +505,13 @@ class CondensedHarmonicBalance:
         U = -right[:, S]  # V⁻¹ [0; −M⁻¹Sᵀ], (2n, m)
         Wx = np.vstack([np.eye(2 * n)[S], np.eye(2 * n)[n + S], A0[n + S]])  # (3m, 2n): δy, δẏ, S·(A₀x)_q̇
         W = Wx @ V
+        pairs = _conjugate_pairs(lam)
+        if pairs is None:  # not LAPACK's layout of a real matrix's eigenpairs: stay complex
+            Q, Qinv = V, Vinv
+        else:  # the real modal basis Q = V T⁻¹ (Re v, Im v of each pair), Q⁻¹ = T V⁻¹
+            Q, Qinv = _to_real_columns(V, pairs), _to_real_rows(Vinv, pairs)
         self._state[key] = out = dict(trace=float(np.trace(A0)), G=Minv[np.ix_(S, S)], lam=lam, V=V, Vinv=Vinv,
-                                      cond=cond, right=right, U=U, W=W, WU=W @ U)
+                                      cond=cond, right=right, U=U, W=W, WU=W @ U, pairs=pairs, Q=Q, Qinv=Qinv)
         return out
 
     def _monodromy(self, Y, omega, steps=None):
@@ -432,19 +538,18 @@ class CondensedHarmonicBalance:
         U1, U2 = e1[:, None] * U, e2[:, None] * U
         WE1, WE2, WU1 = W * e1, W * e2, W @ U1
         J0, Jh, J1 = Jhat[0:-1:2], Jhat[1::2], Jhat[2::2]  # the stage Jacobians of the s steps
-        C1 = J0 @ W                                   # k1 = U C1 ξ
-        C2 = Jh @ (WE1 + h / 2 * WU1 @ C1)            # e^{Λh/2} k2 = U C2 ξ
-        C3 = Jh @ (WE1 + h / 2 * WU @ C2)             # e^{Λh/2} k3 = U C3 ξ
-        C4 = J1 @ (WE2 + h * WU1 @ C3)                # e^{Λh} k4 = U C4 ξ
+        def times(J, X):  # J (s, m, 3m) @ X (3m, N) as one product
+            return (J.reshape(-1, 3 * m) @ X).reshape(s, m, -1)
+
+        JhWE1 = times(Jh, WE1)
+        C1 = times(J0, W)                                                   # k1 = U C1 ξ
+        C2 = JhWE1 + np.einsum("sab,sbn->san", times(Jh, h / 2 * WU1), C1)  # e^{Λh/2} k2 = U C2 ξ
+        C3 = JhWE1 + np.einsum("sab,sbn->san", times(Jh, h / 2 * WU), C2)   # e^{Λh/2} k3 = U C3 ξ
+        C4 = times(J1, WE2) + np.einsum("sab,sbn->san", times(J1, h * WU1), C3)  # e^{Λh} k4 = U C4 ξ
         Ut = h / 6 * np.hstack([U2, 2 * U1, U])       # (2n, 3m)
         Vt = np.concatenate([C1, C2 + C3, C4], axis=1)  # (s, 3m, 2n): step j maps ξ to e2 ξ + Ut Vt_j ξ
-        Xi, nxt = np.eye(2 * n, dtype=complex), np.empty((2 * n, 2 * n), complex)
-        scale = e2[:, None]
-        for Vj in Vt:
-            np.multiply(scale, Xi, out=nxt)
-            nxt += Ut @ (Vj @ Xi)
-            Xi, nxt = nxt, Xi
-        Mono = (V @ Xi @ Vinv).real
+        Xi = _product(e2, Ut, Vt, md["pairs"])  # the monodromy in the real modal coordinates T ξ (or in ξ)
+        Mono = (md["Q"] @ Xi @ md["Qinv"]).real
         if not np.all(np.isfinite(Mono)):
             raise ConvergenceError(f"condensed harmonic balance at ω = {omega:.8g} rad/s: the monodromy matrix is not "
                                    f"finite with {s} Lawson steps; take more floquet_steps")

@@ -101,6 +101,21 @@ def rotor_like():
     return dict(M=M, D=D, K=K, D_omega=G, f_nl=f_nl, f_ex=f_ex, nl_dofs=[2, 3])
 
 
+def test_branch_coefficients_equal_the_pointwise_ones():
+    """coefficients_along (a branch's post-processing, all points at once) = full_coefficients point by point, on the
+    modal path (the chain) and on the direct-solve path (gyroscopic D_ω)."""
+    M, C, K = chain(4)
+    f_nl, f_ex = chain_functions(4)
+    kw = rotor_like()
+    for hb, omegas in ((CondensedHarmonicBalance(M, C, K, 5, f_nl=f_nl, f_ex=f_ex, nl_dofs=[3]), [0.9, 1.1, 1.3]),
+                       (CondensedHarmonicBalance(H=4, n_time=33, **kw), [1.2, 1.3])):
+        Y = np.array([hb.unknowns(hb.solve(w)) for w in omegas])
+        along = hb.coefficients_along(Y, omegas)
+        one = np.array([hb.full_coefficients(y, w) for y, w in zip(Y, omegas)])
+        assert along.shape == (len(omegas), hb.nh, hb.n)
+        assert np.abs(along - one).max() <= 1e-13 * np.abs(one).max()
+
+
 def test_jacobian_against_finite_differences_and_full_method_with_gyroscopic_damping():
     kw = rotor_like()
     cond = CondensedHarmonicBalance(H=4, n_time=33, **{k: kw[k] for k in kw})
@@ -166,6 +181,33 @@ def test_lawson_steps_converge_at_fourth_order():
     err = [matched(hb.floquet(s, steps).multipliers, ref) for steps in (16, 32, 64)]
     orders = np.log2(np.array(err[:-1]) / np.array(err[1:]))
     assert np.all(orders > 3.5), (err, orders)
+
+
+@pytest.mark.parametrize("steps, group", [(21, 1), (21, 4), (21, 8), (21, 30), (16, 8)])
+def test_grouped_product_of_the_step_maps_equals_the_step_by_step_product(steps, group):
+    """_product's grouping (D^k + Ũ P̃ for k steps at a time) and its real modal form are algebra, not
+    approximations: equal to the plain product Π_j (D + Ut V_j), step by step in complex arithmetic, at round-off
+    (a random real matrix's eigenpairs, including real eigenvalues, and a remainder group when k ∤ s)."""
+    from rotorgen.runtime.hb_condensed import _conjugate_pairs, _product, _to_real_columns, _to_real_rows
+
+    rng = np.random.default_rng(3)
+    N, r = 12, 3
+    lam, V = np.linalg.eig(rng.normal(size=(N, N)) - 2 * np.eye(N))
+    Vinv = np.linalg.inv(V)
+    pairs = _conjugate_pairs(lam)
+    assert pairs is not None and 0 < 2 * pairs.size < N  # complex pairs and real eigenvalues both present
+    d = np.exp(0.1 * lam)
+    Ut, Vt = Vinv @ rng.normal(size=(N, r)) * 0.1, rng.normal(size=(steps, r, N)) @ V
+    X = np.eye(N, dtype=complex)
+    for Vj in Vt:
+        X = d[:, None] * X + Ut @ (Vj @ X)
+    expected = V @ X @ Vinv
+    real = _to_real_columns(V, pairs) @ _product(d, Ut, Vt, pairs, group) @ _to_real_rows(Vinv, pairs)
+    complex_ = V @ _product(d, Ut, Vt, None, group) @ Vinv
+    scale = np.abs(expected).max()
+    assert np.isrealobj(real)
+    assert np.abs(real - expected).max() <= 1e-12 * scale
+    assert np.abs(complex_ - expected).max() <= 1e-12 * scale
 
 
 def test_seal_like_acceleration_dependence_against_matrix_exponential():
