@@ -420,7 +420,7 @@ class CondensedHarmonicBalance:
         as :meth:`full_coefficients` gives them one by one, with the linear part by the modal receptances of all
         points at once."""
         omegas = np.asarray(omegas, float).ravel()
-        p, nt, S = omegas.size, self.n_time, self.nl_dofs
+        p, S = omegas.size, self.nl_dofs
         Y = np.asarray(Y, float).reshape(p, self.nh, self.m)
         if self._modes is None or p == 0:
             return np.array([self.full_coefficients(y, w) for y, w in zip(Y, omegas)]).reshape(p, self.nh, self.n)
@@ -517,8 +517,9 @@ class CondensedHarmonicBalance:
     def _monodromy(self, Y, omega, steps=None):
         """(Φ, Ξ, steps, ln |det Φ|, ∮ tr A dt): the monodromy by Lawson's RK4 (module docstring), computed in the
         modal coordinates ξ = V⁻¹x of A₀, where e^{A₀h} is the diagonal e^{Λh} and a step costs O(m n²):
-        ξ_{j+1} = e^{Λh} ξ_j + Ũ V_j ξ_j; Ξ is the monodromy in ξ, Φ = V Ξ V⁻¹ (real)."""
-        n, m = self.n, self.m
+        ξ_{j+1} = e^{Λh} ξ_j + Ũ V_j ξ_j (the product by :func:`_product`); Ξ is the monodromy in the real modal
+        coordinates Tξ (Re, Im of each conjugate pair), Φ = Q Ξ Q⁻¹ with Q = V T⁻¹."""
+        m = self.m
         omega = float(omega)
         T = 2 * np.pi / omega
         md = self._state_modes(omega)

@@ -33,6 +33,18 @@ def test_help_names_the_subcommands(capsys):
     assert "derive" in out and "verify" in out
 
 
+@pytest.mark.parametrize("command", ["transient", "sweep"])
+def test_scheme_choices_are_the_integrators_schemes(command):
+    """The CLI lists the schemes by hand (it imports the integrator lazily, to start light): they must stay
+    runtime/integrate.py's SCHEMES."""
+    from rotorgen.runtime.integrate import SCHEMES
+
+    parser = build_parser()
+    sub = next(a for a in parser._actions if a.dest == "command").choices[command]
+    scheme = next(a for a in sub._actions if a.dest == "scheme")
+    assert sorted(scheme.choices) == sorted(SCHEMES)
+
+
 def test_help_does_not_import_sympy():
     code = "import sys\nfrom rotorgen.runtime.cli import build_parser\nbuild_parser()\nprint('sympy' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
