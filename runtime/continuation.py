@@ -41,13 +41,7 @@ import casadi as ca
 import numpy as np
 import scipy.linalg
 
-
-class ContinuationError(RuntimeError):
-    """A start point that does not converge, or a problem that cannot be continued as given."""
-
-
-class EvaluationFailure(RuntimeError):
-    """G could not be evaluated at (u, λ) (an inner solver failed there); the corrector counts it as a failed step."""
+from .errors import ContinuationError, EvaluationFailure
 
 
 @dataclass

@@ -42,7 +42,7 @@ import numpy as np
 import scipy.linalg
 import scipy.optimize
 
-from .errors import ModelError
+from .errors import EquilibriumError, ModelError
 from .model import DOFS_PER_NODE, BallBearing
 from .modal import orbits, whirl_direction
 
@@ -53,10 +53,6 @@ BEARING_MODELS = ("averaged", "linear")
 DEFAULT_QUADRATURE = 128
 #: |Re λ| below NOISE · |λ| is round-off of an undamped mode: "marginal", not a sign.
 NOISE = 1e-9
-
-
-class EquilibriumError(RuntimeError):
-    """Newton found no equilibrium at a speed (names the speed, the residual and the tolerance)."""
 
 
 @dataclass(frozen=True)

@@ -7,3 +7,40 @@ class ModelError(ValueError):
 
 class PlausibilityWarning(UserWarning):
     """A model value that is allowed but physically implausible (often a unit slip: mm for m, GPa for Pa)."""
+
+
+class ContinuationError(RuntimeError):
+    """A start point that does not converge, or a problem that cannot be continued as given."""
+
+
+class EvaluationFailure(RuntimeError):
+    """G could not be evaluated at (u, λ) (an inner solver failed there); the corrector counts it as a failed step."""
+
+
+class EquilibriumError(RuntimeError):
+    """Newton found no equilibrium at a speed (names the speed, the residual and the tolerance)."""
+
+
+class ConvergenceError(RuntimeError):
+    """A Newton solve or continuation of the harmonic balance that did not converge (what, where, how far)."""
+
+
+class IntegrationError(ValueError):
+    """A step's linear part cannot be factorised as the integrator needs (message: what, value, what to do)."""
+
+
+class PlotError(ValueError):
+    """A plotting request that the result cannot answer (names the argument, the value and what is allowed)."""
+
+
+class ShootingError(ValueError):
+    """A periodic problem that cannot be set up as given (names the input, the value and what is allowed)."""
+
+
+class ShootingConvergenceError(EvaluationFailure):
+    """Newton on the shooting residual did not converge, or the integrator's inner solver failed (says at which
+    parameters, iteration and segment, and what the solver said)."""
+
+
+class SweepError(ValueError):
+    """A sweep that cannot run as asked (its tasks, its results folder, its scheduler)."""

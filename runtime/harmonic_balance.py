@@ -59,14 +59,10 @@ import casadi as ca
 import numpy as np
 import scipy.linalg
 
-from .errors import ModelError
+from .errors import ConvergenceError, ModelError
 
 _FORCE_INPUTS = ("q", "qd", "qdd", "t", "omega")
 _EXCITATION_INPUTS = ("t", "omega")
-
-
-class ConvergenceError(RuntimeError):
-    """A Newton solve or continuation of the harmonic balance that did not converge (what, where, how far)."""
 
 
 # -- Fourier machinery --------------------------------------------------------------------------
@@ -550,7 +546,8 @@ def zero_problem(hb, stability=True, sorting="imag"):
     eigenvalues (:meth:`HarmonicBalance.hill_stability`), so the continuation's stability, period-doubling
     and Neimark–Sacker tests run on Hill's spectrum.
     """
-    from .continuation import ContinuationError, ZeroProblem, real_form
+    from .continuation import ZeroProblem, real_form
+    from .errors import ContinuationError
 
     def evaluate(Q, omega):
         R = np.asarray(hb.residual(Q, omega)).ravel()

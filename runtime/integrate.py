@@ -79,6 +79,7 @@ import casadi as ca
 import numpy as np
 
 from .compile import BufferedCall
+from .errors import IntegrationError
 from .system import System
 
 SCHEMES = ("newmark", "hht", "houbolt", "sdirk")
@@ -95,10 +96,6 @@ SDIRK_C = SDIRK_A.sum(axis=1)  # the stages' times, in steps: 1/4, 3/4, 11/20, 1
 # so that the generated code stays small while every step shares the block's inputs.
 BASE = 25
 _SX = {"cse": True}  # common subexpressions (the balls' sin θ, cos θ) computed once per function
-
-
-class IntegrationError(ValueError):
-    """A step's linear part cannot be factorised as the integrator needs (message: what, value, what to do)."""
 
 
 @dataclass(frozen=True)

@@ -28,8 +28,8 @@ import casadi as ca
 import numpy as np
 
 from .continuation import Branch, ZeroProblem, continue_branch, real_form
-from .errors import ModelError
-from .shooting import ForcedSystem, PeriodicOrbit, Shooting, ShootingConvergenceError
+from .errors import ModelError, ShootingConvergenceError
+from .shooting import ForcedSystem, PeriodicOrbit, Shooting
 
 
 @dataclass(frozen=True)

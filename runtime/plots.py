@@ -23,6 +23,7 @@ from matplotlib.patches import Patch
 from matplotlib.ticker import MaxNLocator, StrMethodFormatter
 from matplotlib.transforms import Bbox
 
+from .errors import PlotError
 from .model import DOF_NAMES
 
 #: Line style of a mode by its whirl: forward solid, backward dashed, mixed dotted.
@@ -42,10 +43,6 @@ DPI = 120
 SAVE_FORMATS = ("png", "pdf", "svg")
 _RPM_PER_RAD_S = 30 / np.pi
 _MICRO = 1e6
-
-
-class PlotError(ValueError):
-    """A plotting request that the result cannot answer (names the argument, the value and what is allowed)."""
 
 
 def rpm(speed):

@@ -10,7 +10,8 @@ in µm.
 import numpy as np
 from matplotlib.lines import Line2D
 
-from .plots import _LABEL_BOX, UNSTABLE_COLOR, PlotError, _new_figure, _save, _style_axes, rpm
+from .errors import PlotError
+from .plots import _LABEL_BOX, UNSTABLE_COLOR, _new_figure, _save, _style_axes, rpm
 
 STABLE_COLOR = "#1f5fa8"
 #: Marker of each special point kind.

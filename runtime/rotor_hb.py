@@ -34,12 +34,12 @@ import casadi as ca
 import numpy as np
 
 from .continuation import Branch, continue_branch
-from .errors import ModelError
+from .errors import ModelError, ShootingConvergenceError, ShootingError
 from .harmonic_balance import HarmonicBalance, HBSolution, HillResult
 from .hb_condensed import CondensedHarmonicBalance, FloquetResult
 from .model import BallBearing
 from .rotor_periodic import BranchMeasure, CommonPeriod, RotorForced, common_period, continue_speed, settled_transient
-from .shooting import PeriodicOrbit, ShootingConvergenceError, ShootingError
+from .shooting import PeriodicOrbit
 from .system import System
 
 #: AFT samples per cycle of the fastest excitation (the Hertz contact opens and closes within a ball pass).

@@ -40,9 +40,9 @@ import numpy as np
 
 from . import equilibria, integrate
 from .continuation import Branch, SpecialPoint, ZeroProblem, continue_branch
-from .errors import ModelError
+from .errors import ModelError, ShootingError
 from .model import BallBearing, Rotor
-from .shooting import ForcedSystem, PeriodicOrbit, Shooting, ShootingError
+from .shooting import ForcedSystem, PeriodicOrbit, Shooting
 from .system import System
 
 #: Largest denominator tried for a ball-pass ratio, and the relative tolerance of the fraction.

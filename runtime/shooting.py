@@ -41,16 +41,8 @@ import casadi as ca
 import numpy as np
 
 from .compile import compiled
-from .continuation import Branch, EvaluationFailure, SpecialPoint, ZeroProblem, continue_branch
-
-
-class ShootingError(ValueError):
-    """A periodic problem that cannot be set up as given (names the input, the value and what is allowed)."""
-
-
-class ShootingConvergenceError(EvaluationFailure):
-    """Newton on the shooting residual did not converge, or the integrator's inner solver failed (says at which
-    parameters, iteration and segment, and what the solver said)."""
+from .continuation import Branch, SpecialPoint, ZeroProblem, continue_branch
+from .errors import ShootingConvergenceError, ShootingError
 
 
 @dataclass(frozen=True)

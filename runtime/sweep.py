@@ -67,16 +67,13 @@ from pathlib import Path
 
 import numpy as np
 
+from .errors import SweepError
 from .results_io import to_jsonable
 
 FORMAT = "rotorgen-sweep 1"
 STATUSES = ("done", "failed", "not run")
 PLUGIN_NAME = "rotorgen-sweep-cache"
 RPM = 30 / np.pi
-
-
-class SweepError(ValueError):
-    """A sweep that cannot run as asked (its tasks, its results folder, its scheduler)."""
 
 
 # -- the cache each worker owns ------------------------------------------------------------------------
@@ -533,7 +530,6 @@ class TransientPoint:
             "peak_to_peak_w_m": [n["peak_to_peak_w_m"] for n in summary["nodes"]],
             "q_end": tr.q[-1], "qd_end": tr.qd[-1], **spectra,
         }
-
 
 
 # -- model parameters by path, Campbell grids and Poincaré points --------------------------------------
