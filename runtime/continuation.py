@@ -182,6 +182,15 @@ def _geometric(factors):
     return float(sign * np.exp(np.mean(np.log(np.abs(f)))))
 
 
+def split_trivial(mu):
+    """(trivial, others) of the Floquet multipliers ``mu`` of an autonomous orbit: the one nearest to 1 (the phase
+    shift's) and the rest by decreasing modulus."""
+    mu = np.asarray(mu, complex)
+    k = int(np.argmin(np.abs(mu - 1)))
+    rest = np.delete(mu, k)
+    return mu[k], rest[np.argsort(-np.abs(rest), kind="stable")]
+
+
 def real_form(multipliers, what="Floquet multipliers"):
     """A real block-diagonal matrix whose eigenvalues are the conjugate-closed ``multipliers``: the "monodromy"
     a ZeroProblem hands over when its multipliers come from elsewhere (Hill's method, the nontrivial ones of a

@@ -52,6 +52,7 @@ from .harmonic_balance import (
     harmonic_amplitudes,
 )
 from .compile import BufferedCall
+from .continuation import split_trivial
 from .hb_structured import _full
 
 
@@ -224,7 +225,7 @@ class CondensedHarmonicBalance:
         sym = ca.SX if f_nl.is_a("SXFunction") else ca.MX
         self._f_one = _dense(_full(f_nl, m, f_nl.name_in(), sym))  # f and its Jacobians in (q, qd, qdd, t, omega)
         self._f = BufferedCall(self._f_one.map(self.n_time))
-        self._g, self._g_fixed = None, False
+        self._g, self._g_fixed, self._g_constant = None, False, True
         if f_ex is not None:
             gsym = ca.SX if f_ex.is_a("SXFunction") else ca.MX
             t, w = gsym.sym("t"), gsym.sym("omega")
@@ -236,6 +237,7 @@ class CondensedHarmonicBalance:
             self._g = BufferedCall(_dense(g).map(self.n_time))
             # At fixed τ = ωt an excitation of ωt alone (F cos ωt) has the same harmonics at every ω: computed once
             self._g_fixed = not ca.depends_on(ca.substitute(out, t, gsym.sym("tau") / w), w)
+            self._g_constant = not (ca.depends_on(out, t) or ca.depends_on(out, w))  # gravity: autonomous
         self._cache, self._maps, self._state, self._g_value = {}, {}, {}, None
         self._modes = self._modal()
 
@@ -270,10 +272,11 @@ class CondensedHarmonicBalance:
             self._g_value = out
         return out
 
-    def _linear(self, omega):
+    def _linear(self, omega, speed=None):
         """Receptances H_k (H+1, m, m) and the linear response Y_ex,k (H+1, m), with their ω-derivatives, at
-        ``omega`` (cached for two values)."""
-        key = float(omega)
+        ``omega`` (cached for two values).  ``speed``: the factor of D_ω when it is not ω (a limit cycle's speed
+        parameter); then the ω-derivatives are at fixed speed and sHc, sYex are the speed-derivatives."""
+        key = (float(omega), None if speed is None else float(speed))
         if key in self._cache:
             return self._cache[key]
         F_ex, dF_ex = self._excitation(omega)
@@ -287,20 +290,23 @@ class CondensedHarmonicBalance:
             L, Rs = md["left"], md["right_S"]
             data = dict(Hc=np.einsum("ar,kr,rb->kab", L, d, Rs), Yex=(d * ex) @ L.T,
                         dHc=np.einsum("ar,kr,rb->kab", L, dd, Rs), dYex=(dd * ex + d * dex) @ L.T)
+            if speed is not None:  # D_ω = 0: the linear part does not depend on the speed
+                data.update(sHc=np.zeros_like(data["Hc"]), sYex=np.zeros_like(data["Yex"]))
         else:
-            data = self._direct(omega, F_ex, dF_ex)
+            data = self._direct(omega, F_ex, dF_ex, speed)
         if len(self._cache) > 1:
             self._cache.clear()
         self._cache[key] = data
         return data
 
-    def _Z(self, omega):
+    def _Z(self, omega, speed=None):
         k = np.arange(self.H + 1)[:, None, None]
-        return self.K - (k * omega) ** 2 * self.M + 1j * k * omega * (self.D + omega * self.D_omega)
+        speed = omega if speed is None else speed
+        return self.K - (k * omega) ** 2 * self.M + 1j * k * omega * (self.D + speed * self.D_omega)
 
-    def _solve_Z(self, omega, rhs):
+    def _solve_Z(self, omega, rhs, speed=None):
         """Z_k⁻¹ rhs_k for every harmonic, with a clear error where Z_k is singular."""
-        Z = self._Z(omega)
+        Z = self._Z(omega, speed)
         try:
             X = np.linalg.solve(Z, rhs)
         except np.linalg.LinAlgError:
@@ -313,19 +319,28 @@ class CondensedHarmonicBalance:
             )
         return X
 
-    def _direct(self, omega, F_ex, dF_ex):
-        """The receptances by H + 1 complex n × n solves (D_ω ≠ 0, or ill-conditioned modes)."""
+    def _direct(self, omega, F_ex, dF_ex, speed=None):
+        """The receptances by H + 1 complex n × n solves (D_ω ≠ 0, or ill-conditioned modes); with ``speed``, the
+        ω-derivatives at fixed speed and the speed-derivatives too."""
         n, m, S = self.n, self.m, self.nl_dofs
         k = np.arange(self.H + 1)[:, None, None]
-        dZ = -2 * k**2 * omega * self.M + 1j * k * (self.D + 2 * omega * self.D_omega)
+        s = omega if speed is None else speed
+        dZ_w = -2 * k**2 * omega * self.M + 1j * k * (self.D + s * self.D_omega)  # ∂Z/∂ω at fixed speed
+        dZ_s = 1j * k * omega * self.D_omega  # ∂Z/∂speed
         rhs = np.zeros((self.H + 1, n, m + 1), complex)
         rhs[:, S, np.arange(m)] = 1.0
         rhs[:, :, m] = F_ex
-        X = self._solve_Z(omega, rhs)  # Z⁻¹[Sᵀ, f̂_ex]
-        drhs = -dZ @ X
+        X = self._solve_Z(omega, rhs, speed)  # Z⁻¹[Sᵀ, f̂_ex]
+        if speed is None:  # the speed is ω: one total derivative
+            drhs = -(dZ_w + dZ_s) @ X
+            drhs[:, :, m] += dF_ex
+            dX = self._solve_Z(omega, drhs)
+            return dict(Hc=X[:, S, :m], Yex=X[:, S, m], dHc=dX[:, S, :m], dYex=dX[:, S, m])
+        drhs = np.concatenate([-dZ_w @ X, -dZ_s @ X], axis=2)
         drhs[:, :, m] += dF_ex
-        dX = self._solve_Z(omega, drhs)
-        return dict(Hc=X[:, S, :m], Yex=X[:, S, m], dHc=dX[:, S, :m], dYex=dX[:, S, m])
+        dX = self._solve_Z(omega, drhs, speed)
+        return dict(Hc=X[:, S, :m], Yex=X[:, S, m], dHc=dX[:, S, :m], dYex=dX[:, S, m],
+                    sHc=dX[:, S, m + 1:2 * m + 1], sYex=dX[:, S, 2 * m + 1])
 
     def _complex(self, C):
         """Real coefficient rows (2H+1, k) → complex harmonics c_j = a_j − i b_j (H+1, k), c_0 = a_0."""
@@ -351,15 +366,16 @@ class CondensedHarmonicBalance:
         Ym = np.asarray(Y, float).reshape(self.nh, self.m)
         return Ym, Ym.T @ self.E.T, omega * Ym.T @ self.E1.T, omega**2 * Ym.T @ self.E2.T, self.tau / omega
 
-    def _forces(self, Y, omega, derivatives):
-        """F̂' (2H+1, m) and, with ``derivatives``, ∂F̂'/∂Y (2H+1, m, 2H+1, m) and ∂F̂'/∂ω (2H+1, m)."""
+    def _forces(self, Y, omega, derivatives, speed=None):
+        """F̂' (2H+1, m) and, with ``derivatives``, ∂F̂'/∂Y (2H+1, m, 2H+1, m), ∂F̂'/∂ω (2H+1, m) and ∂F̂'/∂speed
+        (None when ``speed`` is None: f_nl's ``omega`` input is ω itself, its derivative part of ∂F̂'/∂ω)."""
         m, nt = self.m, self.n_time
         Ym, y, yd, ydd, t = self._samples(Y, omega)
-        out = self._f(y, yd, ydd, t.reshape(1, -1), omega)
+        out = self._f(y, yd, ydd, t.reshape(1, -1), omega if speed is None else speed)
         f = out[0]
         F = (f @ self.E_inv.T).T - Ym @ self.K_s.T
         if not derivatives:
-            return F, None, None
+            return F, None, None, None
         Jq, Jqd, Jqdd = (o.reshape(m, nt, m).transpose(0, 2, 1) for o in out[1:4])  # (m, m, nt)
         dt, dw = (o.reshape(m, nt) for o in out[4:6])
         # ∂F̂_a/∂Y_b = E⁺ [diag J_q,ab E + ω diag J_q̇,ab E∇ + ω² diag J_q̈,ab E∇²] (hb_structured), one product
@@ -367,8 +383,10 @@ class CondensedHarmonicBalance:
         dF = (self.E_inv @ X).transpose(2, 0, 3, 1)  # (m, m, 2H+1, 2H+1) -> (j, a, k, b)
         dF -= np.einsum("jk,ab->jakb", np.eye(self.nh), self.K_s)
         total = (np.einsum("abt,bt->at", Jqd, yd / omega) + np.einsum("abt,bt->at", Jqdd, 2 * ydd / omega)
-                 - dt * t / omega + dw)  # d/dω at fixed τ: q̇ ∝ ω, q̈ ∝ ω², t = τ/ω
-        return F, dF, (total @ self.E_inv.T).T
+                 - dt * t / omega)  # d/dω at fixed τ: q̇ ∝ ω, q̈ ∝ ω², t = τ/ω
+        if speed is None:
+            return F, dF, ((total + dw) @ self.E_inv.T).T, None
+        return F, dF, (total @ self.E_inv.T).T, (dw @ self.E_inv.T).T
 
     # -- residual and Jacobian ------------------------------------------------------------------
     def _R(self, Y, L, F):
@@ -384,7 +402,7 @@ class CondensedHarmonicBalance:
         """(R (N,), ∂R/∂Y (N, N), ∂R/∂ω (N,)) at (Y, ω)."""
         omega = float(omega)
         L = self._linear(omega)
-        F, dF, dFw = self._forces(Y, omega, True)
+        F, dF, dFw, _ = self._forces(Y, omega, True)
         R = self._R(Y, L, F)
         J = np.eye(self.N) + self._apply(L["Hc"], dF.reshape(self.nh, self.m, self.N)).reshape(self.N, self.N)
         Jw = self._apply(L["dHc"], F) + self._apply(L["Hc"], dFw) - self._real(L["dYex"])
@@ -402,18 +420,19 @@ class CondensedHarmonicBalance:
         C[:rows] = solution.coefficients[:rows][:, self.nl_dofs]
         return C.ravel()
 
-    def full_coefficients(self, Y, omega, F=None):
-        """The coefficients (2H+1, n) of every coordinate: q_k = Z_k⁻¹(f̂_ex,k − Sᵀ F̂'_k) (F̂' if known)."""
+    def full_coefficients(self, Y, omega, F=None, speed=None):
+        """The coefficients (2H+1, n) of every coordinate: q_k = Z_k⁻¹(f̂_ex,k − Sᵀ F̂'_k) (F̂' if known);
+        ``speed`` as in :meth:`_linear`."""
         omega = float(omega)
         if F is None:
-            F = self._forces(Y, omega, False)[0]
+            F = self._forces(Y, omega, False, speed)[0]
         rhs = self._excitation(omega)[0].copy()
         rhs[:, self.nl_dofs] -= self._complex(F)
         if self._modes is not None:
             md = self._modes
             d = 1.0 / (1j * np.arange(self.H + 1)[:, None] * omega - md["lam"])
             return self._real((d * (rhs @ md["right"].T)) @ md["top"].T)
-        return self._real(self._solve_Z(omega, rhs[:, :, None])[:, :, 0])
+        return self._real(self._solve_Z(omega, rhs[:, :, None], speed)[:, :, 0])
 
     def coefficients_along(self, Y, omegas):
         """The coefficients (p, 2H+1, n) of every coordinate at p points (Y (p, N), ``omegas`` (p,)) of a branch,
@@ -433,13 +452,13 @@ class CondensedHarmonicBalance:
         d = 1.0 / (1j * np.arange(self.H + 1)[:, None, None] * omegas[None, :, None] - md["lam"])  # (H+1, p, 2n)
         return self._real((d * (c @ md["right"].T)) @ md["top"].T).transpose(1, 0, 2)
 
-    def solution(self, Y, omega, iterations=0):
+    def solution(self, Y, omega, iterations=0, speed=None):
         """The HBSolution (all n coordinates) of the unknowns ``Y`` (N,) at base frequency ``omega`` (rad/s);
-        its residual_norm is ‖R(Y, ω)‖₂ of the condensed residual (m, rad)."""
+        its residual_norm is ‖R(Y, ω)‖₂ of the condensed residual (m, rad); ``speed`` as in :meth:`_linear`."""
         omega = float(omega)
-        F = self._forces(Y, omega, False)[0]
-        R = self._R(Y, self._linear(omega), F)
-        C = self.full_coefficients(Y, omega, F)
+        F = self._forces(Y, omega, False, speed)[0]
+        R = self._R(Y, self._linear(omega, speed), F)
+        C = self.full_coefficients(Y, omega, F, speed)
         amp = harmonic_amplitudes(C)
         return HBSolution(omega, self.H, self.n_time, C, amp, float(np.linalg.norm(R)), iterations, self.nonsmooth)
 
@@ -481,9 +500,11 @@ class CondensedHarmonicBalance:
 
         return np.sqrt(rho(Jq)) + rho(Jqd)
 
-    def _state_modes(self, omega):
-        """The eigen-decomposition A₀ = V Λ V⁻¹ at ``omega`` and the variational equation's low-rank factors in modal
-        coordinates (U = V⁻¹[0; −M⁻¹Sᵀ], W = W_x V), cached where A₀ does not depend on ω."""
+    def _state_modes(self, speed):
+        """The eigen-decomposition A₀ = V Λ V⁻¹ of the linear part with D + speed·D_ω and the variational equation's
+        low-rank factors in modal coordinates (U = V⁻¹[0; −M⁻¹Sᵀ], W = W_x V), cached where A₀ does not depend on
+        the speed (the forced system's speed is ω)."""
+        omega = speed
         key = None if not np.any(self.D_omega) else float(omega)
         if key in self._state:
             return self._state[key]
@@ -514,7 +535,7 @@ class CondensedHarmonicBalance:
                                       cond=cond, right=right, U=U, W=W, WU=W @ U, pairs=pairs, Q=Q, Qinv=Qinv)
         return out
 
-    def _monodromy(self, Y, omega, steps=None):
+    def _monodromy(self, Y, omega, steps=None, speed=None):
         """(Φ, Ξ, steps, ln |det Φ|, ∮ tr A dt): the monodromy by Lawson's RK4 (module docstring), computed in the
         modal coordinates ξ = V⁻¹x of A₀, where e^{A₀h} is the diagonal e^{Λh} and a step costs O(m n²):
         ξ_{j+1} = e^{Λh} ξ_j + Ũ V_j ξ_j (the product by :func:`_product`); Ξ is the monodromy in the real modal
@@ -522,15 +543,16 @@ class CondensedHarmonicBalance:
         m = self.m
         omega = float(omega)
         T = 2 * np.pi / omega
-        md = self._state_modes(omega)
+        speed = omega if speed is None else float(speed)
+        md = self._state_modes(speed)
         G, lam, V, Vinv, U, W, WU = (md[k] for k in ("G", "lam", "V", "Vinv", "U", "W", "WU"))
         s = int(steps or self.floquet_steps or max(8 * self.nh, 64))
-        Jq, Jqd, Jqdd = self._stage_jacobians(Y, omega, s)
+        Jq, Jqd, Jqdd = self._stage_jacobians(Y, omega, s, speed)
         if not (steps or self.floquet_steps):  # the default: enough steps for the contact's rate too
             need = int(np.ceil(4 * T * self._rate(Jq, Jqd, G)))
             if need > s:
                 s = need
-                Jq, Jqd, Jqdd = self._stage_jacobians(Y, omega, s)
+                Jq, Jqd, Jqdd = self._stage_jacobians(Y, omega, s, speed)
         h = T / s
         Jhat = np.linalg.solve(np.eye(m) + Jqdd @ G, np.concatenate([Jq, Jqd, Jqdd], axis=2))  # (2s+1, m, 3m)
         trace = md["trace"] + np.trace(Jhat @ WU, axis1=1, axis2=2).real
@@ -560,7 +582,7 @@ class CondensedHarmonicBalance:
         ref = float(h / 2 * (np.sum(trace) - (trace[0] + trace[-1]) / 2))  # ∮ tr A dt, trapezoid on the stage grid
         return Mono, Xi, s, log_det, ref
 
-    def _stage_jacobians(self, Y, omega, s):
+    def _stage_jacobians(self, Y, omega, s, speed=None):
         """J_q − K_s, J_q̇, J_q̈ (2s+1, m, m) of the orbit at t = jh/2, j = 0 … 2s (the RK4 stage times of s steps),
         from the exact Fourier series."""
         m, H = self.m, self.H
@@ -577,7 +599,7 @@ class CondensedHarmonicBalance:
         y = Ym[0] + C @ a + Sn @ b
         yd = Sn @ (-kw[:, None] * a) + C @ (kw[:, None] * b)
         ydd = -(C @ (kw[:, None] ** 2 * a) + Sn @ (kw[:, None] ** 2 * b))
-        out = f(y.T, yd.T, ydd.T, tj.reshape(1, -1), omega)
+        out = f(y.T, yd.T, ydd.T, tj.reshape(1, -1), omega if speed is None else speed)
         Jq, Jqd, Jqdd = (o.reshape(m, len(tj), m).transpose(1, 0, 2) for o in out[1:4])
         return Jq - self.K_s, Jqd, Jqdd
 
@@ -598,3 +620,142 @@ class CondensedHarmonicBalance:
 
         kind = "periodic" if stability else "algebraic"
         return ZeroProblem(self.evaluate, self.N, kind, monodromy if stability else None, "omega", self.nonsmooth)
+
+
+# -- limit cycles: the autonomous system, ω unknown ---------------------------------------------
+
+
+@dataclass(frozen=True)
+class CondensedCycle:
+    """A limit cycle by the condensed harmonic balance.
+
+    Attributes
+    ----------
+    solution : the HBSolution (all n coordinates; its ``omega`` the cycle's angular frequency, rad/s)
+    speed : the parameter value (the factor of D_ω and f_nl's ``omega`` input)
+    multipliers : the 2n − 1 nontrivial Floquet multipliers by decreasing modulus
+    trivial : the multiplier taken as the trivial one (nearest to 1); ``trivial_error`` = |trivial − 1|, the
+        accuracy diagnostic of an autonomous orbit, with ``liouville_error`` (FloquetResult's)
+    stable : all nontrivial |μ| < 1
+    """
+
+    solution: HBSolution
+    speed: float
+    multipliers: np.ndarray
+    trivial: complex
+    trivial_error: float
+    liouville_error: float
+    stable: bool
+
+    @property
+    def period(self):
+        return 2 * np.pi / self.solution.omega
+
+
+class CondensedLimitCycles:
+    """Limit cycles of the autonomous form of a :class:`CondensedHarmonicBalance`'s system,
+
+        M q̈ + (D + p D_ω) q̇ + K q + Sᵀ f_nl(S q, S q̇, S q̈, p) = f_0,
+
+    with the base frequency ω of the harmonic balance an unknown and p (``speed``: a rotor's spin speed, the factor
+    of its gyroscopic D_ω, f_nl's ``omega`` input) the parameter.  f_ex must be constant (gravity, a preload).
+    The phase is fixed by the condition that the sine coefficient b₁ of nonlinear coordinate ``phase_dof`` vanish
+    (the orbit's time origin where that coordinate's fundamental peaks; Krack & Gross 2019, §3.4): unknowns
+    u = (Y, ω), N + 1 of them.  Stability from the monodromy along the orbit (Lawson's RK4, as the forced class),
+    the trivial multiplier (the phase shift) left out of the stability and bifurcation tests and reported as the
+    accuracy diagnostic, as :mod:`rotorgen.runtime.limit_cycles` does for shooting.
+    """
+
+    def __init__(self, hb: CondensedHarmonicBalance, phase_dof: int = 0):
+        if hb._g is not None and not hb._g_constant:
+            raise ModelError(f"condensed limit cycles: f_ex '{hb.f_ex.name()}' depends on t or omega; allowed is a "
+                             "constant force (an autonomous system)")
+        if not 0 <= int(phase_dof) < hb.m:
+            raise ModelError(f"condensed limit cycles: phase_dof = {phase_dof}; allowed 0 … {hb.m - 1} (an index of "
+                             "nl_dofs)")
+        self.hb, self.phase = hb, 2 * hb.m + int(phase_dof)  # b₁ of that coordinate in Y
+        self.N = hb.N + 1
+
+    def evaluate(self, u, speed):
+        """(G (N+1,), ∂G/∂u (N+1, N+1), ∂G/∂speed (N+1,)) at u = (Y, ω)."""
+        hb, speed = self.hb, float(speed)
+        u = np.asarray(u, float).ravel()
+        Y, omega = u[:-1], float(u[-1])
+        if not omega > 0:
+            raise ConvergenceError(f"condensed limit cycle at speed {speed:.8g}: ω = {omega:.6g} rad/s; the cycle's "
+                                   "frequency must stay > 0 (a guess too far from a cycle?)")
+        L = hb._linear(omega, speed)
+        F, dF, dFw, dFs = hb._forces(Y, omega, True, speed)
+        R = hb._R(Y, L, F).ravel()
+        J = np.eye(hb.N) + hb._apply(L["Hc"], dF.reshape(hb.nh, hb.m, hb.N)).reshape(hb.N, hb.N)
+        Jw = (hb._apply(L["dHc"], F) + hb._apply(L["Hc"], dFw) - hb._real(L["dYex"])).ravel()
+        Js = (hb._apply(L["sHc"], F) + hb._apply(L["Hc"], dFs) - hb._real(L["sYex"])).ravel()
+        G = np.append(R, Y[self.phase])
+        Gu = np.zeros((self.N, self.N))
+        Gu[:-1, :-1], Gu[:-1, -1], Gu[-1, self.phase] = J, Jw, 1.0
+        return G, Gu, np.append(Js, 0.0)
+
+    def guess(self, omega, amplitude, q0=None, shape=None):
+        """u = (Y, ω) of a first guess: y = y₀ + ``amplitude``·Re(s e^{iωt}) on the nonlinear coordinates, with s
+        the nonlinear coordinates of ``shape`` ((n,) complex: the critical mode's displacements at a Hopf point,
+        e.g. the q part of its eigenvector; default 1 on each) scaled to |s| ≤ 1 and turned so that the phase
+        coordinate's s is real (the phase condition), and y₀ those of ``q0`` (n,) (the equilibrium; default 0)."""
+        hb = self.hb
+        S, k = hb.nl_dofs, self.phase - 2 * hb.m
+        s = np.ones(hb.m, complex) if shape is None else np.asarray(shape, complex).ravel()[S]
+        if not np.any(s):
+            raise ModelError("condensed limit cycles: the shape is zero on the nonlinear coordinates")
+        s = s / np.max(np.abs(s))
+        if abs(s[k]) > 0:
+            s = s * np.conj(s[k]) / abs(s[k])
+        Y = np.zeros((hb.nh, hb.m))
+        if q0 is not None:
+            Y[0] = np.asarray(q0, float).ravel()[S]
+        Y[1], Y[2] = amplitude * s.real, -amplitude * s.imag  # Re(s e^{iωt}) = Re s cos ωt − Im s sin ωt
+        return np.append(Y.ravel(), float(omega))
+
+    def solve(self, speed, u0, tol=1e-12, max_iter=40) -> CondensedCycle:
+        """Newton on G(u, speed) = 0 from ``u0`` = (Y, ω); a CondensedCycle (its multipliers computed)."""
+        u = np.asarray(u0, float).ravel()
+        if u.size != self.N:
+            raise ModelError(f"condensed limit cycles: u0 has {u.size} entries; allowed is N + 1 = {self.N} "
+                             "(the unknowns Y and ω)")
+        u, _ = damped_newton(lambda u: self.evaluate(u, speed)[:2], lambda u: self.evaluate(u, speed)[0], u, tol,
+                             max_iter, f"condensed limit cycle at speed {float(speed):.8g}, H = {self.hb.H}", "u0")
+        if np.max(np.abs(u[self.hb.m:-1])) <= 1e-9 * max(1.0, np.max(np.abs(u[:self.hb.m]))):
+            raise ConvergenceError(f"condensed limit cycle at speed {float(speed):.8g}: Newton converged to the "
+                                   "equilibrium (every harmonic zero, which solves the autonomous balance for any ω), "
+                                   "not to a cycle; start from a larger amplitude, or from a settled transient")
+        return self.cycle(u, speed)
+
+    def cycle(self, u, speed, steps=None) -> CondensedCycle:
+        """The CondensedCycle of the unknowns ``u`` at ``speed`` (no solve)."""
+        u = np.asarray(u, float).ravel()
+        hb = self.hb
+        sol = hb.solution(u[:-1], u[-1], speed=speed)
+        Mono, Xi, s, log_det, ref = hb._monodromy(u[:-1], u[-1], steps, speed)
+        trivial, rest = split_trivial(np.linalg.eigvals(Xi))
+        return CondensedCycle(sol, float(speed), rest, complex(trivial), float(abs(trivial - 1)),
+                              abs(log_det - ref), bool(np.all(np.abs(rest) < 1)))
+
+    def zero_problem(self, stability=True):
+        """G(u, speed) = 0 as a ZeroProblem in λ = speed; its monodromy the nontrivial multipliers (real form)."""
+        from .continuation import ZeroProblem, real_form
+
+        def monodromy(u, speed, G_u):
+            Xi = self.hb._monodromy(u[:-1], u[-1], None, speed)[1]
+            return real_form(split_trivial(np.linalg.eigvals(Xi))[1], "the nontrivial Floquet multipliers")
+
+        kind = "periodic" if stability else "algebraic"
+        return ZeroProblem(self.evaluate, self.N, kind, monodromy if stability else None, "speed", self.hb.nonsmooth)
+
+    def continuation(self, start: CondensedCycle, speed_end, ds=0.01, ds_max=0.1, stability=True, **options):
+        """Continue ``start`` in the speed until it passes ``speed_end``: a Branch (rows u = (Y, ω)), its spectrum the
+        nontrivial multipliers, folds, PD and NS of the cycle."""
+        from .continuation import continue_branch
+
+        u0 = np.append(self.hb.unknowns(start.solution), start.solution.omega)
+        lo, hi = sorted((start.speed, float(speed_end)))
+        return continue_branch(self.zero_problem(stability), u0, start.speed, h0=ds, h_max=ds_max,
+                               direction=1 if speed_end > start.speed else -1, lam_range=(lo, hi), **options)
+

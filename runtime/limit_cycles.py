@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from .continuation import Branch, ZeroProblem, continue_branch, real_form
+from .continuation import Branch, ZeroProblem, continue_branch, real_form, split_trivial
 from .errors import ModelError, ShootingConvergenceError
 from .shooting import ForcedSystem, PeriodicOrbit, Shooting
 
@@ -63,14 +63,6 @@ class LimitCycle:
     def amplitude(self):
         """Half the peak-to-peak of each state over the orbit, (n,)."""
         return np.ptp(self.orbit.z, axis=0) / 2
-
-
-def _split_trivial(mu):
-    """(trivial, others) of multipliers ``mu``: the one nearest to 1 and the rest by decreasing modulus."""
-    mu = np.asarray(mu, complex)
-    k = int(np.argmin(np.abs(mu - 1)))
-    rest = np.delete(mu, k)
-    return mu[k], rest[np.argsort(-np.abs(rest), kind="stable")]
 
 
 class LimitCycles:
@@ -124,7 +116,7 @@ class LimitCycles:
         """The LimitCycle through ``z0`` with angular frequency ``omega`` (2π/T) at ``p`` (no solve)."""
         p = self._p(p)
         orbit = self.shooting.orbit(np.asarray(z0, float), np.append(p, omega))
-        trivial, rest = _split_trivial(orbit.multipliers)
+        trivial, rest = split_trivial(orbit.multipliers)
         return LimitCycle(orbit, 2 * np.pi / omega, p, rest, complex(trivial), float(abs(trivial - 1)),
                           bool(np.all(np.abs(rest) < 1)), iterations)
 
@@ -176,7 +168,7 @@ class LimitCycles:
 
         def monodromy(x, lam, G_x):
             Phi = G_x[:n, :n] + np.eye(n)
-            _, rest = _split_trivial(np.linalg.eigvals(Phi))
+            _, rest = split_trivial(np.linalg.eigvals(Phi))
             return real_form(rest, "the nontrivial Floquet multipliers")
 
         return ZeroProblem(evaluate, n + 1, "periodic", monodromy, self.names[k], self.forced.nonsmooth)

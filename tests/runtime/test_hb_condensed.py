@@ -317,3 +317,128 @@ def test_bad_inputs_name_the_field():
         CondensedHarmonicBalance(M, C, K, 3, f_nl=f_nl, f_ex=f_ex, nl_dofs=[2], floquet_steps=1)
     with pytest.raises(ModelError, match="initial Y has 2 entries"):
         CondensedHarmonicBalance(M, C, K, 3, f_nl=f_nl, f_ex=f_ex, nl_dofs=[2]).solve(1.0, np.zeros(2))
+
+
+# -- limit cycles (autonomous, ω unknown) -------------------------------------------------------
+
+
+def van_der_pol(H):
+    """ẍ − μ(1 − x²)ẋ + x = 0 in the condensed form: D + μ D_ω with D = 0, D_ω = −1, f_nl = μ x² ẋ (μ the speed)."""
+    from rotorgen.runtime.hb_condensed import CondensedLimitCycles
+
+    q, qd, w = ca.SX.sym("q"), ca.SX.sym("qd"), ca.SX.sym("omega")
+    f_nl = ca.Function("van_der_pol", [q, qd, w], [w * q**2 * qd], ["q", "qd", "omega"], ["f"])
+    return CondensedLimitCycles(CondensedHarmonicBalance([[1.0]], [[0.0]], [[1.0]], H, f_nl=f_nl, D_omega=[[-1.0]]))
+
+
+def van_der_pol_reference(mu):
+    """Period, max x and the nontrivial multiplier exp(∮ μ(1 − x²) dt) (Liouville, the trivial one being 1) of the
+    van der Pol cycle by DOP853 at rtol = atol = 1e-13, the period between upward zero crossings after 200 s."""
+    def rhs(t, z):
+        return [z[1], mu * (1 - z[0] ** 2) * z[1] - z[0]]
+
+    def up(t, z):
+        return z[0]
+
+    up.direction = 1
+    sol = solve_ivp(rhs, (0, 200), [2.0, 0.0], method="DOP853", rtol=1e-13, atol=1e-13, events=up, dense_output=True)
+    a, b = sol.t_events[0][-2:]
+    t = np.linspace(a, b, 40001)
+    x = sol.sol(t)[0]
+    return b - a, x.max(), float(np.exp(scipy.integrate.simpson(mu * (1 - x**2), x=t)))
+
+
+def test_van_der_pol_cycle_against_time_integration_and_liouville():
+    """μ = 1: the period 6.6632868593 (DOP853 here; the published value is 6.663286859323), the amplitude and the
+    nontrivial multiplier; the trivial multiplier within 1e-6 of 1."""
+    lc = van_der_pol(25)
+    c = lc.solve(1.0, lc.guess(1.0, 2.0))
+    T, A, mu2 = van_der_pol_reference(1.0)
+    assert abs(c.period - T) <= 1e-10 * T
+    x = c.solution.q(np.linspace(0, c.period, 20001))[0]
+    assert abs(x.max() - A) <= 1e-7 * A
+    assert c.multipliers.shape == (1,) and abs(c.multipliers[0] - mu2) <= 1e-6
+    assert c.trivial_error <= 1e-6 and c.liouville_error <= 1e-5 and c.stable
+    assert abs(c.solution.coefficients[2, 0]) <= 1e-12  # the phase condition: b₁ = 0
+
+
+def test_van_der_pol_branch_in_the_parameter():
+    """Continued in μ from 0.5 to 1.5: the period at the branch's points against DOP853; stable throughout."""
+    lc = van_der_pol(25)
+    start = lc.solve(0.5, lc.guess(1.0, 2.0))
+    br = lc.continuation(start, 1.5, ds=0.05, ds_max=0.2)
+    assert br.status == "completed" and br.lam[-1] >= 1.5 and np.all(br.stable)
+    for i in (len(br.lam) // 2, len(br.lam) - 1):
+        T = van_der_pol_reference(br.lam[i])[0]
+        assert abs(2 * np.pi / br.u[i, -1] - T) <= 1e-9 * T
+
+
+def test_whirl_cycle_of_a_gyroscopic_rotor_against_shooting():
+    """A Jeffcott-like rotor (x, y), anisotropic, with a gyroscopic D_ω, a cross-coupled force that grows with the
+    speed (a seal's) and a nonlinear damping c₃ r² q̇: past its Hopf point a whirl cycle (an ellipse with
+    harmonics), which the condensed harmonic balance must give as runtime/limit_cycles.py's shooting does
+    (period, start point, multipliers)."""
+    from rotorgen.runtime.hb_condensed import CondensedLimitCycles
+    from rotorgen.runtime.limit_cycles import LimitCycles
+
+    M, K, D, g = np.eye(2), np.diag([1.0, 1.2]), 0.04 * np.eye(2), 0.1
+    Dw = np.array([[0.0, g], [-g, 0.0]])
+    kc, c3 = 0.08, 0.2  # cross-coupling kc·p (p the speed), nonlinear damping c₃ r² q̇
+
+    def force(q, qd, p):
+        return ca.vertcat(kc * p * q[1], -kc * p * q[0]) + c3 * (q[0] ** 2 + q[1] ** 2) * qd
+
+    q, qd, w = ca.SX.sym("q", 2), ca.SX.sym("qd", 2), ca.SX.sym("omega")
+    f_nl = ca.Function("seal_like", [q, qd, w], [force(q, qd, w)], ["q", "qd", "omega"], ["f"])
+    lc = CondensedLimitCycles(CondensedHarmonicBalance(M, D, K, 9, f_nl=f_nl, D_omega=Dw))
+    p = 1.5
+    A = np.block([[np.zeros((2, 2)), np.eye(2)], [-(K + kc * p * np.array([[0, 1], [-1, 0]])), -(D + p * Dw)]])
+    ev, vec = np.linalg.eig(A)
+    j = np.argmax(np.where(ev.imag > 0, ev.real, -np.inf))  # the unstable pair, Im λ > 0
+    assert ev[j].real > 0 and ev[j].imag > 0  # the equilibrium is unstable at p: past the Hopf point
+    c = lc.solve(p, lc.guess(ev[j].imag, 0.5, shape=vec[:2, j]))
+    assert np.abs(c.solution.coefficients[1:3]).max() > 0.1  # a cycle, not the equilibrium (Y = 0 solves too)
+    z, P = ca.SX.sym("z", 4), ca.SX.sym("p", 1)
+    zdot = ca.vertcat(z[2:], -ca.mtimes(ca.DM(K), z[:2]) - ca.mtimes(ca.DM(D), z[2:])
+                      - P[0] * ca.mtimes(ca.DM(Dw), z[2:]) - force(z[:2], z[2:], P[0]))
+    sh = LimitCycles(ca.Function("rotor", [z, P], [zdot], ["z", "p"], ["zdot"]), [p], ("speed",), n_steps=200)
+    z0 = np.r_[c.solution.q(0.0)[:, 0], c.solution.q(0.0, 1)[:, 0]]
+    ref = sh.solve(z0, c.period, [p])
+    assert abs(c.period - ref.period) <= 1e-8 * ref.period
+    assert np.abs(z0 - ref.z0).max() <= 1e-7 * np.abs(ref.z0).max()
+    assert matched(c.multipliers, ref.multipliers) <= 1e-5
+    assert c.trivial_error <= 1e-5 and ref.trivial_error <= 1e-5
+
+
+def test_whirl_branch_shrinks_to_the_hopf_point_of_the_equilibrium():
+    """The same rotor continued down in the speed: near a supercritical Hopf point the cycle's amplitude² is linear
+    in p − p_H (normal form) and ω tends to the critical eigenvalue's; p_H, ω_H from the linearisation's
+    eigenvalues (Brent on max Re λ), independent of the harmonic balance."""
+    from scipy.optimize import brentq
+
+    from rotorgen.runtime.hb_condensed import CondensedLimitCycles
+
+    M, K, D, g, kc, c3 = np.eye(2), np.diag([1.0, 1.2]), 0.04 * np.eye(2), 0.1, 0.08, 0.2
+    Dw = np.array([[0.0, g], [-g, 0.0]])
+    q, qd, w = ca.SX.sym("q", 2), ca.SX.sym("qd", 2), ca.SX.sym("omega")
+    f = ca.vertcat(kc * w * q[1], -kc * w * q[0]) + c3 * (q[0] ** 2 + q[1] ** 2) * qd
+    lc = CondensedLimitCycles(CondensedHarmonicBalance(M, D, K, 9, f_nl=ca.Function("seal_like", [q, qd, w], [f],
+                                                                                   ["q", "qd", "omega"], ["f"]),
+                                                       D_omega=Dw))
+
+    def eig(p):
+        A = np.block([[np.zeros((2, 2)), np.eye(2)], [-(K + kc * p * np.array([[0, 1], [-1, 0]])), -(D + p * Dw)]])
+        ev, vec = np.linalg.eig(A)
+        j = np.argmax(np.where(ev.imag > 0, ev.real, -np.inf))
+        return ev[j], vec[:2, j]
+
+    p_h = brentq(lambda p: eig(p)[0].real, 0.1, 1.5, xtol=1e-14)
+    w_h = eig(p_h)[0].imag
+    start = lc.solve(1.5, lc.guess(eig(1.5)[0].imag, 0.5, shape=eig(1.5)[1]))
+    br = lc.continuation(start, p_h + 0.02, ds=0.02, ds_max=0.05)
+    assert br.status == "completed" and np.all(br.stable)
+    amp2 = np.array([(lc.hb.solution(u[:-1], u[-1], speed=p).amplitude[1] ** 2).sum() for u, p in zip(br.u, br.lam)])
+    near = br.lam < p_h + 0.06
+    slope, icpt = np.polyfit(br.lam[near], amp2[near], 1)
+    assert abs(-icpt / slope - p_h) <= 2e-3 * p_h  # amplitude² → 0 at the Hopf point
+    assert abs(br.u[-1, -1] - w_h) <= 2e-3 * w_h
