@@ -183,10 +183,13 @@ def _geometric(factors):
 
 
 def split_trivial(mu):
-    """(trivial, others) of the Floquet multipliers ``mu`` of an autonomous orbit: the one nearest to 1 (the phase
-    shift's) and the rest by decreasing modulus."""
+    """(trivial, others) of the Floquet multipliers ``mu`` of an autonomous orbit: the real one nearest to 1 (the
+    phase shift's; real, as the monodromy is: a complex one nearer to 1 would split its conjugate pair), or the
+    nearest of all if none is real, and the rest by decreasing modulus."""
     mu = np.asarray(mu, complex)
-    k = int(np.argmin(np.abs(mu - 1)))
+    real = np.abs(mu.imag) <= 1e-12 * np.maximum(1.0, np.abs(mu))
+    distance = np.abs(mu - 1)
+    k = int(np.argmin(np.where(real, distance, np.inf))) if np.any(real) else int(np.argmin(distance))
     rest = np.delete(mu, k)
     return mu[k], rest[np.argsort(-np.abs(rest), kind="stable")]
 
