@@ -429,3 +429,70 @@ def save_branch(rhb: RotorHB, branch: RotorHBBranch, path, amplitude: Optional[B
     variables = {k: v for k, v in variables.items() if not empty.intersection(v[0])}
     write_netcdf(path, "speed_continuation_hb", rhb.rotor, {d: n for d, n in dims.items() if d not in empty},
                  variables, attrs)
+
+
+# -- the autonomous rotor's limit cycles (seal whirl) ----------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class RotorCycles:
+    """The autonomous rotor as condensed limit cycles in the speed: ``cycles`` (CondensedLimitCycles, parameter Ω in
+    rad/s), ``auto`` (its :class:`rotorgen.runtime.equilibria.Autonomous`: equilibria, linearisation, Hopf points),
+    ``system`` and the nonlinear coordinates ``S``."""
+
+    cycles: object
+    auto: object
+    system: System
+
+    @property
+    def S(self):
+        return np.asarray(self.system.S)
+
+
+def autonomous_hb(rotor, H: int, bearings: str = "averaged", stiffness_shift=None, n_time: Optional[int] = None,
+                  **autonomous_options) -> RotorCycles:
+    """The rotor without unbalance (:func:`rotorgen.runtime.equilibria.autonomous`: gravity, seals, ball bearings
+    ``"averaged"`` over a ball pass or ``"linear"``) as a condensed harmonic balance of its limit cycles, ω unknown:
+    the seal-whirl cycles born at a Hopf point of the equilibrium.  M, C, K, D_ω = G (the speed Ω the parameter),
+    gravity as the constant force, and f_nl the rest of the autonomous residual on the nonlinear coordinates S
+    (the seals' forces with their inertia, the averaged Hertz contacts); ``stiffness_shift`` as in
+    :func:`harmonic_balance` (default the mean diagonal of K at S)."""
+    from . import equilibria
+    from .hb_condensed import CondensedLimitCycles
+
+    system = rotor.system if isinstance(rotor, RotorForced) else rotor if isinstance(rotor, System) else System(rotor)
+    if int(H) != H or H < 1:
+        raise ModelError(f"H = {H!r}; allowed: an integer >= 1")
+    S = [int(i) for i in system.S]
+    if not S:
+        raise ModelError("autonomous_hb: the rotor has no nonlinear element (seal or ball bearing); its equilibrium "
+                         "and eigenvalues say everything (runtime/equilibria.py)")
+    auto = equilibria.autonomous(system, bearings, **autonomous_options)
+    n, m = system.n, len(S)
+    y, yd, ydd, Om = ca.SX.sym("q", m), ca.SX.sym("qd", m), ca.SX.sym("qdd", m), ca.SX.sym("omega")
+    q, qd, qdd = (ca.SX.zeros(n) for _ in range(3))
+    for k, i in enumerate(S):
+        q[i], qd[i], qdd[i] = y[k], yd[k], ydd[k]
+    linear = (ca.mtimes(ca.DM(system.M), qdd) + ca.mtimes(ca.DM(system.C) + Om * ca.DM(system.G), qd)
+              + ca.mtimes(ca.DM(system.K), q) - ca.DM(system.F_gravity))
+    f_nl = ca.Function("autonomous_nonlinear", [y, yd, ydd, Om], [(auto.residual(q, qd, qdd, Om) - linear)[S]],
+                       ["q", "qd", "qdd", "omega"], ["f"])
+    t, w = ca.SX.sym("t"), ca.SX.sym("omega")
+    gravity = ca.Function("gravity", [t, w], [ca.DM(system.F_gravity)], ["t", "omega"], ["f"])
+    shift = float(np.mean(np.diag(system.K)[S])) if stiffness_shift is None else stiffness_shift
+    hb = CondensedHarmonicBalance(system.M, system.C, system.K, H, f_nl=f_nl, f_ex=gravity, nl_dofs=S,
+                                  D_omega=system.G, n_time=n_time, nonsmooth=auto.note, stiffness_shift=shift)
+    return RotorCycles(CondensedLimitCycles(hb), auto, system)
+
+
+def whirl_cycle(rc: RotorCycles, speed, amplitude: float, tol: float = 1e-10, max_iter: int = 60):
+    """The limit cycle at ``speed`` (rad/s) past a Hopf point, by Newton from the equilibrium plus ``amplitude`` (m)
+    times the critical mode (the eigenpair with the largest growth rate); a CondensedCycle.  Raises
+    ConvergenceError (e.g. Newton back on the equilibrium: a larger amplitude) or EquilibriumError."""
+    from . import equilibria
+
+    qe, _ = equilibria.solve(rc.auto, speed, equilibria.linear_guess(rc.system, speed))
+    lam, vec = equilibria.linearize(rc.auto, qe, speed)
+    j = int(np.argmax(np.where(lam.imag > 0, lam.real, -np.inf)))
+    lc = rc.cycles
+    return lc.solve(speed, lc.guess(lam[j].imag, amplitude, q0=qe, shape=vec[: rc.system.n, j]), tol, max_iter)

@@ -174,3 +174,33 @@ def test_bad_bearing_model():
     system = System(jeffcott())
     with pytest.raises(ValueError, match="bearings = 'cage'"):
         eq.autonomous(system, "cage")
+
+
+def test_seal_whirl_cycle_is_born_at_the_hopf_point(turbocharger):
+    """The autonomous rotor's limit cycles by the condensed harmonic balance (runtime/rotor_hb.autonomous_hb):
+    its split into the linear part and f_nl on the nonlinear coordinates is the autonomous residual itself (at a
+    random state); and at 1 % and 2 % past the Hopf point the whirl cycles' amplitude² and frequency, extrapolated
+    linearly to zero amplitude (Hopf normal form), give the Hopf speed and frequency that the equilibria give
+    (Brent on Re λ, independent of the harmonic balance; measured 6e-4 and 5e-5 relative)."""
+    from rotorgen.runtime.rotor_hb import autonomous_hb, whirl_cycle
+
+    system, result = turbocharger
+    rc = autonomous_hb(system, 5)
+    hb, S, n = rc.cycles.hb, rc.S, system.n
+    rng = np.random.default_rng(1)
+    q, qd, qdd = 1e-5 * rng.normal(size=n), 1e-3 * rng.normal(size=n), 0.1 * rng.normal(size=n)
+    Om = 1000.0
+    r = np.asarray(rc.auto.residual(q, qd, qdd, Om)).ravel()
+    linear = system.M @ qdd + (system.C + Om * system.G) @ qd + system.K @ q - system.F_gravity
+    f = np.zeros(n)
+    f[S] = np.asarray(hb.f_nl(q[S], qd[S], qdd[S], Om)).ravel()
+    assert np.abs(r - (linear + f)).max() <= 1e-9 * np.abs(r).max()
+    hopf = result.hopf[0]
+    cycles = [whirl_cycle(rc, (1 + e) * hopf.speed, 1e-5) for e in (0.01, 0.02)]
+    a2 = [np.sum(c.solution.amplitude[1][S] ** 2) for c in cycles]
+    speeds = [c.speed for c in cycles]
+    zero = speeds[0] - a2[0] * (speeds[1] - speeds[0]) / (a2[1] - a2[0])
+    w = [c.solution.omega for c in cycles]
+    w_h = w[0] - (w[1] - w[0]) * (speeds[0] - hopf.speed) / (speeds[1] - speeds[0])  # ω extrapolated to Ω_H
+    assert abs(zero - hopf.speed) <= 2e-3 * hopf.speed
+    assert abs(w_h - hopf.frequency) <= 3e-4 * hopf.frequency
