@@ -81,19 +81,28 @@ def test_check_by_expression_equality_when_written_by_another_sympy(copy_of_gene
     assert [s.path.name for s in stale] == ["timoshenko_shaft.py"]
 
 
-def test_cli_check_fails_and_names_the_stale_file(copy_of_generated):
+def test_cli_check_fails_and_names_the_stale_file(copy_of_generated, capsys):
+    """`rotorgen derive --check` (the command's main, in this process: a fresh one is the hash-seed test's claim,
+    and here SymPy's cache, warm from the session's derivation, halves the cost) exits 1 naming the stale file."""
+    from rotorgen.runtime.cli import main
+
     (copy_of_generated / "section.py").write_text("# edited by hand\n")
-    result = rotorgen("derive", "--check", "--out", str(copy_of_generated))
-    assert result.returncode == 1
-    assert "section.py" in result.stdout and "stale" in result.stdout
+    assert main(["derive", "--check", "--out", str(copy_of_generated)]) == 1
+    stdout = capsys.readouterr().out
+    assert "section.py" in stdout and "stale" in stdout
 
 
-def test_user_energies_are_derived_into_the_users_folder(tmp_path):
+def test_user_energies_are_derived_into_the_users_folder(tmp_path, capsys):
+    """`rotorgen derive --energies FILE --out DIR` writes the user's element, `--check` then finds it up to date, and
+    the element's stiffness is linear in the preload.  Both commands run in this process (a fresh one is the
+    hash-seed test's claim), the check with SymPy's cache warm from the first: 3 s rather than 7."""
+    from rotorgen.runtime.cli import main
+
     out = tmp_path / "my_elements"
-    result = rotorgen("derive", "--energies", str(PRELOADED), "--out", str(out))
-    assert result.returncode == 0, result.stderr
+    assert main(["derive", "--energies", str(PRELOADED), "--out", str(out)]) == 0
     assert (out / "preloaded_timoshenko_shaft.py").exists()
-    assert rotorgen("derive", "--energies", str(PRELOADED), "--out", str(out), "--check").returncode == 0
+    assert main(["derive", "--energies", str(PRELOADED), "--out", str(out), "--check"]) == 0
+    assert "2 files up to date" in capsys.readouterr().out
     module = emit._load(out / "preloaded_timoshenko_shaft.py")
     # The preload adds to the stiffness, linearly in P (the loaded minus the unloaded matrix).
     args = dict(L=0.1, rho=7800.0, A=3e-4, I_d=7e-9, I_p=1.4e-8, E=2e11, Phi=0.05, g_v=0.0, g_w=0.0)
@@ -104,16 +113,18 @@ def test_user_energies_are_derived_into_the_users_folder(tmp_path):
     np.testing.assert_allclose(k2 - k0, 2 * (k1 - k0), rtol=1e-12, atol=1e-9)
 
 
-def test_bad_energies_files_give_clear_errors(tmp_path):
+def test_bad_energies_files_give_clear_errors(tmp_path, capsys):
+    """Exit status 2 and a message on stderr, from the command's main in this process (no derivation is run)."""
+    from rotorgen.runtime.cli import main
+
     empty = tmp_path / "empty.py"
     empty.write_text("x = 1\n")
-    result = rotorgen("derive", "--energies", str(empty), "--out", str(tmp_path / "o"))
-    assert result.returncode == 2
-    assert "defines no function models()" in result.stderr
-    result = rotorgen("derive", "--energies", str(tmp_path / "absent.py"), "--out", str(tmp_path / "o"))
-    assert result.returncode == 2 and "no such file" in result.stderr
-    result = rotorgen("derive", "--energies", str(PRELOADED))
-    assert result.returncode == 2 and "--out" in result.stderr
+    assert main(["derive", "--energies", str(empty), "--out", str(tmp_path / "o")]) == 2
+    assert "defines no function models()" in capsys.readouterr().err
+    assert main(["derive", "--energies", str(tmp_path / "absent.py"), "--out", str(tmp_path / "o")]) == 2
+    assert "no such file" in capsys.readouterr().err
+    assert main(["derive", "--energies", str(PRELOADED)]) == 2
+    assert "--out" in capsys.readouterr().err
 
 
 def test_non_quadratic_energies_are_refused_with_the_model_named():

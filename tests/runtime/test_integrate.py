@@ -182,17 +182,21 @@ def test_bad_scheme_parameters_are_refused():
 
 
 def test_run_up_agrees_with_radau_on_the_same_equations(system):
-    """A run-up Ω(t) = 200 + 6000 t rad/s over 0.1 s: Newmark and SDIRK against SciPy's Radau (rtol 1e-9) on
-    r(q, q̇, q̈, t) = 0, which carries the Ω̇ terms (K_Omega_dot, the unbalance's −Ω̇ cos φ)."""
+    """A run-up Ω(t) = 200 + 6000 t rad/s over 0.1 s: Newmark and SDIRK against SciPy's Radau (rtol 1e-8) on
+    r(q, q̇, q̈, t) = 0, which carries the Ω̇ terms (K_Omega_dot, the unbalance's −Ω̇ cos φ).  Radau's end state
+    is within 1e-11 of the swing of its rtol-1e-9 run (measured), Newmark's error 1.1e-4 of it, the tolerance 2e-4."""
     import scipy.integrate
+
+    from rotorgen.runtime.compile import BufferedCall
 
     p = [200.0, 6000.0]
     n = system.n
     jac = system.residual_jacobians()["residual_jac_qdd"]
     Minv = np.linalg.inv(np.asarray(jac(np.zeros(n), np.zeros(n), np.zeros(n), 0.0, p)))
+    residual = BufferedCall(system.residual)  # the same function, without DM conversions: some 37,000 calls
 
     def rhs(t, z):
-        r0 = np.asarray(system.residual(z[:n], z[n:], np.zeros(n), t, p)).ravel()
+        r0 = residual(z[:n], z[n:], np.zeros(n), t, p)[0].ravel()
         return np.concatenate([z[n:], -Minv @ r0])
 
     def jacobian(t, z):  # the linear system's exact Jacobian
@@ -200,7 +204,7 @@ def test_run_up_agrees_with_radau_on_the_same_equations(system):
         D = system.C + (p[0] + p[1] * t) * system.G
         return np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ K, -Minv @ D]])
 
-    ref = scipy.integrate.solve_ivp(rhs, (0, 0.1), np.zeros(2 * n), method="Radau", rtol=1e-9, atol=1e-12,
+    ref = scipy.integrate.solve_ivp(rhs, (0, 0.1), np.zeros(2 * n), method="Radau", rtol=1e-8, atol=1e-12,
                                     dense_output=True, jac=jacobian)
     for name, h in (("newmark", 2e-5), ("sdirk", 2e-4)):  # SDIRK4 (order 4) at a ten times longer step
         res = integrate.run(system, integrate.Scheme(name), h=h, t_end=0.1, speed=p[0], acceleration=p[1], block_size=500)

@@ -21,12 +21,6 @@ from test_rotor_periodic import RPM, short_rotor
 SPEED = 3000 / RPM
 
 
-@pytest.fixture(scope="module")
-def shooting():
-    rf = rp.forced_system(short_rotor(), n_steps=128)
-    return rf, rp.periodic_orbit(rf, SPEED)
-
-
 def _relative_orbit_error(rhb, hb_orbit, orbit):
     n = rhb.system.n
     t = np.linspace(0, orbit.period, 101)
@@ -35,9 +29,9 @@ def _relative_orbit_error(rhb, hb_orbit, orbit):
     return float(np.max(np.abs(q_hb - q_sh)) / np.max(np.abs(orbit.z[:, :n])))
 
 
-def test_orbit_converges_in_H_to_the_shooting_orbit(shooting):
+def test_orbit_converges_in_H_to_the_shooting_orbit(short_rotor_shooting):
     """Truncation error falls with H: measured 6e-3 (H = 4), 2.5e-4 (H = 8), 1e-5 (H = 16) of the largest |q|."""
-    rf, orbit = shooting
+    rf, orbit = short_rotor_shooting
     errors = []
     for H in (4, 8, 16):
         rhb = rh.harmonic_balance(rf, H, n_time=256)
@@ -48,15 +42,15 @@ def test_orbit_converges_in_H_to_the_shooting_orbit(shooting):
     assert errors[2] < 5e-5
 
 
-def test_default_start_from_a_transient_reaches_the_same_orbit(shooting):
-    rf, orbit = shooting
+def test_default_start_from_a_transient_reaches_the_same_orbit(short_rotor_shooting):
+    rf, orbit = short_rotor_shooting
     rhb = rh.harmonic_balance(rf, 16, n_time=256)
     sol = rh.hb_orbit(rhb, SPEED, stability=False)  # start: DFT of the last period of a Newmark transient
     assert _relative_orbit_error(rhb, sol, orbit) < 5e-5
 
 
-def test_periodic_orbit_by_method_hb(shooting):
-    rf, orbit = shooting
+def test_periodic_orbit_by_method_hb(short_rotor_shooting):
+    rf, orbit = short_rotor_shooting
     sol = rp.periodic_orbit(rf, SPEED, method="hb", H=16, n_time=256, z0=orbit)
     assert isinstance(sol, rh.HBOrbit) and sol.hill is not None
     assert _relative_orbit_error(rh.harmonic_balance(rf, 16, n_time=256), sol, orbit) < 5e-5
@@ -66,11 +60,11 @@ def test_periodic_orbit_by_method_hb(shooting):
         rp.periodic_orbit(rf, SPEED, method="collocation")
 
 
-def test_hill_multipliers_equal_the_floquet_multipliers_of_shooting(shooting):
+def test_hill_multipliers_equal_the_floquet_multipliers_of_shooting(short_rotor_shooting):
     """With H = 32 and 512 samples (the Hertz stiffness sampled finely enough), Hill's 16 multipliers equal the
     monodromy's to 1e-3 in modulus, and Liouville's sum holds, including the two negative real multipliers whose
     exponents lie on the edge Im λ = ω/2 of Hill's strip (one class each: a ± iω/2)."""
-    rf, orbit = shooting
+    rf, orbit = short_rotor_shooting
     rhb = rh.harmonic_balance(rf, 32, n_time=512)
     sol = rh.hb_orbit(rhb, SPEED, orbit)
     hill = sol.hill
@@ -89,15 +83,22 @@ def fold_problem():
     return rf, lo, hi, rp.periodic_orbit(rf, lo)
 
 
-def test_folds_of_harmonic_balance_are_confirmed_by_shooting(fold_problem):
+@pytest.fixture(scope="module")
+def fold_branch(fold_problem):
+    """(RotorHB, RotorHBBranch): the full harmonic balance (H = 12) continued over the fold problem's speeds
+    without stability, each fold re-examined by shooting; the folds of both tests below."""
+    rf, lo, hi, start = fold_problem
+    rhb = rh.harmonic_balance(rf, 12, n_time=256)
+    return rhb, rh.continue_speed_hb(rhb, (lo, hi), start=start, h0=2e-3, h_max=1e-2, stability=False, confirm=rf,
+                                     window=1e-3)
+
+
+def test_folds_of_harmonic_balance_are_confirmed_by_shooting(fold_branch):
     """Near 8,384 rpm the branch of this rotor folds twice within about 1 rpm (a narrow hysteresis of the
     contact resonance).  Harmonic balance (H = 12) finds both folds, and shooting (32 collocation steps per ball
     pass), continued through them from a point before the first, finds its own within 1e-4 relative (measured
     1.5e-6 and 2.3e-6; 8e-8 with 64 steps)."""
-    rf, lo, hi, start = fold_problem
-    rhb = rh.harmonic_balance(rf, 12, n_time=256)
-    branch = rh.continue_speed_hb(rhb, (lo, hi), start=start, h0=2e-3, h_max=1e-2, stability=False, confirm=rf,
-                                  window=1e-3)
+    rhb, branch = fold_branch
     assert branch.status == "completed" and branch.stable is None
     speeds = sorted(rhb.speed_of(f) * RPM for f in branch.folds)
     assert len(speeds) == 2 and 8383 < speeds[0] < speeds[1] < 8386
@@ -108,13 +109,12 @@ def test_folds_of_harmonic_balance_are_confirmed_by_shooting(fold_problem):
     assert "confirmed by shooting" in branch.nonsmooth
 
 
-def test_condensed_branch_has_the_folds_of_the_full_one_and_the_stability_of_shooting(fold_problem):
+def test_condensed_branch_has_the_folds_of_the_full_one_and_the_stability_of_shooting(fold_problem, fold_branch):
     """The same branch condensed onto the bearing coordinates, with stability from the monodromy along each orbit:
     the folds of the full method (confirmed by shooting above) to 1e-9 relative,
     a multiplier +1 at each, and the stability of shooting's orbits at both ends."""
     rf, lo, hi, start = fold_problem
-    full = rh.continue_speed_hb(rh.harmonic_balance(rf, 12, n_time=256), (lo, hi), start=start, h0=2e-3, h_max=1e-2,
-                                stability=False)
+    _, full = fold_branch
     rhb = rh.harmonic_balance(rf, 12, n_time=256, condensed=True)
     branch = rh.continue_speed_hb(rhb, (lo, hi), start=start, h0=2e-3, h_max=1e-2)
     assert branch.status == "completed"
@@ -132,14 +132,14 @@ def test_condensed_branch_has_the_folds_of_the_full_one_and_the_stability_of_sho
         assert np.min(np.abs(rhb.hb.floquet(f).multipliers - 1)) < 2e-3
 
 
-def test_condensed_form_equals_the_full_one_and_its_multipliers_those_of_shooting(shooting):
+def test_condensed_form_equals_the_full_one_and_its_multipliers_those_of_shooting(short_rotor_shooting):
     """Condensed onto the 4 bearing coordinates (36 unknowns for H = 16 instead of 72), the harmonic balance has the
     same solution as on all 8 coordinates (to round-off), and its monodromy along the orbit (Lawson's RK4) gives
     the Floquet multipliers of shooting.  Both converge to each other as their steps grow (measured, H = 32 and
     512 samples: moduli apart 8.7e-4 at 260 Lawson steps against 128 collocation steps; 4.8e-5 at
     1040 against 512, where shooting at 128 and 512 steps differ by 3.1e-4): the Hertz contact, C¹ only, limits
     both orders."""
-    rf, orbit = shooting
+    rf, orbit = short_rotor_shooting
     full = rh.harmonic_balance(rf, 16, n_time=256)
     cond = rh.harmonic_balance(rf, 16, n_time=256, condensed=True)
     a = rh.hb_orbit(full, SPEED, orbit, stability=False)
@@ -159,8 +159,8 @@ def test_condensed_form_equals_the_full_one_and_its_multipliers_those_of_shootin
     assert f.liouville_error < c.floquet.liouville_error / 100  # ∝ steps⁻⁴: 4× the steps, ~256× smaller
 
 
-def test_bad_inputs_name_the_field(shooting):
-    rf, _ = shooting
+def test_bad_inputs_name_the_field(short_rotor_shooting):
+    rf, _ = short_rotor_shooting
     with pytest.raises(ModelError, match=r"H = 0; allowed: an integer >= 1"):
         rh.harmonic_balance(rf, 0)
     unbalanced = short_rotor((Unbalance(0, 1e-5),))  # common period 10 revolutions: the ball pass is harmonic 31

@@ -41,9 +41,12 @@ def short_rotor(unbalances=()):
 
 
 @pytest.fixture(scope="module")
-def problem():
+def problem(short_rotor_shooting):
+    """The rotor's shooting problem at STEPS collocation steps per ball pass and its orbit at SPEED, Newton started
+    from the 128-step orbit of tests/runtime/conftest.py (two iterations rather than four from a transient; the
+    orbit converges to the same 1e-10 either way)."""
     rf = rp.forced_system(short_rotor(), n_steps=STEPS)
-    return rf, rp.periodic_orbit(rf, SPEED)
+    return rf, rp.periodic_orbit(rf, SPEED, z0=short_rotor_shooting[1].z0)
 
 
 def test_common_period_is_one_ball_pass_without_unbalance_and_ten_revolutions_with_it():
@@ -89,9 +92,10 @@ def test_floquet_stable_where_the_transient_settles_and_liouville(problem):
     assert np.log(np.prod(orbit.multipliers).real) == pytest.approx(trace * orbit.period, rel=1e-9)
 
 
-def test_steps_converge_by_doubling(problem):
+def test_steps_converge_by_doubling(problem, short_rotor_shooting):
     rf, orbit = problem
-    half = rp.periodic_orbit(rp.forced_system(short_rotor(), n_steps=STEPS // 2), SPEED, z0=orbit.z0)
+    half_rf, half = short_rotor_shooting  # tests/runtime/conftest.py
+    assert half_rf.n_steps == STEPS // 2
     n = rf.system.n
     assert np.max(np.abs(half.z0[:n] - orbit.z0[:n])) < 1e-6 * np.max(np.abs(orbit.z0[:n]))
     # the largest |μ| (the stability verdict) to 1e-6; the rest more slowly (4e-4 seen), since the monodromy holds
@@ -100,8 +104,12 @@ def test_steps_converge_by_doubling(problem):
     assert np.max(np.abs(np.abs(half.multipliers) - np.abs(orbit.multipliers))) < 2e-3
 
 
-def test_speed_continuation_with_stability_per_point(problem, tmp_path):
-    rf, orbit = problem
+def test_speed_continuation_with_stability_per_point(short_rotor_shooting, tmp_path):
+    """Continued from 3000 to 3040 rpm, every point stable; each point's orbit recomputed from the branch's unknowns
+    solves the shooting problem and has the branch's multipliers; the branch and an orbit written to netCDF and read
+    back.  These are consistency checks of the continuation, not of the steps: they run on the 128-step problem of
+    the doubling test above, at half the cost of the 256-step one."""
+    rf, orbit = short_rotor_shooting
     top = 3040 / RPM
     branch = rp.continue_speed(rf, (SPEED, top), start=orbit, h0=0.02, h_max=0.02)
     assert branch.status == "completed" and branch.parameter == "speed"
@@ -124,23 +132,33 @@ def test_speed_continuation_with_stability_per_point(problem, tmp_path):
     assert attrs["speed_rad_s"] == pytest.approx(SPEED)
 
 
-def test_unbalance_orbit_over_ten_revolutions():
+def test_unbalance_orbit_over_ten_revolutions(monkeypatch):
     rotor = short_rotor((Unbalance(0, 2e-6),))
     # one segment per revolution: det Φ of one segment stays well above round-off, where the single-shooting
     # Φ of ten revolutions (det about e^-640 here) has lost its small singular values to round-off.  32 steps per
     # ball pass keep the test short: Liouville then holds to 1e-3 relative (1e-9 at 256, test above).
     rf = rp.forced_system(rotor, n_steps=31 * 32, n_segments=10)
+    # The segments' Φ_k are the diagonal blocks of the shooting Jacobian that the orbit's multipliers came from,
+    # its last evaluation (at the converged unknowns): kept here rather than evaluated again (5 s).
+    evaluations, jacobian = [], rf.shooting.evaluate_jacobian
+
+    def recorded(u, p):
+        out = jacobian(u, p)
+        evaluations.append((np.array(u, float).ravel(), np.array(out[1])))
+        return out
+
+    monkeypatch.setattr(rf.shooting, "evaluate_jacobian", recorded)
     orbit = rp.periodic_orbit(rf, SPEED, transient_periods=3, n_samples=101)
     assert orbit.period == pytest.approx(10 * 2 * np.pi / SPEED, rel=1e-14)
     assert orbit.residual < 1e-12 and orbit.stable
-    s = rf.system
+    s, n = rf.system, rf.system.n
     trace = -np.trace(np.linalg.solve(s.M, s.C + SPEED * s.G + 2000.0 * np.diag(np.isin(np.arange(s.n), s.S))))
-    u = rf.shooting.segment_starts(orbit.z0, orbit.p)
-    blocks = rf.shooting.monodromy_from(np.array(rf.shooting.jacobian(u, orbit.p)[1]))[1]
+    u, r_u = evaluations[-1]
+    assert np.array_equal(u[: 2 * n], orbit.z0) and r_u.shape == (10 * 2 * n, 10 * 2 * n)  # z = (q, q̇) per segment
+    blocks = rf.shooting.monodromy_from(r_u)[1]
     log_det = sum(np.linalg.slogdet(B)[1] for B in blocks)  # the multipliers' product underflows: det per segment
     assert log_det == pytest.approx(trace * orbit.period, rel=1e-3) and orbit.diagnostic < 1e-3 * abs(log_det)
     # once per revolution the unbalance and every 10/31 revolution the balls: neither alone repeats the orbit
-    n = rf.system.n
     one_rev = np.argmin(np.abs(orbit.t - orbit.period / 10))
     assert np.max(np.abs(orbit.z[one_rev, :n] - orbit.z0[:n])) > 1e-3 * np.max(np.abs(orbit.z0[:n]))
 

@@ -28,8 +28,11 @@ def system(rotor):
 
 def rhs_for_radau(system, speed):
     """ż = (q̇, q̈) with q̈ from r(q, q̇, q̈, t) = 0 (affine in q̈; the seal's mass depends on q), and its
-    Jacobian, by CasADi's AD of the same residual: (rhs(t, z), jac(t, z)) for solve_ivp."""
+    Jacobian, by CasADi's AD of the same residual: (rhs(t, z), jac(t, z)) for solve_ivp.  The right-hand side,
+    called some 50,000 times, goes through a BufferedCall (the same function, without DM conversions)."""
     import casadi as ca
+
+    from rotorgen.runtime.compile import BufferedCall
 
     n, p = system.n, ca.DM([speed, 0.0])
     z, t = ca.SX.sym("z", 2 * n), ca.SX.sym("t")
@@ -38,18 +41,20 @@ def rhs_for_radau(system, speed):
     J = ca.substitute(ca.jacobian(r, a), a, ca.DM.zeros(n))
     acc = ca.solve(J, -ca.substitute(r, a, ca.DM.zeros(n)))
     f = ca.vertcat(v, acc)
-    F = ca.Function("rhs", [t, z], [f])
-    Jf = ca.Function("rhs_jac", [t, z], [ca.jacobian(f, z)])
-    return (lambda t, z: np.asarray(F(t, z)).ravel()), (lambda t, z: np.asarray(Jf(t, z)))
+    F = BufferedCall(ca.Function("rhs", [t, z], [f], ["t", "z"], ["zdot"]))
+    Jf = ca.Function("rhs_jac", [t, z], [ca.jacobian(f, z)], ["t", "z"], ["zdot_z"])
+    return (lambda t, z: F(t, z)[0].ravel()), (lambda t, z: np.asarray(Jf(t, z)))
 
 
 @pytest.fixture(scope="module")
 def radau_10ms(system):
-    """solve_ivp's Radau IIA (order 5, rtol 1e-10) over 10 ms from the static equilibrium at 1000 rpm."""
+    """solve_ivp's Radau IIA (order 5, rtol 1e-8) over 10 ms from the static equilibrium at 1000 rpm.  Its end
+    state at the discs is within 3e-12 of the disc swing of the run at rtol 1e-10 (measured; three times the steps),
+    far below the 1e-4 of the swing that the test allows and the 4e-8 by which Newmark differs from it."""
     q0 = system.static_equilibrium(SPEED)
     rhs, jac = rhs_for_radau(system, SPEED)
     ref = scipy.integrate.solve_ivp(rhs, (0, 0.01), np.concatenate([q0, np.zeros(system.n)]),
-                                    method="Radau", rtol=1e-10, atol=1e-14, dense_output=True, jac=jac)
+                                    method="Radau", rtol=1e-8, atol=1e-14, dense_output=True, jac=jac)
     assert ref.success
     return q0, ref
 
