@@ -210,17 +210,24 @@ def _load(path):
 
 
 def _same_content(path, expected_text, element):
-    """Exact expression equality of the file's functions with the derivation (other SymPy version)."""
+    """Exact expression equality of the file's functions with the derivation (other SymPy version); a file that does
+    not load or whose functions fail (edited by hand) is not the same."""
     if element is None:
         return False
-    module = _load(path)
+    try:
+        module = _load(path)
+    except Exception:  # noqa: BLE001 - any error of a foreign file means: stale
+        return False
     params = element.model.parameters
     for name, mat in list(element.matrices.items()) + [("F", element.F)]:
         fn = getattr(module, name, None)
         if fn is None:
             return False
         args = params + (TIME_ARGS if name == "F" else ())
-        got = sp.Matrix(fn(*args))
+        try:
+            got = sp.Matrix(fn(*args))
+        except Exception:  # noqa: BLE001
+            return False
         if got.shape != mat.shape or any(sp.cancel(a - b) != 0 for a, b in zip(got, mat)):
             return False
     digest = re.search(r"energies sha256 (\w+)", expected_text).group(1)

@@ -56,6 +56,15 @@ from .continuation import split_trivial
 from .hb_structured import _full
 
 
+#: With the default Lawson steps, _monodromy doubles them while Liouville's check |ln |det Φ| − ∮ tr A dt| is above
+#: LIOUVILLE_TOL·max(1, |∮ tr A dt|), at most MAX_STEP_DOUBLINGS times.  Relative, since ln det Φ sums the logarithms
+#: of every multiplier, heavily damped ones included: the 40-state chain of the AUTO benchmark has ∮ tr A dt from
+#: −1000 to −3000 and errors up to 2e-5 at its 152 steps (1.2e-8 relative, multipliers to 5e-6: never doubled); the
+#: turbocharger's whirl cycle needs two doublings.
+LIOUVILLE_TOL = 1e-6
+MAX_STEP_DOUBLINGS = 3
+
+
 def _dense(f):
     """``f`` with every output stored dense (for :class:`rotorgen.runtime.compile.BufferedCall`)."""
     ins = [f.sx_in(i) if f.is_a("SXFunction") else f.mx_in(i) for i in range(f.n_in())]
@@ -179,7 +188,7 @@ class CondensedHarmonicBalance:
         gives the multipliers of the 40-state Duffing chain of benchmarks/continuation_vs_auto.py (H = 9) to 4e-6
         (error ∝ steps⁻⁴; Liouville's check tells; the steps cost little beside the rest of a point), and at least
         4 T ω_nl, ω_nl = max over the orbit of √ρ(S M⁻¹Sᵀ J_q) + ρ(S M⁻¹Sᵀ J_q̇), the fastest rate the nonlinear
-        forces add (a stiff Hertz contact)
+        forces add (a stiff Hertz contact); then doubled while Liouville's check is above LIOUVILLE_TOL (relative)
 
     Attributes
     ----------
@@ -539,21 +548,37 @@ class CondensedHarmonicBalance:
         """(Φ, Ξ, steps, ln |det Φ|, ∮ tr A dt): the monodromy by Lawson's RK4 (module docstring), computed in the
         modal coordinates ξ = V⁻¹x of A₀, where e^{A₀h} is the diagonal e^{Λh} and a step costs O(m n²):
         ξ_{j+1} = e^{Λh} ξ_j + Ũ V_j ξ_j (the product by :func:`_product`); Ξ is the monodromy in the real modal
-        coordinates Tξ (Re, Im of each conjugate pair), Φ = Q Ξ Q⁻¹ with Q = V T⁻¹."""
-        m = self.m
+        coordinates Tξ (Re, Im of each conjugate pair), Φ = Q Ξ Q⁻¹ with Q = V T⁻¹.
+
+        With the default steps (``steps`` and ``floquet_steps`` None) the steps are doubled, up to
+        ``MAX_STEP_DOUBLINGS`` times, while Liouville's check |ln |det Φ| − ∮ tr A dt| exceeds
+        ``LIOUVILLE_TOL``·max(1, |∮ tr A dt|): the rate rule of the class docstring can be short where the forces
+        vary fast (the turbocharger's whirl cycle: 6e-3 at its steps, 9e-6 at four times as many)."""
         omega = float(omega)
         T = 2 * np.pi / omega
         speed = omega if speed is None else float(speed)
         md = self._state_modes(speed)
-        G, lam, V, Vinv, U, W, WU = (md[k] for k in ("G", "lam", "V", "Vinv", "U", "W", "WU"))
         s = int(steps or self.floquet_steps or max(8 * self.nh, 64))
         Jq, Jqd, Jqdd = self._stage_jacobians(Y, omega, s, speed)
-        if not (steps or self.floquet_steps):  # the default: enough steps for the contact's rate too
-            need = int(np.ceil(4 * T * self._rate(Jq, Jqd, G)))
-            if need > s:
-                s = need
-                Jq, Jqd, Jqdd = self._stage_jacobians(Y, omega, s, speed)
-        h = T / s
+        if steps or self.floquet_steps:
+            return self._lawson(omega, speed, md, s, Jq, Jqd, Jqdd)
+        need = int(np.ceil(4 * T * self._rate(Jq, Jqd, md["G"])))  # enough steps for the contact's rate too
+        if need > s:
+            s = need
+            Jq, Jqd, Jqdd = self._stage_jacobians(Y, omega, s, speed)
+        out = self._lawson(omega, speed, md, s, Jq, Jqd, Jqdd)
+        for _ in range(MAX_STEP_DOUBLINGS):
+            if abs(out[3] - out[4]) <= LIOUVILLE_TOL * max(1.0, abs(out[4])):
+                break
+            s *= 2
+            out = self._lawson(omega, speed, md, s, *self._stage_jacobians(Y, omega, s, speed))
+        return out
+
+    def _lawson(self, omega, speed, md, s, Jq, Jqd, Jqdd):
+        """_monodromy's result for ``s`` steps from the stage Jacobians (2s+1, m, m) at the RK4 stage times."""
+        m = self.m
+        G, lam, U, W, WU = (md[k] for k in ("G", "lam", "U", "W", "WU"))
+        h = 2 * np.pi / omega / s
         Jhat = np.linalg.solve(np.eye(m) + Jqdd @ G, np.concatenate([Jq, Jqd, Jqdd], axis=2))  # (2s+1, m, 3m)
         trace = md["trace"] + np.trace(Jhat @ WU, axis1=1, axis2=2).real
         e1 = np.exp(lam * (h / 2))
@@ -561,6 +586,7 @@ class CondensedHarmonicBalance:
         U1, U2 = e1[:, None] * U, e2[:, None] * U
         WE1, WE2, WU1 = W * e1, W * e2, W @ U1
         J0, Jh, J1 = Jhat[0:-1:2], Jhat[1::2], Jhat[2::2]  # the stage Jacobians of the s steps
+
         def times(J, X):  # J (s, m, 3m) @ X (3m, N) as one product
             return (J.reshape(-1, 3 * m) @ X).reshape(s, m, -1)
 
@@ -574,8 +600,8 @@ class CondensedHarmonicBalance:
         Xi = _product(e2, Ut, Vt, md["pairs"])  # the monodromy in the real modal coordinates T ξ (or in ξ)
         Mono = (md["Q"] @ Xi @ md["Qinv"]).real
         if not np.all(np.isfinite(Mono)):
-            raise ConvergenceError(f"condensed harmonic balance at ω = {omega:.8g} rad/s: the monodromy matrix is not "
-                                   f"finite with {s} Lawson steps; take more floquet_steps")
+            raise ConvergenceError(f"condensed harmonic balance at ω = {omega:.8g} rad/s (speed {speed:.8g}): the "
+                                   f"monodromy matrix is not finite with {s} Lawson steps; take more floquet_steps")
         # ln det of each step's map by the determinant lemma: det(e^{Λh} + Ut Vt_j) = e^{tr Λh} det(I + Vt_j e^{−Λh} Ut)
         small = np.eye(3 * m) + Vt @ (Ut / e2[:, None])
         log_det = float(np.sum(lam.real) * h * s + np.sum(np.log(np.abs(np.linalg.det(small)))))
@@ -633,7 +659,8 @@ class CondensedCycle:
     ----------
     solution : the HBSolution (all n coordinates; its ``omega`` the cycle's angular frequency, rad/s)
     speed : the parameter value (the factor of D_ω and f_nl's ``omega`` input)
-    multipliers : the 2n − 1 nontrivial Floquet multipliers by decreasing modulus
+    multipliers : the 2n − 1 nontrivial Floquet multipliers by decreasing modulus (None, and the next four, when
+        stability was not asked for)
     trivial : the multiplier taken as the trivial one (nearest to 1); ``trivial_error`` = |trivial − 1|, the
         accuracy diagnostic of an autonomous orbit, with ``liouville_error`` (FloquetResult's)
     stable : all nontrivial |μ| < 1
@@ -714,8 +741,8 @@ class CondensedLimitCycles:
         Y[1], Y[2] = amplitude * s.real, -amplitude * s.imag  # Re(s e^{iωt}) = Re s cos ωt − Im s sin ωt
         return np.append(Y.ravel(), float(omega))
 
-    def solve(self, speed, u0, tol=1e-12, max_iter=40) -> CondensedCycle:
-        """Newton on G(u, speed) = 0 from ``u0`` = (Y, ω); a CondensedCycle (its multipliers computed)."""
+    def solve(self, speed, u0, tol=1e-12, max_iter=40, stability=True) -> CondensedCycle:
+        """Newton on G(u, speed) = 0 from ``u0`` = (Y, ω); a CondensedCycle, with its multipliers if ``stability``."""
         u = np.asarray(u0, float).ravel()
         if u.size != self.N:
             raise ModelError(f"condensed limit cycles: u0 has {u.size} entries; allowed is N + 1 = {self.N} "
@@ -726,13 +753,16 @@ class CondensedLimitCycles:
             raise ConvergenceError(f"condensed limit cycle at speed {float(speed):.8g}: Newton converged to the "
                                    "equilibrium (every harmonic zero, which solves the autonomous balance for any ω), "
                                    "not to a cycle; start from a larger amplitude, or from a settled transient")
-        return self.cycle(u, speed)
+        return self.cycle(u, speed, stability=stability)
 
-    def cycle(self, u, speed, steps=None) -> CondensedCycle:
-        """The CondensedCycle of the unknowns ``u`` at ``speed`` (no solve)."""
+    def cycle(self, u, speed, steps=None, stability=True) -> CondensedCycle:
+        """The CondensedCycle of the unknowns ``u`` at ``speed`` (no solve); ``steps`` Lawson steps (default: the
+        class's rule)."""
         u = np.asarray(u, float).ravel()
         hb = self.hb
         sol = hb.solution(u[:-1], u[-1], speed=speed)
+        if not stability:
+            return CondensedCycle(sol, float(speed), None, None, None, None, None)
         Mono, Xi, s, log_det, ref = hb._monodromy(u[:-1], u[-1], steps, speed)
         trivial, rest = split_trivial(np.linalg.eigvals(Xi))
         return CondensedCycle(sol, float(speed), rest, complex(trivial), float(abs(trivial - 1)),

@@ -245,7 +245,9 @@ def rotor_limit_cycles(system, bearings: str = "averaged", n_steps: int = 200, d
 
     Cost, measured on the bundled turbocharger (40 states, 100 steps): about 16 s per Newton iteration on a loaded
     2-core machine, and from the Hopf guess of :func:`from_hopf` at 1.01 Ω_H (ε = 1e-6 m) Newton did not converge
-    in 40 iterations; the seal-whirl limit cycle of that rotor is not yet computed.
+    in 40 iterations.  The condensed harmonic balance (:func:`rotorgen.runtime.rotor_hb.whirl_cycle`) finds the
+    seal-whirl cycle in about a second; started from it at 5,800 rpm, this shooting converges (200 steps, 160 s)
+    to the same period within 4e-8.
     """
     from . import equilibria
 

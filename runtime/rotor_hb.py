@@ -485,9 +485,11 @@ def autonomous_hb(rotor, H: int, bearings: str = "averaged", stiffness_shift=Non
     return RotorCycles(CondensedLimitCycles(hb), auto, system)
 
 
-def whirl_cycle(rc: RotorCycles, speed, amplitude: float, tol: float = 1e-10, max_iter: int = 60):
+def whirl_cycle(rc: RotorCycles, speed, amplitude: float, tol: float = 1e-10, max_iter: int = 60,
+                stability: bool = True):
     """The limit cycle at ``speed`` (rad/s) past a Hopf point, by Newton from the equilibrium plus ``amplitude`` (m)
-    times the critical mode (the eigenpair with the largest growth rate); a CondensedCycle.  Raises
+    times the critical mode (the eigenpair with the largest growth rate); a CondensedCycle (with its multipliers if
+    ``stability``: seconds on the turbocharger, whose averaged contacts make the Lawson steps many).  Raises
     ConvergenceError (e.g. Newton back on the equilibrium: a larger amplitude) or EquilibriumError."""
     from . import equilibria
 
@@ -495,4 +497,5 @@ def whirl_cycle(rc: RotorCycles, speed, amplitude: float, tol: float = 1e-10, ma
     lam, vec = equilibria.linearize(rc.auto, qe, speed)
     j = int(np.argmax(np.where(lam.imag > 0, lam.real, -np.inf)))
     lc = rc.cycles
-    return lc.solve(speed, lc.guess(lam[j].imag, amplitude, q0=qe, shape=vec[: rc.system.n, j]), tol, max_iter)
+    return lc.solve(speed, lc.guess(lam[j].imag, amplitude, q0=qe, shape=vec[: rc.system.n, j]), tol, max_iter,
+                    stability)

@@ -79,6 +79,10 @@ def test_check_by_expression_equality_when_written_by_another_sympy(copy_of_gene
     shaft.write_text(text.replace("(0, 0, x7)", "(0, 0, 2*x7)"))
     stale = emit.check(copy_of_generated, builtin_files, builtin_elements)
     assert [s.path.name for s in stale] == ["timoshenko_shaft.py"]
+    # edited by hand into a file that fails when its functions run (an undefined name): stale, not a crash
+    shaft.write_text(text.replace("(0, 0, x7)", "(0, 0, undefined_name)"))
+    stale = emit.check(copy_of_generated, builtin_files, builtin_elements)
+    assert [s.path.name for s in stale] == ["timoshenko_shaft.py"]
 
 
 def test_cli_check_fails_and_names_the_stale_file(copy_of_generated, capsys):

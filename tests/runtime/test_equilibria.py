@@ -196,7 +196,7 @@ def test_seal_whirl_cycle_is_born_at_the_hopf_point(turbocharger):
     f[S] = np.asarray(hb.f_nl(q[S], qd[S], qdd[S], Om)).ravel()
     assert np.abs(r - (linear + f)).max() <= 1e-9 * np.abs(r).max()
     hopf = result.hopf[0]
-    cycles = [whirl_cycle(rc, (1 + e) * hopf.speed, 1e-5) for e in (0.01, 0.02)]
+    cycles = [whirl_cycle(rc, (1 + e) * hopf.speed, 1e-5, stability=False) for e in (0.01, 0.02)]
     a2 = [np.sum(c.solution.amplitude[1][S] ** 2) for c in cycles]
     speeds = [c.speed for c in cycles]
     zero = speeds[0] - a2[0] * (speeds[1] - speeds[0]) / (a2[1] - a2[0])

@@ -172,6 +172,24 @@ def test_duffing_multipliers_against_variational_equations_and_liouville(Omega, 
     assert fr.stable == bool(np.all(np.abs(ref) < 1))
 
 
+def test_default_steps_double_while_liouvilles_check_fails(monkeypatch):
+    """With the default steps the monodromy doubles them while |ln det Φ − ∮ tr A dt| > LIOUVILLE_TOL·max(1, |∮|),
+    at most MAX_STEP_DOUBLINGS times: none on the Duffing orbit at the module's tolerance, all at an unreachable one;
+    explicit steps are taken as given."""
+    import rotorgen.runtime.hb_condensed as hc
+
+    hb = duffing(9)
+    a = closed_form_amplitudes(1.15)[-1]
+    s = hb.solve(1.15, np.r_[0.0, closed_form_coefficients(1.15, a), np.zeros(16)])
+    base = hb.floquet(s)
+    assert base.liouville_error <= hc.LIOUVILLE_TOL * max(1.0, abs(base.liouville_reference))
+    monkeypatch.setattr(hc, "LIOUVILLE_TOL", 1e-300)
+    doubled = hb.floquet(s)
+    assert doubled.steps == base.steps * 2 ** hc.MAX_STEP_DOUBLINGS
+    assert doubled.liouville_error < base.liouville_error  # ∝ steps⁻⁴
+    assert hb.floquet(s, base.steps).steps == base.steps
+
+
 def test_lawson_steps_converge_at_fourth_order():
     hb = duffing(9)
     Omega = 1.15
