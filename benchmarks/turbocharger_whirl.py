@@ -56,12 +56,10 @@ def main():
     speed = START_RPM / RPM
     t0 = time.perf_counter()
     c = whirl_cycle(rc, speed, 1e-5)
-    hb = rc.cycles.hb
-    steps = hb._monodromy(hb.unknowns(c.solution), c.solution.omega, None, speed)[2]
     print(f"\nwhirl cycle at {START_RPM:.0f} rpm, H = 9 ({time.perf_counter() - t0:.1f} s): "
           f"{c.solution.omega / 2 / np.pi:.4f} Hz ({c.solution.omega / speed:.4f} × the speed)")
     print(f"  first-harmonic amplitudes (µm): {amplitudes(rc, c.solution)}")
-    print(f"  largest nontrivial |μ| {np.abs(c.multipliers).max():.5f}, stable {c.stable}; {steps} Lawson steps, "
+    print(f"  largest nontrivial |μ| {np.abs(c.multipliers).max():.5f}, stable {c.stable}; {c.steps} Lawson steps, "
           f"Liouville error {c.liouville_error:.1e}, trivial multiplier {c.trivial_error:.1e} from 1")
     print(f"  the five largest: {np.round(c.multipliers[:5], 5)}")
 

@@ -409,13 +409,19 @@ class CondensedHarmonicBalance:
 
     def evaluate(self, Y, omega):
         """(R (N,), ∂R/∂Y (N, N), ∂R/∂ω (N,)) at (Y, ω)."""
-        omega = float(omega)
-        L = self._linear(omega)
-        F, dF, dFw, _ = self._forces(Y, omega, True)
+        return self._evaluate(Y, float(omega))[:3]
+
+    def _evaluate(self, Y, omega, speed=None):
+        """R, ∂R/∂Y, ∂R/∂ω and, with a ``speed`` apart from ω (:meth:`_linear`), ∂R/∂speed (else None)."""
+        L = self._linear(omega, speed)
+        F, dF, dFw, dFs = self._forces(Y, omega, True, speed)
         R = self._R(Y, L, F)
         J = np.eye(self.N) + self._apply(L["Hc"], dF.reshape(self.nh, self.m, self.N)).reshape(self.N, self.N)
         Jw = self._apply(L["dHc"], F) + self._apply(L["Hc"], dFw) - self._real(L["dYex"])
-        return R.ravel(), J, Jw.ravel()
+        if speed is None:
+            return R.ravel(), J, Jw.ravel(), None
+        Js = self._apply(L["sHc"], F) + self._apply(L["Hc"], dFs) - self._real(L["sYex"])
+        return R.ravel(), J, Jw.ravel(), Js.ravel()
 
     def jacobian(self, Y, omega):
         """(∂R/∂Y (N, N), ∂R/∂ω (N,)), the signature of HarmonicBalance.jacobian."""
@@ -664,6 +670,7 @@ class CondensedCycle:
     trivial : the multiplier taken as the trivial one (nearest to 1); ``trivial_error`` = |trivial − 1|, the
         accuracy diagnostic of an autonomous orbit, with ``liouville_error`` (FloquetResult's)
     stable : all nontrivial |μ| < 1
+    steps : the Lawson steps the monodromy took
     """
 
     solution: HBSolution
@@ -673,6 +680,7 @@ class CondensedCycle:
     trivial_error: float
     liouville_error: float
     stable: bool
+    steps: int = 0
 
     @property
     def period(self):
@@ -711,12 +719,7 @@ class CondensedLimitCycles:
         if not omega > 0:
             raise ConvergenceError(f"condensed limit cycle at speed {speed:.8g}: ω = {omega:.6g} rad/s; the cycle's "
                                    "frequency must stay > 0 (a guess too far from a cycle?)")
-        L = hb._linear(omega, speed)
-        F, dF, dFw, dFs = hb._forces(Y, omega, True, speed)
-        R = hb._R(Y, L, F).ravel()
-        J = np.eye(hb.N) + hb._apply(L["Hc"], dF.reshape(hb.nh, hb.m, hb.N)).reshape(hb.N, hb.N)
-        Jw = (hb._apply(L["dHc"], F) + hb._apply(L["Hc"], dFw) - hb._real(L["dYex"])).ravel()
-        Js = (hb._apply(L["sHc"], F) + hb._apply(L["Hc"], dFs) - hb._real(L["sYex"])).ravel()
+        R, J, Jw, Js = hb._evaluate(Y, omega, speed)
         G = np.append(R, Y[self.phase])
         Gu = np.zeros((self.N, self.N))
         Gu[:-1, :-1], Gu[:-1, -1], Gu[-1, self.phase] = J, Jw, 1.0
@@ -766,7 +769,7 @@ class CondensedLimitCycles:
         Mono, Xi, s, log_det, ref = hb._monodromy(u[:-1], u[-1], steps, speed)
         trivial, rest = split_trivial(np.linalg.eigvals(Xi))
         return CondensedCycle(sol, float(speed), rest, complex(trivial), float(abs(trivial - 1)),
-                              abs(log_det - ref), bool(np.all(np.abs(rest) < 1)))
+                              abs(log_det - ref), bool(np.all(np.abs(rest) < 1)), s)
 
     def zero_problem(self, stability=True):
         """G(u, speed) = 0 as a ZeroProblem in λ = speed; its monodromy the nontrivial multipliers (real form)."""
