@@ -71,6 +71,7 @@ def build_parser():
         ("unbalance", "steady-state unbalance response (Bode) and orbit ellipses over speed", "add_unbalance"),
         ("transient", "nonlinear time integration (seals, ball bearings): histories, orbits, phase planes, spectrum", "add_transient"),
         ("continue", "periodic orbits continued in speed by shooting, Floquet stability, folds and bifurcations", "add_continue"),
+        ("whirl", "seal-whirl limit cycles past the Hopf point, continued in speed by harmonic balance, with stability", "add_whirl"),
         ("sweep", "transients over speeds or Monte Carlo draws, on local processes or a Dask cluster, resumable", "add_sweep"),
     ):
         p = sub.add_parser(name, help=help_, description=help_[0].upper() + help_[1:] + ". Without a model file: the bundled turbocharger (examples/turbocharger.toml).")

@@ -206,12 +206,19 @@ def _default_nodes(rotor, text):
 
 
 def _guard(run):
+    """Bad input (ModelError, ValueError) exits 2 with its message; a numerical failure (a Newton solve, an
+    equilibrium or a continuation that did not converge) exits 1 with its message (what, where, how far)."""
+    from .errors import ContinuationError, ConvergenceError, EquilibriumError, EvaluationFailure
+
     def wrapped(args):
         try:
             return run(args)
         except (ModelError, ValueError) as exc:
             print(f"rotorgen {args.command}: error: {exc}", file=sys.stderr)
             return 2
+        except (ConvergenceError, EquilibriumError, ContinuationError, EvaluationFailure) as exc:
+            print(f"rotorgen {args.command}: failed: {exc}", file=sys.stderr)
+            return 1
     return wrapped
 
 
@@ -452,6 +459,21 @@ def add_continue(p):
                         "by its receptances), stability from the monodromy along each orbit instead of Hill's method")
 
 
+def add_whirl(p):
+    add_common(p)
+    p.add_argument("--min-rpm", type=float, default=None,
+                   help="start speed (rpm), past the Hopf point of the seal whirl (default: 1.04 × that speed)")
+    p.add_argument("--max-rpm", type=float, default=15000.0, help="end speed (rpm), default 15000")
+    p.add_argument("--harmonics", type=int, default=5, help="harmonics of the whirl frequency (default 5; check by raising it)")
+    p.add_argument("--amplitude", type=float, default=1e-5,
+                   help="amplitude (m) of the critical mode in the start guess, default 1e-5")
+    p.add_argument("--step", type=float, default=60.0, help="largest continuation step in speed (rad/s), default 60")
+    p.add_argument("--max-points", type=int, default=40, help="most points on the branch (default 40)")
+    p.add_argument("--node", type=int, default=None, help="node of the amplitude (default: the first seal's)")
+    p.add_argument("--bearings", choices=("averaged", "linear"), default="averaged",
+                   help="ball bearings: Hertz force averaged over a ball pass (default) or their linear stiffness")
+
+
 class _PointReport:
     """Progress of a continuation on stderr: point, speed, step, elapsed time."""
 
@@ -511,6 +533,98 @@ def continue_command(args):
     lines += [f"  {p['speed_rpm']:9.1f} rpm  max |mu| {p['max_multiplier_modulus']:.6f}  {'stable  ' if p['stable'] else 'unstable'}  "
               f"{amp.label} {p['amplitude_m'] * 1e6:.3f} um" for p in points]
     lines += [f"  {s.kind} at {s.lam * RPM:.1f} rpm" for s in branch.special]
+    job.finish(lines)
+    return 0 if branch.status == "completed" else 1
+
+
+@_guard
+def whirl_command(args):
+    """The seal-whirl limit cycles of the balanced rotor past the Hopf point of its equilibrium, continued in speed by
+    the condensed harmonic balance, with Floquet stability per point (rotor_hb.autonomous_hb)."""
+    from dataclasses import replace
+
+    from . import equilibria
+    from . import rotor_hb as rh
+    from .errors import ConvergenceError
+    from .rotor_periodic import BranchMeasure
+    from .system import System
+
+    job = _Job(args)
+    system = System(replace(job.rotor, unbalances=()))
+    if not system.rotor.seals:
+        raise ModelError("whirl: the rotor has no seal; the whirl cycles start at a Hopf point of a seal's cross-coupling")
+    node = args.node if args.node is not None else system.rotor.seals[0].node
+    top = args.max_rpm / RPM
+    rc = rh.autonomous_hb(system, args.harmonics, args.bearings)
+    eq = equilibria.equilibria(rc.auto, np.linspace(500 / RPM, top, 40), equilibria.linear_guess(system))
+    hopf = [h for h in eq.hopf if h.unstable_above]
+    if not hopf:
+        raise ModelError(f"whirl: the equilibrium has no Hopf point below --max-rpm {args.max_rpm:g} (stable throughout, "
+                         "or unstable from the start); allowed: a speed range with one")
+    start_speed = args.min_rpm / RPM if args.min_rpm is not None else 1.04 * hopf[0].speed
+    if not hopf[0].speed < start_speed < top:
+        raise ModelError(f"whirl: --min-rpm {start_speed * RPM:g} must lie between the Hopf point "
+                         f"({hopf[0].speed * RPM:.0f} rpm) and --max-rpm {args.max_rpm:g}")
+    print(f"whirl: Hopf point at {hopf[0].speed * RPM:.1f} rpm ({hopf[0].frequency_hz:.3f} Hz, {hopf[0].whirl}); "
+          f"cycle at {start_speed * RPM:.0f} rpm, H = {args.harmonics}, {rc.cycles.N} unknowns", file=sys.stderr, flush=True)
+    try:
+        start = rh.whirl_cycle(rc, start_speed, args.amplitude)
+    except ConvergenceError as exc:
+        raise ConvergenceError(f"no whirl cycle found at {start_speed * RPM:.0f} rpm from the critical mode at "
+                               f"--amplitude {args.amplitude:g} m ({exc}); try another --amplitude or --min-rpm") from exc
+    branch = rc.cycles.continuation(start, top, ds=min(5.0, args.step), ds_max=args.step, max_points=args.max_points,
+                                    progress=_PointReport("whirl"))
+    hb, dof = rc.cycles.hb, 4 * node
+    t = np.linspace(0, 1, 257)
+
+    def ptp(u, speed):
+        sol = hb.solution(u[:-1], u[-1], speed=speed)
+        return float(np.ptp(sol.q(t * sol.period)[dof]))
+
+    amp = BranchMeasure(np.array([ptp(u, p) for u, p in zip(branch.u, branch.lam)]),
+                        np.array([ptp(sp.u, sp.lam) for sp in branch.special]), f"peak-to-peak v, node {node}", node, "v",
+                        "peak_to_peak")
+    from .results_io import write_netcdf
+
+    sp = branch.special
+    write_netcdf(job.file("whirl.nc"), "whirl_cycles", system.rotor,
+                 {"point": len(branch.lam), "unknown": rc.cycles.N, "multiplier": branch.spectrum.shape[1],
+                  "special": len(sp)},
+                 {"speed": (("point",), branch.lam, {"units": "rad/s"}),
+                  "whirl_frequency": (("point",), branch.u[:, -1], {"units": "rad/s"}),
+                  "unknowns": (("point", "unknown"), branch.u,
+                               {"long_name": "Fourier coefficients of the nonlinear coordinates (harmonic-major), then the "
+                                             "whirl frequency (rad/s)"}),
+                  "multiplier": (("point", "multiplier"), branch.spectrum,
+                                 {"long_name": "nontrivial Floquet multipliers, by decreasing modulus"}),
+                  "stable": (("point",), branch.stable.astype(np.int32),
+                             {"flag_values": np.array([0, 1], np.int32), "flag_meanings": "unstable stable"}),
+                  "amplitude": (("point",), amp.values, {"units": "m", "long_name": amp.label}),
+                  "special_speed": (("special",), np.array([s.lam for s in sp], float), {"units": "rad/s"})},
+                 {"status": branch.status, "message": branch.message, "nonsmooth": branch.nonsmooth,
+                  "special_kinds": " ".join(s.kind for s in sp), "hopf_speed_rad_s": hopf[0].speed,
+                  "harmonics": args.harmonics, "nl_dofs": " ".join(str(i) for i in rc.S)})
+    job.plot("whirl.png", "branch_plot", branch, amp, module="plots_continuation",
+             title=f"seal-whirl limit cycles, H = {args.harmonics} (Hopf point {hopf[0].speed * RPM:,.0f} rpm)")
+    points = [{"speed_rpm": float(p * RPM), "whirl_frequency_hz": float(u[-1] / (2 * np.pi)), "stable": bool(st),
+               "max_multiplier_modulus": float(np.abs(mu).max()), "amplitude_m": float(a)}
+              for p, u, st, mu, a in zip(branch.lam, branch.u, branch.stable, branch.spectrum, amp.values)]
+    job.summary["whirl"] = {
+        "hopf_speed_rpm": hopf[0].speed * RPM, "hopf_frequency_hz": hopf[0].frequency_hz, "whirl": hopf[0].whirl,
+        "harmonics": args.harmonics, "bearings": args.bearings, "node": node, "amplitude": amp.label,
+        "status": branch.status, "message": branch.message, "nonsmooth": branch.nonsmooth,
+        "start": {"trivial_multiplier_error": start.trivial_error, "liouville_error": start.liouville_error,
+                  "lawson_steps": start.steps},
+        "points": points, "special": [{"kind": s.kind, "speed_rpm": float(s.lam * RPM)} for s in sp],
+    }
+    lines = [f"seal-whirl limit cycles (condensed harmonic balance, H = {args.harmonics}) from {start_speed * RPM:.0f} to "
+             f"{args.max_rpm:g} rpm: {branch.status} ({branch.message})",
+             f"  Hopf point of the equilibrium {hopf[0].speed * RPM:.1f} rpm, {hopf[0].frequency_hz:.3f} Hz, "
+             f"{hopf[0].whirl}; {branch.nonsmooth}",
+             f"  start: trivial multiplier {start.trivial_error:.1e} from 1, Liouville {start.liouville_error:.1e}"]
+    lines += [f"  {p['speed_rpm']:9.1f} rpm  {p['whirl_frequency_hz']:8.3f} Hz  max |mu| {p['max_multiplier_modulus']:.6f}  "
+              f"{'stable  ' if p['stable'] else 'unstable'}  {amp.label} {p['amplitude_m'] * 1e6:.3f} um" for p in points]
+    lines += [f"  {s.kind} at {s.lam * RPM:.1f} rpm (not confirmed by shooting)" for s in sp]
     job.finish(lines)
     return 0 if branch.status == "completed" else 1
 

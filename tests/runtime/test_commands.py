@@ -99,3 +99,30 @@ def test_stability_map_plot_marks_the_hopf_points(tmp_path):
     texts = [t.get_text() for t in fig.axes[0].texts]
     assert len(texts) == len(eq.hopf) and all(plots.rpm_text(h.speed) in t for h, t in zip(eq.hopf, texts))
     assert (tmp_path / "stability.png").stat().st_size > 10_000
+
+
+def test_whirl_command_continues_the_seal_whirl_cycle_with_files(tmp_path, capsys):
+    """`rotorgen whirl` on the bundled turbocharger: the Hopf point of the equilibrium, the whirl cycle past it and
+    the branch with stability; the netCDF (xarray) and the JSON agree, the trivial multiplier is within 1e-4 of 1
+    (the accuracy diagnostic), and the cycle at 5,800 rpm is stable with a seal amplitude of micrometres (as shooting
+    finds it: benchmarks/RESULTS_floquet.md)."""
+    args = ["whirl", "--harmonics", "3", "--max-points", "2", "--min-rpm", "5800", "--max-rpm", "6500", "--json",
+            "--out", str(tmp_path)]
+    assert main(args) == 0
+    summary = json.loads(capsys.readouterr().out)["whirl"]
+    assert 5500 < summary["hopf_speed_rpm"] < 5700 and summary["whirl"] == "forward"
+    assert summary["start"]["trivial_multiplier_error"] < 1e-4
+    points = summary["points"]
+    assert len(points) == 2 and points[0]["speed_rpm"] == pytest.approx(5800) and points[0]["stable"]
+    assert 1e-6 < points[0]["amplitude_m"] < 1e-4
+    ds = xarray.open_dataset(tmp_path / "whirl.nc", engine="scipy")
+    assert np.allclose(ds["amplitude"].values, [p["amplitude_m"] for p in points], rtol=1e-12)
+    assert np.allclose(ds["whirl_frequency"].values / (2 * np.pi), [p["whirl_frequency_hz"] for p in points])
+    assert ds["stable"].values.tolist() == [1, 1]
+    ds.close()
+    assert (tmp_path / "whirl.png").stat().st_size > 10_000
+
+
+def test_whirl_command_refuses_a_start_below_the_hopf_point(tmp_path, capsys):
+    assert main(["whirl", "--min-rpm", "3000", "--no-plots", "--out", str(tmp_path)]) == 2
+    assert "must lie between the Hopf point" in capsys.readouterr().err
