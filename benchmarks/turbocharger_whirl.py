@@ -10,9 +10,10 @@ ball bearings' Hertz force averaged over one ball pass, the paper's seal closure
 3. the same cycle by shooting (runtime/limit_cycles.py, 200 Gauss–Legendre steps, degree 4) from the harmonic
    balance's start: period, orbit and multipliers, the independent check (about 3 minutes);
 4. the cycle continued in speed to 15,000 rpm without stability, with H = 5 and H = 9: amplitudes along the speed
-   and the folds each finds (those of H = 9 are not confirmed by shooting here).
+   and the folds each finds (those of H = 9 are not confirmed by shooting here);
+5. with ``--h-study``: the folds of the branch for H = 9, 13, 17 at 256 AFT samples (about 5 minutes more).
 
-Run:  /tmp/venv/bin/python benchmarks/turbocharger_whirl.py [--no-shooting]     (about 5 minutes)
+Run:  /tmp/venv/bin/python benchmarks/turbocharger_whirl.py [--no-shooting] [--h-study]     (about 7 minutes)
 Results: benchmarks/RESULTS_floquet.md, section "seal-whirl limit cycle".
 """
 
@@ -87,6 +88,15 @@ def main():
             print(f"  {br.lam[i] * RPM:8.0f} rpm  {br.u[i, -1] / 2 / np.pi:7.3f} Hz  {amplitudes(rcH, sol)}")
         folds = [s.lam * RPM for s in br.special if s.kind == "fold"]
         print(f"  folds (rpm): {', '.join(f'{f:.0f}' for f in folds) or 'none'}")
+
+    if "--h-study" in sys.argv:
+        print("\nfolds against H, 256 AFT samples a period:")
+        for H in (9, 13, 17):
+            rcH = autonomous_hb(system, H, n_time=256)
+            start = whirl_cycle(rcH, speed, 1e-5, stability=False)
+            br = rcH.cycles.continuation(start, END_RPM / RPM, ds=5.0, ds_max=60.0, max_points=300, stability=False)
+            folds = [round(s.lam * RPM) for s in br.special if s.kind == "fold"]
+            print(f"  H = {H}: {len(br.lam)} points, highest speed {br.lam.max() * RPM:.0f} rpm, folds (rpm) {folds}")
 
 
 if __name__ == "__main__":
