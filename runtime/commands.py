@@ -546,7 +546,6 @@ def whirl_command(args):
     from . import equilibria
     from . import rotor_hb as rh
     from .errors import ConvergenceError
-    from .rotor_periodic import BranchMeasure
     from .system import System
 
     job = _Job(args)
@@ -574,36 +573,9 @@ def whirl_command(args):
                                f"--amplitude {args.amplitude:g} m ({exc}); try another --amplitude or --min-rpm") from exc
     branch = rc.cycles.continuation(start, top, ds=min(5.0, args.step), ds_max=args.step, max_points=args.max_points,
                                     progress=_PointReport("whirl"))
-    hb, dof = rc.cycles.hb, 4 * node
-    t = np.linspace(0, 1, 257)
-
-    def ptp(u, speed):
-        sol = hb.solution(u[:-1], u[-1], speed=speed)
-        return float(np.ptp(sol.q(t * sol.period)[dof]))
-
-    amp = BranchMeasure(np.array([ptp(u, p) for u, p in zip(branch.u, branch.lam)]),
-                        np.array([ptp(sp.u, sp.lam) for sp in branch.special]), f"peak-to-peak v, node {node}", node, "v",
-                        "peak_to_peak")
-    from .results_io import write_netcdf
-
+    amp = rh.measure_cycles(rc, branch, node)
     sp = branch.special
-    write_netcdf(job.file("whirl.nc"), "whirl_cycles", system.rotor,
-                 {"point": len(branch.lam), "unknown": rc.cycles.N, "multiplier": branch.spectrum.shape[1],
-                  "special": len(sp)},
-                 {"speed": (("point",), branch.lam, {"units": "rad/s"}),
-                  "whirl_frequency": (("point",), branch.u[:, -1], {"units": "rad/s"}),
-                  "unknowns": (("point", "unknown"), branch.u,
-                               {"long_name": "Fourier coefficients of the nonlinear coordinates (harmonic-major), then the "
-                                             "whirl frequency (rad/s)"}),
-                  "multiplier": (("point", "multiplier"), branch.spectrum,
-                                 {"long_name": "nontrivial Floquet multipliers, by decreasing modulus"}),
-                  "stable": (("point",), branch.stable.astype(np.int32),
-                             {"flag_values": np.array([0, 1], np.int32), "flag_meanings": "unstable stable"}),
-                  "amplitude": (("point",), amp.values, {"units": "m", "long_name": amp.label}),
-                  "special_speed": (("special",), np.array([s.lam for s in sp], float), {"units": "rad/s"})},
-                 {"status": branch.status, "message": branch.message, "nonsmooth": branch.nonsmooth,
-                  "special_kinds": " ".join(s.kind for s in sp), "hopf_speed_rad_s": hopf[0].speed,
-                  "harmonics": args.harmonics, "nl_dofs": " ".join(str(i) for i in rc.S)})
+    rh.save_cycles(rc, branch, job.file("whirl.nc"), amp, {"hopf_speed_rad_s": hopf[0].speed})
     job.plot("whirl.png", "branch_plot", branch, amp, module="plots_continuation",
              title=f"seal-whirl limit cycles, H = {args.harmonics} (Hopf point {hopf[0].speed * RPM:,.0f} rpm)")
     points = [{"speed_rpm": float(p * RPM), "whirl_frequency_hz": float(u[-1] / (2 * np.pi)), "stable": bool(st),

@@ -376,17 +376,21 @@ def confirm_folds(rhb: RotorHB, rf: RotorForced, branch: "RotorHBBranch", fold_a
 def measure(rhb: RotorHB, branch: RotorHBBranch, node: int, dof: str = "v", n_samples: int = 256) -> BranchMeasure:
     """Peak-to-peak of ``dof`` of ``node`` along the branch and at its special points (folds included), from the
     Fourier series, as a BranchMeasure (the one of :func:`rotorgen.runtime.rotor_periodic.measure`)."""
-    rotor = rhb.rotor
+    k = _dof_of(rhb.rotor, node, dof)
+    values = np.array([_ptp(s, k, n_samples) for s in branch.solutions])
+    special = np.array([_ptp(rhb.hb.solution(x.u, rhb.omega(x.lam)), k, n_samples) for x in branch.branch.special])
+    return BranchMeasure(values, special, f"peak-to-peak {dof}, node {node}", node, dof, "peak_to_peak")
+
+
+def _dof_of(rotor, node, dof):
     if not 0 <= node < rotor.n_nodes:
         raise ModelError(f"node = {node!r}; allowed: 0 .. {rotor.n_nodes - 1}")
-    k = rotor.dof(node, dof)
+    return rotor.dof(node, dof)
 
-    def ptp(sol):
-        return float(np.ptp(sol.q(np.linspace(0, sol.period, n_samples, endpoint=False))[k]))
 
-    values = np.array([ptp(s) for s in branch.solutions])
-    special = np.array([ptp(rhb.hb.solution(x.u, rhb.omega(x.lam))) for x in branch.branch.special])
-    return BranchMeasure(values, special, f"peak-to-peak {dof}, node {node}", node, dof, "peak_to_peak")
+def _ptp(solution: HBSolution, k: int, n_samples: int) -> float:
+    """Peak-to-peak of coordinate ``k`` of a harmonic-balance solution over its period."""
+    return float(np.ptp(solution.q(np.linspace(0, solution.period, n_samples, endpoint=False))[k]))
 
 
 def save_branch(rhb: RotorHB, branch: RotorHBBranch, path, amplitude: Optional[BranchMeasure] = None):
@@ -499,3 +503,41 @@ def whirl_cycle(rc: RotorCycles, speed, amplitude: float, tol: float = 1e-10, ma
     lc = rc.cycles
     return lc.solve(speed, lc.guess(lam[j].imag, amplitude, q0=qe, shape=vec[: rc.system.n, j]), tol, max_iter,
                     stability)
+
+
+def measure_cycles(rc: RotorCycles, branch: Branch, node: int, dof: str = "v", n_samples: int = 256) -> BranchMeasure:
+    """Peak-to-peak of ``dof`` of ``node`` along a branch of :meth:`CondensedLimitCycles.continuation` (rows
+    u = (Y, ω), parameter the speed) and at its special points, as a BranchMeasure."""
+    k, hb = _dof_of(rc.system.rotor, node, dof), rc.cycles.hb
+
+    def ptp(u, speed):
+        return _ptp(hb.solution(u[:-1], u[-1], speed=speed), k, n_samples)
+
+    return BranchMeasure(np.array([ptp(u, p) for u, p in zip(branch.u, branch.lam)]),
+                         np.array([ptp(x.u, x.lam) for x in branch.special]), f"peak-to-peak {dof}, node {node}",
+                         node, dof, "peak_to_peak")
+
+
+def save_cycles(rc: RotorCycles, branch: Branch, path, amplitude: BranchMeasure, attrs=None):
+    """A branch of whirl cycles as netCDF: speed, whirl frequency, unknowns, nontrivial multipliers, stability, the
+    amplitude, the special points' speeds; ``attrs`` added to the file's."""
+    from .results_io import write_netcdf
+
+    sp = branch.special
+    write_netcdf(path, "whirl_cycles", rc.system.rotor,
+                 {"point": len(branch.lam), "unknown": rc.cycles.N, "multiplier": branch.spectrum.shape[1],
+                  "special": len(sp)},
+                 {"speed": (("point",), branch.lam, {"units": "rad/s"}),
+                  "whirl_frequency": (("point",), branch.u[:, -1], {"units": "rad/s"}),
+                  "unknowns": (("point", "unknown"), branch.u,
+                               {"long_name": "Fourier coefficients of the nonlinear coordinates (harmonic-major), then the "
+                                             "whirl frequency (rad/s)"}),
+                  "multiplier": (("point", "multiplier"), branch.spectrum,
+                                 {"long_name": "nontrivial Floquet multipliers, by decreasing modulus"}),
+                  "stable": (("point",), branch.stable.astype(np.int32),
+                             {"flag_values": np.array([0, 1], np.int32), "flag_meanings": "unstable stable"}),
+                  "amplitude": (("point",), amplitude.values, {"units": "m", "long_name": amplitude.label}),
+                  "special_speed": (("special",), np.array([s.lam for s in sp], float), {"units": "rad/s"})},
+                 {"status": branch.status, "message": branch.message, "nonsmooth": branch.nonsmooth,
+                  "special_kinds": " ".join(s.kind for s in sp), "harmonics": rc.cycles.hb.H,
+                  "nl_dofs": " ".join(str(i) for i in rc.S), **(attrs or {})})
