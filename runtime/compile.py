@@ -2,14 +2,26 @@
 
 ``compiled(f)`` generates C for ``f``, compiles it with the system compiler into a shared
 library under ``$ROTORGEN_CACHE`` (default ``~/.cache/rotorgen``), named by the SHA-256 of
-``f.serialize()``, and loads it with ``casadi.external``.  Reuse is decided by that content
-hash alone.  Where no compiler is found, or compiling fails, it says so once (``logging``) and
-returns ``f`` itself, evaluated by CasADi's virtual machine.
+``f.serialize()`` and the flags, and loads it with ``casadi.external``.  Reuse is decided by that
+content hash alone.  Where no compiler is found, or compiling fails, it says so once (``logging``)
+and returns ``f`` itself, evaluated by CasADi's virtual machine.
+
+The default flags, :data:`FLAGS`, optimise for the machine that compiles (``-O3 -march=native``)
+without changing a single result: no fast-math, no contraction of a·b + c into a fused
+multiply-add (``-ffp-contract=off``), so the code computes the same IEEE operations in the same
+order as at ``-O2`` (the transients of the tests are bit-identical), only faster (the turbocharger's
+SDIRK4 step 18 %, its Newmark step 13 %; benchmarks/RESULTS_transient.md).  ``-fno-math-errno``
+lets √ be the processor's instruction (the generated code never reads errno).  Code built with
+``-march=native`` runs only on processors like the one that built it, so its cache key holds that
+processor's description (a cache shared between machines keeps one library each); a compiler
+that rejects the flags gets :data:`PORTABLE_FLAGS` instead.
 """
 
+import functools
 import hashlib
 import logging
 import os
+import platform
 import shutil
 import subprocess
 import tempfile
@@ -35,32 +47,68 @@ def _once(key, message):
         log.warning(message)
 
 
-def compiled(f: ca.Function, flags=("-O2",)) -> ca.Function:
-    """``f`` compiled to a shared library (cached), or ``f`` itself where that is not possible."""
+FLAGS = ("-O3", "-march=native", "-fno-math-errno", "-ffp-contract=off")
+PORTABLE_FLAGS = ("-O2",)
+
+
+@functools.lru_cache(maxsize=None)
+def processor():
+    """A description of this machine's processor, for the cache key of ``-march=native`` code:
+    the architecture and, where /proc/cpuinfo tells them (Linux), the model and feature flags."""
+    parts = [platform.machine(), platform.processor()]
+    try:
+        with open("/proc/cpuinfo") as info:
+            seen = set()
+            for line in info:
+                key = line.split(":")[0].strip()
+                if key in ("vendor_id", "model name", "flags", "Features", "CPU implementer", "CPU part") and key not in seen:
+                    seen.add(key)
+                    parts.append(line.strip())
+    except OSError:
+        pass
+    return "\n".join(parts)
+
+
+def _build(f, cc, flags, library):
+    """Compile ``f`` with ``flags`` into ``library``; the compiler's message if that fails, else None."""
+    with tempfile.TemporaryDirectory() as tmp:
+        source = Path(tmp) / f"{library.stem}.c"
+        gen = ca.CodeGenerator(source.name, {"with_header": False})
+        gen.add(f)
+        gen.generate(tmp + os.sep)
+        partial = library.with_suffix(f".{os.getpid()}.tmp")
+        result = subprocess.run([cc, *flags, "-shared", "-fPIC", "-o", str(partial), str(source), "-lm"],
+                                capture_output=True, text=True)
+        if result.returncode != 0:
+            return result.stderr.strip()[:300]
+        partial.replace(library)  # atomic: concurrent runs never load a half-written library
+    return None
+
+
+def compiled(f: ca.Function, flags=None) -> ca.Function:
+    """``f`` compiled to a shared library (cached), or ``f`` itself where that is not possible.
+
+    ``flags``: the compiler's options (None: :data:`FLAGS`, and if the compiler rejects those the
+    portable :data:`PORTABLE_FLAGS` before giving up)."""
     cc = compiler()
     if cc is None:
         _once("nocc", "rotorgen: no C compiler found (set CC); CasADi functions run in CasADi's virtual machine")
         return f
-    digest = hashlib.sha256(f.serialize().encode() + " ".join(flags).encode()).hexdigest()[:24]
+    attempts = [tuple(flags)] if flags is not None else [tuple(FLAGS), PORTABLE_FLAGS]
     directory = cache_dir()
-    library = directory / f"{f.name()}_{digest}.so"
-    if not library.exists():
+    for attempt in attempts:
+        key = f.serialize().encode() + " ".join(attempt).encode()
+        if "-march=native" in attempt:
+            key += processor().encode()
+        library = directory / f"{f.name()}_{hashlib.sha256(key).hexdigest()[:24]}.so"
+        if library.exists():
+            return ca.external(f.name(), str(library))
         directory.mkdir(parents=True, exist_ok=True)
-        with tempfile.TemporaryDirectory() as tmp:
-            source = Path(tmp) / f"{f.name()}_{digest}.c"
-            gen = ca.CodeGenerator(source.name, {"with_header": False})
-            gen.add(f)
-            gen.generate(tmp + os.sep)
-            partial = library.with_suffix(f".{os.getpid()}.tmp")
-            result = subprocess.run(
-                [cc, *flags, "-shared", "-fPIC", "-o", str(partial), str(source), "-lm"],
-                capture_output=True, text=True,
-            )
-            if result.returncode != 0:
-                _once(("ccfail", f.name()), f"rotorgen: compiling {f.name()} failed ({result.stderr.strip()[:300]}); using CasADi's virtual machine")
-                return f
-            partial.replace(library)  # atomic: concurrent runs never load a half-written library
-    return ca.external(f.name(), str(library))
+        failure = _build(f, cc, attempt, library)
+        if failure is None:
+            return ca.external(f.name(), str(library))
+    _once(("ccfail", f.name()), f"rotorgen: compiling {f.name()} failed ({failure}); using CasADi's virtual machine")
+    return f
 
 
 class BufferedCall:

@@ -240,7 +240,8 @@ class Stepper:
     - ``A``: the linearisation of the nonlinear forces at the last step (``A_layout``): f there, the
       point (y, ẏ, ÿ), ∂f/∂ẏ, ∂f/∂ÿ and the LU of I + (1 + α) W D of its last Newton iteration;
     - ``t``: the step's start time (a row of times for a block); ``p`` = (Ω₀, Ω̇) the speed programme;
-    - ``L``: the speed-dependent data (:meth:`linear_data`): J_lin's band LU and P = J_lin⁻¹ Sᵀ;
+    - ``L``: the speed-dependent data (:meth:`linear_data`): J_lin's band LU, P = J_lin⁻¹ Sᵀ and, at
+      constant speed, the seals' speed factors (K0, D0, m_g) (:meth:`System.speed_factors`);
     - ``tol`` = (force tolerance N, floor N/m): a step is converged when its residual is at most
       tol[0] + tol[1] ‖q_n‖∞.
 
@@ -265,7 +266,9 @@ class Stepper:
         self.n, self.m = system.n, system.m
         self.b = min(bandwidth(system), self.n - 1)
         n, m, b = self.n, self.m, self.b
-        self.L_layout = _Layout(Lb=(n * b,), Ub=(n * (b + 1),), P=(n, m))
+        # At constant speed the seals' speed factors (K0, D0, m_g) are speed data too, computed once.
+        self.n_factors = 0 if self.ramp else system.n_speed_factors
+        self.L_layout = _Layout(Lb=(n * b,), Ub=(n * (b + 1),), P=(n, m), factors=(self.n_factors,))
         self.A_layout = _Layout(f=(m,), y=(m,), yd=(m,), ydd=(m,), Fyd=(m, m), Fydd=(m, m), lu=(m, m))
         # One Newton iterate and what its check needs: q_lin, y, f(y), the linearised force c that
         # produced y, the last iteration's ∂f/∂ẏ, ∂f/∂ÿ and LU, the smallest limit, the residual,
@@ -295,14 +298,16 @@ class Stepper:
 
     # -- the pieces ---------------------------------------------------------------------------
     def _nonlinear_functions(self):
-        """f(y, ẏ, ÿ, t, p) with its limits, and its partial Jacobians in y, ẏ, ÿ (AD)."""
+        """f(y, ẏ, ÿ, t, p, c) with its limits, and its partial Jacobians in y, ẏ, ÿ (AD); c the seals'
+        speed factors from L (empty under a ramp, where they follow Ω(t) and are computed in f)."""
         s, m = self.system, self.m
         y, yd, ydd, t, p = ca.SX.sym("y", m), ca.SX.sym("yd", m), ca.SX.sym("ydd", m), ca.SX.sym("t"), ca.SX.sym("p", 2)
-        f, limits = s.nonlinear(y, yd, ydd, t, p)
+        c = ca.SX.sym("c", self.n_factors)
+        f, limits = s.nonlinear_given(y, yd, ydd, t, p, c) if self.n_factors else s.nonlinear(y, yd, ydd, t, p)
         lowest = ca.mmin(limits) if limits.numel() else ca.SX(np.inf)
-        names = ["y", "yd", "ydd", "t", "p"]
-        self._force = ca.Function("force", [y, yd, ydd, t, p], [f, lowest], names, ["f", "lowest"], _SX)
-        self._partials = ca.Function("force_jacobian", [y, yd, ydd, t, p],
+        names = ["y", "yd", "ydd", "t", "p", "c"]
+        self._force = ca.Function("force", [y, yd, ydd, t, p, c], [f, lowest], names, ["f", "lowest"], _SX)
+        self._partials = ca.Function("force_jacobian", [y, yd, ydd, t, p, c],
                                      [ca.jacobian(f, y), ca.jacobian(f, yd), ca.jacobian(f, ydd)], names,
                                      ["Fy", "Fyd", "Fydd"], _SX)
 
@@ -321,7 +326,8 @@ class Stepper:
             J = self.jacobian_linear(scheme, speed)
             Lb, Ub = band_lu(J, self.b)
             P = np.linalg.solve(J, np.eye(self.n)[:, self.system.S]) if self.m else np.zeros((self.n, 0))
-            self._data[key] = np.concatenate([Lb.ravel(), Ub.ravel(), P.ravel(order="F")])
+            factors = self.system.speed_factors(speed) if self.n_factors else np.zeros(0)
+            self._data[key] = np.concatenate([Lb.ravel(), Ub.ravel(), P.ravel(order="F"), factors])
         return self._data[key]
 
     def _context(self, scheme, X, A, t, p, L):
@@ -378,7 +384,7 @@ class Stepper:
         return dict(
             scheme=scheme, S=S, alpha=alpha, c_v=c_v, c_a=c_a, a0=a0, v0=v0, qn=qn, q_pred=q_pred, v_pred=v_pred,
             a_pred=a_pred, t1=t1, p=p,
-            P=d["P"], W=d["P"][S, :], R_lin=R_lin, yd0=v0[S], ydd0=a0[S],
+            P=d["P"], W=d["P"][S, :], R_lin=R_lin, yd0=v0[S], ydd0=a0[S], factors=d["factors"],
             solve=lambda r: _band_solve(lambda i, k: Lb[i * b + k], lambda i, k: Ub[i * (b + 1) + k], r, b),
         )
 
@@ -392,7 +398,7 @@ class Stepper:
         """One Newton iteration from the iterate I (dict), and its check against the tolerance."""
         alpha, c_v, c_a, S = ctx["alpha"], ctx["c_v"], ctx["c_a"], ctx["S"]
         y, f, q_lin = I["y"], I["f"], I["q_lin"]
-        Fy, Fyd, Fydd = self._partials(y, c_v * y + ctx["yd0"], c_a * y + ctx["ydd0"], ctx["t1"], ctx["p"])
+        Fy, Fyd, Fydd = self._partials(y, c_v * y + ctx["yd0"], c_a * y + ctx["ydd0"], ctx["t1"], ctx["p"], ctx["factors"])
         D = Fy + c_v * Fyd + c_a * Fydd
         lu = _lu(ca.SX.eye(self.m) + (1 + alpha) * ca.mtimes(ctx["W"], D))
         g = y - q_lin[S] + (1 + alpha) * ca.mtimes(ctx["W"], f)
@@ -409,7 +415,7 @@ class Stepper:
             y = q[S]
         else:
             y = self._q(ctx, q_lin, c, S)
-        f, lowest = self._force(y, c_v * y + ctx["yd0"], c_a * y + ctx["ydd0"], ctx["t1"], ctx["p"])
+        f, lowest = self._force(y, c_v * y + ctx["yd0"], c_a * y + ctx["ydd0"], ctx["t1"], ctx["p"], ctx["factors"])
         if self.ramp:
             r = ctx["R_lin"](q)
             residual = ca.norm_inf(r + (1 + alpha) * ca.mtimes(ca.DM(np.eye(self.n)[:, S]), f))
@@ -445,7 +451,7 @@ class Stepper:
         f_A = (a["f"] + ca.mtimes(a["Fyd"], c_v * y_A + ctx["yd0"] - a["yd"])
                + ca.mtimes(a["Fydd"], c_a * y_A + ctx["ydd0"] - a["ydd"]))
         y = y_A + _lu_solve(a["lu"], q_lin[S] - y_A - (1 + alpha) * ca.mtimes(ctx["W"], f_A))
-        f, lowest = self._force(y, c_v * y + ctx["yd0"], c_a * y + ctx["ydd0"], ctx["t1"], p)
+        f, lowest = self._force(y, c_v * y + ctx["yd0"], c_a * y + ctx["ydd0"], ctx["t1"], p, ctx["factors"])
         I = dict(q_lin=q_lin, y=y, f=f, k=ca.SX(0), needed=ca.SX(0), scale=scale)
         for _ in range(self.first_check):
             I = self._iterate(ctx, I, tol)
@@ -538,9 +544,10 @@ class Stepper:
         y, yd, ydd, t, p = ca.SX.sym("y", m), ca.SX.sym("yd", m), ca.SX.sym("ydd", m), ca.SX.sym("t"), ca.SX.sym("p", 2)
         L = ca.SX.sym("L", self.L_layout.size)
         c_v, c_a = scheme.coefficients(self.h)
-        f, _ = self._force(y, yd, ydd, t, p)
-        Fy, Fyd, Fydd = self._partials(y, yd, ydd, t, p)
-        W = self.L_layout.unpack(L)["P"][self.system.S.tolist(), :]
+        d = self.L_layout.unpack(L)
+        f, _ = self._force(y, yd, ydd, t, p, d["factors"])
+        Fy, Fyd, Fydd = self._partials(y, yd, ydd, t, p, d["factors"])
+        W = d["P"][self.system.S.tolist(), :]
         lu = _lu(ca.SX.eye(m) + (1 + scheme.alpha) * ca.mtimes(W, Fy + c_v * Fyd + c_a * Fydd))
         A = self.A_layout.pack(f=f, y=y, yd=yd, ydd=ydd, Fyd=Fyd, Fydd=Fydd, lu=lu)
         return ca.Function("linearize", [y, yd, ydd, t, p, L], [A], ["y", "yd", "ydd", "t", "p", "L"], ["A"])

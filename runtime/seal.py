@@ -78,6 +78,29 @@ def _ops(*values):
     return ca if _is_symbolic(*values) else np
 
 
+def _power(x, a):
+    """x**a; where a is a multiple of 1/2 (up to ±8, as Childs' n = 2.5 and b = 0.5), through one √ and
+    products: a pow call costs as much as a dozen multiplications, and the seal's two powers (with
+    their derivatives) are evaluated at every Newton iteration of a transient.  Equal to x**a to a few
+    ulp, and, like it, NaN for x < 0 (where the seal's e > 1)."""
+    k = 2 * a
+    if k != round(k) or abs(k) > 16:
+        return x**a
+    k = int(round(k))
+    base = _ops(x).sqrt(x) if k % 2 else x
+    steps = abs(k) // 2 if k % 2 == 0 else abs(k)
+    out, square = None, base
+    while steps:  # base**steps by squaring
+        if steps & 1:
+            out = square if out is None else out * square
+        steps >>= 1
+        if steps:
+            square = square * square
+    if out is None:  # a = 0
+        return x * 0 + 1
+    return 1 / out if k < 0 else out
+
+
 def _check_closure(seal):
     if seal.closure not in CLOSURES:
         raise ModelError(f"seal at node {seal.node}: closure = {seal.closure!r}; allowed: one of {', '.join(map(repr, CLOSURES))}")
@@ -140,6 +163,21 @@ def coefficients(seal, Omega, e):
     K_g (N/m), D_g (N·s/m), τ_g (1), m_g (kg): paper Eqs. 12–13 and the Appendix with the seal's
     closure (module docstring).  Plain arithmetic: floats, NumPy arrays or CasADi SX/MX.
     """
+    return eccentric_coefficients(seal, speed_coefficients(seal, Omega), e)
+
+
+def eccentric_coefficients(seal, speed_factors, e):
+    """(K_g, D_g, tau_g, m_g) from the speed's factors (K0, D0, m_g) (:func:`speed_coefficients`) and
+    the eccentricity: K_g = K0 (1 − e²)^(−n), D_g = D0 (1 − e²)^(−n), τ_g = τ0 (1 − e)^b (Eq. 12)."""
+    K0, D0, m_g = speed_factors
+    growth = _power(1 - e**2, -seal.n)
+    return K0 * growth, D0 * growth, seal.tau0 * _power(1 - e, seal.b), m_g
+
+
+def speed_coefficients(seal, Omega):
+    """(K0, D0, m_g): the factors of Eq. 12 that depend on the speed ``Omega`` (rad/s) alone, μ3 μ0,
+    μ1 μ3 T_g and μ2 μ3 T_g² (Eq. 13, the Appendix, the seal's closure).  A transient at constant
+    speed computes them once (for the "childs" closure they are CHILDS_ITERATIONS fixed-point steps)."""
     v_a = axial_velocity(seal, Omega)
     lam, sigma, B = friction(seal, Omega, v_a)
     xi, m0 = seal.xi, seal.m0
@@ -150,9 +188,7 @@ def coefficients(seal, Omega, e):
     mu2 = sigma / a * (1 / 6 + E_g)
     mu3 = math.pi * seal.radius * seal.pressure_drop / lam
     T_g = seal.length / v_a
-    K0, D0, m_g = mu3 * mu0, mu1 * mu3 * T_g, mu2 * mu3 * T_g**2
-    growth = (1 - e**2) ** (-seal.n)
-    return K0 * growth, D0 * growth, seal.tau0 * (1 - e) ** seal.b, m_g
+    return mu3 * mu0, mu1 * mu3 * T_g, mu2 * mu3 * T_g**2
 
 
 def muszynska_matrices(K_g, D_g, tau_g, m_g, Omega):
@@ -195,11 +231,23 @@ def force_function(seal, name):
     e is written with a guarded square root (its argument replaced by 1 where |x| = 0), so the
     AD Jacobian at the centre is finite and equals :func:`linearized`'s matrices.
     """
-    x, xd, xdd = ca.SX.sym("x", 2), ca.SX.sym("xd", 2), ca.SX.sym("xdd", 2)
     Omega = ca.SX.sym("Omega")
+    given = given_force_function(seal, name)
+    x, xd, xdd = (ca.SX.sym(nm, 2) for nm in ("x", "xd", "xdd"))
+    F, e, gap = given(x, xd, xdd, Omega, ca.vertcat(*speed_coefficients(seal, Omega)))
+    return ca.Function(f"seal_{name}", [x, xd, xdd, Omega], [F, e, gap], ["x", "xd", "xdd", "Omega"], ["F", "e", "gap"])
+
+
+def given_force_function(seal, name):
+    """:func:`force_function` with the speed's factors (K0, D0, m_g) of :func:`speed_coefficients` as a
+    fourth input ``speed_factors`` (3), the named ``casadi.Function`` ``seal_given_<name>``: a transient at
+    constant speed passes them, computed once, instead of recomputing them at every evaluation."""
+    x, xd, xdd = ca.SX.sym("x", 2), ca.SX.sym("xd", 2), ca.SX.sym("xdd", 2)
+    Omega, factors = ca.SX.sym("Omega"), ca.SX.sym("speed_factors", 3)
     r2 = x[0] ** 2 + x[1] ** 2
     off_centre = r2 > 0
     e = ca.if_else(off_centre, ca.sqrt(ca.if_else(off_centre, r2, 1)), 0) / seal.clearance
-    K, C, M = muszynska_matrices(*coefficients(seal, Omega, e), Omega)
+    K, C, M = muszynska_matrices(*eccentric_coefficients(seal, (factors[0], factors[1], factors[2]), e), Omega)
     F = -(ca.mtimes(K, x) + ca.mtimes(C, xd) + ca.mtimes(M, xdd))
-    return ca.Function(f"seal_{name}", [x, xd, xdd, Omega], [F, e, 1 - e], ["x", "xd", "xdd", "Omega"], ["F", "e", "gap"])
+    return ca.Function(f"seal_given_{name}", [x, xd, xdd, Omega, factors], [F, e, 1 - e],
+                       ["x", "xd", "xdd", "Omega", "speed_factors"], ["F", "e", "gap"])

@@ -31,7 +31,9 @@ class NonlinearElement:
 
     ``kind`` "seal" or "ball_bearing"; ``node``; ``dofs`` the two global indices (v, w);
     ``function`` the named casadi.Function; ``limit`` the name of its output that must stay
-    positive (the seal's ``gap`` = 1 − e), or None.
+    positive (the seal's ``gap`` = 1 − e), or None; for a seal, ``given`` the same force with its
+    speed's factors as an input (:func:`rotorgen.runtime.seal.given_force_function`) and ``model`` the
+    Seal.
     """
 
     kind: str
@@ -39,6 +41,8 @@ class NonlinearElement:
     dofs: tuple
     function: ca.Function
     limit: object = None
+    given: ca.Function = None
+    model: object = None
 
 
 def _nonlinear_elements(rotor):
@@ -46,7 +50,8 @@ def _nonlinear_elements(rotor):
     for k, s in enumerate(rotor.seals):
         from . import seal
 
-        out.append(NonlinearElement("seal", s.node, (4 * s.node, 4 * s.node + 1), seal.force_function(s, f"{k}"), "gap"))
+        out.append(NonlinearElement("seal", s.node, (4 * s.node, 4 * s.node + 1), seal.force_function(s, f"{k}"), "gap",
+                                    seal.given_force_function(s, f"{k}"), s))
     for k, b in enumerate(rotor.bearings):
         if isinstance(b, BallBearing):
             from . import ball_bearing
@@ -68,6 +73,8 @@ class System:
     residual : casadi.Function ``residual(q, qd, qdd, t, p) -> r``
     nonlinear : casadi.Function ``nonlinear(y, yd, ydd, t, p) -> (f, limits)``: −F_nl on y and the
         elements' limit values (all must stay > 0)
+    nonlinear_given : the same with a sixth input ``speed_factors`` (``n_speed_factors``,): the seals'
+        factors at the speed (:meth:`speed_factors`), for constant-speed runs that compute them once
     """
 
     def __init__(self, rotor: Rotor, assembly: Assembly = None):
@@ -132,19 +139,30 @@ class System:
         t, p = ca.SX.sym("t"), ca.SX.sym("p", 2)
         y, yd, ydd = ca.SX.sym("y", m), ca.SX.sym("yd", m), ca.SX.sym("ydd", m)
         Omega, phi = self.speed(t, p), self.angle(t, p)
-        f_nl = ca.SX.zeros(m)
-        limits = []
-        for k, e in enumerate(self.elements):
-            sl = slice(2 * k, 2 * k + 2)
-            if e.kind == "seal":
-                out = e.function(x=y[sl], xd=yd[sl], xdd=ydd[sl], Omega=Omega)
+        self.n_speed_factors = 3 * sum(e.kind == "seal" for e in self.elements)
+        factors = ca.SX.sym("speed_factors", self.n_speed_factors)
+        names = ["y", "yd", "ydd", "t", "p"]
+        for given in (False, True):
+            f_nl = ca.SX.zeros(m)
+            limits, j = [], 0
+            for k, e in enumerate(self.elements):
+                sl = slice(2 * k, 2 * k + 2)
+                if e.kind == "seal" and given:
+                    out = e.given(x=y[sl], xd=yd[sl], xdd=ydd[sl], Omega=Omega, speed_factors=factors[j : j + 3])
+                    j += 3
+                elif e.kind == "seal":
+                    out = e.function(x=y[sl], xd=yd[sl], xdd=ydd[sl], Omega=Omega)
+                else:
+                    out = e.function(x=y[sl], xd=yd[sl], phi=phi)
+                f_nl[sl] = -out["F"]
+                if e.limit:
+                    limits.append(out[e.limit])
+            limits = ca.vertcat(*limits) if limits else ca.SX.zeros(0)
+            if given:
+                self.nonlinear_given = ca.Function("nonlinear_given", [y, yd, ydd, t, p, factors], [f_nl, limits],
+                                                   names + ["speed_factors"], ["f", "limits"])
             else:
-                out = e.function(x=y[sl], xd=yd[sl], phi=phi)
-            f_nl[sl] = -out["F"]
-            if e.limit:
-                limits.append(out[e.limit])
-        limits = ca.vertcat(*limits) if limits else ca.SX.zeros(0)
-        self.nonlinear = ca.Function("nonlinear", [y, yd, ydd, t, p], [f_nl, limits], ["y", "yd", "ydd", "t", "p"], ["f", "limits"])
+                self.nonlinear = ca.Function("nonlinear", [y, yd, ydd, t, p], [f_nl, limits], names, ["f", "limits"])
         self.external = ca.Function("external", [t, p], [ca.DM(self.F_gravity) + self._unbalance(t, p)], ["t", "p"], ["F"])
         lin = (
             ca.mtimes(ca.DM(self.M), qdd)
@@ -159,6 +177,13 @@ class System:
                 fnl_full[i] += fy[k]
         r = lin - self.external(t, p) + fnl_full
         self.residual = ca.Function("residual", [q, qd, qdd, t, p], [r], ["q", "qd", "qdd", "t", "p"], ["r"])
+
+    def speed_factors(self, speed):
+        """The seals' factors (K0, D0, m_g) at ``speed`` (rad/s), one after the other: NumPy (n_speed_factors,)."""
+        from . import seal
+
+        return np.array([float(x) for e in self.elements if e.kind == "seal"
+                         for x in seal.speed_coefficients(e.model, float(speed))])
 
     def effective_mass(self, q, qd, t, p):
         """∂r/∂q̈ = M + Sᵀ ∂f/∂ÿ S (NumPy (n, n), kg): the seals' inertia added to M (r is affine in q̈).

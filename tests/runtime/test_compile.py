@@ -1,0 +1,55 @@
+"""The compile cache: default flags, their fallback, and the processor in the key of native code."""
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from rotorgen.runtime import compile as compile_module
+from rotorgen.runtime.compile import compiled
+
+pytestmark = pytest.mark.skipif(compile_module.compiler() is None, reason="no C compiler")
+
+
+def _function():
+    x = ca.SX.sym("x", 3)
+    # sqrt, sin and a product-sum: the operations -fno-math-errno and -ffp-contract=off are about
+    return ca.Function("probe", [x], [ca.vertcat(ca.sqrt(x[0]) * x[1] + x[2], ca.sin(x[1]) * x[2] + x[0])])
+
+
+def test_default_flags_give_the_virtual_machine_bit_for_bit(tmp_path, monkeypatch):
+    """-O3 -march=native without fast-math and without FMA contraction computes the same IEEE operations
+    as CasADi's virtual machine: equal to the last bit on many arguments."""
+    monkeypatch.setenv("ROTORGEN_CACHE", str(tmp_path))
+    f = _function()
+    fast = compiled(f)
+    assert fast is not f and len(list(tmp_path.glob("probe_*.so"))) == 1
+    args = np.random.default_rng(1).uniform(0.1, 10.0, (3, 500))
+    assert np.array_equal(np.array(fast(args)), np.array(f(args)))
+
+
+def test_flags_the_compiler_rejects_fall_back_to_portable_ones(tmp_path, monkeypatch):
+    monkeypatch.setenv("ROTORGEN_CACHE", str(tmp_path))
+    monkeypatch.setattr(compile_module, "FLAGS", ("-O2", "--no-such-option-rotorgen"))
+    f = _function()
+    fast = compiled(f)
+    assert fast is not f  # built with PORTABLE_FLAGS
+    assert float(fast([4.0, 2.0, 1.0])[0]) == 5.0
+    # explicit flags that fail are not replaced: the virtual machine, said once
+    assert compiled(f, flags=("--no-such-option-rotorgen",)) is f
+
+
+def test_native_code_is_cached_per_processor(tmp_path, monkeypatch):
+    """A cache shared by two machines keeps one -march=native library for each processor."""
+    monkeypatch.setenv("ROTORGEN_CACHE", str(tmp_path))
+    f = _function()
+    compiled(f)
+    compiled(f)  # the same processor: from the cache
+    assert len(list(tmp_path.glob("probe_*.so"))) == 1
+    monkeypatch.setattr(compile_module, "processor", lambda: "another machine")
+    compiled(f)
+    assert len(list(tmp_path.glob("probe_*.so"))) == 2
+    compiled(f, flags=("-O2",))  # portable code: no processor in its key
+    monkeypatch.undo()
+    monkeypatch.setenv("ROTORGEN_CACHE", str(tmp_path))
+    compiled(f, flags=("-O2",))
+    assert len(list(tmp_path.glob("probe_*.so"))) == 3
