@@ -155,3 +155,14 @@ class BufferedCall:
                 raise RuntimeError(f"evaluating {self.name} failed")
             rest = [r.reshape(shape, order="F").copy() for r, shape in zip(self.res[1:], self.shapes[1:])]
             return [self.res[0].reshape(self.shapes[0], order="F").copy() if out is None else out.T, *rest]
+
+
+def buffered(function):
+    """A :class:`BufferedCall` of ``function``, its outputs made dense first where they are not
+    (a wrapper with the same inputs): for functions called from NumPy a few times a run."""
+    if any(function.nnz_out(i) != function.numel_out(i) for i in range(function.n_out())):
+        args = [ca.MX.sym(function.name_in(i), function.sparsity_in(i)) for i in range(function.n_in())]
+        outs = function.call(args)
+        function = ca.Function(f"{function.name()}_dense", args, [ca.densify(x) for x in outs],
+                               function.name_in(), function.name_out())
+    return BufferedCall(function)

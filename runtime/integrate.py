@@ -561,7 +561,8 @@ class Stepper:
         """A at the state (q, v, a) at time t, for a call over t_row."""
         S = self.system.S
         fn = self.starter_linearize if scheme.name == "newmark" and self.scheme.name == "houbolt" else self.linearize
-        return np.asarray(fn(q[S], v[S], a[S], t, self.p, self.linear_data(scheme, self.speed_of(t_row)))).ravel()
+        L = self.linear_data(scheme, self.speed_of(t_row))
+        return self.system.evaluate(fn, q[S], v[S], a[S], t, self.p, L)[0].ravel()
 
     def advance(self, function, X, A, t_row, tol, scheme=None, out=None):
         """One call of ``function`` (a block or the starter) from state X and linearisation A at the
@@ -656,7 +657,7 @@ def initial_acceleration(system, q0, v0, p):
     """a₀ from the equation of motion at t = 0: r(q₀, v₀, a₀, 0) = 0 (r is affine in q̈, with the
     mass matrix M + Sᵀ ∂f/∂ÿ S)."""
     zero = np.zeros(system.n)
-    r0 = np.asarray(system.residual(q0, v0, zero, 0.0, p)).ravel()
+    r0 = system.evaluate(system.residual, q0, v0, zero, 0.0, p)[0].ravel()
     return np.linalg.solve(system.effective_mass(q0, v0, 0.0, p), -r0)
 
 

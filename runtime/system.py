@@ -108,6 +108,7 @@ class System:
         # Steppers (compiled time steps) of this system, by (scheme, h, iterations, block size, ramp, ...):
         # a cache owned by the system, which its caller owns.
         self.steppers = {}
+        self._buffered = {}  # id(function) -> (function, BufferedCall): see evaluate()
         self._build()
 
     # -- speed programme -------------------------------------------------------------------
@@ -178,6 +179,16 @@ class System:
         r = lin - self.external(t, p) + fnl_full
         self.residual = ca.Function("residual", [q, qd, qdd, t, p], [r], ["q", "qd", "qdd", "t", "p"], ["r"])
 
+    def evaluate(self, function, *args):
+        """``function(*args)`` on NumPy inputs, as NumPy outputs, through a cached BufferedCall: none of
+        CasADi's DM conversions (a few hundred µs a call), for the functions a run calls at its start."""
+        entry = self._buffered.get(id(function))
+        if entry is None or entry[0] is not function:
+            from .compile import buffered
+
+            entry = self._buffered[id(function)] = (function, buffered(function))
+        return entry[1](*args)
+
     def speed_factors(self, speed):
         """The seals' factors (K0, D0, m_g) at ``speed`` (rad/s), one after the other: NumPy (n_speed_factors,)."""
         from . import seal
@@ -203,7 +214,7 @@ class System:
             S = self.S
             q, qd = np.asarray(q, float), np.asarray(qd, float)
             select = np.eye(self.n)[S]  # (m, n): y = select q; two elements may share a node
-            M += select.T @ np.asarray(self._mass_jacobian(q[S], qd[S], t, p)) @ select
+            M += select.T @ self.evaluate(self._mass_jacobian, q[S], qd[S], t, p)[0] @ select
         return M
 
     def residual_jacobians(self):

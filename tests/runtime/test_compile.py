@@ -53,3 +53,13 @@ def test_native_code_is_cached_per_processor(tmp_path, monkeypatch):
     monkeypatch.setenv("ROTORGEN_CACHE", str(tmp_path))
     compiled(f, flags=("-O2",))
     assert len(list(tmp_path.glob("probe_*.so"))) == 3
+
+
+def test_buffered_calls_densify_sparse_outputs():
+    """compile.buffered: a function with a structurally sparse output (here a diagonal) called on NumPy
+    buffers gives CasADi's own result, zeros included."""
+    x = ca.SX.sym("x", 3)
+    f = ca.Function("diag_out", [x], [ca.diag(x * x), ca.sum1(x)])
+    call = compile_module.buffered(f)
+    J, s = call(np.array([1.0, 2.0, 3.0]))
+    assert np.array_equal(J, np.diag([1.0, 4.0, 9.0])) and s.item() == 6.0

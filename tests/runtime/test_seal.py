@@ -185,6 +185,31 @@ def test_force_is_eq11_as_printed(closure):
     assert float(out["e"]) == pytest.approx(e, rel=1e-15) and float(out["gap"]) == pytest.approx(1 - e, rel=1e-15)
 
 
+@pytest.mark.parametrize("closure", ["paper", "childs"])
+def test_force_with_the_speed_factors_given_is_eq11_as_printed(closure):
+    """The transient's form: (K0, D0, m_g) computed once for the speed (speed_coefficients) and passed in;
+    the same printed formulas as above, and the same force as force_function's to round-off."""
+    s = replace(SEAL, closure=closure)
+    given = seal.given_force_function(s, "pump")
+    factors = seal.speed_coefficients(s, OMEGA)
+    out = given(x=X, xd=XD, xdd=XDD, Omega=OMEGA, speed_factors=factors)
+    e = math.hypot(*X) / C_G
+    v_a = childs_axial_velocity_by_brent(OMEGA) if closure == "childs" else None
+    expected = printed_force(*printed_coefficients(OMEGA, e, v_a=v_a, E_with_B=closure == "childs"), OMEGA, X, XD, XDD)
+    np.testing.assert_allclose(np.asarray(out["F"]).ravel(), expected, rtol=1e-11)
+    direct = seal.force_function(s, "pump")(x=X, xd=XD, xdd=XDD, Omega=OMEGA)["F"]
+    np.testing.assert_allclose(np.asarray(out["F"]).ravel(), np.asarray(direct).ravel(), rtol=1e-14)
+
+
+@pytest.mark.parametrize("a", [2.5, -2.5, 0.5, -0.5, 3.0, -2.0, 7.5, 0.0, 0.3, -1.7, 9.5])
+def test_power_by_square_roots_equals_pow(a):
+    """_power (√ and products where 2a is an integer, |a| <= 8) against NumPy's pow, and NaN below zero."""
+    x = np.linspace(1e-3, 5.0, 400)
+    np.testing.assert_allclose(seal._power(x, a), x**a, rtol=4e-15)
+    with np.errstate(invalid="ignore"):
+        assert np.isnan(seal._power(np.array([-0.2]), 2.5))[0] and np.isnan(seal._power(np.array([-0.2]), -0.5))[0]
+
+
 def test_eq11_is_the_complex_muszynska_force():
     """Derivation: with z = w + i v, −[K z + D (ż − iτΩz) + m (d/dt − iτΩ)² z] has real part Eq. 11's
     first row (F_z, on w) and imaginary part its second (F_y, on v) — exactly, by SymPy."""

@@ -270,3 +270,35 @@ def test_effective_mass_is_the_residuals_acceleration_jacobian(system):
     qd = np.random.default_rng(3).normal(size=system.n) * 1e-2
     jac = np.asarray(system.residual_jacobians()["residual_jac_qdd"](q, qd, np.zeros(system.n), 0.01, [SPEED, 0.0]))
     np.testing.assert_allclose(system.effective_mass(q, qd, 0.01, [SPEED, 0.0]), jac, rtol=1e-14, atol=0)
+
+
+@pytest.mark.parametrize("closure", ["paper", "childs"])
+def test_the_steps_force_with_speed_factors_from_its_data_is_the_systems(rotor, closure):
+    """At constant speed the step takes the seals' factors (K0, D0, m_g) from its speed data L, computed once
+    (for Childs' closure 60 fixed-point steps that the residual would otherwise repeat at every evaluation):
+    its force and Jacobians equal System.nonlinear's, which computes them from Ω, at several states and speeds."""
+    import casadi as ca
+
+    seals = tuple(dataclasses.replace(s, closure=closure) for s in rotor.seals)
+    system = System(dataclasses.replace(rotor, seals=seals))
+    assert system.n_speed_factors == 3
+    rng = np.random.default_rng(3)
+    for speed in (400.0, 1571.0):
+        stepper = integrate.Stepper(system, integrate.Scheme("newmark"), 1e-4, [speed, 0.0], block_size=1, compile=False)
+        assert stepper.n_factors == 3
+        L = stepper.linear_data(stepper.scheme, speed)
+        factors = stepper.L_layout.unpack(L)["factors"]
+        p = [speed, 0.0]
+        for _ in range(3):
+            y, yd, ydd = rng.normal(0, 1e-5, system.m), rng.normal(0, 1e-2, system.m), rng.normal(0, 1.0, system.m)
+            t = rng.uniform(0, 0.1)
+            f, lowest = stepper._force(y, yd, ydd, t, p, factors)
+            f_ref, limits = system.nonlinear(y, yd, ydd, t, p)
+            np.testing.assert_allclose(np.asarray(f).ravel(), np.asarray(f_ref).ravel(), rtol=1e-13, atol=1e-12)
+            assert float(lowest) == pytest.approx(float(np.min(np.asarray(limits))), rel=1e-14)
+            Y = ca.SX.sym("y", system.m)
+            J_ref = ca.Function("J", [Y], [ca.jacobian(system.nonlinear(Y, yd, ydd, t, p)[0], Y)])(y)
+            np.testing.assert_allclose(np.asarray(stepper._partials(y, yd, ydd, t, p, factors)[0]), np.asarray(J_ref),
+                                       rtol=1e-12, atol=1e-6)
+    ramp = integrate.Stepper(system, integrate.Scheme("newmark"), 1e-4, [400.0, 100.0], block_size=1, compile=False)
+    assert ramp.n_factors == 0  # under a ramp the factors follow Ω(t), computed in the force itself
