@@ -14,7 +14,11 @@ Programs compared (all in this process, all timed around the integration only):
                reported).  At 1000 rpm also with rtol = LOOSE_RTOL.
 ``SDIRK``      the same with ``Scheme("sdirk")`` (Hairer & Wanner's 5-stage SDIRK of order 4,
                each stage the same condensed Newton), at its own step (below), with run's
-               defaults (at most 6 iterations a stage).
+               defaults (at most 6 iterations a stage) except the Newton tolerance: SDIRK_RTOL
+               = 1e-5 of the force scale (run's default 1e-8 is for second-order steps; at
+               SDIRK's steps, whose error is ~1e-3 of the swing, the stages' iterations beyond
+               1e-5 move the trajectory by ~1e-6 of the swing over the window (printed) and
+               cost 10–25 %, as Radau's own Newton stops at a tolerance tied to its rtol).
 ``Radau``      ``scipy.integrate.solve_ivp(method="Radau")`` on z = (q, q̇) with a plain NumPy
                right-hand side and a hand-derived NumPy Jacobian (:class:`NumpyModel`, checked
                against CasADi's residual and against finite differences at start-up).
@@ -92,6 +96,7 @@ REFERENCE_H = 1e-6  # s: the reference, rotorgen's Newmark over the window
 CHECK_WINDOW = 0.005  # s: where the reference is checked against Radau at REFERENCE_RTOL
 FLOP_RATE = (1e9, 4e9)  # flop/s of one core, scalar to vectorised (assumed range)
 LOOSE_RTOL, LOOSE_RPM = 1e-6, (1000,)  # rotorgen also timed with this Newton tolerance at these speeds
+SDIRK_RTOL = 1e-5  # SDIRK's Newton tolerance (of the force scale); its trajectory against run's default 1e-8 is printed
 FIRST_CHECK = None  # integrate.run's default: each block's first check (1 or 2 iterations) chosen from the last
 REPEATS = 5  # timed rotorgen runs per round
 ROUNDS = 3  # rounds of rotorgen, Radau and the NumPy loop, interleaved (the machine is shared): medians reported
@@ -438,10 +443,15 @@ def case(name, rotor, rpm, profile=False):
             break
     # SDIRK: its own largest step with window error <= TARGET_ERROR.
     for h_sdirk in SDIRK_H_CANDIDATES[rpm]:
-        sd, (first_sdirk, _) = run_rotorgen(system, h_sdirk, speed, q0, scheme="sdirk")
+        sd, (first_sdirk, _) = run_rotorgen(system, h_sdirk, speed, q0, scheme="sdirk", rtol=SDIRK_RTOL)
         err_sdirk = error(sd.t, sd.q[:, dofs], t_ref, q_ref, window) if sd.status == "completed" else np.inf
         if err_sdirk <= TARGET_ERROR:
             break
+    # ... and at run's default Newton tolerance, for the difference that SDIRK_RTOL makes
+    tight, _ = run_rotorgen(system, h_sdirk, speed, q0, scheme="sdirk")
+    out.update(sdirk_to_default=error(sd.t, sd.q[:, dofs], tight.t, tight.q[:, dofs], window),
+               sdirk_default_error=error(tight.t, tight.q[:, dofs], t_ref, q_ref, window),
+               sdirk_default_iterations=float(tight.iterations.mean()))
 
     def radau_at(target):
         """The loosest rtol whose window error is at most ``target``, and that error."""
@@ -467,7 +477,7 @@ def case(name, rotor, rpm, profile=False):
             tr, t_rg = run_rotorgen(system, h, speed, q0)
             times["rotorgen"].append(t_rg)
         for _ in range(REPEATS):
-            sd, t_sd = run_rotorgen(system, h_sdirk, speed, q0, scheme="sdirk")
+            sd, t_sd = run_rotorgen(system, h_sdirk, speed, q0, scheme="sdirk", rtol=SDIRK_RTOL)
             times["sdirk"].append(t_sd)
         for r in rtols:
             solutions[r], t_radau = run_radau(model, q0, r, scale)
@@ -549,6 +559,9 @@ def report(r):
           f"{r['sdirk_iterations'].tolist()}; {sd['wall'] / r['sdirk_steps'] * 1e6:.2f} µs/step, floor {sd_total:.0f} "
           f"operations/step ({', '.join(f'{k} {v:.0f}' for k, v in sd_ops.items())}) = {sd_total / FLOP_RATE[1] * 1e6:.2f}–"
           f"{sd_total / FLOP_RATE[0] * 1e6:.2f} µs")
+    print(f"              Newton tolerance {SDIRK_RTOL:g}: from the trajectory at run's default 1e-8 {r['sdirk_to_default']:.1e} "
+          f"of the swing over the window (that one's error {r['sdirk_default_error']:.1e}, "
+          f"{r['sdirk_default_iterations']:.2f} iterations a step against {np.average(np.arange(len(r['sdirk_iterations'])), weights=r['sdirk_iterations']):.2f})")
     print(f"              {rg['wall'] / sd['wall']:.2f}× Newmark (CPU {rg['cpu'] / sd['cpu']:.2f}×); Radau at SDIRK's accuracy: "
           f"rtol {r['rtol_sdirk']:g}, error {r['radau_sdirk_error']:.1e}, {r['radau_sdirk_steps']} steps, median "
           f"{ras['wall']:.2f} s (CPU {ras['cpu']:.2f} s) -> {ras['wall'] / sd['wall']:.1f}× SDIRK (CPU {ras['cpu'] / sd['cpu']:.1f}×)")

@@ -35,12 +35,13 @@ residual with the tolerance, and after each further iteration again, taking anot
 above (a CasADi ``if_else`` with short-circuit: the branch not taken is not evaluated), up to
 ``newton_iterations``.  Each step reports its final residual, the smallest limit value (the seals'
 1 − e), ‖q_n‖∞, the iterations it took and those it needed; a block of steps is one call of a compiled
-chain of the step, which gets the speed-dependent data (the factorisation, P) as an input shared
-by all steps, and writes its states straight into the run's trajectory array.
+chain of the step, which gets the speed-dependent data (the factorisation, P and, at constant speed,
+the seals' factors K0, D0, m_g of Eq. 12, computed once) as an input shared by all steps, and writes
+its states straight into the run's trajectory array.
 
-**Speed ramps.**  Under Ω̇ ≠ 0 the factorisation is that of the block's middle speed, so the
-linear part is solved inexactly: each iteration then re-evaluates R_lin at the new iterate and
-re-solves (the full-space Newton iteration with an approximate J_lin), and the residual is R(q)
+**Speed ramps.**  Under Ω̇ ≠ 0 the seals' factors follow Ω(t) inside the force, and the
+factorisation is that of the block's middle speed, so the linear part is solved inexactly: each
+iteration then re-evaluates R_lin at the new iterate and re-solves (the full-space Newton iteration with an approximate J_lin), and the residual is R(q)
 evaluated in full.
 
 **SDIRK4** (``Scheme("sdirk")``): the 5-stage singly diagonally implicit Runge–Kutta method of
