@@ -62,8 +62,9 @@ iterations of all five stages and the most any one needed; ``newton_iterations``
 default 6).
 On the turbocharger, whose Hertz contacts are only C¹ (the observed order there is 1.5–2.5, not 4),
 SDIRK4 meets Newmark's accuracy of the disc vibration with a tenth of the steps (h = 1 ms against
-0.1 ms at 1000 rpm), at 5.5–7 Newmark steps' operations a step: 1.7–1.8 times faster
-(benchmarks/RESULTS_transient.md).  Radau IIA of order 5 needs as few steps there, but its cheap
+0.1 ms at 1000 rpm), at 5–7 Newmark steps' operations a step: 1.9–2.5 times faster with its stages'
+Newton tolerance at rtol = 1e-5 (benchmarks/RESULTS_transient.md; at these steps, whose error is ~1e-3
+of the swing, run's default 1e-8 moves the trajectory by only ~1e-6 of it and costs 10–25 %).  Radau IIA of order 5 needs as few steps there, but its cheap
 simplified Newton (one Jacobian a step, the stages decoupled by diagonalising the Butcher matrix,
 Hairer & Wanner II §IV.8) does not converge on the Hertz contacts at those steps, and the exact
 Newton on the coupled stages (3m coordinates) costs more a step than SDIRK4's five m-dimensional ones.
