@@ -94,21 +94,35 @@ def compiled(f: ca.Function, flags=None) -> ca.Function:
     if cc is None:
         _once("nocc", "rotorgen: no C compiler found (set CC); CasADi functions run in CasADi's virtual machine")
         return f
-    attempts = [tuple(flags)] if flags is not None else [tuple(FLAGS), PORTABLE_FLAGS]
+    attempts = [tuple(flags)] if flags is not None else [a for a in (tuple(FLAGS), PORTABLE_FLAGS) if a not in _rejected]
     directory = cache_dir()
-    for attempt in attempts:
-        key = f.serialize().encode() + " ".join(attempt).encode()
-        if "-march=native" in attempt:
-            key += processor().encode()
-        library = directory / f"{f.name()}_{hashlib.sha256(key).hexdigest()[:24]}.so"
+    serial = f.serialize().encode()
+    libraries = [directory / f"{f.name()}_{_digest(serial, attempt)}.so" for attempt in attempts]
+    for library in libraries:  # any cached build first
         if library.exists():
             return ca.external(f.name(), str(library))
-        directory.mkdir(parents=True, exist_ok=True)
+    directory.mkdir(parents=True, exist_ok=True)
+    failure = "no flags left to try"
+    for k, (attempt, library) in enumerate(zip(attempts, libraries)):
         failure = _build(f, cc, attempt, library)
         if failure is None:
+            if k and flags is None:  # the default flags failed where the portable ones work: not again
+                _rejected.add(attempts[0])
+                _once("flags", f"rotorgen: the compiler rejected {' '.join(attempts[0])}; compiling with {' '.join(attempt)}")
             return ca.external(f.name(), str(library))
     _once(("ccfail", f.name()), f"rotorgen: compiling {f.name()} failed ({failure}); using CasADi's virtual machine")
     return f
+
+
+_rejected = set()  # default flag sets this process's compiler rejected
+
+
+def _digest(serial, flags):
+    """The cache key: the serialised function, the flags and, for native code, the processor."""
+    key = serial + " ".join(flags).encode()
+    if "-march=native" in flags:
+        key += processor().encode()
+    return hashlib.sha256(key).hexdigest()[:24]
 
 
 class BufferedCall:

@@ -30,10 +30,13 @@ def test_default_flags_give_the_virtual_machine_bit_for_bit(tmp_path, monkeypatc
 def test_flags_the_compiler_rejects_fall_back_to_portable_ones(tmp_path, monkeypatch):
     monkeypatch.setenv("ROTORGEN_CACHE", str(tmp_path))
     monkeypatch.setattr(compile_module, "FLAGS", ("-O2", "--no-such-option-rotorgen"))
+    monkeypatch.setattr(compile_module, "_rejected", set())
     f = _function()
     fast = compiled(f)
     assert fast is not f  # built with PORTABLE_FLAGS
     assert float(fast([4.0, 2.0, 1.0])[0]) == 5.0
+    assert compile_module._rejected == {("-O2", "--no-such-option-rotorgen")}  # not tried again in this process
+    assert compiled(f) is not f and len(list(tmp_path.glob("probe_*.so"))) == 1  # from the cache
     # explicit flags that fail are not replaced: the virtual machine, said once
     assert compiled(f, flags=("--no-such-option-rotorgen",)) is f
 
