@@ -106,7 +106,11 @@ class BifurcationDiagram:
 
 
 @dataclass(frozen=True)
-class _Options:
+class Options:
+    """The settings of one strobed run of :func:`run_point`: sampled ``node`` and ``dof``, length ``t_end`` (s),
+    step ``h`` (s), start-up fraction ``skip``, ``sampling``, integration ``scheme``, ``start`` state and
+    ``compile``."""
+
     node: int
     dof: str
     t_end: float
@@ -160,8 +164,10 @@ def _start_state(system, speed, start):
     return equilibria.solve(auto, speed, equilibria.linear_guess(system))[0], np.zeros(n)
 
 
-def _run_point(system_or_rotor, speed, state, opts):
-    """One run: (samples, period, status, message, q_end, qd_end, wall time); never raises but on Ctrl-C."""
+def run_point(system_or_rotor, speed, state, opts):
+    """One strobed transient run of ``system_or_rotor`` (a System or a Rotor) at ``speed`` (rad/s) from ``state``
+    ((q, qd), or None for ``opts.start``) with the :class:`Options` ``opts``: returns (samples, period, status,
+    message, q_end, qd_end, wall time); never raises but on Ctrl-C."""
     from .system import System
 
     clock = time.perf_counter()
@@ -187,7 +193,7 @@ def _run_point(system_or_rotor, speed, state, opts):
 
 
 def _run_in_worker(rotor, speed, opts):
-    return _run_point(rotor, speed, None, opts)
+    return run_point(rotor, speed, None, opts)
 
 
 def speed_sweep(rotor, speeds, node, dof="v", **options) -> BifurcationDiagram:
@@ -235,7 +241,7 @@ def sweep(model, values, speeds, node, dof="v", parameter="parameter", unit="", 
     first = model(values[0])
     if not 0 <= node < first.n_nodes:
         raise ValueError(f"node = {node}: allowed 0..{first.n_nodes - 1}")
-    opts = _Options(node, dof, float(t_end), float(h), float(skip), sampling, scheme, start, compile)
+    opts = Options(node, dof, float(t_end), float(h), float(skip), sampling, scheme, start, compile)
     n_points = len(order)
     out = [None] * n_points
     try:
@@ -283,7 +289,7 @@ def _sequential(model, values, speeds, order, opts, continuation, out, progress)
                     systems = {id(rotor): System(rotor)}
                 except Exception as exc:
                     failure = (np.zeros(0), np.nan, "failed", f"{type(exc).__name__}: {exc}", None, None, 0.0)
-        result = failure or _run_point(systems[id(rotor)], speeds[j], state if continuation else None, opts)
+        result = failure or run_point(systems[id(rotor)], speeds[j], state if continuation else None, opts)
         out[k] = result
         if result[2] == "completed":
             state = (result[4], result[5])
@@ -399,9 +405,9 @@ def save_bifurcation(result: BifurcationDiagram, path):
 def bifurcation_plot(result: BifurcationDiagram, path=None):
     """The samples against the parameter (speed in rpm), upward sweep dark, downward orange; points that did
     not complete marked at the bottom.  Returns the Figure; saves it to ``path`` if given."""
-    from .plots import _new_figure, _save, _style_axes
+    from .plots import new_figure, save_figure, style_axes
 
-    fig = _new_figure()
+    fig = new_figure()
     ax = fig.add_subplot()
     speed = result.parameter == "speed"
     x_all = result.values * RPM if speed else result.values
@@ -419,10 +425,10 @@ def bifurcation_plot(result: BifurcationDiagram, path=None):
     ax.set_ylabel(f"{result.dof} at node {result.node} ({label})")
     every = {"revolution": "once per revolution", "ball_pass": "once per ball pass"}.get(result.sampling, "once per period")
     ax.set_title(f"{result.rotor.name}: bifurcation diagram, samples {every}")
-    _style_axes(ax, rpm_axis=speed)
+    style_axes(ax, rpm_axis=speed)
     if len(set(result.direction)) > 1 or bad:
         ax.legend(loc="best", fontsize="small")
-    _save(fig, path)
+    save_figure(fig, path)
     return fig
 
 
@@ -464,11 +470,11 @@ class _PointProgress:
 
 def bifurcation_command(args):
     """``rotorgen bifurcation``: the speed sweep of the model, results file, plot and summary."""
-    from .commands import _guard, _Job
+    from .commands import Job, guard
 
-    @_guard
+    @guard
     def run(args):
-        job = _Job(args)
+        job = Job(args)
         if not (args.points >= 1 and args.max_rpm >= args.min_rpm > 0):
             raise ModelError(f"bifurcation: need 0 < --min-rpm <= --max-rpm and --points >= 1, got {args.min_rpm}, {args.max_rpm}, {args.points}")
         node = args.node if args.node is not None else (job.rotor.discs[-1].node if job.rotor.discs else 0)

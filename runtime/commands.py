@@ -75,6 +75,9 @@ def add_transient(p):
     p.add_argument("--speed-rpm", type=float, default=1000.0, help="constant rotor speed (rpm), default 1000 (the paper's)")
     p.add_argument("--t-end", type=float, default=10.0, help="simulated time (s), default 10 (the paper's)")
     _add_integration(p, "houbolt")  # as in the paper
+    p.add_argument("--newton-rtol", type=float, default=1e-8,
+                   help="Newton tolerance of each step (of an SDIRK stage), relative to the force scale (default 1e-8; "
+                        "for sdirk at its long steps 1e-5 gives the same trajectory to ~1e-6 of the swing, 10-25 %% faster)")
     p.add_argument("--output-every", type=int, default=1, help="record every N-th step (default 1)")
 
 
@@ -103,7 +106,7 @@ def add_run(p):
     p.add_argument("--t-end", type=float, default=10.0, help="simulated time of the transient (s), default 10; 0 skips it")
 
 
-class _Job:
+class Job:
     """Model, output folder and reporting shared by the commands."""
 
     def __init__(self, args):
@@ -205,7 +208,7 @@ def _default_nodes(rotor, text):
     return sorted({d.node for d in rotor.discs} | {b.node for b in rotor.bearings})
 
 
-def _guard(run):
+def guard(run):
     """Bad input (ModelError, ValueError) exits 2 with its message; a numerical failure (a Newton solve, an
     equilibrium or a continuation that did not converge) exits 1 with its message (what, where, how far)."""
     from .errors import ContinuationError, ConvergenceError, EquilibriumError, EvaluationFailure
@@ -222,23 +225,23 @@ def _guard(run):
     return wrapped
 
 
-@_guard
+@guard
 def modal_command(args):
-    job = _Job(args)
+    job = Job(args)
     return job.finish(_modal(job, args.speed_rpm, args.modes, f"{args.speed_rpm:g}rpm"))
 
 
-@_guard
+@guard
 def campbell_command(args):
-    job = _Job(args)
+    job = Job(args)
     orders = tuple(float(x) for x in args.orders.split(","))
     lines, _ = _campbell(job, _speeds(args.min_rpm, args.max_rpm, args.speeds, "campbell"), args.modes, orders)
     return job.finish(lines)
 
 
-@_guard
+@guard
 def unbalance_command(args):
-    job = _Job(args)
+    job = Job(args)
     nodes = _default_nodes(job.rotor, args.nodes)
     return job.finish(_unbalance(job, _speeds(args.min_rpm, args.max_rpm, args.speeds, "unbalance"), nodes))
 
@@ -270,7 +273,7 @@ def _transient(job, args):
     speed = args.speed_rpm / RPM
     scheme = integrate.Scheme(args.scheme, args.alpha if args.scheme == "hht" else 0.0)
     q0 = system.static_equilibrium(speed) if args.start == "equilibrium" else None
-    tr = integrate.run(system, scheme, h=args.step, t_end=args.t_end, speed=speed, q0=q0,
+    tr = integrate.run(system, scheme, h=args.step, t_end=args.t_end, speed=speed, q0=q0, rtol=args.newton_rtol,
                        output_every=args.output_every, progress=_Progress("transient"))
     reports.save_transient(tr, job.file("transient.nc"))
     nodes = _default_nodes(job.rotor, None)
@@ -312,9 +315,9 @@ def _stability(job, speeds):
     return lines
 
 
-@_guard
+@guard
 def transient_command(args):
-    job = _Job(args)
+    job = Job(args)
     lines, tr = _transient(job, args)
     job.finish(lines)
     return 0 if tr.status == "completed" else 1
@@ -344,13 +347,13 @@ class _SweepProgress:
               f"{p.elapsed_s:.1f} s elapsed, about {p.eta_s:.0f} s left", file=sys.stderr, flush=True)
 
 
-@_guard
+@guard
 def sweep_command(args):
     """Transients over speeds (and Monte Carlo draws), on local processes or a Dask cluster, resumable in --out."""
     from . import sweep
     from .results_io import model_text
 
-    job = _Job(args)
+    job = Job(args)
     speeds = _speeds_rpm(args.speeds_rpm)
     if args.monte_carlo:
         tasks = sweep.monte_carlo_tasks(speeds, args.monte_carlo, args.seed, args.unbalance_spread / 100, args.clearance_spread / 100)
@@ -411,11 +414,11 @@ def _waterfall(job, result, nodes):
         job.plot("waterfall.png", "waterfall", spectra, speeds, module="plots_transient", rotor_name=job.rotor.name)
 
 
-@_guard
+@guard
 def run_command(args):
     """The main job: modes at rest and at speed, the Campbell diagram, the unbalance response and, for a
     rotor with seals or ball bearings, the nonlinear transient at ``--speed-rpm``."""
-    job = _Job(args)
+    job = Job(args)
     lines = _modal(job, 0.0, 8, "0rpm") + _modal(job, args.speed_rpm, 8, f"{args.speed_rpm:g}rpm")
     more, c = _campbell(job, _speeds(0.0, args.max_rpm, 200, "run"), 8, (1.0,))
     lines += more
@@ -425,7 +428,7 @@ def run_command(args):
         lines += _stability(job, _speeds(min(100.0, args.max_rpm / 10), args.max_rpm, 300, "run"))
     if args.t_end > 0 and (job.rotor.seals or any(isinstance(b, BallBearing) for b in job.rotor.bearings)):
         transient_args = argparse.Namespace(speed_rpm=args.speed_rpm, t_end=args.t_end, step=1e-4, scheme="houbolt",
-                                            alpha=0.0, start="equilibrium", output_every=1)
+                                            alpha=0.0, start="equilibrium", output_every=1, newton_rtol=1e-8)
         more, _ = _transient(job, transient_args)
         lines += more
     return job.finish(lines)
@@ -488,14 +491,14 @@ class _PointReport:
               file=sys.stderr, flush=True)
 
 
-@_guard
+@guard
 def continue_command(args):
     """Periodic orbits of the forced rotor continued in speed by shooting, with Floquet stability per point."""
     import math
 
     from . import rotor_periodic as rp
 
-    job = _Job(args)
+    job = Job(args)
     if not (args.min_rpm > 0 and args.max_rpm > 0 and args.min_rpm != args.max_rpm):
         raise ModelError(f"continue: need two different speeds > 0, got --min-rpm {args.min_rpm}, --max-rpm {args.max_rpm}")
     node = args.node if args.node is not None else (job.rotor.discs[-1].node if job.rotor.discs else 0)
@@ -537,7 +540,7 @@ def continue_command(args):
     return 0 if branch.status == "completed" else 1
 
 
-@_guard
+@guard
 def whirl_command(args):
     """The seal-whirl limit cycles of the balanced rotor past the Hopf point of its equilibrium, continued in speed by
     the condensed harmonic balance, with Floquet stability per point (rotor_hb.autonomous_hb)."""
@@ -548,7 +551,7 @@ def whirl_command(args):
     from .errors import ConvergenceError
     from .system import System
 
-    job = _Job(args)
+    job = Job(args)
     system = System(replace(job.rotor, unbalances=()))
     if not system.rotor.seals:
         raise ModelError("whirl: the rotor has no seal; the whirl cycles start at a Hopf point of a seal's cross-coupling")

@@ -61,8 +61,10 @@ import scipy.linalg
 
 from .errors import ConvergenceError, ModelError
 
-_FORCE_INPUTS = ("q", "qd", "qdd", "t", "omega")
-_EXCITATION_INPUTS = ("t", "omega")
+#: The input names allowed for f_nl.
+FORCE_INPUTS = ("q", "qd", "qdd", "t", "omega")
+#: The input names allowed for f_ex.
+EXCITATION_INPUTS = ("t", "omega")
 
 
 # -- Fourier machinery --------------------------------------------------------------------------
@@ -140,7 +142,9 @@ def damped_newton(residual_and_jacobian, residual, x, tol, max_iter, what, start
     )
 
 
-def _input_names(function, allowed, role):
+def input_names(function, allowed, role):
+    """The input names of the casadi.Function ``function`` after checking each is in ``allowed``; else
+    :class:`ModelError` naming it as ``role``."""
     names = function.name_in()
     bad = [s for s in names if s not in allowed]
     if bad:
@@ -301,13 +305,13 @@ class HarmonicBalance:
         self.nl_dofs = np.arange(n) if nl_dofs is None else np.asarray(nl_dofs, int).ravel()
         self.m = len(self.nl_dofs) if f_nl is not None else 0
         if f_nl is not None:
-            _input_names(f_nl, _FORCE_INPUTS, "f_nl")
+            input_names(f_nl, FORCE_INPUTS, "f_nl")
             if f_nl.size1_out(0) * f_nl.size2_out(0) != self.m:
                 raise ModelError(
                     f"f_nl '{f_nl.name()}': output has {f_nl.numel_out(0)} entries; allowed is one per nl_dof ({self.m})"
                 )
         if f_ex is not None:
-            _input_names(f_ex, _EXCITATION_INPUTS, "f_ex")
+            input_names(f_ex, EXCITATION_INPUTS, "f_ex")
         self.f_nl, self.f_ex = f_nl, f_ex
         self.nonsmooth = nonsmooth
         self.N = n * (2 * H + 1)

@@ -41,19 +41,19 @@ import numpy as np
 
 from .errors import ModelError
 from .harmonic_balance import (
+    EXCITATION_INPUTS,
+    FORCE_INPUTS,
     ConvergenceError,
     HBSolution,
-    _EXCITATION_INPUTS,
-    _FORCE_INPUTS,
-    _input_names,
     checked_inputs,
     damped_newton,
     fourier_matrices,
     harmonic_amplitudes,
+    input_names,
 )
 from .compile import BufferedCall
 from .continuation import split_trivial
-from .hb_structured import _full
+from .hb_structured import with_jacobians
 
 
 #: With the default Lawson steps, _monodromy doubles them while Liouville's check |ln |det Φ| − ∮ tr A dt| is above
@@ -211,11 +211,11 @@ class CondensedHarmonicBalance:
             raise ModelError(f"condensed harmonic balance: nl_dofs = {self.nl_dofs.tolist()}; allowed are distinct "
                              f"indices 0 … {n - 1}")
         self.m = m = len(self.nl_dofs)
-        _input_names(f_nl, _FORCE_INPUTS, "f_nl")
+        input_names(f_nl, FORCE_INPUTS, "f_nl")
         if f_nl.numel_out(0) != m:
             raise ModelError(f"f_nl '{f_nl.name()}': output has {f_nl.numel_out(0)} entries; allowed is one per nl_dof ({m})")
         if f_ex is not None:
-            _input_names(f_ex, _EXCITATION_INPUTS, "f_ex")
+            input_names(f_ex, EXCITATION_INPUTS, "f_ex")
         shift = np.asarray(stiffness_shift, float)
         self.K_s = shift * np.eye(m) if shift.ndim == 0 else shift
         if self.K_s.shape != (m, m):
@@ -232,7 +232,7 @@ class CondensedHarmonicBalance:
         self.E1, self.E2 = self.E @ self.nabla, self.E @ self.nabla @ self.nabla
         self.tau = 2 * np.pi * np.arange(self.n_time) / self.n_time
         sym = ca.SX if f_nl.is_a("SXFunction") else ca.MX
-        self._f_one = _dense(_full(f_nl, m, f_nl.name_in(), sym))  # f and its Jacobians in (q, qd, qdd, t, omega)
+        self._f_one = _dense(with_jacobians(f_nl, m, f_nl.name_in(), sym))  # f and its Jacobians in (q, qd, qdd, t, omega)
         self._f = BufferedCall(self._f_one.map(self.n_time))
         self._g, self._g_fixed, self._g_constant = None, False, True
         if f_ex is not None:

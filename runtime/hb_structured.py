@@ -22,9 +22,10 @@ import numpy as np
 _ALL = ("q", "qd", "qdd", "t", "omega")
 
 
-def _full(function, n_in, names, sym):
+def with_jacobians(function, n_in, names, sym):
     """``function`` as a function of all five inputs (q, qd, qdd, t, omega) (its missing ones ignored), with the
-    Jacobian of its output with respect to each; returns a casadi.Function mapped later."""
+    Jacobian of its output with respect to each, as one casadi.Function (to be mapped over the time samples);
+    ``n_in`` is the size of q, ``names`` the inputs ``function`` takes and ``sym`` casadi.SX or casadi.MX."""
     args = {"q": sym.sym("q", n_in), "qd": sym.sym("qd", n_in), "qdd": sym.sym("qdd", n_in), "t": sym.sym("t"),
             "omega": sym.sym("omega")}
     out = function(**{k: args[k] for k in names})[function.name_out(0)]
@@ -48,7 +49,7 @@ class Structured:
         sym_of = lambda f: ca.SX if f.is_a("SXFunction") else ca.MX  # noqa: E731
         self.f = None
         if hb.f_nl is not None:
-            self.f = _full(hb.f_nl, m, hb.f_nl.name_in(), sym_of(hb.f_nl)).map(nt)
+            self.f = with_jacobians(hb.f_nl, m, hb.f_nl.name_in(), sym_of(hb.f_nl)).map(nt)
         self.g = None
         if hb.f_ex is not None:
             g = hb.f_ex

@@ -705,6 +705,8 @@ def run(system, scheme=Scheme(), h=1e-4, t_end=1.0, speed=0.0, q0=None, v0=None,
     start = time.perf_counter()
     if not (h > 0 and t_end > 0):
         raise ValueError(f"h = {h}, t_end = {t_end}: both must be positive")
+    if not (0 < rtol < 1):
+        raise ValueError(f"rtol = {rtol}: the Newton tolerance relative to the force scale must be in (0, 1)")
     n = system.n
     p = np.array([float(speed), float(acceleration)])
     if newton_iterations is None:

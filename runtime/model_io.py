@@ -388,7 +388,7 @@ def _one_of(values, keys, where, required=True):
 # --------------------------------------------------------------------------------------------
 
 
-class _Reader:
+class Reader:
     """Reads one document; ``source`` names it in messages, ``base_dir`` resolves element paths."""
 
     def __init__(self, source, base_dir):
@@ -643,7 +643,7 @@ def loads(text, source_name="<string>", base_dir=None):
         doc = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ModelError(f"{source_name} is not valid TOML: {exc}") from None
-    rotor = _Reader(source_name, Path.cwd() if base_dir is None else base_dir).rotor(doc)
+    rotor = Reader(source_name, Path.cwd() if base_dir is None else base_dir).rotor(doc)
     return replace(rotor, source=text)
 
 
@@ -665,7 +665,7 @@ def validate(rotor, source="<python>"):
     Messages name the tables and keys of the TOML format (``[[shaft]] #2`` is ``rotor.sections[1]``;
     see this module's docstring).  Relative element paths start at the current folder.
     """
-    _Reader(source, Path.cwd()).rotor(_document(rotor, source))
+    Reader(source, Path.cwd()).rotor(_document(rotor, source))
     return rotor
 
 
@@ -708,7 +708,7 @@ def _typed_or_si(value, factor, typed_key, si_key):
 
 
 def _document(rotor, source):
-    """The TOML document (nested dicts) of ``rotor``: the inverse of ``_Reader.rotor``."""
+    """The TOML document (nested dicts) of ``rotor``: the inverse of ``Reader.rotor``."""
     if not isinstance(rotor, Rotor):
         raise ModelError(f"{source}: expected a rotorgen.runtime.model.Rotor, got {type(rotor).__name__}")
     doc = {"rotor": {"name": rotor.name, "description": rotor.description}}

@@ -37,12 +37,14 @@ UNSTABLE_COLOR = "#c62828"
 NODE_COLORS = ("#222222", "#2a9d8f", "#b5367e", "#8c6d1f", "#5b8c2a", "#4a6fd1", "#9c4f2f")
 # Excitation lines order × Ω, one dash pattern per order.
 _EXCITATION_DASHES = ((0, (7, 2, 1.5, 2)), (0, (7, 2, 1.5, 2, 1.5, 2)), (0, (12, 3)), (0, (3, 1.5)))
-_LABEL_BOX = {"boxstyle": "round,pad=0.15", "facecolor": "white", "edgecolor": "none", "alpha": 0.85}
+#: Text box of the figures' labels: white, borderless, slightly transparent (``bbox=`` of ``ax.annotate``).
+LABEL_BOX = {"boxstyle": "round,pad=0.15", "facecolor": "white", "edgecolor": "none", "alpha": 0.85}
 FIGURE_SIZE = (8.0, 5.0)  # inches
 DPI = 120
 SAVE_FORMATS = ("png", "pdf", "svg")
 _RPM_PER_RAD_S = 30 / np.pi
-_MICRO = 1e6
+#: Factor from metres to micrometres, the unit the figures show displacements in.
+MICRO = 1e6
 
 
 def rpm(speed):
@@ -58,13 +60,16 @@ def rpm_text(speed):
 # -- figures, axes, saving ---------------------------------------------------------------------------------------
 
 
-def _new_figure(figsize=FIGURE_SIZE):
+def new_figure(figsize=FIGURE_SIZE):
+    """A new Figure of ``figsize`` (inches) at :data:`DPI`, with constrained layout, on the Agg canvas (no pyplot)."""
     fig = Figure(figsize=figsize, dpi=DPI, layout="constrained")
     FigureCanvasAgg(fig)
     return fig
 
 
-def _style_axes(ax, log=False, rpm_axis=False):
+def style_axes(ax, log=False, rpm_axis=False):
+    """Style ``ax`` as every figure here: major grid behind the data, minor grid too if ``log``, and whole numbers
+    with thousands separators on the x tick labels if ``rpm_axis``."""
     if rpm_axis:
         ax.xaxis.set_major_formatter(StrMethodFormatter("{x:,.0f}"))
     ax.grid(True, which="major", color="0.85", linewidth=0.8)
@@ -73,7 +78,9 @@ def _style_axes(ax, log=False, rpm_axis=False):
     ax.set_axisbelow(True)
 
 
-def _save(fig, path):
+def save_figure(fig, path):
+    """Save ``fig`` to ``path`` in the format of its extension (one of :data:`SAVE_FORMATS`); nothing if ``path``
+    is None.  Raises :class:`PlotError` for another extension."""
     if path is None:
         return
     path = Path(path)
@@ -87,12 +94,15 @@ def _rotor_name(result):
     return result.assembly.rotor.name
 
 
-def _node_name(rotor, node):
+def node_name(rotor, node):
+    """``node`` as the figures name it: "node 3", or "node 3 (disc)" when ``rotor`` labels it."""
     label = rotor.node_labels.get(node)
     return f"node {node} ({label})" if label else f"node {node}"
 
 
-def _check_nodes(rotor, nodes, argument):
+def check_nodes(rotor, nodes, argument):
+    """``nodes`` as a list of ints after checking each is a node of ``rotor``; else :class:`PlotError` naming
+    ``argument``."""
     for n in nodes:
         if not (isinstance(n, (int, np.integer)) and 0 <= n < rotor.n_nodes):
             raise PlotError(f"{argument}: {n!r} is not a node of rotor {rotor.name!r}; allowed: 0 to {rotor.n_nodes - 1}")
@@ -122,7 +132,7 @@ def _orbit_curve(V, W, n_points=181):
     return (W * turn).real, (V * turn).real
 
 
-def _whirl_arrow(ax, w, v, color, transform=None, size=11):
+def whirl_arrow(ax, w, v, color, transform=None, size=11):
     """An arrowhead on the orbit (w, v) in its sense of motion, a quarter period after θ = 0."""
     k = len(w) // 4
     ax.annotate(
@@ -132,7 +142,9 @@ def _whirl_arrow(ax, w, v, color, transform=None, size=11):
     ).set_in_layout(False)
 
 
-def _orbit_sense(minor):
+def orbit_sense(minor):
+    """The whirl of an orbit from the sign of its signed minor semi-axis (or area): "forward" (> 0), "backward"
+    (< 0) or "mixed" (0)."""
     return "forward" if minor > 0 else "backward" if minor < 0 else "mixed"
 
 
@@ -184,7 +196,7 @@ def _label_offsets(first_up_left):
     return [(sx * d, sy * d) for d in (9, 16, 26, 38) for sx, sy in sides]
 
 
-def _place_labels(ax, items, markers=(), fontsize=8):
+def place_labels(ax, items, markers=(), fontsize=8):
     """Annotate each (xy, text, color) of ``items`` near its point, inside the axes and clear of the other
     points and ``markers`` (data xy), of the texts already in the axes and of the legend; labels
     alternate above-left and below-right of their points first (either side of a rising excitation line)."""
@@ -229,7 +241,7 @@ def _annotate(ax, text, xy, dx, dy, color, fontsize, leader=False):
     va = "bottom" if dy > 0 else "top" if dy < 0 else "center"
     arrow = {"arrowstyle": "-", "color": color, "lw": 0.6, "shrinkA": 0, "shrinkB": 4} if leader else None
     label = ax.annotate(text, xy, xytext=(dx, dy), textcoords="offset points", ha=ha, va=va, fontsize=fontsize,
-                        color=color, bbox=_LABEL_BOX, arrowprops=arrow, zorder=6)
+                        color=color, bbox=LABEL_BOX, arrowprops=arrow, zorder=6)
     label.set_in_layout(False)
     return label
 
@@ -264,7 +276,7 @@ def campbell_diagram(c, orders=None, ax=None, path=None, show_damping=False, dam
     if not all(o > 0 for o in orders):
         raise PlotError(f"orders: {orders!r}; allowed: positive multiples of the running speed")
     if ax is None:
-        fig = _new_figure((8.0, 7.0) if show_damping else FIGURE_SIZE)
+        fig = new_figure((8.0, 7.0) if show_damping else FIGURE_SIZE)
         if show_damping:
             ax_f, ax_d = fig.subplots(2, 1, sharex=True, height_ratios=(2.2, 1))
         else:
@@ -312,7 +324,7 @@ def campbell_diagram(c, orders=None, ax=None, path=None, show_damping=False, dam
         ax_f.plot(rpm(t.speed), t.frequency_hz, "X", color=UNSTABLE_COLOR, markersize=8, zorder=6, label=f"threshold, {text}")
         ax_f.annotate(text, (rpm(t.speed), 0.985), xycoords=("data", "axes fraction"), xytext=(-3, 0),
                       textcoords="offset points", rotation=90, ha="right", va="top", fontsize=8, color=UNSTABLE_COLOR,
-                      bbox=_LABEL_BOX).set_in_layout(False)
+                      bbox=LABEL_BOX).set_in_layout(False)
     if c.thresholds:
         handles.append(Line2D([], [], color=UNSTABLE_COLOR, linewidth=1.3, marker="X", label="stability threshold"))
     if unstable:
@@ -323,7 +335,7 @@ def campbell_diagram(c, orders=None, ax=None, path=None, show_damping=False, dam
     ax_f.set_ylabel("frequency (Hz)")
     ax_f.set_title(f"Campbell diagram — {_rotor_name(c)}")
     ax_f.legend(handles=handles, loc="upper left", fontsize=8, framealpha=0.92)
-    _style_axes(ax_f, rpm_axis=True)
+    style_axes(ax_f, rpm_axis=True)
     if ax_d is None:
         ax_f.set_xlabel("speed (rpm)")
     else:
@@ -335,11 +347,11 @@ def campbell_diagram(c, orders=None, ax=None, path=None, show_damping=False, dam
         ax_d.set_xlabel("speed (rpm)")
         ax_d.set_ylabel("damping ratio ζ (–)" if damping == "ratio" else "log decrement δ (–)")
         ax_d.set_xlim(x[0], x[-1])
-        _style_axes(ax_d, rpm_axis=True)
+        style_axes(ax_d, rpm_axis=True)
         ax_f.tick_params(labelbottom=False)
-    _place_labels(ax_f, [((rpm(cs.speed), cs.frequency_hz), rpm_text(cs.speed), _whirl_style(cs.whirl)["color"]) for cs in crit],
+    place_labels(ax_f, [((rpm(cs.speed), cs.frequency_hz), rpm_text(cs.speed), _whirl_style(cs.whirl)["color"]) for cs in crit],
                   markers=[(rpm(t.speed), t.frequency_hz) for t in c.thresholds])
-    _save(fig, path)
+    save_figure(fig, path)
     return fig
 
 
@@ -370,7 +382,7 @@ def mode_shapes(m, modes=None, path=None, ncols=None):
         raise PlotError("modes: the list is empty; give at least one mode index")
     ncols = ncols or (1 if len(indices) == 1 else 2 if len(indices) <= 4 else 3)
     nrows = -(-len(indices) // ncols)
-    fig = _new_figure((max(8.0, 3.6 * ncols), 2.5 * nrows + 1.0))
+    fig = new_figure((max(8.0, 3.6 * ncols), 2.5 * nrows + 1.0))
     axes = fig.subplots(nrows, ncols, sharex=True, sharey=True, squeeze=False).ravel()
     x = rotor.node_positions
     nodes = m.shapes.reshape(len(m.shapes), rotor.n_nodes, -1)
@@ -394,7 +406,7 @@ def mode_shapes(m, modes=None, path=None, ncols=None):
                     color="0.15", zorder=4, label="bearing")
         ax.set_title(f"mode {k + 1}: {m.frequency_hz[k]:.1f} Hz, {_zeta_text(m.damping_ratio[k])}, {m.whirl[k]}",
                      fontsize=9.5)
-        _style_axes(ax)
+        style_axes(ax)
     axes[0].set_ylim(-1.25, 1.25)
     for i, ax in enumerate(axes[:len(indices)]):
         if i + ncols >= len(indices):  # the lowest panel of its column
@@ -422,11 +434,11 @@ def mode_shapes(m, modes=None, path=None, ncols=None):
             w, v = _orbit_curve(nodes[k, n, 0], nodes[k, n, 1])
             w, v = w / scale * radius_in, v / scale * radius_in
             at = fig.dpi_scale_trans + transforms.ScaledTranslation(x[n], 0.0, ax.transData)
-            color = _whirl_style(_orbit_sense(m.orbit.minor[k, n]))["color"]
+            color = _whirl_style(orbit_sense(m.orbit.minor[k, n]))["color"]
             (line,) = ax.plot(w, v, color=color, linewidth=1.2, transform=at, zorder=5, clip_on=False)
             line.set_in_layout(False)
             if m.orbit.major[k, n] > 0.15 * scale:
-                _whirl_arrow(ax, w, v, color, transform=at, size=10)
+                whirl_arrow(ax, w, v, color, transform=at, size=10)
     handles = [
         Line2D([], [], color="0.3", linewidth=1.8, marker="o", markersize=3.5, label="major semi-axis (normalised)"),
         Line2D([], [], color=WHIRL_STYLES["forward"]["color"], linewidth=1.2, label="orbit, forward (w →, v ↑)"),
@@ -438,21 +450,22 @@ def mode_shapes(m, modes=None, path=None, ncols=None):
         handles.append(Line2D([], [], linestyle="none", marker="|", markersize=14, markeredgewidth=4, color="0.55", label="disc"))
     fig.legend(handles=handles, loc="outside lower center", ncols=len(handles), fontsize=8, frameon=False)
     fig.suptitle(f"Mode shapes — {rotor.name} at {rpm_text(m.speed)}")
-    _save(fig, path)
+    save_figure(fig, path)
     return fig
 
 
 # -- unbalance response: Bode plot and orbits --------------------------------------------------------------------
 
 
-def _micron_text(length):
+def micron_text(length):
     """``length`` (m) in µm, three significant figures and no exponent: "57.8 µm", "1,910 µm"."""
-    um = float(length) * _MICRO
+    um = float(length) * MICRO
     return f"{um:,.0f} µm" if um >= 100 else f"{um:.3g} µm"
 
 
-def _dof_unit(dof):
-    return ("µm", _MICRO) if dof in ("v", "w") else ("µrad", _MICRO)
+def dof_unit(dof):
+    """(unit, factor from SI) of coordinate ``dof`` in the figures: µm for v and w, µrad for the rotations."""
+    return ("µm", MICRO) if dof in ("v", "w") else ("µrad", MICRO)
 
 
 def bode(u, node, dof="v", campbell=None, path=None, ax=None):
@@ -465,11 +478,11 @@ def bode(u, node, dof="v", campbell=None, path=None, ax=None):
     a pair of Axes (amplitude, phase) to draw in.  Returns the Figure.
     """
     rotor = u.assembly.rotor
-    nodes = _check_nodes(rotor, np.atleast_1d(node).tolist(), "node")
+    nodes = check_nodes(rotor, np.atleast_1d(node).tolist(), "node")
     if dof not in DOF_NAMES:
         raise PlotError(f"dof: {dof!r} is not a coordinate; allowed: " + ", ".join(repr(d) for d in DOF_NAMES))
     if ax is None:
-        fig = _new_figure((8.0, 6.0))
+        fig = new_figure((8.0, 6.0))
         ax_a, ax_p = fig.subplots(2, 1, sharex=True, height_ratios=(1.6, 1))
     else:
         if np.ndim(ax) != 1 or len(ax) != 2:
@@ -477,10 +490,10 @@ def bode(u, node, dof="v", campbell=None, path=None, ax=None):
         ax_a, ax_p = ax
         fig = ax_a.figure
     x = rpm(u.speeds)
-    unit, factor = _dof_unit(dof)
+    unit, factor = dof_unit(dof)
     for i, n in enumerate(nodes):
         color = NODE_COLORS[i % len(NODE_COLORS)]
-        label = f"{_node_name(rotor, n)}, {dof}"
+        label = f"{node_name(rotor, n)}, {dof}"
         ax_a.semilogy(x, u.amplitude(n, dof) * factor, color=color, linewidth=1.6, label=label)
         ax_p.plot(x, np.degrees(np.unwrap(u.phase(n, dof))), color=color, linewidth=1.6, label=label)
     if campbell is not None:
@@ -498,15 +511,15 @@ def bode(u, node, dof="v", campbell=None, path=None, ax=None):
     ax_p.set_xlabel("speed (rpm)")
     ax_a.set_xlim(x[0], x[-1])
     ax_a.set_title(f"Unbalance response — {rotor.name}")
-    _style_axes(ax_a, log=True)
-    _style_axes(ax_p, rpm_axis=True)
+    style_axes(ax_a, log=True)
+    style_axes(ax_p, rpm_axis=True)
     ax_p.yaxis.set_major_locator(MaxNLocator(nbins=7, steps=[1, 1.5, 3, 4.5, 9, 10]))  # multiples of 15°, 45°, 90°
     handles, labels = ax_a.get_legend_handles_labels()
     entries = [(h, lab) for h, lab in zip(handles, labels) if not lab.startswith("critical")]
     entries += [(Line2D([], [], linewidth=0.9, **WHIRL_STYLES[k]), f"critical speed, {k}")
                 for k in WHIRL_STYLES if any(lab.startswith("critical") and lab.endswith(f"({k})") for lab in labels)]
     ax_a.legend(*zip(*entries), loc="lower right", fontsize=8, framealpha=0.92)
-    _save(fig, path)
+    save_figure(fig, path)
     return fig
 
 
@@ -536,23 +549,23 @@ def orbit_plot(u, speed=None, nodes=None, *, speed_index=None, ax=None, path=Non
     k = _speed_index(u, speed, speed_index)
     if nodes is None:
         nodes = sorted({d.node for d in rotor.discs} | {b.node for b in rotor.bearings}) or range(rotor.n_nodes)
-    nodes = _check_nodes(rotor, np.atleast_1d(nodes).tolist(), "nodes")
+    nodes = check_nodes(rotor, np.atleast_1d(nodes).tolist(), "nodes")
     own_figure = ax is None
     if own_figure:
-        fig = _new_figure((7.0, 7.0))
+        fig = new_figure((7.0, 7.0))
         ax = fig.add_subplot()
     else:
         fig = ax.figure
     for i, n in enumerate(nodes):
-        V, W = u.Q[k, rotor.dof(n, "v")] * _MICRO, u.Q[k, rotor.dof(n, "w")] * _MICRO
+        V, W = u.Q[k, rotor.dof(n, "v")] * MICRO, u.Q[k, rotor.dof(n, "w")] * MICRO
         w, v = _orbit_curve(V, W)
         color = NODE_COLORS[i % len(NODE_COLORS)]
-        sense = _orbit_sense(u.orbit.minor[k, n])
+        sense = orbit_sense(u.orbit.minor[k, n])
         ax.plot(w, v, color=color, linewidth=1.8,
-                label=f"{_node_name(rotor, n)}: {sense}, major semi-axis {_micron_text(u.orbit.major[k, n])}")
+                label=f"{node_name(rotor, n)}: {sense}, major semi-axis {micron_text(u.orbit.major[k, n])}")
         ax.plot(w[0], v[0], "o", color=color, markersize=5)
         if u.orbit.major[k, n] > 0.05 * u.orbit.major[k, nodes].max():  # an arrow would hide a tiny orbit
-            _whirl_arrow(ax, w, v, color, size=14)
+            whirl_arrow(ax, w, v, color, size=14)
     ax.axhline(0.0, color="0.4", linewidth=0.8)
     ax.axvline(0.0, color="0.4", linewidth=0.8)
     ax.set_aspect("equal", adjustable="datalim")
@@ -560,7 +573,7 @@ def orbit_plot(u, speed=None, nodes=None, *, speed_index=None, ax=None, path=Non
     ax.set_ylabel("v (µm)")
     ax.set_title(f"Unbalance orbits — {rotor.name} at {rpm_text(u.speeds[k])}")
     ax.annotate("spin Ω: w → v, counter-clockwise", (0.01, 0.01), xycoords="axes fraction", ha="left", va="bottom",
-                fontsize=8, color="0.35", bbox=_LABEL_BOX)
+                fontsize=8, color="0.35", bbox=LABEL_BOX)
     handles, labels = ax.get_legend_handles_labels()
     handles.append(Line2D([], [], linestyle="none", marker="o", color="0.3", markersize=5))
     labels.append("position at Ωt = 0 (unbalance reference along w)")
@@ -568,8 +581,8 @@ def orbit_plot(u, speed=None, nodes=None, *, speed_index=None, ax=None, path=Non
         fig.legend(handles, labels, loc="outside lower center", fontsize=8, frameon=False)
     else:
         ax.legend(handles, labels, fontsize=8, framealpha=0.92)
-    _style_axes(ax)
-    _save(fig, path)
+    style_axes(ax)
+    save_figure(fig, path)
     return fig
 
 
@@ -579,7 +592,7 @@ def stability_map(eq, path=None, ax=None):
     ``eq``: an :class:`~rotorgen.runtime.equilibria.Equilibria`.  Unstable speeds (max Re λ > 0) are
     shaded; the note says what the ball bearings were replaced by.
     """
-    fig = ax.figure if ax is not None else _new_figure()
+    fig = ax.figure if ax is not None else new_figure()
     ax = ax or fig.add_subplot()
     x = rpm(eq.speeds)
     y = np.asarray(eq.spectral_abscissa, float)
@@ -600,7 +613,7 @@ def stability_map(eq, path=None, ax=None):
 
     fig.suptitle(f"Stability of the equilibrium — {name}", fontsize=11)
     ax.set_title(textwrap.fill(eq.note, 140), fontsize=7, color="0.35")
-    _style_axes(ax, rpm_axis=True)
+    style_axes(ax, rpm_axis=True)
     ax.legend(loc="best", fontsize=8)
-    _save(fig, path)
+    save_figure(fig, path)
     return fig

@@ -11,7 +11,7 @@ import numpy as np
 from matplotlib.lines import Line2D
 
 from .errors import PlotError
-from .plots import _LABEL_BOX, UNSTABLE_COLOR, _new_figure, _save, _style_axes, rpm
+from .plots import LABEL_BOX, UNSTABLE_COLOR, new_figure, rpm, save_figure, style_axes
 
 STABLE_COLOR = "#1f5fa8"
 #: Marker of each special point kind.
@@ -43,7 +43,7 @@ def branch_plot(branch, measure, path=None, ax=None, title=None):
         raise PlotError(f"measure: {values.size} values for a branch of {branch.lam.size} points; allowed: one per point")
     if branch.parameter != "speed":
         raise PlotError(f"branch: continued in {branch.parameter!r}; allowed: a branch in 'speed' (rotor_periodic.continue_speed)")
-    fig = ax.figure if ax is not None else _new_figure()
+    fig = ax.figure if ax is not None else new_figure()
     ax = ax or fig.add_subplot()
     x, y = rpm(branch.lam), values * _MICRO
     for a, b, stable in _runs(branch.stable):
@@ -56,7 +56,7 @@ def branch_plot(branch, measure, path=None, ax=None, title=None):
         ax.plot(rpm(s.lam), value * _MICRO, linestyle="none", markersize=8, markerfacecolor="white", markeredgewidth=1.6,
                 marker=style["marker"], color=style["color"])
         ax.annotate(f"{s.kind} {rpm(s.lam):,.0f} rpm", (rpm(s.lam), value * _MICRO), xytext=(6, 8),
-                    textcoords="offset points", fontsize=8, color=style["color"], bbox=_LABEL_BOX)
+                    textcoords="offset points", fontsize=8, color=style["color"], bbox=LABEL_BOX)
         seen.add(s.kind)
     handles = [Line2D([], [], color=STABLE_COLOR, linewidth=1.8, label="stable (all |μ| < 1)")]
     if not np.all(branch.stable):
@@ -67,8 +67,8 @@ def branch_plot(branch, measure, path=None, ax=None, title=None):
     ax.set_xlabel("speed (rpm)")
     ax.set_ylabel(f"{measure.label} (µm)")
     ax.set_title(title or f"periodic orbits against speed ({branch.status})", fontsize=10)
-    _style_axes(ax, rpm_axis=True)
-    _save(fig, path)
+    style_axes(ax, rpm_axis=True)
+    save_figure(fig, path)
     return fig
 
 
@@ -78,7 +78,7 @@ def floquet_plot(orbit_or_multipliers, path=None, ax=None, title=None):
     mu = np.asarray(getattr(orbit_or_multipliers, "multipliers", orbit_or_multipliers), complex).ravel()
     if mu.size == 0:
         raise PlotError("orbit_or_multipliers: no multipliers; allowed: a PeriodicOrbit or a non-empty array")
-    fig = ax.figure if ax is not None else _new_figure((5.5, 5.0))
+    fig = ax.figure if ax is not None else new_figure((5.5, 5.0))
     ax = ax or fig.add_subplot()
     th = np.linspace(0, 2 * np.pi, 361)
     ax.plot(np.cos(th), np.sin(th), color="0.3", linewidth=1.0, label="unit circle")
@@ -96,6 +96,6 @@ def floquet_plot(orbit_or_multipliers, path=None, ax=None, title=None):
     ax.set_ylabel("Im μ")
     ax.legend(fontsize=8, loc="upper right")
     ax.set_title(title or f"Floquet multipliers, max |μ| = {np.max(np.abs(mu)):.6f}", fontsize=10)
-    _style_axes(ax)
-    _save(fig, path)
+    style_axes(ax)
+    save_figure(fig, path)
     return fig

@@ -21,8 +21,8 @@ from matplotlib.lines import Line2D
 
 from .model import DOF_NAMES, BallBearing
 from .plots import (
-    _LABEL_BOX, _MICRO, NODE_COLORS, UNSTABLE_COLOR, WHIRL_STYLES, PlotError, _check_nodes, _dof_unit,
-    _micron_text, _new_figure, _node_name, _orbit_sense, _place_labels, _save, _style_axes, _whirl_arrow, rpm_text,
+    LABEL_BOX, MICRO, NODE_COLORS, UNSTABLE_COLOR, WHIRL_STYLES, PlotError, check_nodes, dof_unit, micron_text,
+    new_figure, node_name, orbit_sense, place_labels, rpm_text, save_figure, style_axes, whirl_arrow,
 )
 from .transient_post import poincare
 
@@ -71,7 +71,7 @@ def _nodes(tr, nodes, *defaults):
     rotor = tr.system.rotor
     if nodes is None:
         return _default_nodes(rotor, *defaults)
-    nodes = _check_nodes(rotor, np.atleast_1d(nodes).tolist(), "nodes")
+    nodes = check_nodes(rotor, np.atleast_1d(nodes).tolist(), "nodes")
     if not nodes:
         raise PlotError("nodes: the list is empty; give at least one node")
     return nodes
@@ -129,7 +129,7 @@ def _legend_below(fig, handles, labels, tr, ncols):
 def _panel_grid(n, ncols, panel_in):
     ncols = min(n, ncols)
     nrows = -(-n // ncols)
-    fig = _new_figure((panel_in[0] * ncols + 0.6, panel_in[1] * nrows + 1.2))
+    fig = new_figure((panel_in[0] * ncols + 0.6, panel_in[1] * nrows + 1.2))
     axes = fig.subplots(nrows, ncols, squeeze=False).ravel()
     for ax in axes[n:]:
         ax.set_visible(False)
@@ -155,23 +155,23 @@ def time_histories(tr, nodes=None, dofs=("w", "v"), path=None):
             raise PlotError(f"dofs: {d!r} is not a coordinate; allowed: " + ", ".join(repr(x) for x in DOF_NAMES))
     if not dofs:
         raise PlotError("dofs: the list is empty; give at least one coordinate")
-    fig = _new_figure((4.2 * len(dofs) + 0.6, 2.1 * len(nodes) + 1.3))
+    fig = new_figure((4.2 * len(dofs) + 0.6, 2.1 * len(nodes) + 1.3))
     axes = fig.subplots(len(nodes), len(dofs), sharex=True, squeeze=False)
     for i, n in enumerate(nodes):
         for j, d in enumerate(dofs):
             ax = axes[i, j]
-            unit, factor = _dof_unit(d)
+            unit, factor = dof_unit(d)
             ax.plot(tr.t, tr.dof(n, d) * factor, color=NODE_COLORS[i % len(NODE_COLORS)], linewidth=0.7,
-                    label=f"{_node_name(rotor, n)}, {d}")
-            ax.set_title(f"{_node_name(rotor, n)}: {d}", fontsize=9.5)
+                    label=f"{node_name(rotor, n)}, {d}")
+            ax.set_title(f"{node_name(rotor, n)}: {d}", fontsize=9.5)
             ax.set_ylabel(f"{d} ({unit})")
-            _style_axes(ax)
+            style_axes(ax)
     for ax in axes[-1]:
         ax.set_xlabel("time (s)")
     axes[0, 0].set_xlim(tr.t[0], tr.t[-1])
     _mark_stop(fig, axes.ravel(), tr)
     fig.suptitle(_run_title("Time histories", tr))
-    _save(fig, path)
+    save_figure(fig, path)
     return fig
 
 
@@ -211,11 +211,11 @@ def _orbit_arrow(ax, w, v, sense, per_revolution):
     ahead = screen[k:k + quarter]
     far = np.nonzero(np.hypot(*(ahead - ahead[0]).T) >= 0.8 * size * pt)[0]
     if len(far):
-        # _whirl_arrow points from sample len//4 to len//4 + 3 of what it is given: every step-th
+        # whirl_arrow points from sample len//4 to len//4 + 3 of what it is given: every step-th
         # sample from k − step puts it on the chord from k to k + 3 step.
         step = -(-int(far[0]) // 3)
         window = slice(max(k - step, 0), k + 6 * step, step)
-        _whirl_arrow(ax, w[window], v[window], "black", size=size)
+        whirl_arrow(ax, w[window], v[window], "black", size=size)
 
 
 # Clearance circles: a ball bearing's radial clearance r₀ dashed grey, a seal's clearance c_g dotted brown.
@@ -224,9 +224,9 @@ _CLEARANCE_STYLES = {"bearing": {"color": "0.35", "linestyle": (0, (5, 3))}, "se
 
 def _clearances(rotor, node):
     """[(kind, radius in m, label)] of the clearance circles at ``node``: ball bearings' r₀ and seals' c_g."""
-    circles = [("bearing", b.clearance, f"bearing clearance r₀ = {_micron_text(b.clearance)}") for b in rotor.bearings
+    circles = [("bearing", b.clearance, f"bearing clearance r₀ = {micron_text(b.clearance)}") for b in rotor.bearings
                if b.node == node and isinstance(b, BallBearing)]
-    circles += [("seal", s.clearance, f"seal clearance c_g = {_micron_text(s.clearance)}") for s in rotor.seals if s.node == node]
+    circles += [("seal", s.clearance, f"seal clearance c_g = {micron_text(s.clearance)}") for s in rotor.seals if s.node == node]
     return circles
 
 
@@ -247,26 +247,26 @@ def orbits(tr, nodes=None, skip=0.5, path=None):
     per_revolution = 2 * np.pi / (max(float(np.mean(tr.speed)), 1e-12) * (tr.t[1] - tr.t[0]))  # samples
     kinds, circles, arrows = set(), {}, []
     for ax, n in zip(axes, nodes):
-        w, v = tr.dof(n, "w")[keep] * _MICRO, tr.dof(n, "v")[keep] * _MICRO
-        sense = _orbit_sense(_signed_area(w, v))
+        w, v = tr.dof(n, "w")[keep] * MICRO, tr.dof(n, "v")[keep] * MICRO
+        sense = orbit_sense(_signed_area(w, v))
         kinds.add(sense)
         color = WHIRL_STYLES[sense]["color"]
-        ax.plot(w, v, color=color, linewidth=0.8, label=f"{_node_name(rotor, n)}: {sense}")
+        ax.plot(w, v, color=color, linewidth=0.8, label=f"{node_name(rotor, n)}: {sense}")
         ax.plot(w[0], v[0], "o", color=color, markersize=5, markeredgecolor="white", zorder=5)
         arrows.append((ax, w, v, sense))
         theta = np.linspace(0.0, 2 * np.pi, 361)
         for kind, radius, label in _clearances(rotor, n):
             style = _CLEARANCE_STYLES[kind]
-            ax.plot(radius * _MICRO * np.cos(theta), radius * _MICRO * np.sin(theta), linewidth=1.1, label=label, **style)
+            ax.plot(radius * MICRO * np.cos(theta), radius * MICRO * np.sin(theta), linewidth=1.1, label=label, **style)
             circles.setdefault(label.split(" = ")[0], style)
         ax.axhline(0.0, color="0.6", linewidth=0.6)
         ax.axvline(0.0, color="0.6", linewidth=0.6)
         ax.set_aspect("equal", adjustable="datalim")
-        ax.set_title(f"{_node_name(rotor, n)}\n{sense} whirl, largest |r| = {_micron_text(np.hypot(w, v).max() / _MICRO)}",
+        ax.set_title(f"{node_name(rotor, n)}\n{sense} whirl, largest |r| = {micron_text(np.hypot(w, v).max() / MICRO)}",
                      fontsize=9)
         ax.set_xlabel("w (µm)")
         ax.set_ylabel("v (µm)")
-        _style_axes(ax)
+        style_axes(ax)
     handles = [Line2D([], [], color=WHIRL_STYLES[k]["color"], linewidth=1.2, label=f"orbit, {k} whirl")
                for k in WHIRL_STYLES if k in kinds]
     handles.append(Line2D([], [], linestyle="none", marker="o", color="0.3", markersize=5, label="first steady point"))
@@ -277,7 +277,7 @@ def orbits(tr, nodes=None, skip=0.5, path=None):
     fig.draw_without_rendering()  # lay out, so that the arrows can be sized on screen
     for ax, w, v, sense in arrows:
         _orbit_arrow(ax, w, v, sense, per_revolution)
-    _save(fig, path)
+    save_figure(fig, path)
     return fig
 
 
@@ -301,22 +301,22 @@ def phase_planes(tr, nodes=None, dof="v", skip=0.5, path=None):
     at_constant_speed = tr.p[1] == 0 and tr.p[0] > 0
     fig, axes = _panel_grid(len(nodes), 3, (4.2, 3.6))
     for i, (ax, n) in enumerate(zip(axes, nodes)):
-        x, xd = tr.dof(n, dof)[keep] * _MICRO, tr.qd[keep, rotor.dof(n, dof)] * _MICRO / _MILLI
+        x, xd = tr.dof(n, dof)[keep] * MICRO, tr.qd[keep, rotor.dof(n, dof)] * MICRO / _MILLI
         finite = np.isfinite(xd)  # Houbolt's first velocities are not defined
         ax.plot(x[finite], xd[finite], color=NODE_COLORS[i % len(NODE_COLORS)], linewidth=0.5, label="trajectory")
         if at_constant_speed:
             p = poincare(tr, n, skip)
             x_p, xd_p = (p.v, p.vd) if dof == "v" else (p.w, p.wd)
-            ax.plot(x_p * _MICRO, xd_p * _MICRO / _MILLI, "o", color=UNSTABLE_COLOR, markersize=4.5,
+            ax.plot(x_p * MICRO, xd_p * MICRO / _MILLI, "o", color=UNSTABLE_COLOR, markersize=4.5,
                     markeredgecolor="white", markeredgewidth=0.6, zorder=5, label=f"Poincaré samples, once per revolution ({len(p.t)})")
-        ax.set_title(_node_name(rotor, n), fontsize=9.5)
+        ax.set_title(node_name(rotor, n), fontsize=9.5)
         ax.set_xlabel(f"{dof} (µm)")
         ax.set_ylabel(f"d{dof}/dt (mm/s)")
-        _style_axes(ax)
+        style_axes(ax)
     handles, labels = axes[0].get_legend_handles_labels()
     _legend_below(fig, handles, labels, tr, ncols=len(handles))
     fig.suptitle(_run_title(f"Phase planes of {dof}", tr) + f"\nsteady part {_window_text(tr.t[keep])}", fontsize=11)
-    _save(fig, path)
+    save_figure(fig, path)
     return fig
 
 
@@ -350,7 +350,7 @@ def _group_text(names):
 def _amplitude_unit(s):
     # A Spectrum's label starts with the coordinate it analysed ("v at node 2"), which fixes its unit.
     d = s.label.split(" ")[0]
-    return _dof_unit(d if d in DOF_NAMES else "v")
+    return dof_unit(d if d in DOF_NAMES else "v")
 
 
 def _default_max_hz(s):
@@ -380,7 +380,7 @@ def spectrum_plot(spectrum, path=None, max_hz=None, *, rotor_name=None):
     s = spectrum
     unit, factor = _amplitude_unit(s)
     f_max = max_hz or _default_max_hz(s)
-    fig = _new_figure()
+    fig = new_figure()
     ax = fig.add_subplot()
     shown = (s.frequency_hz > 0) & (s.frequency_hz <= f_max)  # the mean is removed: no 0 Hz bin
     amplitude = s.amplitude * factor
@@ -403,9 +403,9 @@ def spectrum_plot(spectrum, path=None, max_hz=None, *, rotor_name=None):
     title = f"Amplitude spectrum of {s.label}" + (f" — {rotor_name}" if rotor_name else "")
     ax.set_title(f"{title}\nwindow t = {s.t_start:.3g} to {s.t_end:.3g} s (Hann), resolution Δf = {s.resolution_hz:.3g} Hz",
                  fontsize=10.5)
-    _style_axes(ax, log=True)
-    _place_labels(ax, labels, fontsize=7.5)
-    _save(fig, path)
+    style_axes(ax, log=True)
+    place_labels(ax, labels, fontsize=7.5)
+    save_figure(fig, path)
     return fig
 
 
@@ -421,9 +421,9 @@ def poincare_plot(p, path=None, *, rotor_name=None):
     """
     if len(p.t) == 0:
         raise PlotError(f"p: the Poincaré section of node {p.node} has no samples; run longer or skip less")
-    fig = _new_figure((6.4, 5.6))
+    fig = new_figure((6.4, 5.6))
     ax = fig.add_subplot()
-    dots = ax.scatter(p.w * _MICRO, p.v * _MICRO, c=p.t, cmap="viridis", s=22, edgecolors="0.2", linewidths=0.4,
+    dots = ax.scatter(p.w * MICRO, p.v * MICRO, c=p.t, cmap="viridis", s=22, edgecolors="0.2", linewidths=0.4,
                       zorder=4, label=f"node {p.node}, once per revolution")
     fig.colorbar(dots, ax=ax, label="time (s)", shrink=0.85)
     ax.set_aspect("equal", adjustable="datalim")
@@ -432,8 +432,8 @@ def poincare_plot(p, path=None, *, rotor_name=None):
     title = f"Poincaré section of node {p.node}" + (f" — {rotor_name}" if rotor_name else "")
     speed = f" at {rpm_text(2 * np.pi / (p.t[1] - p.t[0]))}" if len(p.t) > 1 else ""  # one sample a revolution
     ax.set_title(f"{title}\n{len(p.t)} revolutions{speed}, {_window_text(p.t)}", fontsize=10.5)
-    _style_axes(ax)
-    _save(fig, path)
+    style_axes(ax)
+    save_figure(fig, path)
     return fig
 
 
@@ -471,7 +471,7 @@ def waterfall(spectra, speeds_rpm, path=None, max_hz=None, *, rotor_name=None):
     step = np.diff(speeds).min() if len(speeds) > 1 else max(speeds[0], 1.0) * 0.2
     height = 1.6 * step
 
-    fig = _new_figure((8.0, 6.5))
+    fig = new_figure((8.0, 6.5))
     ax = fig.add_subplot()
     for k, (s, base) in enumerate(zip(spectra, speeds)):
         shown = (s.frequency_hz > 0) & (s.frequency_hz <= f_max)
@@ -494,7 +494,7 @@ def waterfall(spectra, speeds_rpm, path=None, max_hz=None, *, rotor_name=None):
         drawn.add((kind, round(f[-1], 6)))
         if f[-1] <= f_max:
             ax.annotate(kind, (f[-1], y[-1]), xytext=(0, 4), textcoords="offset points", ha="center", va="bottom",
-                        fontsize=8, color=style["color"], fontweight="bold", bbox=_LABEL_BOX, zorder=61)
+                        fontsize=8, color=style["color"], fontweight="bold", bbox=LABEL_BOX, zorder=61)
     # The amplitude ruler, beside the front row: one tick a decade.
     ruler_f = 1.01 * f_max
     ticks = speeds[0] + height * np.arange(decades + 1) / decades
@@ -517,5 +517,5 @@ def waterfall(spectra, speeds_rpm, path=None, max_hz=None, *, rotor_name=None):
                  fontsize=10.5)
     ax.grid(True, axis="x", color="0.88", linewidth=0.7)
     ax.set_axisbelow(True)
-    _save(fig, path)
+    save_figure(fig, path)
     return fig

@@ -615,7 +615,7 @@ def apply_changes(model_toml, changes):
     that names no value, or a value of another kind, raises :class:`SweepError` naming the path and what is
     allowed; a value the model loader refuses raises its :class:`rotorgen.runtime.errors.ModelError`.
     """
-    from .model_io import _Reader
+    from .model_io import Reader
 
     doc = _canonical_document(model_toml)
     for path, value in changes.items():
@@ -626,7 +626,7 @@ def apply_changes(model_toml, changes):
                              f"allowed: {_kind(old)}")
         container[key] = float(value) if isinstance(old, float) and _kind(value) == "a number" else value
     where = "the sweep's model with " + ", ".join(f"{p} = {v!r}" for p, v in changes.items()) if changes else "the sweep's model"
-    return replace(_Reader(where, Path.cwd()).rotor(doc), source="")
+    return replace(Reader(where, Path.cwd()).rotor(doc), source="")
 
 
 def grid_tasks(axes):
@@ -765,14 +765,14 @@ class PoincarePoint:
 
     def __call__(self, params, cache):
         from . import integrate
-        from .bifurcation_diagram import _Options, _run_point
+        from .bifurcation_diagram import Options, run_point
 
         rotor = _model_cached(cache, self.model_toml, _merged(self.changes, params, self.SPEEDS))
         system = cache.system(rotor)
         speed = params["speed_rad_s"] if "speed_rad_s" in params else params["speed_rpm"] / RPM
-        opts = _Options(self.node, self.dof, float(self.t_end), float(self.h), float(self.skip), self.sampling,
-                        integrate.Scheme(self.scheme, self.alpha), self.start, self.compile)
-        samples, period, status, message, q_end, qd_end, wall = _run_point(system, speed, None, opts)
+        opts = Options(self.node, self.dof, float(self.t_end), float(self.h), float(self.skip), self.sampling,
+                       integrate.Scheme(self.scheme, self.alpha), self.start, self.compile)
+        samples, period, status, message, q_end, qd_end, wall = run_point(system, speed, None, opts)
         if status == "interrupted":
             raise KeyboardInterrupt  # Ctrl-C in a serial sweep: the point is not finished, it is not recorded
         if status == "failed":

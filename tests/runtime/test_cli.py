@@ -75,3 +75,16 @@ def test_built_wheel_maps_the_three_folders_into_one_namespace(tmp_path):
     )
     assert out.returncode == 0, out.stderr
     assert all(line.startswith(str(target)) for line in out.stdout.split())
+
+
+def test_transient_newton_tolerance_defaults_to_runs():
+    """``rotorgen transient --newton-rtol`` is integrate.run's ``rtol``: the same default."""
+    import inspect
+
+    from rotorgen.runtime.integrate import run
+
+    parser = build_parser()
+    sub = next(a for a in parser._actions if a.dest == "command").choices["transient"]
+    option = next(a for a in sub._actions if a.dest == "newton_rtol")
+    assert option.default == inspect.signature(run).parameters["rtol"].default
+    assert sub.parse_args(["--newton-rtol", "1e-5"]).newton_rtol == 1e-5

@@ -181,6 +181,13 @@ def test_bad_scheme_parameters_are_refused():
         integrate.Scheme("sdirk", -0.1)
 
 
+@pytest.mark.parametrize("kw, message", [(dict(h=0.0), "h = 0.0"), (dict(t_end=-1.0), "t_end = -1.0"),
+                                         (dict(rtol=0.0), "rtol = 0.0"), (dict(rtol=2.0), "rtol = 2.0")])
+def test_bad_run_settings_are_refused_with_their_name(system, kw, message):
+    with pytest.raises(ValueError, match=message):
+        integrate.run(system, **{"h": 1e-4, "t_end": 1e-3, **kw})
+
+
 def test_run_up_agrees_with_radau_on_the_same_equations(system):
     """A run-up Ω(t) = 200 + 6000 t rad/s over 0.1 s: Newmark and SDIRK against SciPy's Radau (rtol 1e-8) on
     r(q, q̇, q̈, t) = 0, which carries the Ω̇ terms (K_Omega_dot, the unbalance's −Ω̇ cos φ).  Radau's end state
