@@ -40,15 +40,18 @@ def force_function(bearing, name):
 
     Inputs: ``x`` (2: v, w; m), ``xd`` (2; m/s), ``phi`` (1; the spin angle φ, rad).
     Outputs: ``F`` (2: force on v, on w; N), Eqs. 14–17 plus −c ẋ; ``n_contact`` (1: the number
-    of balls with δ_j > 0).
+    of balls with δ_j > 0); ``deflection`` (1: the largest δ_j, m, negative while no ball touches);
+    ``margin`` (1: 1 − max δ_j / max_deflection, the bearing's limit value that must stay positive;
+    +inf where the bearing has no ``max_deflection``).
     """
     x, xd, phi = ca.SX.sym("x", 2), ca.SX.sym("xd", 2), ca.SX.sym("phi")
     v, w = x[0], x[1]
     c = cage_ratio(bearing)
-    F_v, F_w, n_contact = 0, 0, 0
+    F_v, F_w, n_contact, deltas = 0, 0, 0, []
     for j in range(bearing.n_balls):
         theta = c * phi + 2 * math.pi * j / bearing.n_balls
         delta = w * ca.cos(theta) + v * ca.sin(theta) - bearing.clearance
+        deltas.append(delta)
         # max(δ, 0)^(3/2) as d √d: a square root instead of a pow (about 11 % of the transient's
         # step).  The guard √1 for an unloaded ball keeps AD's derivatives finite (√d's is infinite
         # at d = 0), and d = δ only where δ > 0 makes the derivative at δ = 0 zero, as the pow's is
@@ -59,7 +62,11 @@ def force_function(bearing, name):
         F_v -= load * ca.sin(theta)
         n_contact += ca.if_else(loaded, 1, 0)
     F = ca.vertcat(F_v, F_w) - bearing.damping * xd
-    return ca.Function(f"ball_bearing_{name}", [x, xd, phi], [F, n_contact], ["x", "xd", "phi"], ["F", "n_contact"])
+    deflection = ca.mmax(ca.vertcat(*deltas))
+    limit = getattr(bearing, "max_deflection", None)
+    margin = 1 - deflection / limit if limit else ca.SX(np.inf)
+    return ca.Function(f"ball_bearing_{name}", [x, xd, phi], [F, n_contact, deflection, margin], ["x", "xd", "phi"],
+                       ["F", "n_contact", "deflection", "margin"])
 
 
 def tangent_stiffness(bearing, x0, phi):

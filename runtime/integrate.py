@@ -697,7 +697,8 @@ def run(system, scheme=Scheme(), h=1e-4, t_end=1.0, speed=0.0, q0=None, v0=None,
     (:func:`next_first_check`, starting at 1).  A block with a step still above the tolerance is redone with
     three times as many iterations (CasADi's virtual machine; counted in ``retries``).  The run stops at the
     first step whose residual still exceeds ``rtol`` times the force scale (plus the round-off floor), whose
-    state is not finite, or where a seal's eccentricity reaches 1, and keeps everything computed before.
+    state is not finite, where a seal's eccentricity reaches 1 or where a ball's deflection passes its bearing's
+    ``max_deflection``, and keeps everything computed before.
     Ctrl-C stops it the same way.  ``progress(t, t_end)`` is called after each block.
     """
     import time
@@ -767,7 +768,7 @@ def run(system, scheme=Scheme(), h=1e-4, t_end=1.0, speed=0.0, q0=None, v0=None,
             if bad is not None:
                 status = "stopped"
                 message = _event_message(system, Xs[:, bad], diag[:, bad], (k + bad + 1) * h, tol,
-                                         Xs[:, bad - 1] if bad else X)
+                                         Xs[:, bad - 1] if bad else X, p)
                 k += bad
                 break
             X, A = Y[k + take], A_next
@@ -804,8 +805,27 @@ def _seal_states(system, q):
     return out
 
 
-def _event_message(system, X, diag, t, tol, X_prev, near=0.9):
-    """What stopped the run at time t, with the node and the values (X_prev: the last good state)."""
+def _bearing_states(system, q, t, p):
+    """(bearing, node, largest ball deflection δ (m), that ball (1..N_b), v, w) of every ball bearing with a
+    max_deflection, at the displacement q and time t (speed programme p), by Eqs. 16–17."""
+    from .ball_bearing import cage_ratio
+
+    phi = p[0] * t + 0.5 * p[1] * t**2  # System.angle
+    out = []
+    for e in system.elements:
+        if e.kind == "ball_bearing" and e.model.max_deflection:
+            b = e.model
+            v, w = float(q[e.dofs[0]]), float(q[e.dofs[1]])
+            theta = cage_ratio(b) * phi + 2 * np.pi * np.arange(b.n_balls) / b.n_balls
+            delta = w * np.cos(theta) + v * np.sin(theta) - b.clearance
+            j = int(np.argmax(delta))
+            out.append((b, e.node, float(delta[j]), j + 1, v, w))
+    return out
+
+
+def _event_message(system, X, diag, t, tol, X_prev, p=(0.0, 0.0), near=0.9):
+    """What stopped the run at time t, with the node and the values (X_prev: the last good state;
+    p the speed programme, for the ball angles)."""
     n = system.n
     if not np.all(np.isfinite(X[:n])):
         for node, e, v, w, c in _seal_states(system, X_prev[:n]):
@@ -816,6 +836,12 @@ def _event_message(system, X, diag, t, tol, X_prev, near=0.9):
         i = int(np.nonzero(~np.isfinite(X[:n]))[0][0])
         return f"t = {t:.6g} s: the displacement became non-finite at node {i // 4} ({['v', 'w', 'theta_y', 'theta_z'][i % 4]})"
     newton = diag[1] > 0
+    for b, node, d, j, v, w in _bearing_states(system, X[:n], t, p):
+        if d >= b.max_deflection:
+            name = f" '{b.name}'" if b.name else ""
+            return (f"t = {t:.6g} s: the rotor reached the limit of ball bearing{name} at node {node}: ball {j} is "
+                    f"deflected by δ = {d * 1e6:.4g} µm, more than its max_deflection {b.max_deflection * 1e6:.4g} µm "
+                    f"(v = {v:.4e} m, w = {w:.4e} m, clearance {b.clearance:.4e} m)")
     before = {node: e for node, e, *_ in _seal_states(system, X_prev[:n])}
     for node, e, v, w, c in _seal_states(system, X[:n]):
         if e >= 1 or (newton and e >= near):
@@ -824,7 +850,8 @@ def _event_message(system, X, diag, t, tol, X_prev, near=0.9):
             return (f"t = {t:.6g} s: the rotor reached the seal clearance at node {node}: eccentricity e = {before[node]:.4f} "
                     f"at the step's start, {e:.4f} at its end (v = {v:.4e} m, w = {w:.4e} m, clearance {c:.4e} m){why}")
     if not newton:
-        return f"t = {t:.6g} s: a seal's gap closed (smallest 1 − e = {diag[1]:.3e})"
+        return (f"t = {t:.6g} s: a limit was reached within the step (a seal's gap 1 − e or a ball bearing's "
+                f"1 − δ/max_deflection; smallest {diag[1]:.3e})")
     return (f"t = {t:.6g} s: Newton did not converge: final residual {diag[0]:.3e} N above the tolerance "
             f"{_tolerance(diag, tol):.3e} N after {int(diag[3])} iterations; reduce the step h or raise newton_iterations")
 

@@ -132,6 +132,10 @@ class BallBearing:
     ``n_balls`` N_b; ``contact_stiffness`` C_b (N/m^1.5); ``clearance`` r_0 (m); ``inner_race_radius``
     r_i and ``outer_race_radius`` R (m); ``damping`` (N·s/m, optional).  ``linear_stiffness`` (N/m)
     is the stiffness the linear analyses use in its place (paper Table 1), if given.
+    ``max_deflection`` (m, optional): the bearing's limit, the largest Hertz deflection δ_j of any
+    ball that a transient accepts (the contact load C_b δ^1.5 and stress follow from it; e.g. the
+    deflection at the bearing's static load rating); a transient stops there, naming the time, node,
+    ball and deflection.
     """
 
     node: int
@@ -143,6 +147,7 @@ class BallBearing:
     damping: float = 0.0
     linear_stiffness: Optional[float] = None
     name: str = ""
+    max_deflection: Optional[float] = None
 
 
 @dataclass(frozen=True)

@@ -25,7 +25,8 @@ section of ``elements`` equal elements adds that many nodes after its first.  Ta
                             coefficient an array of that length (or a number: constant)
         ball:               n_balls, contact_stiffness (N/m^1.5), clearance, inner_race_radius,
                             outer_race_radius (m); damping = 0 (N·s/m); linear_stiffness (N/m,
-                            for the linear analyses)
+                            for the linear analyses); max_deflection (m: the largest ball deflection
+                            a transient accepts, its stop otherwise)
     [[seal]]                node, radius, length, clearance (m), pressure_drop (Pa); viscosity =
                             1.5e-5 (m²/s), n = 2.5, b = 0.5, tau0 = 0.49, xi = 0.1, n0 = 0.079,
                             m0 = -0.25, closure = "paper" | "childs"; fluid_density = 1.2
@@ -212,6 +213,7 @@ BALL_BEARING_KEYS = {
     "outer_race_radius": _positive("R, m, more than inner_race_radius", required=True),
     "damping": _nonnegative("viscous damping of the bearing, N·s/m"),
     "linear_stiffness": _positive("stiffness for the linear analyses, N/m"),
+    "max_deflection": _positive("largest ball deflection a transient accepts, m"),
 }
 SEAL_KEYS = {
     "node": _NODE,

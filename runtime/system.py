@@ -31,9 +31,9 @@ class NonlinearElement:
 
     ``kind`` "seal" or "ball_bearing"; ``node``; ``dofs`` the two global indices (v, w);
     ``function`` the named casadi.Function; ``limit`` the name of its output that must stay
-    positive (the seal's ``gap`` = 1 − e), or None; for a seal, ``given`` the same force with its
-    speed's factors as an input (:func:`rotorgen.runtime.seal.given_force_function`) and ``model`` the
-    Seal.
+    positive (the seal's ``gap`` = 1 − e, a ball bearing's ``margin`` = 1 − max δ_j / max_deflection),
+    or None; for a seal, ``given`` the same force with its speed's factors as an input
+    (:func:`rotorgen.runtime.seal.given_force_function`); ``model`` the Seal or BallBearing.
     """
 
     kind: str
@@ -56,7 +56,8 @@ def _nonlinear_elements(rotor):
         if isinstance(b, BallBearing):
             from . import ball_bearing
 
-            out.append(NonlinearElement("ball_bearing", b.node, (4 * b.node, 4 * b.node + 1), ball_bearing.force_function(b, f"{k}")))
+            out.append(NonlinearElement("ball_bearing", b.node, (4 * b.node, 4 * b.node + 1), ball_bearing.force_function(b, f"{k}"),
+                                        "margin" if b.max_deflection else None, model=b))
     return out
 
 

@@ -52,7 +52,22 @@ def evaluate(f, x, phi, xd=(0.0, 0.0)):
 def test_names():
     f = ball_bearing.force_function(BEARING, "front")
     assert f.name() == "ball_bearing_front"
-    assert f.name_in() == ["x", "xd", "phi"] and f.name_out() == ["F", "n_contact"]
+    assert f.name_in() == ["x", "xd", "phi"] and f.name_out() == ["F", "n_contact", "deflection", "margin"]
+
+
+@pytest.mark.parametrize("x", [(0.0, 30e-6), (20e-6, -25e-6), (3e-6, 2e-6)])
+def test_largest_deflection_and_the_limit_margin_by_hand(x):
+    """deflection = max_j δ_j of Eq. 16 ball by ball (negative inside the clearance); with max_deflection the
+    margin is 1 − max δ_j / max_deflection (the bearing's limit), without it +inf (no limit)."""
+    phi = 0.3
+    v, w = x
+    hand = max(w * math.cos(CAGE * phi + 2 * math.pi * j / N_B) + v * math.sin(CAGE * phi + 2 * math.pi * j / N_B) - R0
+               for j in range(N_B))
+    out = ball_bearing.force_function(BEARING, "front")(x=x, xd=(0, 0), phi=phi)
+    assert float(out["deflection"]) == pytest.approx(hand, rel=1e-12, abs=1e-20) and float(out["margin"]) == math.inf
+    limited = BallBearing(**{**BEARING.__dict__, "max_deflection": 8e-6})
+    out = ball_bearing.force_function(limited, "front")(x=x, xd=(0, 0), phi=phi)
+    assert float(out["margin"]) == pytest.approx(1 - hand / 8e-6, rel=1e-12)
 
 
 @pytest.mark.parametrize("x", [(0.0, 30e-6), (20e-6, -25e-6), (-35e-6, 5e-6)])

@@ -90,7 +90,7 @@ def full_rotor():
         unbalances=(Unbalance(2, 1e-4, phase=math.radians(30)), Unbalance(5, 2e-5, phase=0.1)),
         bearings=(
             LinearBearing(0, K=K, C=np.full((3, 2, 2), 50.0), speeds=speeds, name="journal"),
-            BallBearing(4, 8, 1e10, 1e-5, 0.02, 0.03),
+            BallBearing(4, 8, 1e10, 1e-5, 0.02, 0.03, max_deflection=3e-5),
         ),
         gravity=(0.0, -9.81),
         damping=Damping(alpha=0.5, beta=1e-5, modal_ratios=(0.01, 0.02)),
@@ -245,6 +245,9 @@ BAD = {
     "negative structural damping": ("[materials.steel]", "[damping]\nalpha = -1.0\n\n[materials.steel]", ["[damping]", "'alpha'", "-1.0", "≥ 0"]),
     "bearing type": ('type = "linear"\nkvv = 1e7', 'type = "fluid"\nkvv = 1e7', ["[[bearing]] #1", "'type'", "'fluid'", "'linear', 'ball'"]),
     "key of the other bearing type": ("cvv = 100", "cvv = 100\nn_balls = 8", ["[[bearing]] #1", "unknown key 'n_balls'", "type = 'ball'"]),
+    "ball bearing limit": ('type = "linear"\nkvv = 1e7\nkww = 1e7\ncvv = 100',
+                           'type = "ball"\nn_balls = 8\ncontact_stiffness = 1e10\nclearance = 1e-5\ninner_race_radius = 0.02\n'
+                           'outer_race_radius = 0.03\nmax_deflection = -2e-5', ["[[bearing]] #1", "'max_deflection'", "-2e-05", "> 0"]),
     "kappa name": ("elements = 2\n\n[[disc]]", 'elements = 2\nkappa = "hutchinsn"\n\n[[disc]]', ["'kappa'", "'hutchinsn'", "did you mean 'hutchinson'"]),
     "gravity direction": ("[materials.steel]", '[gravity]\ndirection = "down"\n\n[materials.steel]', ["[gravity]", "'direction'", "'down'", "'-v'"]),
     "G and nu": ("nu = 0.3", "nu = 0.3\nG = 8e10", ["[materials.steel]", "'G' and 'nu'", "only one"]),

@@ -135,6 +135,38 @@ def test_reaching_the_seal_clearance_stops_the_run_with_time_node_and_eccentrici
     assert len(tr.t) == 1 and np.all(np.isfinite(tr.q))
 
 
+def test_a_ball_passing_its_bearings_max_deflection_stops_the_run_with_time_node_ball_and_deflection(rotor, system):
+    """The bearing's limit: with max_deflection = 15 µm at the turbine-side bearing (its balls reach 20.7 µm in the
+    first 50 ms at 1000 rpm without it) the run stops at the first step whose end has a ball beyond 15 µm, by
+    Eqs. 16–17 evaluated here in NumPy on the kept history: below the limit at every earlier step, above it at
+    the stopping one (computed again from the unlimited run, which is the same trajectory up to there)."""
+    from rotorgen.runtime.ball_bearing import cage_ratio
+    from rotorgen.runtime.model import BallBearing
+
+    limit = 15e-6
+    bearings = tuple(dataclasses.replace(b, max_deflection=limit) if isinstance(b, BallBearing) and b.node == 3 else b
+                     for b in rotor.bearings)
+    limited = System(dataclasses.replace(rotor, bearings=bearings))
+    q0 = system.static_equilibrium(SPEED)
+    kw = dict(h=1e-4, t_end=0.05, speed=SPEED, q0=q0, compile=False, block_size=100)
+    tr = integrate.run(limited, integrate.Scheme("newmark"), **kw)
+    free = integrate.run(system, integrate.Scheme("newmark"), **kw)
+    b = next(x for x in bearings if isinstance(x, BallBearing) and x.node == 3)
+
+    def deflection(q, t):
+        theta = cage_ratio(b) * SPEED * t + 2 * np.pi * np.arange(b.n_balls) / b.n_balls
+        return np.max(q[4 * b.node + 1] * np.cos(theta) + q[4 * b.node] * np.sin(theta) - b.clearance)
+
+    assert tr.status == "stopped" and free.status == "completed"
+    k = len(tr.t)  # the stopping step is step k (kept: steps 0 .. k − 1)
+    assert all(deflection(q, t) < limit for q, t in zip(tr.q, tr.t))
+    np.testing.assert_array_equal(tr.q, free.q[:k])
+    d = deflection(free.q[k], free.t[k])
+    assert d > limit
+    assert f"t = {free.t[k]:.6g} s" in tr.message and "ball bearing 'bearing 2' at node 3" in tr.message
+    assert f"δ = {d * 1e6:.4g} µm" in tr.message and "max_deflection 15 µm" in tr.message
+
+
 def test_newton_failure_is_reported_with_time_and_residual(system):
     """One Newton iteration per step cannot follow the Hertz contacts: the run says so and where."""
     tr = integrate.run(system, integrate.Scheme("newmark"), h=1e-3, t_end=0.5, speed=SPEED, newton_iterations=1)
