@@ -247,21 +247,30 @@ def unbalance_command(args):
 
 
 class _Progress:
-    """Progress of a long run on stderr: simulated time, share done, elapsed and estimated remaining time."""
+    """Progress of a long run on stderr: simulated time, share done, elapsed and estimated remaining time.
+
+    The estimate is the rate since the first report (the first block also compiles the step, seconds that
+    the rest of the run does not repeat), and is left out until there is such a rate."""
 
     def __init__(self, what):
         import time
 
         self.what, self.start, self.clock, self.last = what, time.perf_counter(), time.perf_counter, -1.0
+        self.first = None  # (simulated, wall) time of the first report
 
     def __call__(self, t, t_end):
         now = self.clock() - self.start
+        if self.first is None:
+            self.first = (t, now)
         share = t / t_end
-        if share - self.last < 0.1 and share < 1:
+        if share - self.last < 0.1 - 1e-9 and share < 1:  # a report every 10 % (and at the end)
             return
         self.last = share
-        eta = now / share * (1 - share) if share > 0 else float("nan")
-        print(f"{self.what}: t = {t:.4g} of {t_end:.4g} s ({100 * share:.0f} %), {now:.1f} s elapsed, about {eta:.1f} s left",
+        t0, w0 = self.first
+        left = ""
+        if t > t0:
+            left = f", about {(now - w0) / (t - t0) * (t_end - t):.1f} s left"
+        print(f"{self.what}: t = {t:.4g} of {t_end:.4g} s ({100 * share:.0f} %), {now:.1f} s elapsed{left}",
               file=sys.stderr, flush=True)
 
 
