@@ -35,6 +35,19 @@ def varying_compliance_frequency(bearing, Omega):
     return bearing.n_balls * cage_ratio(bearing) * Omega / (2 * math.pi)
 
 
+def ball_angles(bearing, phi):
+    """θ_j = c φ + 2π (j − 1)/N_b, j = 1..N_b (Eq. 17), at the spin angle ``phi`` (rad): a list."""
+    c = cage_ratio(bearing)
+    return [c * phi + 2 * math.pi * j / bearing.n_balls for j in range(bearing.n_balls)]
+
+
+def deflection(bearing, v, w, theta):
+    """Ball deflection δ = w cos θ + v sin θ − r0 (Eq. 16) at the ball angle ``theta``, for numbers, NumPy
+    arrays (NumPy's cos, sin) or CasADi symbols (CasADi's)."""
+    ops = ca if isinstance(theta, (ca.SX, ca.MX)) or isinstance(v, (ca.SX, ca.MX)) else np
+    return w * ops.cos(theta) + v * ops.sin(theta) - bearing.clearance
+
+
 def force_function(bearing, name):
     """The bearing's force on the shaft, the named ``casadi.Function`` ``ball_bearing_<name>``.
 
@@ -46,11 +59,9 @@ def force_function(bearing, name):
     """
     x, xd, phi = ca.SX.sym("x", 2), ca.SX.sym("xd", 2), ca.SX.sym("phi")
     v, w = x[0], x[1]
-    c = cage_ratio(bearing)
     F_v, F_w, n_contact, deltas = 0, 0, 0, []
-    for j in range(bearing.n_balls):
-        theta = c * phi + 2 * math.pi * j / bearing.n_balls
-        delta = w * ca.cos(theta) + v * ca.sin(theta) - bearing.clearance
+    for theta in ball_angles(bearing, phi):
+        delta = deflection(bearing, v, w, theta)
         deltas.append(delta)
         # max(δ, 0)^(3/2) as d √d: a square root instead of a pow (about 11 % of the transient's
         # step).  The guard √1 for an unloaded ball keeps AD's derivatives finite (√d's is infinite
@@ -62,10 +73,9 @@ def force_function(bearing, name):
         F_v -= load * ca.sin(theta)
         n_contact += ca.if_else(loaded, 1, 0)
     F = ca.vertcat(F_v, F_w) - bearing.damping * xd
-    deflection = ca.mmax(ca.vertcat(*deltas))
-    limit = getattr(bearing, "max_deflection", None)
-    margin = 1 - deflection / limit if limit else ca.SX(np.inf)
-    return ca.Function(f"ball_bearing_{name}", [x, xd, phi], [F, n_contact, deflection, margin], ["x", "xd", "phi"],
+    largest = ca.mmax(ca.vertcat(*deltas))
+    margin = 1 - largest / bearing.max_deflection if bearing.max_deflection else ca.SX(np.inf)
+    return ca.Function(f"ball_bearing_{name}", [x, xd, phi], [F, n_contact, largest, margin], ["x", "xd", "phi"],
                        ["F", "n_contact", "deflection", "margin"])
 
 

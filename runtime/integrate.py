@@ -41,8 +41,8 @@ its states straight into the run's trajectory array.
 
 **Speed ramps.**  Under Ω̇ ≠ 0 the seals' factors follow Ω(t) inside the force, and the
 factorisation is that of the block's middle speed, so the linear part is solved inexactly: each
-iteration then re-evaluates R_lin at the new iterate and re-solves (the full-space Newton iteration with an approximate J_lin), and the residual is R(q)
-evaluated in full.
+iteration then re-evaluates R_lin at the new iterate and re-solves (the full-space Newton iteration
+with an approximate J_lin), and the residual is R(q) evaluated in full.
 
 **SDIRK4** (``Scheme("sdirk")``): the 5-stage singly diagonally implicit Runge–Kutta method of
 Hairer & Wanner, *Solving Ordinary Differential Equations II* (2nd ed., Springer 1996), §IV.6,
@@ -64,10 +64,11 @@ On the turbocharger, whose Hertz contacts are only C¹ (the observed order there
 SDIRK4 meets Newmark's accuracy of the disc vibration with a tenth of the steps (h = 1 ms against
 0.1 ms at 1000 rpm), at 5–7 Newmark steps' operations a step: 1.9–2.5 times faster with its stages'
 Newton tolerance at rtol = 1e-5 (benchmarks/RESULTS_transient.md; at these steps, whose error is ~1e-3
-of the swing, run's default 1e-8 moves the trajectory by only ~1e-6 of it and costs 10–25 %).  Radau IIA of order 5 needs as few steps there, but its cheap
-simplified Newton (one Jacobian a step, the stages decoupled by diagonalising the Butcher matrix,
-Hairer & Wanner II §IV.8) does not converge on the Hertz contacts at those steps, and the exact
-Newton on the coupled stages (3m coordinates) costs more a step than SDIRK4's five m-dimensional ones.
+of the swing, run's default 1e-8 moves the trajectory by only ~1e-6 of it and costs 10–25 %).  Radau
+IIA of order 5 needs as few steps there, but its cheap simplified Newton (one Jacobian a step, the
+stages decoupled by diagonalising the Butcher matrix, Hairer & Wanner II §IV.8) does not converge on
+the Hertz contacts at those steps, and the exact Newton on the coupled stages (3m coordinates) costs
+more a step than SDIRK4's five m-dimensional ones.
 
 Houbolt (1950): a_{n+1} = (2q_{n+1} − 5q_n + 4q_{n−1} − q_{n−2})/h²,
 v_{n+1} = (11q_{n+1} − 18q_n + 9q_{n−1} − 2q_{n−2})/(6h); its first two steps, which lack the
@@ -808,16 +809,14 @@ def _seal_states(system, q):
 def _bearing_states(system, q, t, p):
     """(bearing, node, largest ball deflection δ (m), that ball (1..N_b), v, w) of every ball bearing with a
     max_deflection, at the displacement q and time t (speed programme p), by Eqs. 16–17."""
-    from .ball_bearing import cage_ratio
+    from .ball_bearing import ball_angles, deflection
 
-    phi = p[0] * t + 0.5 * p[1] * t**2  # System.angle
     out = []
     for e in system.elements:
         if e.kind == "ball_bearing" and e.model.max_deflection:
             b = e.model
             v, w = float(q[e.dofs[0]]), float(q[e.dofs[1]])
-            theta = cage_ratio(b) * phi + 2 * np.pi * np.arange(b.n_balls) / b.n_balls
-            delta = w * np.cos(theta) + v * np.sin(theta) - b.clearance
+            delta = deflection(b, v, w, np.array(ball_angles(b, System.angle(t, p))))
             j = int(np.argmax(delta))
             out.append((b, e.node, float(delta[j]), j + 1, v, w))
     return out
