@@ -97,13 +97,12 @@ def compiled(f: ca.Function, flags=None) -> ca.Function:
     attempts = [tuple(flags)] if flags is not None else [a for a in (tuple(FLAGS), PORTABLE_FLAGS) if a not in _rejected]
     directory = cache_dir()
     serial = f.serialize().encode()
-    libraries = [directory / f"{f.name()}_{_digest(serial, attempt)}.so" for attempt in attempts]
-    for library in libraries:  # any cached build first
+    failure = "no flags left to try"
+    for k, attempt in enumerate(attempts):  # the preferred flags' build, cached or new, before any other
+        library = directory / f"{f.name()}_{_digest(serial, attempt)}.so"
         if library.exists():
             return ca.external(f.name(), str(library))
-    directory.mkdir(parents=True, exist_ok=True)
-    failure = "no flags left to try"
-    for k, (attempt, library) in enumerate(zip(attempts, libraries)):
+        directory.mkdir(parents=True, exist_ok=True)
         failure = _build(f, cc, attempt, library)
         if failure is None:
             if k and flags is None:  # the default flags failed where the portable ones work: not again
