@@ -75,6 +75,9 @@ def add_transient(p):
     p.add_argument("--speed-rpm", type=float, default=1000.0, help="constant rotor speed (rpm), default 1000 (the paper's)")
     p.add_argument("--t-end", type=float, default=10.0, help="simulated time (s), default 10 (the paper's)")
     _add_integration(p, "houbolt")  # as in the paper
+    p.add_argument("--ramp-to-rpm", type=float, default=None,
+                   help="run-up (or coast-down) at constant acceleration from --speed-rpm to this speed over --t-end, with "
+                        "the Ω̇ terms; adds the order tracking run_up.png (1× amplitude and peak-to-peak against speed)")
     p.add_argument("--newton-rtol", type=float, default=1e-8,
                    help="Newton tolerance of each step (of an SDIRK stage), relative to the force scale (default 1e-8; "
                         "for sdirk at its long steps 1e-5 gives the same trajectory to ~1e-6 of the swing, 10-25 %% faster)")
@@ -280,10 +283,15 @@ def _transient(job, args):
 
     system = job.system
     speed = args.speed_rpm / RPM
+    ramp = getattr(args, "ramp_to_rpm", None)
+    if ramp is not None and not (ramp > 0 and args.speed_rpm > 0):
+        raise ModelError(f"transient: --ramp-to-rpm {ramp:g} from --speed-rpm {args.speed_rpm:g}: both must be > 0 "
+                         "(the order tracking follows the spin angle; the paper's seal closure is undefined at rest)")
+    acceleration = 0.0 if ramp is None else (ramp - args.speed_rpm) / RPM / args.t_end  # rad/s²
     scheme = integrate.Scheme(args.scheme, args.alpha if args.scheme == "hht" else 0.0)
     q0 = system.static_equilibrium(speed) if args.start == "equilibrium" else None
     tr = integrate.run(system, scheme, h=args.step, t_end=args.t_end, speed=speed, q0=q0, rtol=args.newton_rtol,
-                       output_every=args.output_every, progress=_Progress("transient"))
+                       output_every=args.output_every, progress=_Progress("transient"), acceleration=acceleration)
     reports.save_transient(tr, job.file("transient.nc"))
     nodes = _default_nodes(job.rotor, None)
     job.summary["transient"] = reports.transient_summary(tr, nodes)
@@ -291,15 +299,43 @@ def _transient(job, args):
         job.plot("time_histories.png", "time_histories", tr, module="plots_transient")
         job.plot("orbits.png", "orbits", tr, module="plots_transient")
         job.plot("phase_planes.png", "phase_planes", tr, module="plots_transient")
-        disc = job.rotor.discs[-1].node if job.rotor.discs else nodes[0]
-        job.plot("spectrum.png", "spectrum_plot", spectrum(tr, disc, "v"), module="plots_transient")
-    lines = [f"transient at {args.speed_rpm:g} rpm, {scheme.name}, h = {args.step:g} s: {tr.status} after "
+        if ramp is None:
+            disc = job.rotor.discs[-1].node if job.rotor.discs else nodes[0]
+            job.plot("spectrum.png", "spectrum_plot", spectrum(tr, disc, "v"), module="plots_transient")
+    what = f"{args.speed_rpm:g} rpm" if ramp is None else f"{args.speed_rpm:g} → {ramp:g} rpm ({acceleration:.4g} rad/s²)"
+    lines = [f"transient at {what}, {scheme.name}, h = {args.step:g} s: {tr.status} after "
              f"{tr.steps} steps ({tr.wall_time:.1f} s); worst Newton residual {tr.worst_residual:.2e} N"]
     if tr.message:
         lines.append("  " + tr.message)
     lines += [f"  node {n['node']} {n['label']}: peak-to-peak v {n['peak_to_peak_v_m'] * 1e6:.3f} um, "
               f"w {n['peak_to_peak_w_m'] * 1e6:.3f} um" for n in job.summary["transient"]["nodes"]]
+    if ramp is not None:
+        lines += _run_up(job, tr, nodes)
     return lines, tr
+
+
+def _run_up(job, tr, nodes):
+    """The run-up's order tracking: run_up.png, the summary's "run_up" (per node the largest 1× amplitude of
+    v and w and the speed where), and its lines."""
+    from .transient_post import run_up
+
+    try:
+        tracks = [run_up(tr, n) for n in nodes]
+    except ValueError as e:  # too short a run, or too coarse an output: said, not fatal
+        return [f"  run-up tracking left out: {e}"]
+    job.summary["run_up"] = []
+    lines = []
+    for r in tracks:
+        entry = {"node": r.node}
+        for d in ("v", "w"):
+            a = getattr(r, f"amplitude_{d}")
+            k = int(np.argmax(a))
+            entry[f"largest_1x_{d}_m"], entry[f"at_rpm_{d}"] = float(a[k]), float(r.speed_rpm[k])
+        job.summary["run_up"].append(entry)
+        lines.append(f"  node {r.node}: largest 1× amplitude v {entry['largest_1x_v_m'] * 1e6:.3f} um at "
+                     f"{entry['at_rpm_v']:.0f} rpm, w {entry['largest_1x_w_m'] * 1e6:.3f} um at {entry['at_rpm_w']:.0f} rpm")
+    job.plot("run_up.png", "run_up_plot", tr, module="plots_transient")
+    return lines
 
 
 def _stability(job, speeds):

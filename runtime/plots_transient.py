@@ -1,4 +1,4 @@
-"""Figures of a transient run: time histories, orbits, phase planes, spectra, Poincaré sections, waterfall.
+"""Figures of a transient run: time histories, orbits, phase planes, spectra, Poincaré sections, waterfall, run-up.
 
 The figures of the paper's nonlinear analysis (Bala Murugan, Behera & Parida): time histories of
 the discs (Fig. 2), the frequency spectrum (Fig. 3) and the phase planes of the bearings (Fig. 4).
@@ -24,7 +24,7 @@ from .plots import (
     LABEL_BOX, MICRO, NODE_COLORS, UNSTABLE_COLOR, WHIRL_STYLES, PlotError, check_nodes, dof_unit, micron_text,
     new_figure, node_name, orbit_sense, place_labels, rpm_text, save_figure, style_axes, whirl_arrow,
 )
-from .transient_post import poincare
+from .transient_post import poincare, run_up
 
 _MILLI = 1e3
 # Rotor lines of a spectrum by kind (the name before a bearing's " (node n)" tag): colour and dashes.
@@ -171,6 +171,39 @@ def time_histories(tr, nodes=None, dofs=("w", "v"), path=None):
     axes[0, 0].set_xlim(tr.t[0], tr.t[-1])
     _mark_stop(fig, axes.ravel(), tr)
     fig.suptitle(_run_title("Time histories", tr))
+    save_figure(fig, path)
+    return fig
+
+
+def run_up_plot(tr, nodes=None, path=None):
+    """Order tracking of a run-up or coast-down: the 1× amplitude (top) and the peak-to-peak (bottom) of v (solid)
+    and w (dashed) at each node, revolution by revolution, against the speed (rpm), from
+    :func:`~rotorgen.runtime.transient_post.run_up`.  ``nodes``: default the discs' and bearings'.
+    Returns the Figure."""
+    rotor = tr.system.rotor
+    nodes = _nodes(tr, nodes, ("discs", "bearings"))
+    tracks = [run_up(tr, n) for n in nodes]
+    fig = new_figure((8.0, 7.0))
+    top, bottom = fig.subplots(2, 1, sharex=True)
+    marker = "o" if max(len(r.t) for r in tracks) <= 60 else None  # few revolutions: each one marked
+    for i, r in enumerate(tracks):
+        color = NODE_COLORS[i % len(NODE_COLORS)]
+        for ax, (v, w) in ((top, (r.amplitude_v, r.amplitude_w)), (bottom, (r.peak_to_peak_v, r.peak_to_peak_w))):
+            ax.plot(r.speed_rpm, v * MICRO, color=color, linewidth=1.0, marker=marker, markersize=3,
+                    label=f"{node_name(rotor, r.node)}: v")
+            ax.plot(r.speed_rpm, w * MICRO, color=color, linewidth=1.0, linestyle=(0, (5, 2)), marker=marker, markersize=3,
+                    markerfacecolor="white", label=f"{node_name(rotor, r.node)}: w")
+    top.set_ylabel("1× amplitude (µm)")
+    bottom.set_ylabel("peak-to-peak (µm)")
+    bottom.set_xlabel("speed (rpm)")
+    for ax in (top, bottom):
+        ax.set_yscale("log")  # bearings and overhung discs differ by decades
+        style_axes(ax)
+    handles, labels = top.get_legend_handles_labels()
+    _legend_below(fig, handles, labels, tr, ncols=2)
+    title = _run_title("Run-up order tracking", tr)
+    fig.suptitle("\n".join(textwrap.wrap(title, 90)) + "\n1× amplitude and peak-to-peak, revolution by revolution",
+                 fontsize=11)
     save_figure(fig, path)
     return fig
 

@@ -82,3 +82,66 @@ def poincare(tr, node, skip=0.5):
     sample = {name: np.interp(times, tr.t, tr.dof(node, name) if name in ("v", "w") else tr.qd[:, tr.system.rotor.dof(node, name[0])])
               for name in ("v", "w", "vd", "wd")}
     return Poincare(node, times, sample["v"], sample["w"], sample["vd"], sample["wd"])
+
+
+@dataclass(frozen=True)
+class RunUp:
+    """Order tracking of a run-up or coast-down at one node, revolution by revolution.
+
+    ``speed_rpm`` (n_rev,): the speed at each revolution's middle (φ = 2π(k + ½)); ``t`` (n_rev,) that time
+    (s); ``amplitude_v``, ``amplitude_w`` (n_rev,): the 1× (once-per-revolution) amplitude of v and w over the
+    revolution (m; the Fourier coefficient at the spin angle, A of A cos(φ + β)); ``phase_v``, ``phase_w``
+    (n_rev,): β (rad); ``peak_to_peak_v``, ``peak_to_peak_w`` (n_rev,): max − min over the revolution (m).
+    """
+
+    node: int
+    t: np.ndarray
+    speed_rpm: np.ndarray
+    amplitude_v: np.ndarray
+    amplitude_w: np.ndarray
+    phase_v: np.ndarray
+    phase_w: np.ndarray
+    peak_to_peak_v: np.ndarray
+    peak_to_peak_w: np.ndarray
+
+
+def run_up(tr, node):
+    """The 1× amplitude, phase and peak-to-peak of v and w at ``node``, revolution by revolution, against the
+    speed: the order tracking of a run-up or coast-down (also of a constant-speed run).  Over each complete
+    revolution φ ∈ [2πk, 2π(k + 1)] of the spin angle φ(t) = Ω₀ t + ½ Ω̇ t² the 1× coefficient
+    (1/π) ∫ x e^{−iφ} dφ = A e^{iβ} (for x = a₀ + A cos(φ + β) + other orders) is integrated by the
+    trapezoidal rule in φ over every recorded sample (the revolution's ends interpolated), so that content far
+    above 1× (contact impacts, ball passes) is not aliased onto it.  Needs a positive speed throughout and at
+    least 8 recorded samples a revolution.  For an amplitude varying along the revolution the coefficient is
+    that of its mean, within ½ |dA/dφ|."""
+    t = tr.t
+    speed = tr.p[0] + tr.p[1] * t
+    if len(t) < 2 or np.any(speed <= 0):
+        raise ValueError("run_up: the order tracking needs a positive speed throughout the run "
+                         f"(it runs from {speed[0] * 30 / np.pi:.6g} to {speed[-1] * 30 / np.pi:.6g} rpm)")
+    phi = tr.p[0] * t + 0.5 * tr.p[1] * t**2
+    first, last = int(np.ceil(phi[0] / (2 * np.pi) - 1e-12)), int(np.floor(phi[-1] / (2 * np.pi) + 1e-12))
+    if last - first < 1:
+        raise ValueError(f"run_up: the run covers {(phi[-1] - phi[0]) / (2 * np.pi):.3g} revolutions; at least one whole is needed")
+    per_revolution = len(t) / ((phi[-1] - phi[0]) / (2 * np.pi))
+    if per_revolution < 8:
+        raise ValueError(f"run_up: {per_revolution:.3g} recorded samples a revolution; at least 8 are needed "
+                         "(a smaller step or output_every)")
+    k = np.arange(first, last)
+    middle = np.interp(2 * np.pi * (k + 0.5), phi, t)
+    bounds = 2 * np.pi * np.append(k, last)
+    inner = np.searchsorted(phi, bounds, side="right")  # samples strictly after each revolution's start
+    out = {}
+    for name in ("v", "w"):
+        x = tr.dof(node, name)
+        x_ends = np.interp(bounds, phi, x)
+        c, ptp = np.empty(len(k), complex), np.empty(len(k))
+        for i in range(len(k)):
+            a, b = inner[i], np.searchsorted(phi, bounds[i + 1], side="left")
+            f = np.concatenate([bounds[i : i + 1], phi[a:b], bounds[i + 1 : i + 2]])
+            y = np.concatenate([x_ends[i : i + 1], x[a:b], x_ends[i + 1 : i + 2]])
+            g = y * np.exp(-1j * f)
+            c[i] = np.sum((g[1:] + g[:-1]) * np.diff(f)) / (2 * np.pi)
+            ptp[i] = np.ptp(y)
+        out[f"amplitude_{name}"], out[f"phase_{name}"], out[f"peak_to_peak_{name}"] = np.abs(c), np.angle(c), ptp
+    return RunUp(node, middle, (tr.p[0] + tr.p[1] * middle) * 30 / np.pi, **out)

@@ -126,3 +126,34 @@ def test_whirl_command_continues_the_seal_whirl_cycle_with_files(tmp_path, capsy
 def test_whirl_command_refuses_a_start_below_the_hopf_point(tmp_path, capsys):
     assert main(["whirl", "--min-rpm", "3000", "--no-plots", "--out", str(tmp_path)]) == 2
     assert "must lie between the Hopf point" in capsys.readouterr().err
+
+
+def test_transient_run_up_tracks_the_1x_amplitude_against_speed(tmp_path, capsys):
+    """`rotorgen transient --ramp-to-rpm`: a run-up 1000 → 3000 rpm over 0.3 s.  The results file holds the
+    speed ramp; the summary's largest 1× amplitude at each node equals a second discretisation of the order
+    coefficient (1/π) ∫ x e^{−iφ} dφ over that revolution — the history resampled at 8192 equal steps of φ and
+    summed (run_up integrates the raw samples by the trapezoidal rule instead) — and lies inside the run's
+    speeds; run_up.png is drawn."""
+    args = ["transient", "--speed-rpm", "1000", "--ramp-to-rpm", "3000", "--t-end", "0.3", "--scheme", "newmark",
+            "--json", "--out", str(tmp_path)]
+    assert main(args) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["transient"]["status"] == "completed"
+    ds = xarray.open_dataset(tmp_path / "transient.nc", engine="scipy")
+    t, speed, q = ds["time"].values, ds["speed"].values, ds["q"].values
+    ds.close()
+    np.testing.assert_allclose(speed * 30 / np.pi, 1000 + 2000 * t / 0.3, rtol=1e-12)
+    omega0, omega_dot = 1000 * np.pi / 30, 2000 * np.pi / 30 / 0.3
+    phi = omega0 * t + 0.5 * omega_dot * t**2
+    assert len(summary["run_up"]) >= 4
+    for entry in summary["run_up"]:
+        for d, offset in (("v", 0), ("w", 1)):
+            rpm = entry[f"at_rpm_{d}"]
+            assert 1000 < rpm < 3000
+            # the revolution whose middle is at that speed: φ from 2πk to 2π(k + 1)
+            t_mid = (rpm * np.pi / 30 - omega0) / omega_dot
+            k = int(round((omega0 * t_mid + 0.5 * omega_dot * t_mid**2) / (2 * np.pi) - 0.5))
+            f = 2 * np.pi * (k + np.arange(8192) / 8192)
+            coefficient = 2 / 8192 * np.sum(np.interp(f, phi, q[:, 4 * entry["node"] + offset]) * np.exp(-1j * f))
+            assert entry[f"largest_1x_{d}_m"] == pytest.approx(abs(coefficient), rel=1e-3)
+    assert (tmp_path / "run_up.png").stat().st_size > 10_000 and not (tmp_path / "spectrum.png").exists()

@@ -151,6 +151,25 @@ def test_spectrum_lines_are_drawn_at_their_frequencies_and_labelled(run):
     assert plots_transient.spectrum_plot(s, max_hz=40.0).axes[0].get_xlim()[1] == 40.0
 
 
+def test_run_up_plot_draws_the_order_tracking_in_micrometres(run):
+    """run_up_plot: per node the 1× amplitude (top) and peak-to-peak (bottom) of v and w from
+    transient_post.run_up, against its speeds, on log axes (here the constant-speed run: every revolution at 1000 rpm)."""
+    from rotorgen.runtime.transient_post import run_up
+
+    fig = plots_transient.run_up_plot(run, nodes=[1, 4])
+    top, bottom = fig.axes[:2]
+    assert top.get_yscale() == bottom.get_yscale() == "log"
+    for n in (1, 4):
+        r = run_up(run, n)
+        name = plots_transient.node_name(run.system.rotor, n)
+        (line,) = lines_named(top, f"{name}: v")
+        np.testing.assert_allclose(line.get_xdata(), r.speed_rpm)
+        np.testing.assert_allclose(line.get_ydata(), r.amplitude_v * 1e6)
+        (line,) = lines_named(bottom, f"{name}: w")
+        np.testing.assert_allclose(line.get_ydata(), r.peak_to_peak_w * 1e6)
+    np.testing.assert_allclose(r.speed_rpm, 1000.0, rtol=1e-12)
+
+
 def test_poincare_plot_shows_v_against_w(run):
     p = poincare(run, 1, 0.2)
     fig = plots_transient.poincare_plot(p)
