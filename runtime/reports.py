@@ -156,7 +156,7 @@ def save_transient(tr, path):
     write_netcdf(path, "transient", rotor, _dims(rotor, time=len(tr.t)), variables, {
         "scheme": tr.scheme.name, "alpha": tr.scheme.alpha, "step_s": tr.h, "status": tr.status,
         "message": tr.message, "worst_residual_N": tr.worst_residual, "steps": tr.steps,
-        "speed_rpm": float(tr.p[0]) * RPM,
+        "speed_rpm": float(tr.p[0]) * RPM, "acceleration_rad_s2": float(tr.p[1]),
     })
 
 
@@ -166,7 +166,8 @@ def transient_summary(tr, nodes, skip=0.5):
     out = {
         "status": tr.status, "message": tr.message, "scheme": tr.scheme.name, "step_s": tr.h,
         "steps": tr.steps, "t_end_s": float(tr.t[-1]), "wall_time_s": tr.wall_time,
-        "worst_newton_residual_N": tr.worst_residual, "speed_rpm": float(tr.p[0]) * RPM, "nodes": [],
+        "worst_newton_residual_N": tr.worst_residual, "speed_rpm": float(tr.p[0]) * RPM,
+        "end_speed_rpm": float(tr.speed[-1]) * RPM, "acceleration_rad_s2": float(tr.p[1]), "nodes": [],
     }
     for node in nodes:
         v, w = tr.dof(node, "v")[keep], tr.dof(node, "w")[keep]

@@ -139,7 +139,9 @@ def test_transient_run_up_tracks_the_1x_amplitude_against_speed(tmp_path, capsys
     assert main(args) == 0
     summary = json.loads(capsys.readouterr().out)
     assert summary["transient"]["status"] == "completed"
+    assert summary["transient"]["end_speed_rpm"] == pytest.approx(3000, rel=1e-12)
     ds = xarray.open_dataset(tmp_path / "transient.nc", engine="scipy")
+    assert ds.attrs["acceleration_rad_s2"] == pytest.approx(2000 * np.pi / 30 / 0.3, rel=1e-12)
     t, speed, q = ds["time"].values, ds["speed"].values, ds["q"].values
     ds.close()
     np.testing.assert_allclose(speed * 30 / np.pi, 1000 + 2000 * t / 0.3, rtol=1e-12)
