@@ -316,8 +316,8 @@ def _transient(job, args):
 
 def _run_up(job, tr, nodes):
     """The run-up's order tracking: run_up.png, the summary's "run_up" (per node the largest 1× amplitude of
-    v and w and the speed where), and its lines."""
-    from .transient_post import run_up
+    v and w and the speed where), its lines, and the waterfall of short-time spectra of the last disc's v."""
+    from .transient_post import run_up, run_up_spectra
 
     try:
         tracks = [run_up(tr, n) for n in nodes]
@@ -335,6 +335,12 @@ def _run_up(job, tr, nodes):
         lines.append(f"  node {r.node}: largest 1× amplitude v {entry['largest_1x_v_m'] * 1e6:.3f} um at "
                      f"{entry['at_rpm_v']:.0f} rpm, w {entry['largest_1x_w_m'] * 1e6:.3f} um at {entry['at_rpm_w']:.0f} rpm")
     job.plot("run_up.png", "run_up_plot", tr, module="plots_transient")
+    disc = job.rotor.discs[-1].node if job.rotor.discs else nodes[0]
+    try:
+        spectra, speeds = run_up_spectra(tr, disc, "v")
+    except ValueError as e:
+        return lines + [f"  run-up waterfall left out: {e}"]
+    job.plot("waterfall.png", "waterfall", spectra, speeds, module="plots_transient", rotor_name=job.rotor.name)
     return lines
 
 

@@ -45,9 +45,14 @@ def spectrum(tr, node, dof="v", skip=0.5):
     """Amplitude spectrum of coordinate ``dof`` at ``node``, discarding the first ``skip`` fraction (the start-up)."""
     if not 0 <= skip < 1:
         raise ValueError(f"skip = {skip}: allowed 0 <= skip < 1 (the fraction of the run to discard)")
-    t, x = tr.t, tr.dof(node, dof)
-    keep = t >= t[0] + skip * (t[-1] - t[0])
-    t, x = t[keep], x[keep]
+    t = tr.t
+    return _window_spectrum(tr, node, dof, t >= t[0] + skip * (t[-1] - t[0]), float(tr.speed[-1]))
+
+
+def _window_spectrum(tr, node, dof, keep, speed):
+    """The Hann-windowed amplitude spectrum of ``dof`` at ``node`` over the samples ``keep``, with the rotor
+    lines at ``speed`` (rad/s)."""
+    t, x = tr.t[keep], tr.dof(node, dof)[keep]
     if len(t) < 16:
         raise ValueError(f"spectrum: only {len(t)} samples in the analysed window; run longer or record more often")
     dt = t[1] - t[0]
@@ -56,7 +61,26 @@ def spectrum(tr, node, dof="v", skip=0.5):
     amplitude = 2 * np.abs(X) / window.sum()
     f = np.fft.rfftfreq(len(x), dt)
     label = f"{dof} at node {node}"
-    return Spectrum(f, amplitude, rotor_lines(tr.system.rotor, float(tr.speed[-1])), float(t[0]), float(t[-1]), float(f[1]), label)
+    return Spectrum(f, amplitude, rotor_lines(tr.system.rotor, speed), float(t[0]), float(t[-1]), float(f[1]), label)
+
+
+def run_up_spectra(tr, node, dof="v", windows=None):
+    """Short-time spectra of a run-up or coast-down for a waterfall: the run cut into ``windows`` equal,
+    non-overlapping time windows (default: one per 8 revolutions, 4 to 30), each spectrum with the rotor
+    lines at its window's mean speed.  Returns (spectra, speeds in rpm), as plots_transient.waterfall takes."""
+    t = tr.t
+    revolutions = (tr.p[0] * (t[-1] - t[0]) + 0.5 * tr.p[1] * (t[-1] ** 2 - t[0] ** 2)) / (2 * np.pi)
+    n = int(np.clip(revolutions // 8, 4, 30)) if windows is None else int(windows)
+    if n < 1:
+        raise ValueError(f"windows = {windows}: allowed an integer >= 1")
+    edges = np.linspace(t[0], t[-1], n + 1)
+    spectra, speeds = [], []
+    for a, b in zip(edges[:-1], edges[1:]):
+        keep = (t >= a) & (t < b) if b < t[-1] else (t >= a)
+        speed = tr.p[0] + tr.p[1] * (a + b) / 2
+        spectra.append(_window_spectrum(tr, node, dof, keep, speed))
+        speeds.append(speed * 30 / np.pi)
+    return spectra, np.array(speeds)
 
 
 @dataclass(frozen=True)

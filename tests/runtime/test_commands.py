@@ -133,7 +133,7 @@ def test_transient_run_up_tracks_the_1x_amplitude_against_speed(tmp_path, capsys
     speed ramp; the summary's largest 1× amplitude at each node equals a second discretisation of the order
     coefficient (1/π) ∫ x e^{−iφ} dφ over that revolution — the history resampled at 8192 equal steps of φ and
     summed (run_up integrates the raw samples by the trapezoidal rule instead) — and lies inside the run's
-    speeds; run_up.png is drawn."""
+    speeds; run_up.png and the run-up's waterfall are drawn."""
     args = ["transient", "--speed-rpm", "1000", "--ramp-to-rpm", "3000", "--t-end", "0.3", "--scheme", "newmark",
             "--json", "--out", str(tmp_path)]
     assert main(args) == 0
@@ -159,3 +159,4 @@ def test_transient_run_up_tracks_the_1x_amplitude_against_speed(tmp_path, capsys
             coefficient = 2 / 8192 * np.sum(np.interp(f, phi, q[:, 4 * entry["node"] + offset]) * np.exp(-1j * f))
             assert entry[f"largest_1x_{d}_m"] == pytest.approx(abs(coefficient), rel=1e-3)
     assert (tmp_path / "run_up.png").stat().st_size > 10_000 and not (tmp_path / "spectrum.png").exists()
+    assert (tmp_path / "waterfall.png").stat().st_size > 10_000  # short-time spectra against speed

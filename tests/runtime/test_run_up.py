@@ -5,7 +5,9 @@ import math
 import numpy as np
 import pytest
 
-from rotorgen.runtime.transient_post import run_up
+from rotorgen.runtime.commands import bundled_example
+from rotorgen.runtime.model_io import load
+from rotorgen.runtime.transient_post import run_up, run_up_spectra
 
 OMEGA0, OMEGA_DOT, T_END = 100.0, 200.0, 1.0  # rad/s, rad/s², s: 955 → 2865 rpm
 
@@ -14,6 +16,7 @@ class Signal:
     """A stand-in for a Transient: times, speed programme and v, w at one node given as functions of (t, φ)."""
 
     def __init__(self, v, w, dt=2e-5, p=(OMEGA0, OMEGA_DOT)):
+        self.system = type("System", (), {"rotor": load(bundled_example())})  # for the spectra's rotor lines
         self.p = np.array(p, float)
         self.t = np.arange(0.0, T_END + dt / 2, dt)
         phi = self.p[0] * self.t + 0.5 * self.p[1] * self.t**2
@@ -61,3 +64,17 @@ def test_bad_runs_are_refused_with_the_reason():
         run_up(Signal(np.cos, np.sin, p=(100.0, -200.0)), 4)  # a coast-down through rest
     with pytest.raises(ValueError, match="samples a revolution; at least 8"):
         run_up(Signal(lambda t, f: np.cos(f), lambda t, f: np.sin(f), dt=5e-3), 4)
+
+
+def test_run_up_spectra_follow_the_1x_line_window_by_window():
+    """A pure 1× signal during the ramp: each window's spectrum peaks at the window's mean speed / 2π (within
+    its resolution and the speed's change across the window), and its 1× line is drawn there."""
+    A = 1e-5
+    spectra, speeds = run_up_spectra(Signal(lambda t, f: A * np.cos(f), lambda t, f: 0 * t), 4, "v", windows=5)
+    assert len(spectra) == 5
+    np.testing.assert_allclose(speeds, (OMEGA0 + OMEGA_DOT * (np.arange(5) + 0.5) / 5 * T_END) * 30 / math.pi, rtol=1e-4)
+    for s, rpm in zip(spectra, speeds):
+        f_1x = rpm / 60
+        change = OMEGA_DOT * (s.t_end - s.t_start) / (2 * math.pi)  # Hz swept within the window
+        assert abs(s.frequency_hz[np.argmax(s.amplitude)] - f_1x) <= s.resolution_hz + change / 2
+        assert s.lines["1×"] == pytest.approx(f_1x, rel=1e-9)
