@@ -77,7 +77,7 @@ def add_transient(p):
     _add_integration(p, "houbolt")  # as in the paper
     p.add_argument("--ramp-to-rpm", type=float, default=None,
                    help="run-up (or coast-down) at constant acceleration from --speed-rpm to this speed over --t-end, with "
-                        "the Ω̇ terms; adds the order tracking run_up.png (1× amplitude and peak-to-peak against speed)")
+                        "the Ω̇ terms; adds the order tracking run_up.png (1× amplitude and peak-to-peak against speed) and waterfall.png")
     p.add_argument("--newton-rtol", type=float, default=1e-8,
                    help="Newton tolerance of each step (of an SDIRK stage), relative to the force scale (default 1e-8; "
                         "for sdirk at its long steps 1e-5 gives the same trajectory to ~1e-6 of the swing, 10-25 %% faster)")

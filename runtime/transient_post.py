@@ -68,8 +68,10 @@ def run_up_spectra(tr, node, dof="v", windows=None):
     """Short-time spectra of a run-up or coast-down for a waterfall: the run cut into ``windows`` equal,
     non-overlapping time windows (default: one per 8 revolutions, 4 to 30), each spectrum with the rotor
     lines at its window's mean speed.  Returns (spectra, speeds in rpm), as plots_transient.waterfall takes."""
+    from .system import System
+
     t = tr.t
-    revolutions = (tr.p[0] * (t[-1] - t[0]) + 0.5 * tr.p[1] * (t[-1] ** 2 - t[0] ** 2)) / (2 * np.pi)
+    revolutions = (System.angle(t[-1], tr.p) - System.angle(t[0], tr.p)) / (2 * np.pi)
     n = int(np.clip(revolutions // 8, 4, 30)) if windows is None else int(windows)
     if n < 1:
         raise ValueError(f"windows = {windows}: allowed an integer >= 1")
@@ -143,7 +145,9 @@ def run_up(tr, node):
     if len(t) < 2 or np.any(speed <= 0):
         raise ValueError("run_up: the order tracking needs a positive speed throughout the run "
                          f"(it runs from {speed[0] * 30 / np.pi:.6g} to {speed[-1] * 30 / np.pi:.6g} rpm)")
-    phi = tr.p[0] * t + 0.5 * tr.p[1] * t**2
+    from .system import System
+
+    phi = System.angle(t, tr.p)
     first, last = int(np.ceil(phi[0] / (2 * np.pi) - 1e-12)), int(np.floor(phi[-1] / (2 * np.pi) + 1e-12))
     if last - first < 1:
         raise ValueError(f"run_up: the run covers {(phi[-1] - phi[0]) / (2 * np.pi):.3g} revolutions; at least one whole is needed")
