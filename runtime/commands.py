@@ -283,7 +283,7 @@ def _transient(job, args):
 
     system = job.system
     speed = args.speed_rpm / RPM
-    ramp = getattr(args, "ramp_to_rpm", None)
+    ramp = args.ramp_to_rpm
     if ramp is not None and not (ramp > 0 and args.speed_rpm > 0):
         raise ModelError(f"transient: --ramp-to-rpm {ramp:g} from --speed-rpm {args.speed_rpm:g}: both must be > 0 "
                          "(the order tracking follows the spin angle; the paper's seal closure is undefined at rest)")
@@ -294,13 +294,13 @@ def _transient(job, args):
                        output_every=args.output_every, progress=_Progress("transient"), acceleration=acceleration)
     reports.save_transient(tr, job.file("transient.nc"))
     nodes = _default_nodes(job.rotor, None)
+    disc = job.rotor.discs[-1].node if job.rotor.discs else nodes[0]  # the spectrum's and waterfall's node
     job.summary["transient"] = reports.transient_summary(tr, nodes)
     if len(tr.t) > 32:
         job.plot("time_histories.png", "time_histories", tr, module="plots_transient")
         job.plot("orbits.png", "orbits", tr, module="plots_transient")
         job.plot("phase_planes.png", "phase_planes", tr, module="plots_transient")
         if ramp is None:
-            disc = job.rotor.discs[-1].node if job.rotor.discs else nodes[0]
             job.plot("spectrum.png", "spectrum_plot", spectrum(tr, disc, "v"), module="plots_transient")
     what = f"{args.speed_rpm:g} rpm" if ramp is None else f"{args.speed_rpm:g} → {ramp:g} rpm ({acceleration:.4g} rad/s²)"
     lines = [f"transient at {what}, {scheme.name}, h = {args.step:g} s: {tr.status} after "
@@ -310,11 +310,11 @@ def _transient(job, args):
     lines += [f"  node {n['node']} {n['label']}: peak-to-peak v {n['peak_to_peak_v_m'] * 1e6:.3f} um, "
               f"w {n['peak_to_peak_w_m'] * 1e6:.3f} um" for n in job.summary["transient"]["nodes"]]
     if ramp is not None:
-        lines += _run_up(job, tr, nodes)
+        lines += _run_up(job, tr, nodes, disc)
     return lines, tr
 
 
-def _run_up(job, tr, nodes):
+def _run_up(job, tr, nodes, disc):
     """The run-up's order tracking: run_up.png, the summary's "run_up" (per node the largest 1× amplitude of
     v and w and the speed where), its lines, and the waterfall of short-time spectra of the last disc's v."""
     from .transient_post import run_up, run_up_spectra
@@ -335,7 +335,6 @@ def _run_up(job, tr, nodes):
         lines.append(f"  node {r.node}: largest 1× amplitude v {entry['largest_1x_v_m'] * 1e6:.3f} um at "
                      f"{entry['at_rpm_v']:.0f} rpm, w {entry['largest_1x_w_m'] * 1e6:.3f} um at {entry['at_rpm_w']:.0f} rpm")
     job.plot("run_up.png", "run_up_plot", tr, module="plots_transient")
-    disc = job.rotor.discs[-1].node if job.rotor.discs else nodes[0]
     try:
         spectra, speeds = run_up_spectra(tr, disc, "v")
     except ValueError as e:
@@ -479,7 +478,8 @@ def run_command(args):
         lines += _stability(job, _speeds(min(100.0, args.max_rpm / 10), args.max_rpm, 300, "run"))
     if args.t_end > 0 and (job.rotor.seals or any(isinstance(b, BallBearing) for b in job.rotor.bearings)):
         transient_args = argparse.Namespace(speed_rpm=args.speed_rpm, t_end=args.t_end, step=1e-4, scheme="houbolt",
-                                            alpha=0.0, start="equilibrium", output_every=1, newton_rtol=1e-8)
+                                            alpha=0.0, start="equilibrium", output_every=1, newton_rtol=1e-8,
+                                            ramp_to_rpm=None)
         more, _ = _transient(job, transient_args)
         lines += more
     return job.finish(lines)
