@@ -1,4 +1,4 @@
-"""The Hertzian ball bearing: paper Eqs. 14–17, with NOTES.md's reading of Eq. 16, as a CasADi function.
+"""The Hertzian ball bearing: paper Eqs. 14–17, with the reading in docs/paper-notes.md of Eq. 16, as a CasADi function.
 
 Ball j (j = 1..N_b) sits at the angle, measured from w towards v (the spin direction),
 
@@ -6,10 +6,10 @@ Ball j (j = 1..N_b) sits at the angle, measured from w towards v (the spin direc
 
 where φ is the shaft's spin angle (φ = Ω t at constant speed) and c the cage ratio: with the outer
 race fixed and rolling without slip the cage turns at ω_cage = Ω r_i / (r_i + R) (r_i the inner
-race radius, R the outer race radius, as the paper names them; NOTES.md).  The ball's deflection
+race radius, R the outer race radius, as the paper names them; docs/paper-notes.md).  The ball's deflection
 and the bearing's force on the shaft are
 
-    δ_j = w cos θ_j + v sin θ_j − r0                                              (Eq. 16, NOTES.md)
+    δ_j = w cos θ_j + v sin θ_j − r0                                              (Eq. 16, docs/paper-notes.md)
     F_w = −Σ_j C_b max(δ_j, 0)^(3/2) cos θ_j,   F_v = −Σ_j C_b max(δ_j, 0)^(3/2) sin θ_j   (Eqs. 14–15)
 
 with r0 the radial clearance and C_b the Hertz contact stiffness (N/m^1.5; the paper's Table 1

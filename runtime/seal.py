@@ -20,7 +20,7 @@ The coefficients depend on the relative eccentricity e = |x| / c_g (paper, after
 with μ0..μ3 of Eq. 13 and λ, σ, E_g, B, R_v, R_a of the Appendix.  Two closures (``Seal.closure``):
 
 ``"paper"`` — exactly as printed: the axial velocity v_a = ω R_g with ω the rotor speed Ω,
-    E_g = (1 + ξ) / (2 (1 + ξ + 2σ)), and the printed ``T_f`` of m_g read as T_g (NOTES.md).  The
+    E_g = (1 + ξ) / (2 (1 + ξ + 2σ)), and the printed ``T_f`` of m_g read as T_g (docs/paper-notes.md).  The
     viscosity μ is used as a kinematic viscosity (m²/s), the only reading under which R_v and R_a
     are dimensionless.  Since R_a = 2 R_v here, R_v/R_a = 1/2 at every speed.  v_a → 0 as Ω → 0:
     D0 ∝ 1/Ω and m_g ∝ Ω^(−7/4) grow without bound, and at Ω = 0 the coefficients are undefined
