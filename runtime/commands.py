@@ -19,7 +19,7 @@ from .errors import ModelError
 from .modal import modes
 from .model import BallBearing
 from .model_io import load
-from .results_io import dumps
+from .results_io import dumps, write_text
 from .unbalance import unbalance_response
 
 RPM = 30 / np.pi
@@ -148,8 +148,7 @@ class Job:
             getattr(plots, function)(*args, path=self.file(name), **kwargs)
 
     def finish(self, text_lines):
-        summary_path = self.file("summary.json")
-        summary_path.write_text(dumps(self.summary) + "\n")
+        write_text(self.file("summary.json"), dumps(self.summary) + "\n")
         if self.args.json:
             print(dumps(self.summary))
         else:

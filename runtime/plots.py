@@ -25,6 +25,7 @@ from matplotlib.transforms import Bbox
 
 from .errors import PlotError
 from .model import DOF_NAMES
+from .results_io import atomic_path
 
 #: Line style of a mode by its whirl: forward solid, backward dashed, mixed dotted.
 WHIRL_STYLES = {
@@ -79,15 +80,17 @@ def style_axes(ax, log=False, rpm_axis=False):
 
 
 def save_figure(fig, path):
-    """Save ``fig`` to ``path`` in the format of its extension (one of :data:`SAVE_FORMATS`); nothing if ``path``
-    is None.  Raises :class:`PlotError` for another extension."""
+    """Save ``fig`` to ``path`` in the format of its extension (one of :data:`SAVE_FORMATS`), complete or not at
+    all (:func:`rotorgen.runtime.results_io.atomic_path`); nothing if ``path`` is None.  Raises
+    :class:`PlotError` for another extension."""
     if path is None:
         return
     path = Path(path)
     fmt = path.suffix.lower().lstrip(".")
     if fmt not in SAVE_FORMATS:
         raise PlotError(f"path: {str(path)!r} has the extension {path.suffix!r}; allowed: " + ", ".join("." + f for f in SAVE_FORMATS))
-    fig.savefig(path, format=fmt, dpi=DPI)
+    with atomic_path(path) as partial:
+        fig.savefig(partial, format=fmt, dpi=DPI)
 
 
 def _rotor_name(result):

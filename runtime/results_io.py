@@ -4,11 +4,25 @@ netCDF files are written with SciPy (``scipy.io.netcdf_file``); xarray, pandas (
 xarray), netCDF4-python, ncdump and MATLAB's ``ncread`` read them.  Complex arrays are stored
 as ``NAME_real`` and ``NAME_imag``; whirl directions as integer codes with CF ``flag_values``
 and ``flag_meanings``.  Every file carries the model it was computed on (its TOML) in the
-global attribute ``model_toml``, so a run can be reproduced from its output.
+global attribute ``model_toml``, so a run can be reproduced from its output.  Text attributes
+(the model's name, its TOML, units) are UTF-8 bytes, as netCDF-3 stores text; :func:`read_netcdf`
+and xarray read them back as text.
+
+No results file is ever torn: every writer of the runtime writes through :func:`atomic_path`, to a
+hidden temporary file beside the final one, flushed to disk and renamed over it only when complete.
+A process killed while writing leaves the earlier file (or none) under the final name, never half of
+the new one.  JSON is strict (RFC 8259): a number that is not finite (NaN, ±inf: a value not
+defined) is written as ``null`` (:func:`strict_json`).
 """
 
+import glob
 import json
+import math
+import os
+import secrets
+from contextlib import contextmanager
 from importlib import metadata
+from pathlib import Path
 
 import numpy as np
 import scipy.io
@@ -37,17 +51,86 @@ def model_text(rotor):
     return to_toml(rotor)
 
 
+@contextmanager
+def atomic_path(path):
+    """A temporary path beside ``path`` to write a file to, renamed onto ``path`` once it is complete.
+
+    ``with atomic_path("out/transient.nc") as partial: write(partial)``: on leaving the block the file
+    at ``partial`` (a hidden ``.transient.nc.<pid>.<random>.tmp`` in the same folder, so that the
+    rename stays within one file system) is flushed to disk and renamed over ``path`` in one step
+    (``os.replace``); on any exception, Ctrl-C included, it is removed and ``path`` keeps its earlier
+    content.  Temporary files of ``path`` that killed processes left behind are removed on success.
+
+    Parameters
+    ----------
+    path : str or Path
+        the final name of the file; its folder must exist.
+
+    Yields
+    ------
+    Path
+        where to write the file (the writer creates it).
+    """
+    path = Path(path)
+    partial = path.with_name(f".{path.name}.{os.getpid()}.{secrets.token_hex(4)}.tmp")
+    try:
+        yield partial
+        _sync(partial)
+        os.replace(partial, path)
+    except BaseException:
+        partial.unlink(missing_ok=True)
+        raise
+    _remove_stale(path)
+
+
+def _sync(path):
+    """Flush ``path``'s content to the disk: renamed before that, a crash of the machine could leave it empty."""
+    fd = os.open(path, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+def _remove_stale(path):
+    """Remove the temporary files of ``path`` (see :func:`atomic_path`) whose writing process is gone."""
+    for partial in path.parent.glob(f".{glob.escape(path.name)}.*.tmp"):
+        pid = partial.name[len(path.name) + 2:].split(".")[0]
+        if pid.isdigit() and not _running(int(pid)):
+            partial.unlink(missing_ok=True)
+
+
+def _running(pid):
+    if os.name != "posix":  # no cheap, harmless test for another process: keep its files
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # another user's process
+        return True
+    return True
+
+
+def write_text(path, text):
+    """Write ``text`` (UTF-8) to ``path`` through :func:`atomic_path`."""
+    with atomic_path(path) as partial:
+        partial.write_text(text, encoding="utf-8")
+
+
+def _text(value):
+    """An attribute value as netCDF-3 stores it: text as UTF-8 bytes (names, units and comments may hold any
+    character; SciPy would encode str as ASCII), anything else as it is."""
+    return value.encode("utf-8") if isinstance(value, str) else value
+
+
 def write_netcdf(path, analysis, rotor, dims, variables, attrs=None):
-    """Write ``variables`` {name: (dims, array, {attr: value})} with ``dims`` {name: size}."""
-    with scipy.io.netcdf_file(str(path), "w", version=2) as f:
-        f.title = f"rotorgen {analysis}"
-        f.analysis = analysis
-        f.rotorgen_version = _version()
-        f.model_name = rotor.name
-        # netCDF-3 text is bytes: written as UTF-8 (the model's comments have units and symbols).
-        f.model_toml = model_text(rotor).encode("utf-8")
-        for key, value in (attrs or {}).items():
-            setattr(f, key, value.encode("utf-8") if isinstance(value, str) else value)
+    """Write ``variables`` {name: (dims, array, {attr: value})} with ``dims`` {name: size} to ``path``
+    (through :func:`atomic_path`: complete or not at all)."""
+    with atomic_path(path) as partial, scipy.io.netcdf_file(str(partial), "w", version=2) as f:
+        header = {"title": f"rotorgen {analysis}", "analysis": analysis, "rotorgen_version": _version(),
+                  "model_name": rotor.name, "model_toml": model_text(rotor), **(attrs or {})}
+        _attrs(f, header)
         for name, size in dims.items():
             f.createDimension(name, size)
         for name, (vdims, array, vattrs) in variables.items():
@@ -64,9 +147,9 @@ def write_netcdf(path, analysis, rotor, dims, variables, attrs=None):
             _attrs(var, vattrs)
 
 
-def _attrs(var, attrs):
+def _attrs(target, attrs):
     for k, v in attrs.items():
-        setattr(var, k, v.encode("utf-8") if isinstance(v, str) else v)
+        setattr(target, k, _text(v))
 
 
 def read_netcdf(path):
@@ -95,5 +178,22 @@ def to_jsonable(value):
     return value
 
 
+def strict_json(value):
+    """``value`` as :func:`to_jsonable` makes it, with every number that is not finite (NaN, ±inf) as None:
+    JSON has no such numbers, and a value that is not defined is not written as one."""
+    return _finite_or_none(to_jsonable(value))
+
+
+def _finite_or_none(value):
+    if isinstance(value, dict):
+        return {k: _finite_or_none(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_finite_or_none(v) for v in value]
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
 def dumps(value):
-    return json.dumps(to_jsonable(value), indent=2)
+    """``value`` as strict JSON text (:func:`strict_json`), indented."""
+    return json.dumps(strict_json(value), indent=2, allow_nan=False)
