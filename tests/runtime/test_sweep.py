@@ -187,8 +187,116 @@ def test_a_torn_last_line_is_ignored(tmp_path):
     sw.sweep([{"x": 1.0}], square, tmp_path, workers=1)
     with open(tmp_path / "index.jsonl", "a") as f:
         f.write('{"key": "abc", "par')
-    assert list(sw.read_index(tmp_path)) == [sw.task_key({"x": 1.0})]
-    assert sw.sweep([{"x": 1.0}, {"x": 2.0}], square, tmp_path, workers=1).values("y").tolist() == [1.0, 4.0]
+    with pytest.warns(UserWarning, match="index.jsonl line 2: not a JSON record"):
+        assert list(sw.read_index(tmp_path)) == [sw.task_key({"x": 1.0})]
+    with pytest.warns(UserWarning, match="index.jsonl line 2: cut short .* removed"):
+        assert sw.sweep([{"x": 1.0}, {"x": 2.0}], square, tmp_path, workers=1).values("y").tolist() == [1.0, 4.0]
+    lines = (tmp_path / "index.jsonl").read_text().splitlines()
+    assert [json.loads(line)["params"] for line in lines] == [{"x": 1.0}, {"x": 2.0}]  # the new record on its own line
+
+
+class Counting:
+    """``square``, counting the points it computes (as ``x`` values)."""
+
+    def __init__(self):
+        self.computed = []
+
+    def describe(self):
+        return sw.describe(square)
+
+    def __call__(self, params, cache):
+        self.computed.append(params["x"])
+        return square(params, cache)
+
+
+def test_a_damaged_index_and_damaged_point_files_are_detected_and_those_points_computed_again(tmp_path):
+    """Every kind of damage, one point each: a null line, a line that is not an object, a record without its key,
+    a deleted point file, a 0-byte one, a truncated one and a torn last line.  The resume warns naming each line or
+    file, computes exactly the damaged points again (y = x² and the series x·(0, 1, 2) as from scratch), and every
+    record it appends stands on its own line."""
+    tasks = [{"x": float(x)} for x in range(6)]
+    sw.sweep(tasks, square, tmp_path, workers=1)
+    index = tmp_path / "index.jsonl"
+    lines = index.read_text().splitlines()
+    records = [json.loads(line) for line in lines]
+    point = [tmp_path / r["arrays"] for r in records]
+    (point[2]).unlink()
+    point[3].write_bytes(b"")
+    point[4].write_bytes(point[4].read_bytes()[:100])
+    no_key = {k: v for k, v in records[1].items() if k != "key"}
+    index.write_text("\n".join([lines[0], "null", "[1, 2]", json.dumps(no_key), lines[2], lines[3], lines[4],
+                                lines[5][: len(lines[5]) // 2]]))
+    again = Counting()
+    with pytest.warns(UserWarning) as caught:
+        resumed = sw.sweep(tasks, again, tmp_path, workers=1)
+    said = "\n".join(str(w.message) for w in caught)
+    for what in ("line 2: 'null' is not a record", "line 3: '[1, 2]' is not a record", "line 4: the record has no 'key'",
+                 f"{point[2]} is missing", f"{point[3]} is not a .npz (zip) file (0 bytes)", f"{point[4]} is not a .npz",
+                 "line 8: cut short"):
+        assert what in said
+    assert sorted(again.computed) == [1.0, 2.0, 3.0, 4.0, 5.0]  # point 0 was intact
+    assert resumed.status == ("done",) * 6 and resumed.values("y").tolist() == [x * x for x in range(6)]
+    assert all(np.array_equal(resumed.arrays(k)["series"], np.arange(3.0) * k) for k in range(6))
+    assert all(json.loads(line) is not None or line == "null" for line in index.read_text().splitlines())
+    assert [r["params"]["x"] for r in map(json.loads, index.read_text().splitlines()[7:])] == again.computed
+
+
+def _strict(text):
+    def refuse(constant):
+        raise AssertionError(f"{constant} in a JSON file")
+
+    return json.loads(text, parse_constant=refuse)
+
+
+def test_records_are_strict_json_with_null_for_numbers_that_are_not_finite(tmp_path):
+    def undefined(params, cache):
+        return {"inf": float("inf"), "nan": np.nan, "list": [1.0, -np.inf], "finite": 2.5}
+
+    result = sw.sweep([{"x": 1.0}], undefined, tmp_path, workers=1)
+    record = _strict((tmp_path / "index.jsonl").read_text())
+    assert record["values"] == {"inf": None, "nan": None, "list": [1.0, None], "finite": 2.5}
+    assert np.isnan(result.values("inf")[0]) and np.isnan(result.values("nan")[0]) and result.values("finite")[0] == 2.5
+    assert result.values("list")[0][0] == 1.0 and np.isnan(result.values("list")[0][1])
+    assert sw.sweep([{"x": 1.0}], undefined, tmp_path, workers=1).records == result.records  # read back: the same
+    with pytest.raises(sw.SweepError, match=r"tasks\[0\] = \{'x': inf\}: parameters must be JSON values \(finite"):
+        sw.sweep([{"x": float("inf")}], square, tmp_path / "inf", workers=1)
+
+
+def test_a_folder_whose_header_is_not_a_sweeps_is_refused_naming_it(tmp_path):
+    (tmp_path / "sweep.json").write_text('{"format": "rotorgen-sw')
+    with pytest.raises(sw.SweepError, match=r"sweep.json is not a sweep's header .* delete .*sweep.json to resume"):
+        sw.sweep([{"x": 1.0}], square, tmp_path, workers=1)
+
+
+def test_cli_sweep_keeps_the_finished_points_on_ctrl_c_and_says_how_to_resume(tmp_path, capsys, monkeypatch):
+    """Ctrl-C (KeyboardInterrupt) in the third point's transient: exit 130, the two finished points in the index
+    (strict JSON, one line each) and in summary.json, the resume instruction printed, no temporary file left; the
+    same command again computes only the two points not run."""
+    model = tmp_path / "tiny.toml"
+    model.write_text(to_toml(TINY))
+    out = tmp_path / "out"
+    args = ["sweep", str(model), "--speeds-rpm", "1000:4000:4", "--t-end", "0.01", "--start", "rest",
+            "--workers", "1", "--out", str(out), "--no-plots"]
+    point = sw.TransientPoint.__call__
+    computed = []
+
+    def interrupted_at_the_third(self, params, cache):
+        if len(computed) == 2:
+            raise KeyboardInterrupt
+        computed.append(params["speed_rpm"])
+        return point(self, params, cache)
+
+    monkeypatch.setattr(sw.TransientPoint, "__call__", interrupted_at_the_third)
+    assert main(args) == 130
+    assert "interrupted: run the same command again to resume" in capsys.readouterr().out
+    lines = (out / "sweep" / "index.jsonl").read_text().splitlines()
+    assert [_strict(line)["params"]["speed_rpm"] for line in lines] == computed == [1000.0, 2000.0]
+    summary = _strict((out / "summary.json").read_text())["sweep"]
+    assert summary["interrupted"] and [p["status"] for p in summary["points"]] == ["done", "done", "not run", "not run"]
+    assert not [p.name for p in out.rglob(".*.tmp")]
+    monkeypatch.setattr(sw.TransientPoint, "__call__", lambda self, params, cache: computed.append(params["speed_rpm"])
+                        or point(self, params, cache))
+    assert main(args) == 0 and computed == [1000.0, 2000.0, 3000.0, 4000.0]
 
 
 def test_bad_sweeps_say_what_is_wrong(tmp_path):
