@@ -15,6 +15,13 @@ lets √ be the processor's instruction (the generated code never reads errno). 
 ``-march=native`` runs only on processors like the one that built it, so its cache key holds that
 processor's description (a cache shared between machines keeps one library each); a compiler
 that rejects the flags gets :data:`PORTABLE_FLAGS` instead.
+
+A cached library is loaded only if it is the file its build wrote: each build records the library's
+SHA-256 beside it (``<name>.sha256``), and a library that differs from its record (cut short, 0 bytes,
+overwritten) or that the dynamic loader refuses is compiled again, with a logged warning.  The check
+comes first because a truncated library can crash the loader (SIGBUS) rather than fail.  A library is
+compiled to a temporary name and renamed into place (:func:`rotorgen.runtime.results_io.atomic_path`),
+so that a compile killed half-way never leaves a torn library under the cache name.
 """
 
 import functools
@@ -28,6 +35,8 @@ import tempfile
 from pathlib import Path
 
 import casadi as ca
+
+from .results_io import atomic_path, write_text
 
 log = logging.getLogger("rotorgen")
 _warned = set()
@@ -70,26 +79,65 @@ def processor():
 
 
 def _build(f, cc, flags, library):
-    """Compile ``f`` with ``flags`` into ``library``; the compiler's message if that fails, else None."""
+    """Compile ``f`` with ``flags`` into ``library`` and record its SHA-256; the compiler's message if that fails,
+    else None."""
     with tempfile.TemporaryDirectory() as tmp:
         source = Path(tmp) / f"{library.stem}.c"
         gen = ca.CodeGenerator(source.name, {"with_header": False})
         gen.add(f)
         gen.generate(tmp + os.sep)
-        partial = library.with_suffix(f".{os.getpid()}.tmp")
-        result = subprocess.run([cc, *flags, "-shared", "-fPIC", "-o", str(partial), str(source), "-lm"],
-                                capture_output=True, text=True)
-        if result.returncode != 0:
-            return result.stderr.strip()[:300]
-        partial.replace(library)  # atomic: concurrent runs never load a half-written library
+        try:
+            with atomic_path(library) as partial:  # concurrent runs never load a half-written library
+                subprocess.run([cc, *flags, "-shared", "-fPIC", "-o", str(partial), str(source), "-lm"],
+                               capture_output=True, text=True, check=True)
+                write_text(_record(library), _sha256(partial))
+        except subprocess.CalledProcessError as exc:
+            return exc.stderr.strip()[:300] or f"{cc} ended with status {exc.returncode}"
+        except OSError as exc:  # the compiler named by CC cannot be run
+            return f"{cc}: {exc}"
     return None
+
+
+def _record(library):
+    """The file that holds the SHA-256 of ``library`` as its build wrote it."""
+    return library.with_suffix(".sha256")
+
+
+def _sha256(path):
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+def _load(f, library):
+    """(``f`` loaded from ``library``, None), or (None, why not): the library differs from its build's record or the
+    dynamic loader refuses it."""
+    try:
+        intact = _record(library).read_text(encoding="utf-8").strip() == _sha256(library)
+    except FileNotFoundError:
+        return None, f"its build left no record {_record(library).name} (an older rotorgen's, or its build was killed)"
+    except (OSError, UnicodeDecodeError) as exc:
+        return None, f"{type(exc).__name__}: {exc}"
+    if not intact:
+        return None, f"it differs from the SHA-256 its build recorded in {_record(library).name} (cut short or overwritten)"
+    try:
+        return ca.external(f.name(), str(library)), None
+    except RuntimeError as exc:
+        return None, f"the loader refused it: {_loader_reason(str(exc))}"
+
+
+def _loader_reason(message):
+    """The dynamic loader's reason in CasADi's message, which tries the path under each of its search directories:
+    the attempt that found the file ("invalid ELF header", "file too short"), else the message's first line."""
+    found = [line.split("Error code:", 1)[1].strip() for line in message.splitlines()
+             if "Error code:" in line and "No such file or directory" not in line]
+    return (found or message.strip().splitlines() or [""])[0][:300]
 
 
 def compiled(f: ca.Function, flags=None) -> ca.Function:
     """``f`` compiled to a shared library (cached), or ``f`` itself where that is not possible.
 
     ``flags``: the compiler's options (None: :data:`FLAGS`, and if the compiler rejects those the
-    portable :data:`PORTABLE_FLAGS` before giving up)."""
+    portable :data:`PORTABLE_FLAGS` before giving up).  A cached library that is damaged is compiled
+    again (module docstring)."""
     cc = compiler()
     if cc is None:
         _once("nocc", "rotorgen: no C compiler found (set CC); CasADi functions run in CasADi's virtual machine")
@@ -101,14 +149,19 @@ def compiled(f: ca.Function, flags=None) -> ca.Function:
     for k, attempt in enumerate(attempts):  # the preferred flags' build, cached or new, before any other
         library = directory / f"{f.name()}_{_digest(serial, attempt)}.so"
         if library.exists():
-            return ca.external(f.name(), str(library))
+            loaded, damage = _load(f, library)
+            if loaded is not None:
+                return loaded
+            log.warning(f"rotorgen: the cached library {library} cannot be used ({damage}); compiling it again")
         directory.mkdir(parents=True, exist_ok=True)
         failure = _build(f, cc, attempt, library)
+        if failure is None:
+            loaded, failure = _load(f, library)
         if failure is None:
             if k and flags is None:  # the default flags failed where the portable ones work: not again
                 _rejected.add(attempts[0])
                 _once("flags", f"rotorgen: the compiler rejected {' '.join(attempts[0])}; compiling with {' '.join(attempt)}")
-            return ca.external(f.name(), str(library))
+            return loaded
     _once(("ccfail", f.name()), f"rotorgen: compiling {f.name()} failed ({failure}); using CasADi's virtual machine")
     return f
 

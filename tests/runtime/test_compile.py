@@ -1,5 +1,7 @@
 """The compile cache: default flags, their fallback, and the processor in the key of native code."""
 
+import logging
+
 import casadi as ca
 import numpy as np
 import pytest
@@ -66,3 +68,54 @@ def test_buffered_calls_densify_sparse_outputs():
     call = compile_module.buffered(f)
     J, s = call(np.array([1.0, 2.0, 3.0]))
     assert np.array_equal(J, np.diag([1.0, 4.0, 9.0])) and s.item() == 6.0
+
+
+def _damaged(library, how):
+    """``library`` damaged as a crash, a full disk or another program may leave it (and its record, for "garbage
+    recorded": a file the loader refuses although its record matches)."""
+    data = library.read_bytes()
+    if how == "empty":
+        library.write_bytes(b"")
+    elif how == "truncated":
+        library.write_bytes(data[: len(data) // 2])  # loading this would crash the loader (SIGBUS), not fail
+    else:
+        library.write_bytes(b"\x7fELF not a library" * 64)
+        if how == "garbage recorded":
+            compile_module._record(library).write_text(compile_module._sha256(library))
+
+
+@pytest.mark.parametrize("how", ["empty", "truncated", "garbage", "garbage recorded"])
+def test_a_damaged_cached_library_is_compiled_again(tmp_path, monkeypatch, caplog, how):
+    """A cached library found damaged is rebuilt with a logged warning naming it, never loaded: the function
+    computes what the symbolic one does, and the library in the cache is again the one its build recorded.
+    (The library is built in one cache and copied to another, so that this process has never loaded the copy.)"""
+    f = _function()
+    monkeypatch.setenv("ROTORGEN_CACHE", str(tmp_path / "first"))
+    compiled(f)
+    cache = tmp_path / "copied"
+    cache.mkdir()
+    for file in (tmp_path / "first").iterdir():
+        (cache / file.name).write_bytes(file.read_bytes())
+    (library,) = cache.glob("probe_*.so")
+    _damaged(library, how)
+    monkeypatch.setenv("ROTORGEN_CACHE", str(cache))
+    with caplog.at_level(logging.WARNING, logger="rotorgen"):
+        again = compiled(f)
+    assert f"the cached library {library} cannot be used" in caplog.text and "compiling it again" in caplog.text
+    args = np.random.default_rng(2).uniform(0.1, 10.0, (3, 50))
+    assert again is not f and np.array_equal(np.array(again(args)), np.array(f(args)))
+    assert compile_module._record(library).read_text() == compile_module._sha256(library)
+    assert {p.name for p in cache.iterdir()} == {library.name, compile_module._record(library).name}  # no temporaries
+
+
+def test_a_compile_killed_half_way_leaves_no_library_under_the_cache_name(tmp_path, monkeypatch):
+    """A compiler that has written part of its output when it is killed (SIGKILL): nothing under the cache name,
+    no temporary file left, and the function runs in CasADi's virtual machine."""
+    cc = tmp_path / "killed-cc"
+    cc.write_text('#!/bin/sh\nwhile [ "$1" != "-o" ]; do shift; done\nprintf "half a library" > "$2"\nkill -9 $$\n')
+    cc.chmod(0o755)
+    monkeypatch.setenv("CC", str(cc))
+    monkeypatch.setenv("ROTORGEN_CACHE", str(tmp_path / "cache"))
+    f = _function()
+    assert compiled(f, flags=("-O2",)) is f
+    assert list((tmp_path / "cache").iterdir()) == []
