@@ -20,7 +20,7 @@ import json
 import math
 import os
 import secrets
-from contextlib import contextmanager
+from contextlib import contextmanager, suppress
 from importlib import metadata
 from pathlib import Path
 
@@ -97,18 +97,20 @@ def _remove_stale(path):
     for partial in path.parent.glob(f".{glob.escape(path.name)}.*.tmp"):
         pid = partial.name[len(path.name) + 2:].split(".")[0]
         if pid.isdigit() and not _running(int(pid)):
-            partial.unlink(missing_ok=True)
+            with suppress(OSError):  # tidying up; the file written is complete whether or not this succeeds
+                partial.unlink(missing_ok=True)
 
 
 def _running(pid):
-    if os.name != "posix":  # no cheap, harmless test for another process: keep its files
+    """Whether process ``pid`` exists (where that cannot be told harmlessly, as on Windows: True, keeping its files)."""
+    if os.name != "posix":
         return True
     try:
-        os.kill(pid, 0)
+        os.kill(pid, 0)  # signal 0: sends nothing, only checks
     except ProcessLookupError:
         return False
     except PermissionError:  # another user's process
-        return True
+        pass
     return True
 
 

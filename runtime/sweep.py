@@ -284,10 +284,11 @@ def _check_header(header, runner):
     """Refuse a folder whose ``sweep.json`` is not this sweep's (SweepError naming what differs)."""
     try:
         old = json.loads(header.read_text(encoding="utf-8"))
+        problem = None if isinstance(old, dict) else f"not a JSON object: {_excerpt(json.dumps(old))}"
     except (UnicodeDecodeError, json.JSONDecodeError) as exc:
-        old = exc
-    if not isinstance(old, dict):
-        raise SweepError(f"results folder {header.parent}: {header.name} is not a sweep's header ({old}); use another "
+        problem = f"not JSON: {exc}"
+    if problem:
+        raise SweepError(f"results folder {header.parent}: {header.name} is not a sweep's header ({problem}); use another "
                          f"folder (--out), or delete {header} to resume this folder with the present settings")
     before = old.get("runner")
     if old.get("format") != FORMAT or before != runner:
