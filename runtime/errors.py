@@ -26,7 +26,8 @@ class ConvergenceError(RuntimeError):
 
 
 class IntegrationError(ValueError):
-    """A step's linear part cannot be factorised as the integrator needs (message: what, value, what to do)."""
+    """A transient that cannot run as asked: a step's linear part that cannot be factorised as the integrator
+    needs, a history that would not fit in memory (message: what, value, what to do)."""
 
 
 class PlotError(ValueError):

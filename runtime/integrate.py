@@ -73,7 +73,8 @@ more a step than SDIRK4's five m-dimensional ones.
 Houbolt (1950): a_{n+1} = (2q_{n+1} − 5q_n + 4q_{n−1} − q_{n−2})/h²,
 v_{n+1} = (11q_{n+1} − 18q_n + 9q_{n−1} − 2q_{n−2})/(6h); its first two steps, which lack the
 history, are taken by Newmark's average-acceleration rule (second order, like Houbolt), from
-the initial state with a₀ from the equation of motion.
+the initial state with a₀ from the equation of motion; their rows of the history hold that rule's
+velocity and acceleration, the later rows Houbolt's.
 """
 
 from dataclasses import dataclass
@@ -619,12 +620,13 @@ class Transient:
     system : the System it ran on (its ``rotor`` is the model)
     scheme : Scheme; h : step (s); p : speed programme (Ω₀ rad/s, Ω̇ rad/s²)
     t : output times (s), shape (n_out,)
-    q, qd, qdd : coordinates, velocities, accelerations at t, shape (n_out, n) (m, rad; /s; /s²)
+    q, qd, qdd : coordinates, velocities, accelerations at t, shape (n_out, n) (m, rad; /s; /s²), those of
+        the scheme that computed each step (Houbolt's first two: Newmark's)
     status : "completed", "stopped" (an event: see ``message``) or "interrupted"
     message : what stopped the run, with time, node and values ("" when completed)
     worst_residual : largest final Newton residual of any step (N)
     steps : number of steps taken; wall_time : seconds
-    iterations : Newton iterations of each step taken, shape (steps,)
+    iterations : Newton iterations of each step taken, shape (steps,), int32
     retries : blocks redone with three times ``newton_iterations`` because a step fell short
     tolerance : (N, N/m): a step's final residual must be at most tolerance[0] + tolerance[1] ‖q_n‖∞
     """
@@ -682,6 +684,112 @@ def next_first_check(needed):
     return 2 if np.mean(np.asarray(needed) >= 2) > 0.5 else 1
 
 
+#: Share of the available memory a run's history may take: writing the results and drawing them copy parts of it.
+MEMORY_SHARE = 0.5
+ITERATION_TYPE = np.int32  # Newton iterations of a step, kept for every step
+
+
+class _History:
+    """What a run keeps, filled block by block: (q, q̇, q̈) at every ``every``-th step (the steps between
+    pass through one block's buffer only) and the Newton iterations of every step.
+
+    Each row holds the velocity and acceleration of the scheme that computed it: the state itself for
+    Newmark, HHT and SDIRK, Houbolt's formulas from its state's displacement history for Houbolt, and
+    Newmark's for Houbolt's two starting steps."""
+
+    def __init__(self, scheme, h, n, n_steps, every):
+        self.houbolt, self.h, self.n, self.every = scheme.name == "houbolt", h, n, every
+        self.rows = np.empty((n_steps // every + 1, 3 * n))
+        self.iterations = np.zeros(n_steps, ITERATION_TYPE)
+
+    def _kept(self, first, count):
+        """Indices (into a run of ``count`` steps from step ``first``) of the steps kept, and the first one's row."""
+        j = -first % self.every
+        return np.arange(j, count, self.every), (first + j) // self.every
+
+    def add(self, first, rows, iterations=()):
+        """``rows`` (q, q̇, q̈) of the steps ``first``, ``first`` + 1, ..., and their Newton iterations."""
+        idx, row = self._kept(first, len(rows))
+        self.rows[row : row + len(idx)] = rows[idx]
+        self.iterations[first - 1 : first - 1 + len(iterations)] = iterations
+
+    def add_states(self, first, states, before, iterations):
+        """The states X of the steps ``first``, ...: (q, q̇, q̈), but for Houbolt (q_j, q_{j−1}, q_{j−2}), which
+        gives them by Houbolt's formulas with q_{j−3} from the state before (``before`` for the first step)."""
+        if not self.houbolt:
+            return self.add(first, states, iterations)
+        n, h = self.n, self.h
+        idx, row = self._kept(first, len(states))
+        if len(idx):
+            X = states[idx]
+            q, q1, q2 = X[:, :n], X[:, n : 2 * n], X[:, 2 * n :]
+            q3 = states[idx - 1, 2 * n :]
+            if idx[0] == 0:
+                q3[0] = before[2 * n :]
+            self.rows[row : row + len(idx), :n] = q
+            self.rows[row : row + len(idx), n : 2 * n] = (11 * q - 18 * q1 + 9 * q2 - 2 * q3) / (6 * h)
+            self.rows[row : row + len(idx), 2 * n :] = (2 * q - 5 * q1 + 4 * q2 - q3) / h**2
+        self.iterations[first - 1 : first - 1 + len(iterations)] = iterations
+
+    def upto(self, k):
+        """(t, q, q̇, q̈, iterations) of the steps 0..k kept."""
+        rows, n = self.rows[: k // self.every + 1], self.n
+        t = np.arange(0, k + 1, self.every) * self.h
+        return t, rows[:, :n], rows[:, n : 2 * n], rows[:, 2 * n :], self.iterations[:k]
+
+
+def history_bytes(n, n_steps, every, block_size):
+    """Bytes a run of ``n_steps`` on ``n`` coordinates keeps: (q, q̇, q̈) at every ``every``-th step, one block's
+    buffer of ``block_size`` states (3 n each) and the Newton iterations of every step."""
+    return 8 * 3 * n * (n_steps // every + 1 + block_size) + np.dtype(ITERATION_TYPE).itemsize * n_steps
+
+
+def available_memory():
+    """Bytes of memory available to the process: /proc/meminfo's MemAvailable, else the free physical pages
+    (os.sysconf), else None (unknown)."""
+    import os
+
+    try:
+        with open("/proc/meminfo") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    try:
+        return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (ValueError, OSError, AttributeError):
+        return None
+
+
+def _size(nbytes):
+    """``nbytes`` in words: "4.2 TB"."""
+    for unit in ("B", "kB", "MB", "GB", "TB", "PB"):
+        if nbytes < 1000 or unit == "PB":
+            return f"{nbytes:.3g} {unit}"
+        nbytes /= 1000
+
+
+def _check_memory(n, n_steps, every, block_size, h):
+    """Refuse a run whose history (:func:`history_bytes`) would take more than MEMORY_SHARE of the available
+    memory, saying how much it needs, how much there is, and the output_every or t_end that would fit."""
+    need, available = history_bytes(n, n_steps, every, block_size), available_memory()
+    if available is None or need <= MEMORY_SHARE * available:
+        return
+    budget, row, step = MEMORY_SHARE * available, 8 * 3 * n, np.dtype(ITERATION_TYPE).itemsize
+    rows = n_steps // every + 1
+    # The most rows that fit beside the iterations and the block: output_every = ceil(n_steps / (rows − 1)).
+    most = int((budget - step * n_steps) // row) - block_size
+    hint = f"use output_every (--output-every) {-(-n_steps // (most - 1))} or more, or " if most >= 2 else "use "
+    longest = max(0.0, (budget - row * (1 + block_size)) / (row / every + step)) * h
+    raise IntegrationError(
+        f"the history would need {_size(need)} ({rows:,} rows × {3 * n} columns × 8 bytes, with one block of "
+        f"{block_size} rows and the Newton iterations of {n_steps:,} steps); available ~{_size(available)}, of which "
+        f"a run may take {MEMORY_SHARE:.0%}; {hint}a shorter t_end (--t-end; at most {longest:.3g} s at this "
+        f"output_every and step)"
+    )
+
+
 def run(system, scheme=Scheme(), h=1e-4, t_end=1.0, speed=0.0, q0=None, v0=None, output_every=1,
         newton_iterations=None, block_size=500, rtol=1e-8, progress=None, compile=True, acceleration=0.0,
         first_check=None) -> Transient:
@@ -701,6 +809,9 @@ def run(system, scheme=Scheme(), h=1e-4, t_end=1.0, speed=0.0, q0=None, v0=None,
     state is not finite, where a seal's eccentricity reaches 1 or where a ball's deflection passes its bearing's
     ``max_deflection``, and keeps everything computed before.
     Ctrl-C stops it the same way.  ``progress(t, t_end)`` is called after each block.
+
+    Only every ``output_every``-th step is kept (the others pass through one block's buffer); a run whose
+    kept history would not fit in memory is refused before it starts (:func:`history_bytes`).
     """
     import time
 
@@ -709,7 +820,12 @@ def run(system, scheme=Scheme(), h=1e-4, t_end=1.0, speed=0.0, q0=None, v0=None,
         raise ValueError(f"h = {h}, t_end = {t_end}: both must be positive")
     if not (0 < rtol < 1):
         raise ValueError(f"rtol = {rtol}: the Newton tolerance relative to the force scale must be in (0, 1)")
+    if not (isinstance(output_every, (int, np.integer)) and output_every >= 1):
+        raise ValueError(f"output_every = {output_every!r}: allowed is an integer >= 1 (keep every N-th step)")
     n = system.n
+    # Houbolt's start takes two steps however short the run.
+    n_steps = max(int(round(t_end / h)), 2 if scheme.name == "houbolt" else 0)
+    _check_memory(n, n_steps, output_every, block_size, h)
     p = np.array([float(speed), float(acceleration)])
     if newton_iterations is None:
         newton_iterations = 6 if scheme.name == "sdirk" else 4
@@ -726,53 +842,58 @@ def run(system, scheme=Scheme(), h=1e-4, t_end=1.0, speed=0.0, q0=None, v0=None,
     top = max(abs(speed), abs(speed + acceleration * t_end))
     floor = 64 * np.finfo(float).eps * np.abs(stepper.jacobian_linear(scheme, top)).sum(axis=1).max()
     tol = np.array([force_tol, floor])
-    n_steps = int(round(t_end / h))
 
-    # The trajectory, one row a step (the state X after it), written in place by the compiled blocks;
-    # room for the last block's whole output.
-    Y = np.empty((n_steps + block_size + 1, 3 * n))
-    Y[0] = np.concatenate([q0, v0, a0])
-    status, message, worst, retries = "completed", "", 0.0, 0
-    iterations = []
-    X, k = Y[0], 0
+    # The states of a block, written in place by the compiled code (one row a step); the history keeps
+    # every output_every-th of them.
+    buffer = np.empty((block_size, 3 * n))
+    history = _History(scheme, h, n, n_steps, output_every)
+    X = np.concatenate([q0, v0, a0])
+    history.add(0, X[None])
+    status, message, worst, retries, k = "completed", "", 0.0, 0, 0
     if scheme.name == "houbolt":
-        # Houbolt's start: two Newmark (average-acceleration) steps give the history q₁, q₂.
+        # Houbolt's start: two Newmark (average-acceleration) steps give the history q₁, q₂; their rows
+        # keep Newmark's own velocity and acceleration.
         newmark = Scheme("newmark")
         A = stepper.initial_linearization(newmark, q0, v0, a0, 0.0, np.zeros((1, 1)))
+        displacements = [q0]
         for j in range(2):
-            _, diag, A = stepper.advance(stepper.starter, X, A, np.array([[j * h]]), tol, newmark, out=Y[j + 1 : j + 2])
-            X = Y[j + 1]
-            worst = max(worst, float(diag.ravel()[0]))
-            iterations.append(diag[3])
-        A = stepper.initial_linearization(scheme, X[:n], X[n : 2 * n], X[2 * n :], 2 * h, np.array([[2 * h]]))
-        X, k = np.concatenate([Y[2, :n], Y[1, :n], Y[0, :n]]), 2
+            Xs, diag, A = stepper.advance(stepper.starter, X, A, np.array([[j * h]]), tol, newmark, out=buffer[:1])
+            if _first_bad(Xs, diag, tol) is not None:
+                status, message = "stopped", _event_message(system, Xs[:, 0], diag[:, 0], (j + 1) * h, tol, X, p)
+                break
+            worst = max(worst, float(diag[0, 0]))
+            history.add(j + 1, buffer[:1], diag[3])
+            X, k = buffer[0].copy(), j + 1
+            displacements.append(X[:n])
+        if status == "completed":
+            A = stepper.initial_linearization(scheme, X[:n], X[n : 2 * n], X[2 * n :], 2 * h, np.array([[2 * h]]))
+            X = np.concatenate(displacements[::-1])  # (q₂, q₁, q₀)
     else:
         A = stepper.initial_linearization(scheme, q0, v0, a0, 0.0, np.arange(block_size).reshape(1, -1) * h)
     try:
-        while k < n_steps:
+        while k < n_steps and status == "completed":
             stepper = _stepper(system, scheme, h, p, newton_iterations, block_size, compile, min(check, newton_iterations))
             t_row = ((k + np.arange(block_size)) * h).reshape(1, -1)
-            out = Y[k + 1 : k + 1 + block_size]
-            Xs, diag, A_next = stepper.advance(stepper.block, X, A, t_row, tol, out=out)
+            Xs, diag, A_next = stepper.advance(stepper.block, X, A, t_row, tol, out=buffer)
             take = min(block_size, n_steps - k)
             bad = _first_bad(Xs[:, :take], diag[:, :take], tol)
             if bad is not None and diag[1, bad] > 0 and np.all(np.isfinite(Xs[:, bad])):
                 # Newton fell short of the tolerance even after newton_iterations: redo this block
                 # with three times as many (CasADi's virtual machine; the fast stepper resumes after it).
                 robust = _stepper(system, scheme, h, p, 3 * stepper.newton_iterations, block_size, False, stepper.first_check)
-                Xs, diag, A_next = robust.advance(robust.block, X, A, t_row, tol, out=out)
+                Xs, diag, A_next = robust.advance(robust.block, X, A, t_row, tol, out=buffer)
                 retries += 1
                 bad = _first_bad(Xs[:, :take], diag[:, :take], tol)
             upto = take if bad is None else bad
-            iterations.append(diag[3, :upto])
             worst = max(worst, float(diag[0, :upto].max())) if upto else worst
+            history.add_states(k + 1, buffer[:upto], X, diag[3, :upto])
             if bad is not None:
                 status = "stopped"
                 message = _event_message(system, Xs[:, bad], diag[:, bad], (k + bad + 1) * h, tol,
                                          Xs[:, bad - 1] if bad else X, p)
                 k += bad
                 break
-            X, A = Y[k + take], A_next
+            X, A = buffer[take - 1].copy(), A_next
             k += take
             if auto:
                 check = next_first_check(diag[4, :take])
@@ -780,8 +901,7 @@ def run(system, scheme=Scheme(), h=1e-4, t_end=1.0, speed=0.0, q0=None, v0=None,
                 progress(k * h, n_steps * h)
     except KeyboardInterrupt:
         status, message = "interrupted", f"interrupted by the user at t = {k * h:.6g} s; the history up to then is kept"
-    t, q, qd, qdd = _collect(scheme, Y[: k + 1], h, n, output_every)
-    its = np.concatenate([np.ravel(x) for x in iterations]).astype(int) if iterations else np.zeros(0, int)
+    t, q, qd, qdd, its = history.upto(k)
     return Transient(system, scheme, h, p, t, q, qd, qdd, status, message, worst, k, time.perf_counter() - start,
                      its, retries, (force_tol, floor))
 
@@ -853,19 +973,3 @@ def _event_message(system, X, diag, t, tol, X_prev, p=(0.0, 0.0), near=0.9):
                 f"1 − δ/max_deflection; smallest {diag[1]:.3e})")
     return (f"t = {t:.6g} s: Newton did not converge: final residual {diag[0]:.3e} N above the tolerance "
             f"{_tolerance(diag, tol):.3e} N after {int(diag[3])} iterations; reduce the step h or raise newton_iterations")
-
-
-def _collect(scheme, Y, h, n, every):
-    """(t, q, qd, qdd) from the trajectory Y (a row a step), every ``every``-th step."""
-    q = Y[:, :n]
-    t = np.arange(len(q)) * h
-    if scheme.name == "houbolt":
-        # Velocities and accelerations by Houbolt's own formulas, from the displacement history.
-        qd, qdd = np.full_like(q, np.nan), np.full_like(q, np.nan)
-        qd[3:] = (11 * q[3:] - 18 * q[2:-1] + 9 * q[1:-2] - 2 * q[:-3]) / (6 * h)
-        qdd[3:] = (2 * q[3:] - 5 * q[2:-1] + 4 * q[1:-2] - q[:-3]) / h**2
-        qd[0], qdd[0] = Y[0, n : 2 * n], Y[0, 2 * n :]
-    else:
-        qd, qdd = Y[:, n : 2 * n], Y[:, 2 * n :]
-    sel = slice(None, None, every)
-    return t[sel], q[sel], qd[sel], qdd[sel]

@@ -151,7 +151,9 @@ def save_transient(tr, path):
         "time": (("time",), tr.t, {"units": "s"}),
         "speed": (("time",), tr.speed, {"units": "rad/s"}),
         "q": (("time", "dof"), tr.q, {"units": "m or rad", **_dof_attrs()}),
-        "qd": (("time", "dof"), tr.qd, {"units": "m/s or rad/s", **_dof_attrs()}),
+        "qd": (("time", "dof"), tr.qd, {"units": "m/s or rad/s", **_dof_attrs(),
+                                        "long_name": "velocity of the scheme that computed the step (houbolt's "
+                                                     "first two steps: newmark's)"}),
     }
     write_netcdf(path, "transient", rotor, _dims(rotor, time=len(tr.t)), variables, {
         "scheme": tr.scheme.name, "alpha": tr.scheme.alpha, "step_s": tr.h, "status": tr.status,

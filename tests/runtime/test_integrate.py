@@ -1,5 +1,7 @@
 """Implicit integrators on linear rotors with exact solutions, energy, events and compiled code."""
 
+import re
+
 import numpy as np
 import pytest
 import scipy.linalg
@@ -24,21 +26,32 @@ def overhung(damping=Damping(alpha=2.0, beta=2e-5), me=1e-4, gravity=(-9.81, 0.0
     )
 
 
-def exact_response(system, speed, t, q0, v0):
-    """The exact solution of the linear system: particular + homogeneous by the matrix exponential.
+def unbalance_amplitude(system, speed):
+    """Q of the particular solution Re(Q e^{iΩt}): (K − Ω²M + iΩ(C + ΩG)) Q = Ω² F_u."""
+    M, C, K = system.M, system.C + speed * system.G, system.K
+    return np.linalg.solve(K - speed**2 * M + 1j * speed * C, speed**2 * system.assembly.F_unbalance)
 
-    M q̈ + (C + Ω G) q̇ + K q = F_g + Re(Ω² F_u e^{iΩt}); particular q_p = K⁻¹F_g + Re(Q e^{iΩt}) with
-    (K − Ω²M + iΩ(C + ΩG)) Q = Ω² F_u; homogeneous z_h(t) = e^{At} z_h(0), A the state matrix.
+
+def exact_state(system, speed, t, q0, v0):
+    """(q, q̇, q̈) at t of the exact solution of the linear system: particular + homogeneous by the matrix exponential.
+
+    M q̈ + (C + Ω G) q̇ + K q = F_g + Re(Ω² F_u e^{iΩt}); particular q_p = K⁻¹F_g + Re(Q e^{iΩt})
+    (:func:`unbalance_amplitude`); homogeneous z_h(t) = e^{At} z_h(0), A the state matrix, ż_h = A z_h.
     """
     M, C, K = system.M, system.C + speed * system.G, system.K
-    Fu = system.assembly.F_unbalance
-    Q = np.linalg.solve(K - speed**2 * M + 1j * speed * C, speed**2 * Fu)
+    Q = unbalance_amplitude(system, speed)
     qs = np.linalg.solve(K, system.F_gravity)
     n = len(M)
     A = np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(M, K), -np.linalg.solve(M, C)]])
     zp0 = np.concatenate([qs + Q.real, (1j * speed * Q).real])
     zh = scipy.linalg.expm(A * t) @ (np.concatenate([q0, v0]) - zp0)
-    return qs + (Q * np.exp(1j * speed * t)).real + zh[:n]
+    wave = Q * np.exp(1j * speed * t)
+    return qs + wave.real + zh[:n], (1j * speed * wave).real + zh[n:], (-(speed**2) * wave).real + (A @ zh)[n:]
+
+
+def exact_response(system, speed, t, q0, v0):
+    """q at t of the exact solution (:func:`exact_state`)."""
+    return exact_state(system, speed, t, q0, v0)[0]
 
 
 @pytest.fixture(scope="module")
@@ -220,3 +233,83 @@ def test_run_up_agrees_with_radau_on_the_same_equations(system):
         i = system.rotor.dof(3, "v")
         swing = np.ptp(res.q[:, i])
         assert abs(res.q[-1, i] - ref.sol(0.1)[i]) < 2e-4 * swing, name
+
+
+def test_houbolts_first_rows_hold_the_velocity_of_the_newmark_steps_that_computed_them(system):
+    """Houbolt needs q_{n−2}, so its first two steps are Newmark's (average acceleration): those rows keep that
+    rule's velocity and acceleration (they were NaN), and every row is finite.  Started on the steady unbalance
+    response (q = K⁻¹F_g + Re Q, q̇ = Re iΩQ: no transient) the exact motion is one harmonic at Ω, and average
+    acceleration is the trapezoidal rule on (q, q̇), whose local error is h³/12 of the third derivative (Hairer,
+    Nørsett & Wanner, *Solving ODEs I*, §II.7): (Ωh)³/12 |ΩQ| in q̇ and (Ωh)³/12 |Ω²Q| in q̈ a step, j times that
+    after j steps."""
+    speed = 800.0
+    Q = unbalance_amplitude(system, speed)
+    q0, v0 = np.linalg.solve(system.K, system.F_gravity) + Q.real, (1j * speed * Q).real
+    for h in (1e-4, 5e-5):
+        tr = integrate.run(system, integrate.Scheme("houbolt"), h=h, t_end=20 * h, speed=speed, q0=q0, v0=v0,
+                           block_size=10, compile=False)
+        assert tr.status == "completed" and all(np.all(np.isfinite(x)) for x in (tr.q, tr.qd, tr.qdd))
+        local = (speed * h) ** 3 / 12
+        for j in (1, 2):
+            _, v, a = exact_state(system, speed, tr.t[j], q0, v0)
+            assert 0.9 <= np.abs(tr.qd[j] - v).max() / (j * local * np.abs(speed * Q).max()) <= 1.1, (h, j)
+            assert np.abs(tr.qdd[j] - a).max() <= 1.1 * j * local * np.abs(speed**2 * Q).max(), (h, j)
+    newmark = integrate.run(system, integrate.Scheme("newmark"), h=h, t_end=2 * h, speed=speed, q0=q0, v0=v0,
+                            block_size=2, compile=False)
+    for x, y in ((tr.q, newmark.q), (tr.qd, newmark.qd), (tr.qdd, newmark.qdd)):
+        np.testing.assert_allclose(x[1:3], y[1:3], rtol=1e-12, atol=1e-12 * np.abs(y).max())
+
+
+def test_the_houbolt_results_file_holds_a_number_only_where_one_is_defined(system, tmp_path):
+    """transient.nc of a Houbolt run: every q and q̇ finite, rows 1–2 included (save_transient writes what run kept)."""
+    from rotorgen.runtime.reports import save_transient
+    from rotorgen.runtime.results_io import read_netcdf
+
+    tr = integrate.run(system, integrate.Scheme("houbolt"), h=1e-4, t_end=2e-3, speed=800.0, block_size=10, compile=False)
+    save_transient(tr, tmp_path / "transient.nc")
+    data, _ = read_netcdf(tmp_path / "transient.nc")
+    assert data["qd"].shape == (21, system.n) and np.all(np.isfinite(data["q"])) and np.all(np.isfinite(data["qd"]))
+    np.testing.assert_array_equal(data["qd"], tr.qd)
+
+
+def test_output_every_keeps_every_kth_step_of_the_full_history(system):
+    """The history keeps only every K-th step as the run goes (for memory): the same rows as the full run's
+    every K-th, bit for bit, Houbolt's velocities (from four consecutive displacements, across blocks) included."""
+    for name in ("houbolt", "newmark"):
+        kw = dict(h=1e-4, t_end=0.0103, speed=800.0, block_size=10, compile=False)
+        full = integrate.run(system, integrate.Scheme(name), **kw)
+        every = integrate.run(system, integrate.Scheme(name), output_every=7, **kw)
+        assert every.steps == full.steps == 103 and len(every.t) == 15
+        for x, y in ((every.t, full.t), (every.q, full.q), (every.qd, full.qd), (every.qdd, full.qdd)):
+            np.testing.assert_array_equal(x, y[::7])
+        np.testing.assert_array_equal(every.iterations, full.iterations)
+
+
+def test_a_history_that_would_not_fit_in_memory_is_refused_before_the_run(system, monkeypatch):
+    """t_end = 1e5 s at h = 1 µs: 1e11 steps of 3 × 16 numbers, 38 TB at 8 bytes, refused at once (before any
+    step is built), with the figure, the memory there is, and what would fit (computed here by hand)."""
+    import time
+
+    monkeypatch.setattr(integrate, "available_memory", lambda: 20e9)
+    start = time.perf_counter()
+    with pytest.raises(integrate.IntegrationError) as e:
+        integrate.run(system, h=1e-6, t_end=1e5, speed=800.0)
+    assert time.perf_counter() - start < 1.0
+    need = 8 * 3 * system.n * (10**11 + 1 + 500) + 4 * 10**11  # kept rows and one block, int32 iterations
+    assert need == integrate.history_bytes(system.n, 10**11, 1, 500)
+    message = str(e.value)
+    assert f"would need {need / 1e12:.3g} TB" in message and "100,000,000,001 rows × 48 columns" in message
+    assert "available ~20 GB" in message and "--t-end" in message
+    # 1e11 steps' iterations alone (400 GB) exceed the 10 GB a run may take: no output_every helps.
+    assert "--output-every" not in message
+    # 1e9 steps (4 GB of iterations): output_every K fits, K − 1 does not.
+    with pytest.raises(integrate.IntegrationError, match=r"output_every \(--output-every\) \d+ or more") as e:
+        integrate.run(system, h=1e-5, t_end=1e4, speed=800.0)
+    k = int(re.search(r"output_every \(--output-every\) (\d+)", str(e.value)).group(1))
+    assert integrate.history_bytes(system.n, 10**9, k, 500) <= 10e9 < integrate.history_bytes(system.n, 10**9, k - 1, 500)
+
+
+@pytest.mark.parametrize("every", [0, -1, 1.5])
+def test_output_every_must_be_a_positive_integer(system, every):
+    with pytest.raises(ValueError, match=f"output_every = {every}: allowed is an integer >= 1"):
+        integrate.run(system, h=1e-4, t_end=1e-3, output_every=every)
