@@ -45,6 +45,7 @@ import scipy.optimize
 from .errors import EquilibriumError, ModelError
 from .model import DOFS_PER_NODE, BallBearing
 from .modal import orbits, whirl_direction
+from .system import linear_guess  # noqa: F401  (a start for solve; callers use it from here)
 
 BEARING_MODELS = ("averaged", "linear")
 #: Points of the periodic trapezoidal rule over one ball-pass period (the averaged bearing).  The force is
@@ -245,31 +246,6 @@ def solve(auto: Autonomous, speed, q0, rtol=1e-10, max_iter=60):
         return q, float(norm)
     raise EquilibriumError(f"equilibrium at {speed:.6g} rad/s: Newton did not converge (residual {norm:.3e} N, "
                            f"tolerance {tol:.3e} N)")
-
-
-def linear_guess(system, speed=0.0):
-    """A start for Newton: the linear model's deflection under gravity (ball bearings at their linear
-    stiffness, or at C_b √r0 if none is given), with each ball bearing's journal moved on by its clearance
-    r0 in the direction it deflects (so that its balls are in contact, where the Hertz force has a
-    stiffness), scaled back inside the seals' clearances."""
-    n = system.n
-    Kb, preload = np.zeros((n, n)), []
-    for b in system.rotor.bearings:
-        if isinstance(b, BallBearing):
-            k = b.linear_stiffness if b.linear_stiffness is not None else b.contact_stiffness * np.sqrt(max(b.clearance, 1e-6))
-            i = DOFS_PER_NODE * b.node
-            Kb[i : i + 2, i : i + 2] += k * np.eye(2)
-            preload.append((i, k, b.clearance))
-    guess = np.linalg.lstsq(system.K + Kb, system.F_gravity, rcond=None)[0]
-    # The bearing force −k (x − r0 d), d the direction of the first solution's deflection: one more linear solve.
-    F = system.F_gravity.copy()
-    for i, k, r0 in preload:
-        x = guess[i : i + 2]
-        if np.hypot(*x) > 0:
-            F[i : i + 2] += k * r0 * x / np.hypot(*x)
-    guess = np.linalg.lstsq(system.K + Kb, F, rcond=None)[0]
-    worst = max([np.hypot(*guess[4 * s.node : 4 * s.node + 2]) / s.clearance for s in system.rotor.seals], default=0.0)
-    return guess * (0.5 / worst if worst > 0.5 else 1.0)
 
 
 def linearize(auto: Autonomous, q, speed):

@@ -135,6 +135,41 @@ def test_reaching_the_seal_clearance_stops_the_run_with_time_node_and_eccentrici
     assert len(tr.t) == 1 and np.all(np.isfinite(tr.q))
 
 
+def test_a_transient_evaluates_nothing_where_it_is_undefined_and_still_reports_a_seal_at_its_wall(system, tmp_path, capfd):
+    """`rotorgen transient` printed CasADi's "static:g failed: NaN detected for output r": the static equilibrium's
+    Newton stepped past the seal's clearance, where (1 − e²)^(−n) is undefined.  Its steps now stay inside; the
+    C-level stderr of a short run holds no CasADi warning.  A genuine crossing (the rotor thrown at the seal wall)
+    is still the project's own event, now also in Houbolt's Newmark start, which was not checked."""
+    from rotorgen.runtime.cli import main
+
+    assert main(["transient", "--t-end", "0.002", "--no-plots", "--out", str(tmp_path)]) == 0
+    out, err = capfd.readouterr()
+    assert "houbolt, h = 0.0001 s: completed after 20 steps" in out and "NaN detected" not in err and "CasADi" not in err
+    q0, v0 = system.static_equilibrium(SPEED), np.zeros(system.n)
+    seal = system.rotor.seals[0]
+    q0[4 * seal.node : 4 * seal.node + 2] = (-0.98 * seal.clearance, 0.0)
+    v0[4 * seal.node] = -5.0
+    tr = integrate.run(system, integrate.Scheme("houbolt"), h=1e-4, t_end=0.01, speed=SPEED, q0=q0, v0=v0)
+    assert tr.status == "stopped" and "seal clearance at node 2" in tr.message and "t = 0.0001 s" in tr.message
+    assert len(tr.t) == 1 and np.all(np.isfinite(tr.qd))
+    assert "NaN detected" not in capfd.readouterr().err
+
+
+def test_a_history_beyond_memory_is_refused_by_the_command_before_it_runs(tmp_path, capfd):
+    """--t-end 1e5 --step 1e-6: 1e11 steps, tens of TB; exit 2 at once with the figure (no step compiled, no file)."""
+    import time
+
+    from rotorgen.runtime.cli import main
+
+    start = time.perf_counter()
+    assert main(["transient", "--t-end", "1e5", "--step", "1e-6", "--no-plots", "--out", str(tmp_path)]) == 2
+    assert time.perf_counter() - start < 5
+    err = capfd.readouterr().err
+    # (1e11 + 1 kept rows + 500 of a block) × 3 × 20 coordinates × 8 bytes + 1e11 iterations × 4 bytes = 48.4e12
+    assert "the history would need 48.4 TB" in err and "available ~" in err and "--t-end" in err
+    assert not (tmp_path / "transient.nc").exists()
+
+
 def test_a_ball_passing_its_bearings_max_deflection_stops_the_run_with_time_node_ball_and_deflection(rotor, system):
     """The bearing's limit: with max_deflection = 15 µm at the turbine-side bearing (its balls reach 20.7 µm in the
     first 50 ms at 1000 rpm without it) the run stops at the first step whose end has a ball beyond 15 µm, by
