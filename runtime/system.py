@@ -245,11 +245,11 @@ class System:
         Newton with the AD Jacobian from ``guess`` (default :func:`linear_guess`: the linear model's
         deflection, ball bearings at their linear stiffness and in contact), each step shortened so that
         it stays inside the clearances (:meth:`_StaticProblem.longest_step`) and then halved until the
-        residual decreases.  Should that not converge in half of ``max_iter``, the same Newton follows the homotopy from the linear
-        model to this one, r_s(q) = (1 − s) A (q − q_lin) + s r(q) with A the linear model's stiffness
-        and q_lin its solution, in steps of s from 0 to 1 (halved where one fails).  Converged when
-        ‖r‖∞ <= ``tol`` × the force scale (the largest gravity load, at least 1 N) plus the round-off
-        of K q; ``max_iter`` Newton iterations in all.
+        residual decreases.  Should that not converge in half of ``max_iter``, the same Newton follows
+        the homotopy from the linear model to this one, r_s(q) = (1 − s) A (q − q_lin) + s r(q) with A
+        the linear model's stiffness and q_lin its solution, in steps of s from 0 to 1 (halved where one
+        fails).  Converged when ‖r‖∞ <= ``tol`` × the force scale (the largest gravity load, at least
+        1 N) plus the round-off of K q; ``max_iter`` Newton iterations in all.
 
         Raises EquilibriumError naming the speed, the residual, the tolerance and the coordinate (node,
         and what is there) where the residual is largest.
@@ -399,7 +399,8 @@ class _StaticProblem:
             self.iterations += 1
             dq = _solve(J, -r)
             alpha = self.longest_step(q, dq)
-            for _ in range(40):  # halved until ‖r‖ decreases (Armijo on ½‖r‖₂², whose slope along dq is −‖r‖₂²)
+            # halved until ‖r‖ decreases enough (Armijo on ½‖r‖₂², whose slope along dq is −‖r‖₂²)
+            for _ in range(40):
                 rt, Jt = equations(q + alpha * dq)
                 if np.all(np.isfinite(rt)) and rt @ rt <= (1 - 1e-4 * alpha) * (r @ r):
                     break
