@@ -35,6 +35,9 @@ def add_common(parser):
     parser.add_argument("--out", metavar="DIR", help="output folder (default: rotorgen-output/<model name>)")
     parser.add_argument("--json", action="store_true", help="print the summary as JSON")
     parser.add_argument("--no-plots", action="store_true", help="write no plots")
+    parser.add_argument("--allow-python-elements", action="store_true",
+                        help="let the model name .py element modules; they are executed and can run any code (default: refused; "
+                             "name the .element data file that `rotorgen derive --out` writes)")
 
 
 def add_modal(p):
@@ -115,7 +118,7 @@ class Job:
     def __init__(self, args):
         self.args = args
         self.path = Path(args.model) if args.model else bundled_example()
-        self.rotor = load(self.path)
+        self.rotor = load(self.path, allow_python_elements=args.allow_python_elements)
         self.out = Path(args.out) if args.out else Path("rotorgen-output") / self.rotor.name
         self.out.mkdir(parents=True, exist_ok=True)
         self.assembly = assemble(self.rotor)

@@ -1,4 +1,4 @@
-"""Loading generated element code and computing the arguments it takes, per shaft element."""
+"""Loading element code and computing the arguments it takes, per shaft element."""
 
 import importlib
 import importlib.util
@@ -6,28 +6,42 @@ from pathlib import Path
 
 from rotorgen.generated import section
 
+from .element_data import DATA_SUFFIX, read_element
+from .element_text import MatrixFileError
 from .errors import ModelError
 
+BUILTIN_SHAFT_ELEMENTS = ("timoshenko_shaft",)
 _cache = {}
 
 
 def element_module(name):
-    """The generated module of element ``name``: a built-in ("timoshenko_shaft") or a path to a file
-    written by ``rotorgen derive --energies FILE --out DIR``."""
+    """The element ``name``, with the interface of a generated module (NAME, PARAMETERS, DOFS, MATRICES, M, K, F, ...).
+
+    ``name`` is a built-in ("timoshenko_shaft"), the path of an element data file (``.element``, written by
+    ``rotorgen derive --energies FILE --out DIR``; parsed, never run) or the path of a Python module written
+    beside it (``.py``: executed; model files name one only with ``allow_python_elements``, see
+    :func:`rotorgen.runtime.model_io.load`).
+    """
     if name in _cache:
         return _cache[name]
-    if name.endswith(".py") or "/" in name:
+    if name.endswith(DATA_SUFFIX):
+        try:
+            module = read_element(name)
+        except MatrixFileError as exc:
+            raise ModelError(f"element {exc}") from None
+    elif name.endswith(".py"):
         path = Path(name)
         if not path.is_file():
             raise ModelError(f"element {name!r}: no such file; give a built-in element or a file written by `rotorgen derive --out`")
         spec = importlib.util.spec_from_file_location(f"rotorgen_user_element_{path.stem}", path)
         module = importlib.util.module_from_spec(spec)
         spec.loader.exec_module(module)
+    elif name in BUILTIN_SHAFT_ELEMENTS:
+        module = importlib.import_module(f"rotorgen.generated.{name}")
     else:
-        try:
-            module = importlib.import_module(f"rotorgen.generated.{name}")
-        except ModuleNotFoundError:
-            raise ModelError(f"element {name!r}: not a built-in element (allowed: timoshenko_shaft) nor a .py file") from None
+        raise ModelError(
+            f"element {name!r}: allowed are a built-in element ({', '.join(BUILTIN_SHAFT_ELEMENTS)}) "
+            f"or a {DATA_SUFFIX} file written by `rotorgen derive --out`")
     for attr in ("PARAMETERS", "DOFS", "MATRICES", "M", "K"):
         if not hasattr(module, attr):
             raise ModelError(f"element {name!r}: {attr} missing; is it a module written by `rotorgen derive`?")

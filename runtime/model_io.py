@@ -12,8 +12,9 @@ section of ``elements`` equal elements adds that many nodes after its first.  Ta
     [materials.NAME]        E (Pa), rho (kg/m³), and G (Pa) or nu (one of the two)
     [[shaft]]               length, outer_diameter (m); inner_diameter = 0; material = "steel";
                             elements = 1; kappa = "hutchinson" | "cowper" | number; shear = true;
-                            element = "timoshenko_shaft" | "path/to/module.py" (written by
-                            `rotorgen derive --out`, relative to this file); element_parameters = {P = 1e4}
+                            element = "timoshenko_shaft" | "path/to/name.element" (the data file
+                            `rotorgen derive --out` writes, relative to this file; a .py module
+                            only with allow_python_elements); element_parameters = {P = 1e4}
     [[disc]]                node, and mass (kg), J_d, J_p (kg·m²), or the geometry outer_radius,
                             inner_radius = 0, thickness (m), density (kg/m³); name = ""
     [[unbalance]]           node (a disc's), me (kg·m) or eccentricity (m) with mass (kg, default
@@ -89,6 +90,7 @@ except ModuleNotFoundError:  # Python 3.10
 import numpy as np
 
 from .element_code import element_module
+from .element_data import DATA_SUFFIX
 from .errors import ModelError, PlausibilityWarning
 from .model import BallBearing, Damping, Disc, LinearBearing, Material, Rotor, Seal, ShaftSection, Unbalance
 
@@ -173,7 +175,7 @@ SHAFT_KEYS = {
     "elements": _Key("integer", "number of equal elements", low=1),
     "kappa": _Key("kappa", "shear coefficient"),
     "shear": _Key("boolean", "false for the Rayleigh beam, Φ = 0"),
-    "element": _Key("string", "'timoshenko_shaft' or a .py file written by `rotorgen derive --out`, relative to the TOML file"),
+    "element": _Key("string", f"'timoshenko_shaft' or a {DATA_SUFFIX} file written by `rotorgen derive --out`, relative to the TOML file"),
     "element_parameters": _Key("parameters", "values of the element's extra parameters"),
 }
 DISC_MASS_KEYS = {
@@ -391,10 +393,12 @@ def _one_of(values, keys, where, required=True):
 
 
 class Reader:
-    """Reads one document; ``source`` names it in messages, ``base_dir`` resolves element paths."""
+    """Reads one document; ``source`` names it in messages, ``base_dir`` resolves element paths, and
+    ``allow_python_elements`` lets it name ``.py`` element modules (which are executed)."""
 
-    def __init__(self, source, base_dir):
+    def __init__(self, source, base_dir, allow_python_elements=False):
         self.source, self.base_dir = source, Path(base_dir)
+        self.allow_python_elements = allow_python_elements
 
     def where(self, table):
         return f"{table} of {self.source}"
@@ -482,16 +486,26 @@ class Reader:
         )
 
     def element(self, element, parameters, where):
-        """The element's name or absolute path; its extra parameters must be those given."""
-        if element.endswith(".py") or "/" in element:
+        """The element's name or absolute path; a Python module (it would run) only where allowed; its extra
+        parameters must be those given."""
+        if element.endswith((".py", DATA_SUFFIX)) or "/" in element or "\\" in element:
             path = Path(element) if Path(element).is_absolute() else self.base_dir / element
+            if path.suffix == ".py" and not self.allow_python_elements:
+                raise ModelError(
+                    f"key 'element' in {where}: {element!r} ({path.resolve()}) is a Python element file, refused: a Python "
+                    "element file is executed: it can run any code. Name the data file that `rotorgen derive --out` wrote "
+                    f"beside it (element = {str(Path(element).with_suffix(DATA_SUFFIX))!r}), or, for a file you trust, opt in: "
+                    "--allow-python-elements on the command line, load(path, allow_python_elements=True) in Python"
+                )
             if not path.is_file():
-                raise _bad(where, "element", element, f"'timoshenko_shaft' or an existing .py file written by `rotorgen derive --out` (no file {path.resolve()}; paths are relative to the TOML file's folder)")
+                raise _bad(where, "element", element, f"'timoshenko_shaft' or an existing {DATA_SUFFIX} file written by `rotorgen derive --out` (no file {path.resolve()}; paths are relative to the TOML file's folder)")
             element = str(path.resolve())
         try:
             module = element_module(element)
         except ModelError as exc:
             raise ModelError(f"key 'element' in {where}: {exc}") from None
+        if len(module.DOFS) != 8:
+            raise ModelError(f"key 'element' in {where}: element {module.NAME!r} has {len(module.DOFS)} coordinates; a shaft element has 8 (4 at each of its 2 nodes)")
         extra = [p for p in module.PARAMETERS if p not in element_module("timoshenko_shaft").PARAMETERS]
         for key in parameters:
             if key not in extra:
@@ -638,27 +652,31 @@ def disc_mass_properties(outer_radius, inner_radius, thickness, density):
 # --------------------------------------------------------------------------------------------
 
 
-def loads(text, source_name="<string>", base_dir=None):
+def loads(text, source_name="<string>", base_dir=None, allow_python_elements=False):
     """The Rotor described by TOML ``text``; ``source_name`` names it in messages, ``base_dir``
-    (default: the current folder) is where relative element paths start.  ``Rotor.source`` is ``text``."""
+    (default: the current folder) is where relative element paths start.  ``Rotor.source`` is ``text``.
+
+    A model is data: an element named as a ``.py`` module, which would be executed, is refused unless
+    ``allow_python_elements`` (for a file you trust); element data files (``.element``) are read, never run."""
     try:
         doc = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ModelError(f"{source_name} is not valid TOML: {exc}") from None
-    rotor = Reader(source_name, Path.cwd() if base_dir is None else base_dir).rotor(doc)
+    rotor = Reader(source_name, Path.cwd() if base_dir is None else base_dir, allow_python_elements).rotor(doc)
     return replace(rotor, source=text)
 
 
-def load(path_or_text):
-    """The Rotor of a TOML file (a ``Path``, or a string without ``=`` or a newline), or of TOML text."""
+def load(path_or_text, allow_python_elements=False):
+    """The Rotor of a TOML file (a ``Path``, or a string without ``=`` or a newline), or of TOML text;
+    ``allow_python_elements``: see :func:`loads`."""
     if isinstance(path_or_text, str) and ("\n" in path_or_text or "=" in path_or_text):
-        return loads(path_or_text)
+        return loads(path_or_text, allow_python_elements=allow_python_elements)
     path = Path(path_or_text)
     try:
         text = path.read_text(encoding="utf-8")
     except OSError as exc:
         raise ModelError(f"cannot read the model file {path}: {exc.strerror}") from None
-    return loads(text, str(path_or_text), path.resolve().parent)
+    return loads(text, str(path_or_text), path.resolve().parent, allow_python_elements)
 
 
 def validate(rotor, source="<python>"):
@@ -667,7 +685,8 @@ def validate(rotor, source="<python>"):
     Messages name the tables and keys of the TOML format (``[[shaft]] #2`` is ``rotor.sections[1]``;
     see this module's docstring).  Relative element paths start at the current folder.
     """
-    Reader(source, Path.cwd()).rotor(_document(rotor, source))
+    # A Rotor built in Python names its element modules in the caller's own code, which assembly imports.
+    Reader(source, Path.cwd(), allow_python_elements=True).rotor(_document(rotor, source))
     return rotor
 
 

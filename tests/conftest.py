@@ -1,6 +1,11 @@
-"""Shared fixtures: the built-in element derivation is done once per test session."""
+"""Shared fixtures: the built-in element derivation, and each example's, is done once per test session."""
+
+import functools
+from pathlib import Path
 
 import pytest
+
+EXAMPLE_ENERGIES = Path(__file__).resolve().parents[1] / "examples" / "energies"
 
 
 @pytest.fixture(scope="session")
@@ -18,3 +23,33 @@ def builtin_files(builtin_elements):
     from rotorgen.derive import emit
 
     return emit.builtin_files(builtin_elements)
+
+
+@pytest.fixture(scope="session")
+def example_element():
+    """ElementMatrices of an example energies file, ``example_element("rayleigh")`` for examples/energies/rayleigh.py
+    (its first model), each derived once per session."""
+    import runpy
+
+    from rotorgen.derive.lagrange import derive_element
+
+    @functools.lru_cache(maxsize=None)
+    def derived(stem):
+        return derive_element(runpy.run_path(str(EXAMPLE_ENERGIES / f"{stem}.py"))["models"]()[0])
+
+    return derived
+
+
+@pytest.fixture(scope="session")
+def example_element_files(tmp_path_factory, example_element):
+    """The folder into which `rotorgen derive --energies examples/energies/<stem>.py --out DIR` writes, for a stem:
+    the same files, from the session's derivation."""
+    from rotorgen.derive import emit
+
+    @functools.lru_cache(maxsize=None)
+    def written(stem):
+        out = tmp_path_factory.mktemp(f"elements_{stem}")
+        emit.write(emit.files_for([example_element(stem)], f"user energies {stem}.py"), out)
+        return out
+
+    return written

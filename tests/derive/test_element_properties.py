@@ -15,17 +15,11 @@ convention θ_y = w', θ_z = −v' (rotorgen.derive.energies): the w-plane coord
 (w, w') are (w, θ_y); the v-plane coordinates (v, v') are (v, −θ_z).
 """
 
-import runpy
-from pathlib import Path
-
 import pytest
 import sympy as sp
 
-from rotorgen.derive import derive_element
 from rotorgen.derive.reference import element_reference
 from rotorgen.derive.symbols import A, E, I_d, I_p, L, Phi, rho
-
-ENERGIES = Path(__file__).resolve().parents[2] / "examples" / "energies"
 
 
 def published(rows):
@@ -75,13 +69,13 @@ def timoshenko():
 
 
 @pytest.fixture(scope="module")
-def rayleigh():
-    return derive_element(runpy.run_path(str(ENERGIES / "rayleigh.py"))["models"]()[0])
+def rayleigh(example_element):
+    return example_element("rayleigh")
 
 
 @pytest.fixture(scope="module")
-def preloaded():
-    return derive_element(runpy.run_path(str(ENERGIES / "preloaded_timoshenko.py"))["models"]()[0])
+def preloaded(example_element):
+    return example_element("preloaded_timoshenko")
 
 
 def test_dof_order(timoshenko):

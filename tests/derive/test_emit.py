@@ -106,7 +106,7 @@ def test_user_energies_are_derived_into_the_users_folder(tmp_path, capsys):
     assert main(["derive", "--energies", str(PRELOADED), "--out", str(out)]) == 0
     assert (out / "preloaded_timoshenko_shaft.py").exists()
     assert main(["derive", "--energies", str(PRELOADED), "--out", str(out), "--check"]) == 0
-    assert "2 files up to date" in capsys.readouterr().out
+    assert "3 files up to date" in capsys.readouterr().out  # the module, the data file and __init__.py
     module = emit._load(out / "preloaded_timoshenko_shaft.py")
     # The preload adds to the stiffness, linearly in P (the loaded minus the unloaded matrix).
     args = dict(L=0.1, rho=7800.0, A=3e-4, I_d=7e-9, I_p=1.4e-8, E=2e11, Phi=0.05, g_v=0.0, g_w=0.0)

@@ -1,26 +1,20 @@
 """Assembly: a user-derived element reaches the analyses unchanged; model parameters as CasADi symbols."""
 
-from pathlib import Path
-
 import casadi as ca
 import numpy as np
 import pytest
 
-from rotorgen.derive.command import run as derive
 from rotorgen.runtime.assembly import assemble
 from rotorgen.runtime.modal import modes
 from rotorgen.runtime.model import Damping, Disc, LinearBearing, Material, Rotor, ShaftSection
 
-ROOT = Path(__file__).resolve().parents[2]
 E, RHO, D, L = 2.1e11, 7800.0, 0.01, 1.0  # a slender steel shaft, L/D = 100
 STEEL = Material(E=E, rho=RHO, nu=0.3)
 
 
 @pytest.fixture(scope="module")
-def preloaded_element(tmp_path_factory):
-    out = tmp_path_factory.mktemp("elements")
-    assert derive(energies=ROOT / "examples" / "energies" / "preloaded_timoshenko.py", out=out, report=lambda *a: None) == 0
-    return str(out / "preloaded_timoshenko_shaft.py")
+def preloaded_element(example_element_files):
+    return str(example_element_files("preloaded_timoshenko") / "preloaded_timoshenko_shaft.py")
 
 
 def pinned_shaft(element, P, n_elements=24):

@@ -258,7 +258,7 @@ BAD = {
     "disc mass and geometry": ("J_p = 0.02", "J_p = 0.02\nthickness = 0.02", ["[[disc]] #1", "'mass'", "'thickness'", "not both"]),
     "node label": ("[materials.steel]", '[node_labels]\n7 = "far"\n\n[materials.steel]', ["[node_labels]", "'7'", "0..4"]),
     "disc written as a table": ("[[disc]]", "[disc]", ["'disc'", "an array of tables, written [[disc]]"]),
-    "missing element file": ("elements = 2\n\n[[disc]]", 'elements = 2\nelement = "elements/mine.py"\n\n[[disc]]', ["[[shaft]] #2", "'element'", "'elements/mine.py'", "relative to the TOML file"]),
+    "missing element file": ("elements = 2\n\n[[disc]]", 'elements = 2\nelement = "elements/mine.element"\n\n[[disc]]', ["[[shaft]] #2", "'element'", "'elements/mine.element'", "relative to the TOML file"]),
     "unknown element parameter": ("elements = 2\n\n[[disc]]", "elements = 2\nelement_parameters = {P = 1e4}\n\n[[disc]]", ["[[shaft]] #2", "unknown key 'P' in element_parameters", "no extra parameters"]),
     "invalid TOML": ("mass = 5.0", "mass = 5.0.0", ["rotor.toml is not valid TOML"]),
 }
@@ -369,7 +369,9 @@ def test_user_element_relative_to_the_toml_file(tmp_path, monkeypatch):
     text = BASE.replace("elements = 2\n\n[[disc]]", 'elements = 2\nelement = "../elements/marked_shaft.py"\nelement_parameters = {P = 1e4}\n\n[[disc]]')
     model.write_text(text, encoding="utf-8")
     monkeypatch.chdir(tmp_path)  # the path is relative to the TOML file, not to the current folder
-    rotor = load_quietly(model)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", PlausibilityWarning)
+        rotor = model_io.load(model, allow_python_elements=True)  # a Python module: only with the opt-in
     assert rotor.sections[1].element == str(element.resolve())
     assert rotor.sections[1].element_parameters == {"P": 1e4}
     plain = model_io.loads(BASE)
@@ -380,11 +382,11 @@ def test_user_element_relative_to_the_toml_file(tmp_path, monkeypatch):
     expected = np.zeros(rotor.n_dofs)
     expected[8:12], expected[12:16], expected[16:20] = 1e4, 2e4, 1e4
     np.testing.assert_allclose(dK, np.diag(expected), atol=1e-6)
-    assert model_io.loads(model_io.to_toml(rotor)) == rotor
+    assert model_io.loads(model_io.to_toml(rotor), allow_python_elements=True) == rotor
 
     model.write_text(text.replace("{P = 1e4}", "{p = 1e4}"), encoding="utf-8")
     with pytest.raises(ModelError, match=r"unknown key 'p' in element_parameters of \[\[shaft\]\] #2 of .*rotor.toml; did you mean 'P'"):
-        model_io.load(model)
+        model_io.load(model, allow_python_elements=True)
     model.write_text(text.replace("element_parameters = {P = 1e4}\n", ""), encoding="utf-8")
     with pytest.raises(ModelError, match=r"missing key 'P' in element_parameters of \[\[shaft\]\] #2 of .*rotor.toml"):
-        model_io.load(model)
+        model_io.load(model, allow_python_elements=True)
