@@ -38,11 +38,12 @@ import stat
 from dataclasses import dataclass, field
 from fractions import Fraction
 from pathlib import Path
+from typing import NamedTuple
 
 MAX_TEXT_LENGTH = 2_000_000  # characters (bytes, for a file) of a whole text; a derived Timoshenko element: 6 kB
-MAX_TEXT_TOKENS = 100_000  # tokens of a whole text; the Timoshenko element: 1,800
+MAX_TEXT_TOKENS = 50_000  # tokens of a whole text; the Timoshenko element: 1,800
 MAX_LINE_LENGTH = 100_000  # characters of one line
-MAX_LINE_TOKENS = 50_000  # tokens of one line; the Timoshenko element: 22
+MAX_LINE_TOKENS = 25_000  # tokens of one line; the Timoshenko element: 22
 MAX_NUMBER_LENGTH = 100  # characters of one number
 MAX_DECIMAL_EXPONENT = 300  # |e| of a number written 1.5e-3
 MAX_NESTING = 100  # depth of nested parentheses, signs, powers and calls
@@ -83,8 +84,7 @@ def _limit(name):
     return f"the limit is {name} = {globals()[name]:,}"
 
 
-@dataclass(frozen=True)
-class Token:
+class Token(NamedTuple):
     kind: str  # "number", "name", "op" or "end"
     text: str
     column: int  # 1-based
@@ -321,22 +321,24 @@ def _tokens(line, lineno, source, budget):
     """The tokens of one line; ``budget`` is the number of tokens the text may still have."""
     if len(line) > MAX_LINE_LENGTH:
         raise MatrixFileError(f"line {lineno} has {len(line):,} characters; {_limit('MAX_LINE_LENGTH')}", source, lineno, MAX_LINE_LENGTH + 1, "")
-    out, pos = [], 0
+    out, pos, most = [], 0, min(MAX_LINE_TOKENS, budget)
+    match = _TOKEN.match
     while pos < len(line):
-        m = _TOKEN.match(line, pos)
+        m = match(line, pos)
         if m is None:
             raise MatrixFileError(
                 f"unexpected character {line[pos]!r}{at_position(lineno, pos + 1)}; expected a number, a name, "
                 "an operator + - * / ^ **, parentheses, [i,j], = or a # comment",
                 source, lineno, pos + 1, line[pos],
             )
-        if m.lastgroup in ("number", "name", "op"):
-            if len(out) >= MAX_LINE_TOKENS or len(out) >= budget:
+        kind = m.lastgroup
+        if kind != "space" and kind != "comment":
+            if len(out) >= most:
                 name = "MAX_LINE_TOKENS" if len(out) >= MAX_LINE_TOKENS else "MAX_TEXT_TOKENS"
                 raise MatrixFileError(f"too many tokens{at_position(lineno, pos + 1)}; {_limit(name)}", source, lineno, pos + 1, m.group()[:20])
-            if m.lastgroup == "number":
+            if kind == "number":
                 _check_number(m.group(), lineno, pos + 1, source)
-            out.append(Token(m.lastgroup, m.group(), pos + 1))
+            out.append(Token(kind, m.group(), pos + 1))
         pos = m.end()
     out.append(Token("end", "end of line", len(line) + 1))
     return out
@@ -388,7 +390,7 @@ class _Line:
         return tok
 
     def at(self, *texts):
-        return self.tok.kind == "op" and self.tok.text in texts
+        return self.tokens[self.i].text in texts  # only an operator's text is an operator
 
     def integer(self, expected, limit=None):
         tok = self.take("number", expected=expected)

@@ -15,7 +15,8 @@ from rotorgen.derive import emit
 
 ROOT = Path(__file__).resolve().parents[2]
 GENERATED = ROOT / "generated"
-PRELOADED = ROOT / "examples" / "energies" / "preloaded_timoshenko.py"
+ENERGIES = ROOT / "examples" / "energies"
+PRELOADED = ENERGIES / "preloaded_timoshenko.py"
 
 
 def rotorgen(*args, env=None):
@@ -144,3 +145,56 @@ def test_non_quadratic_energies_are_refused_with_the_model_named():
     )
     with pytest.raises(DerivationError, match="cubic: the energies are of degree 3"):
         derive_element(cubic)
+
+
+def test_an_interrupted_write_leaves_the_old_file_whole(tmp_path, monkeypatch):
+    """derive writes each file to a temporary file beside it, flushed, and renames it into place: stopped before the
+    rename (a kill, Ctrl-C), the file under its name is the old one, whole; then a write replaces it whole."""
+    target = tmp_path / "timoshenko_shaft.py"
+    target.write_text("old\n", encoding="utf-8")
+
+    def interrupted(src, dst):
+        assert Path(src).read_text(encoding="utf-8") == "new\n" * 1000  # the new text is complete before the rename
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(emit.os, "replace", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        emit.write({"timoshenko_shaft.py": "new\n" * 1000}, tmp_path)
+    assert target.read_text(encoding="utf-8") == "old\n"
+    assert [p.name for p in tmp_path.iterdir()] == ["timoshenko_shaft.py"]
+    monkeypatch.undo()
+    emit.write({"timoshenko_shaft.py": "new\n"}, tmp_path)
+    assert target.read_text(encoding="utf-8") == "new\n"
+    assert [p.name for p in tmp_path.iterdir()] == ["timoshenko_shaft.py"]
+    umask = os.umask(0)
+    os.umask(umask)
+    assert target.stat().st_mode & 0o777 == 0o666 & ~umask  # as an ordinary write would leave it
+
+
+def test_a_fresh_process_with_another_hash_seed_writes_the_same_data_file(tmp_path, example_element):
+    """The element data file is reproducible: a derive in another process, with another hash seed, writes the bytes
+    this process's derivation gives (the Rayleigh example: the cheapest to derive)."""
+    result = rotorgen("derive", "--energies", str(ENERGIES / "rayleigh.py"), "--out", str(tmp_path),
+                      env=dict(os.environ, PYTHONHASHSEED="54321"))
+    assert result.returncode == 0, result.stderr
+    expected = emit.files_for([example_element("rayleigh")], "user energies rayleigh.py")["rayleigh_shaft.element"]
+    assert (tmp_path / "rayleigh_shaft.element").read_bytes() == expected.encode("utf-8")
+
+
+def test_check_compares_a_data_file_of_another_sympy_by_expression_equality(example_element, example_element_files, tmp_path):
+    el = example_element("rayleigh")
+    files = emit.files_for([el], "user energies rayleigh.py")
+    out = tmp_path / "mine"
+    shutil.copytree(example_element_files("rayleigh"), out)
+    data = out / "rayleigh_shaft.element"
+    text = data.read_text().replace(f"SymPy {sp.__version__}.", "SymPy 0.0.0.")
+    text = re.sub(r"\bM_x0\b", "M_y0", text)  # same values, other text
+    data.write_text(text)
+    assert emit.check(out, files, [el]) == []
+    assert "M[1,1] = M_x" in text
+    data.write_text(text.replace("M[1,1] = M_x", "M[1,1] = 2*M_x"))
+    assert [s.path.name for s in emit.check(out, files, [el])] == ["rayleigh_shaft.element"]
+    data.write_text(text.replace("M[1,1] = M_x", "M[1,1] = undefined_name*M_x"))  # not readable: stale, not a crash
+    assert [s.path.name for s in emit.check(out, files, [el])] == ["rayleigh_shaft.element"]
+    (out / "leftover.element").write_text("")
+    assert "leftover.element" in [s.path.name for s in emit.check(out, files, [el])]

@@ -1,6 +1,7 @@
 """The restricted matrix text format: every construct, and errors that name line and token."""
 
 import builtins
+import time
 
 import pytest
 import sympy as sp
@@ -118,3 +119,54 @@ def test_python_is_never_evaluated(monkeypatch):
     source = open(textmatrix.__file__, encoding="utf-8").read()
     for name in ("eval(", "exec(", "sympify(", "parse_expr("):
         assert name not in source
+
+
+# --- input bombs: each refused by a named limit before anything is evaluated -------------------------------
+
+
+def _refused_fast(text, limit):
+    start = time.perf_counter()
+    with pytest.raises(MatrixFileError) as info:
+        parse(text)
+    elapsed = time.perf_counter() - start
+    err = info.value
+    assert elapsed < 2.0, f"{elapsed:.2f} s"  # well under 1 s on a quiet machine; generous for a loaded one
+    assert f"the limit is {limit} = " in str(err) and "t.txt" in str(err)
+    assert err.line is not None and err.column is not None
+    return err
+
+
+@pytest.mark.parametrize("expr, limit", [
+    ("9**9**9**9", "MAX_EXPONENT"),                       # 9**(9**9): an exponent of 387,420,489
+    ("10^10^10", "MAX_EXPONENT"),
+    ("L^17", "MAX_EXPONENT"),
+    ("L^2^2^2", "MAX_POWER_TOWER"),
+    ("1e999999999", "MAX_DECIMAL_EXPONENT"),
+    ("9" * 10_000, "MAX_NUMBER_LENGTH"),
+    ("(" * 10_000 + "L" + ")" * 10_000, "MAX_NESTING"),  # no RecursionError
+    ("(" * 10_000, "MAX_NESTING"),
+    ("-" * 10_000 + "L", "MAX_NESTING"),
+    ("sqrt(" * 5_000 + "L" + ")" * 5_000, "MAX_NESTING"),
+    ("((10^16)^16)^16", "MAX_CONSTANT_DIGITS"),         # 10^4096, built from small exponents
+    ("*".join(["9" * 99] * 10), "MAX_CONSTANT_DIGITS"),
+    ("+".join(["L"] * 15_000), "MAX_LINE_TOKENS"),
+    ("L+" * 60_000 + "L", "MAX_LINE_LENGTH"),
+])
+def test_expression_bombs_are_refused_fast_with_the_limit_named(expr, limit):
+    err = _refused_fast(f"M[1,1] = {expr}", limit)
+    assert err.line == 1
+
+
+@pytest.mark.parametrize("text, limit", [
+    ("\n".join(f"let a{i} = L" for i in range(300_000)), "MAX_TEXT_LENGTH"),
+    ("\n".join(f"let a{i} = " + "+".join(["L"] * 2_000) for i in range(50)), "MAX_TEXT_TOKENS"),
+    ("size M 100000000", "MAX_MATRIX_SIZE"),
+    ("M[100000,100000] = 1", "MAX_MATRIX_SIZE"),
+])
+def test_text_bombs_are_refused_fast_with_the_limit_named(text, limit):
+    _refused_fast(text, limit)
+
+
+def test_expressions_at_the_limits_are_read():
+    m = parse("M[1,1] = L^16 + 2^3^2 + 1e300/1e299 + " + "(" * 90 + "L" + ")" * 90).matrices["M"]
+    assert m[0, 0] == L**16 + 512 + 10 + L
