@@ -11,6 +11,7 @@ Exit status: 0 equal, 1 differences, 2 input error.  SymPy is imported only insi
 """
 
 import json
+import math
 import sys
 
 ELEMENTS = ("timoshenko_shaft", "rigid_disc")
@@ -19,7 +20,7 @@ FORMATS = ("auto", "python", "text", "mtx", "csv")
 
 def add_arguments(parser):
     """Add the arguments of ``rotorgen verify`` to an ``argparse`` parser."""
-    parser.add_argument("file", help="matrices to check: .py (executed!), .txt (text format), .mtx or .csv (one numeric matrix)")
+    parser.add_argument("file", help="matrices to check: .py (executed!), .txt or .element (text format), .mtx or .csv (one numeric matrix)")
     parser.add_argument("--element", choices=ELEMENTS, default="timoshenko_shaft", help="reference element (default: %(default)s)")
     parser.add_argument("--format", choices=FORMATS, default="auto", help="input format (default: from the file name)")
     parser.add_argument("--matrix", default=None, help="name of the matrix in a .mtx/.csv file (M, G, K, ...)")
@@ -32,7 +33,7 @@ def add_arguments(parser):
 
 
 def parse_values(text):
-    """``"L=0.1,rho=7800"`` -> ``{"L": 0.1, "rho": 7800.0}``; ValueError naming the bad item."""
+    """``"L=0.1,rho=7800"`` -> ``{"L": 0.1, "rho": 7800.0}``; ValueError naming the bad item (ranges: verify.check_values)."""
     out = {}
     for item in filter(None, (p.strip() for p in text.split(","))):
         name, sep, value = item.partition("=")
@@ -46,13 +47,19 @@ def parse_values(text):
 
 
 def read_values_file(path):
+    """``{name: value}`` of a flat TOML table NAME = NUMBER; ValueError naming the file and what is wrong."""
     try:
         import tomllib
     except ImportError:  # Python 3.10
-        raise ValueError("--values-file needs Python 3.11 (tomllib); use --values on 3.10") from None
+        import tomli as tomllib
+    from rotorgen.runtime.element_text import MatrixFileError, read_text_file
 
-    with open(path, "rb") as fh:
-        data = tomllib.load(fh)
+    try:
+        data = tomllib.loads(read_text_file(path))
+    except MatrixFileError as exc:
+        raise ValueError(f"--values-file {exc}") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ValueError(f"--values-file {path}: not valid TOML: {exc}") from None
     bad = {k: v for k, v in data.items() if not isinstance(v, (int, float)) or isinstance(v, bool)}
     if bad:
         raise ValueError(f"--values-file {path}: entries {sorted(bad)} are not numbers; allowed is a flat table NAME = NUMBER")
@@ -69,7 +76,7 @@ def _load(args, reference):
         return V.load_text(args.file, reference)
     if not args.matrix:
         raise V.VerifyInputError(f"{args.file}: a {fmt} file holds one matrix; name it with --matrix (M, G, K, ...)")
-    return {args.matrix: V.load_numeric(args.file, fmt)}
+    return {args.matrix: V.load_numeric(args.file, fmt, size=len(reference.dofs))}
 
 
 def run(args):
@@ -79,11 +86,13 @@ def run(args):
     from .textmatrix import MatrixFileError
 
     try:
+        if not (math.isfinite(args.rtol) and args.rtol > 0):
+            raise ValueError(f"--rtol {args.rtol!r}: allowed is a positive finite number, e.g. 1e-6")
         values = None
         if args.values is not None:
-            values = parse_values(args.values)
+            values = V.check_values(parse_values(args.values), "--values")
         elif args.values_file is not None:
-            values = read_values_file(args.values_file)
+            values = V.check_values(read_values_file(args.values_file), f"--values-file {args.values_file}")
         reference = V.Reference.from_element(element_reference(args.element))
         user = _load(args, reference)
         report = V.verify(user, reference, values=values, rtol=args.rtol)

@@ -506,18 +506,21 @@ def parse_statements(text, symbols=(), source="<text>"):
         line = text.count("\n", 0, MAX_TEXT_LENGTH) + 1
         column = MAX_TEXT_LENGTH - text.rfind("\n", 0, MAX_TEXT_LENGTH)
         raise MatrixFileError(f"the text has {len(text):,} characters; {_limit('MAX_TEXT_LENGTH')} (passed{at_position(line, column)})", source, line, column, "")
-    names = set(symbols)
+    given = frozenset(symbols)
+    names = set(given)
     out = Statements(source)
     budget = MAX_TEXT_TOKENS
     for lineno, raw in enumerate(text.split("\n"), start=1):
         toks = _tokens(raw, lineno, source, budget)
         budget -= len(toks) - 1
         if toks[0].kind != "end":
-            _statement(_Line(toks, lineno, source, names), out, names)
+            _statement(_Line(toks, lineno, source, names), out, names, given)
     return out
 
 
-def _statement(p, out, names):
+def _statement(p, out, names, given):
+    """Parse one statement into ``out``; ``names`` are the names known so far, ``given`` the caller's (which a
+    ``parameters`` or ``time`` line may declare again)."""
     lineno = p.lineno
     head = p.take("name", expected="let, size, symmetric, skew, a header keyword or an entry NAME[i,j]")
     if head.text == "let":
@@ -543,7 +546,8 @@ def _statement(p, out, names):
             raise p.fail(f"a second '{head.text}' line", head, f"; the first is line {out.header[head.text][1]}")
         listed = []
         while p.tok.kind != "end":
-            tok = p.new_name(f"a name for {head.text}") if head.text in DECLARING else p.take("name", expected=f"a name for {head.text}")
+            declares = head.text in DECLARING and p.tok.text not in given
+            tok = p.new_name(f"a name for {head.text}") if declares else p.take("name", expected=f"a name for {head.text}")
             if tok.text in listed:
                 raise p.error("repeated name", f"distinct names for {head.text}", tok)
             listed.append(tok.text)

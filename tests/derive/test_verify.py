@@ -10,6 +10,7 @@ those typed matrices with NumPy, never from rotorgen's own matrices.
 import argparse
 import json
 import math
+import os
 from pathlib import Path
 
 import numpy as np
@@ -261,3 +262,94 @@ def test_planted_error_in_nelsons_order_is_found_under_the_closest_mapping(ref, 
     (diff,) = report.differences()
     assert diff.matrix == "K" and sp.cancel(diff.difference - nelson["K"][0, 0]) == 0
     assert any("the closest" in n for n in report.notes)
+
+
+# --- inputs that cannot be verified: exit 2, the file or option named, no raw library text -----------------
+
+VALUES = ",".join(f"{k}={v}" for k, v in SECTION.items())
+EIGHT = "\n".join(",".join(["1"] * 8) for _ in range(8)) + "\n"
+
+
+def refused(argv, capsys, *expected):
+    assert cli(argv) == 2
+    err = capsys.readouterr().err
+    for part in expected:
+        assert part in err, (part, err)
+    for raw in ("Traceback", "could not convert", "codec can't", "codec can", "Errno"):
+        assert raw not in err, (raw, err)
+    return err
+
+
+@pytest.mark.parametrize("name, content, expected", [
+    ("huge.mtx", "%%MatrixMarket matrix coordinate real general\n100000000 100000000 1\n1 1 1.0\n",
+     ["declares a 100000000×100000000 matrix", "the element's 8×8"]),
+    ("nine.mtx", "%%MatrixMarket matrix array real general\n9 9\n" + "1\n" * 81, ["declares a 9×9 matrix"]),
+    ("complex.mtx", "%%MatrixMarket matrix array complex general\n8 8\n" + "1 0\n" * 64, ["complex", "real, integer or pattern"]),
+    ("banner.mtx", "8 8\n", ["line 1", "%%MatrixMarket"]),
+    ("words.csv", EIGHT.replace("1,1,1\n", "1,1,abc\n", 1), ["line 1 (matrix row 1), column 8: 'abc' is not a number"]),
+    ("nan.csv", EIGHT.replace("1", "nan", 1), ["entry (1, 1) is nan", "finite"]),
+    ("empty.csv", "# nothing\n", ["no rows of numbers"]),
+    ("latin1.csv", "1;2;3 µ\n".encode("latin-1"), ["not a UTF-8 text file", "byte 0xb5 at line 1"]),
+])
+def test_bad_numeric_files_exit_2_naming_the_file(name, content, expected, tmp_path, capsys):
+    path = tmp_path / name
+    path.write_bytes(content if isinstance(content, bytes) else content.encode("utf-8"))
+    refused([str(path), "--matrix", "K", "--values", VALUES], capsys, str(path), *expected)
+
+
+def test_files_that_are_not_regular_or_too_large_are_refused_without_reading(tmp_path, capsys):
+    fifo = tmp_path / "K.csv"
+    os.mkfifo(fifo)  # opening it would block until a writer came
+    refused([str(fifo), "--matrix", "K", "--values", VALUES], capsys, str(fifo), "is a FIFO, not a regular file")
+    refused(["/dev/zero", "--format", "csv", "--matrix", "K", "--values", VALUES], capsys, "/dev/zero", "is a device")
+    refused([str(tmp_path), "--format", "text"], capsys, str(tmp_path), "is a folder")
+    big = tmp_path / "big.txt"
+    with open(big, "wb") as fh:
+        fh.truncate(3_000_000)  # sparse: costs nothing to make
+    refused([str(big)], capsys, str(big), "has 3,000,000 bytes", "MAX_TEXT_LENGTH")
+    binary = tmp_path / "binary.txt"
+    binary.write_bytes(b"M[1,1] = 1\n\xff\xfe\n")
+    refused([str(binary)], capsys, str(binary), "not a UTF-8 text file", "line 2")
+    refused([str(tmp_path / "absent.mtx"), "--matrix", "K", "--values", VALUES], capsys, "absent.mtx", "no such file")
+
+
+@pytest.mark.parametrize("option, expected", [
+    (["--rtol", "0"], "--rtol 0.0: allowed is a positive finite number"),
+    (["--rtol=-1e-6"], "--rtol -1e-06"),
+    (["--rtol", "nan"], "--rtol nan"),
+    (["--rtol", "inf"], "--rtol inf"),
+    (["--values", VALUES + ",L=0"], "--values: L = 0 (the element length (m)); allowed is L > 0"),
+    (["--values", VALUES.replace("nu=0.3", "nu=-1")], "--values: nu = -1 (Poisson's ratio); allowed is nu > -1 and <= 0.5"),
+    (["--values", VALUES.replace("E=210000000000.0", "E=-2.1e11")], "--values: E = -2.1e+11"),
+    (["--values", VALUES.replace("rho=7800.0", "rho=nan")], "--values: rho = nan; allowed are finite numbers"),
+    (["--values", VALUES.replace("rho=7800.0", "rho=1e999")], "--values: rho = inf"),
+    (["--values", VALUES + ",D_i=0.06"], "D_i = 0.06 is not less than D_o = 0.05"),
+])
+def test_bad_options_exit_2_naming_the_option(option, expected, tmp_path, capsys):
+    path = tmp_path / "K.csv"
+    path.write_text(EIGHT, encoding="utf-8")
+    argv = [str(path), "--matrix", "K"] + (option if option[0] == "--values" else option + ["--values", VALUES])
+    refused(argv, capsys, expected)
+
+
+def test_bad_values_files_exit_2_naming_the_file(tmp_path, capsys):
+    path = tmp_path / "K.csv"
+    path.write_text(EIGHT, encoding="utf-8")
+    params = tmp_path / "p.toml"
+    params.write_text("\n".join(f"{k} = {v!r}" for k, v in {**SECTION, "nu": -1.0}.items()) + "\n", encoding="utf-8")
+    refused([str(path), "--matrix", "K", "--values-file", str(params)], capsys, f"--values-file {params}: nu = -1")
+    params.write_text("L = = 1\n", encoding="utf-8")
+    refused([str(path), "--matrix", "K", "--values-file", str(params)], capsys, f"--values-file {params}: not valid TOML")
+    fifo = tmp_path / "p_fifo.toml"
+    os.mkfifo(fifo)
+    refused([str(path), "--matrix", "K", "--values-file", str(fifo)], capsys, str(fifo), "is a FIFO")
+
+
+def test_an_element_data_file_is_verified_as_text(ref, builtin_elements, tmp_path, capsys):
+    """The data file of the built-in Timoshenko element, written by derive, equals the reference (an exact check)."""
+    from rotorgen.derive import emit
+
+    path = tmp_path / "timoshenko_shaft.element"
+    path.write_text(emit.element_data_source(builtin_elements[0], "test"), encoding="utf-8")
+    assert cli([str(path)]) == 0
+    assert "status: equal" in capsys.readouterr().out
