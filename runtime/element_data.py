@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 from rotorgen.generated._backend import backend
 
-from .element_text import Names, MatrixFileError, parse_statements, read_text_file
+from .element_text import Arithmetic, MatrixFileError, Names, parse_statements, read_text_file
 
 DATA_SUFFIX = ".element"
 MATRIX_NAMES = ("M", "C", "G", "K", "K_Omega_dot", "K_Omega2")  # the coefficients of the equation of motion
@@ -44,7 +44,7 @@ class _Output:
     entries: tuple
 
 
-class _Evaluation:
+class _Evaluation(Arithmetic):
     """The algebra of evaluation: names from ``values``, functions and rationals from the backend ``b``.
 
     A quotient of two integers is ``b.rational(p, q)``, as the generated code writes it: a float on NumPy and
@@ -66,25 +66,10 @@ class _Evaluation:
     def call(self, function, argument):
         return getattr(self.b, function)(argument)
 
-    def negative(self, operand):
-        return -operand
-
-    def add(self, a, b):
-        return a + b
-
-    def sub(self, a, b):
-        return a - b
-
-    def mul(self, a, b):
-        return a * b
-
     def div(self, a, b):
         if type(a) is int and type(b) is int:
             return self.b.rational(a, b)
         return a / b
-
-    def power(self, a, b):
-        return a**b
 
 
 class ElementData:

@@ -250,17 +250,8 @@ class Names:
     sub = mul = div = power = add
 
 
-class _Floats:
-    """Floating-point value of a tree without names (an exponent, for its limit)."""
-
-    def number(self, value):
-        return float(value)
-
-    def constant(self, text):
-        return math.pi
-
-    def call(self, function, argument):
-        return getattr(math, function)(argument)
+class Arithmetic:
+    """The operations of an algebra by Python's operators (on floats, NumPy arrays, CasADi symbols, ...)."""
 
     def negative(self, operand):
         return -operand
@@ -276,6 +267,22 @@ class _Floats:
 
     def div(self, a, b):
         return a / b
+
+    def power(self, a, b):
+        return a**b
+
+
+class _Floats(Arithmetic):
+    """Floating-point value of a tree without names (an exponent, for its limit)."""
+
+    def number(self, value):
+        return float(value)
+
+    def constant(self, text):
+        return math.pi
+
+    def call(self, function, argument):
+        return getattr(math, function)(argument)
 
     def power(self, a, b):
         value = a**b
