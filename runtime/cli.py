@@ -49,7 +49,9 @@ def build_parser():
         ),
     )
     p.add_argument("--check", action="store_true", help="write nothing; exit 1 and name each file that differs from what derive would write")
-    p.add_argument("--energies", metavar="FILE", help="a Python file defining models() -> list of EnergyModel (it is executed)")
+    p.add_argument("--energies", metavar="FILE",
+                   help="a Python file defining models() -> list of EnergyModel (it is executed); each model is written into "
+                        "--out as <name>.py and as <name>.element, the data file a model names (read, never run)")
     p.add_argument("--out", metavar="DIR", help="folder to write into (default: rotorgen's generated/ folder)")
     p.set_defaults(func=_derive)
 

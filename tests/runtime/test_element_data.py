@@ -66,14 +66,15 @@ def test_data_form_evaluates_as_the_module_on_numpy(elements, name):
     np.testing.assert_allclose(data.F(*params, *time), module.F(*params, *time), rtol=1e-13, atol=0)
 
 
+@pytest.mark.parametrize("kind", (ca.SX, ca.MX))
 @pytest.mark.parametrize("name", NAMES)
-def test_data_form_evaluates_as_the_module_on_casadi(elements, name):
+def test_data_form_evaluates_as_the_module_on_casadi(elements, name, kind):
     _, data, module = elements[name]
-    symbols = [ca.SX.sym(p) for p in module.PARAMETERS + module.TIME]
+    symbols = [kind.sym(p) for p in module.PARAMETERS + module.TIME]
     params, time = symbols[: len(module.PARAMETERS)], symbols[len(module.PARAMETERS):]
     outputs = [(getattr(data, m)(*params), getattr(module, m)(*params)) for m in module.MATRICES]
     outputs.append((data.F(*params, *time), module.F(*params, *time)))
-    assert all(isinstance(d, ca.SX) for d, _ in outputs)
+    assert all(isinstance(d, kind) for d, _ in outputs)
     f = ca.Function("both", symbols, [x for pair in outputs for x in pair])
     p, t = random_arguments(module, np.random.default_rng(2), ())
     values = f(*p, *t)
