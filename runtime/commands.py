@@ -17,7 +17,7 @@ from .assembly import assemble, linear_model_note
 from .campbell import campbell
 from .errors import ModelError
 from .modal import modes
-from .model import BallBearing
+from .model import BallBearing, path_component
 from .model_io import load
 from .results_io import dumps
 from .unbalance import unbalance_response
@@ -116,7 +116,7 @@ class Job:
         self.args = args
         self.path = Path(args.model) if args.model else bundled_example()
         self.rotor = load(self.path)
-        self.out = Path(args.out) if args.out else Path("rotorgen-output") / self.rotor.name
+        self.out = Path(args.out) if args.out else Path("rotorgen-output") / path_component(self.rotor.name)
         self.out.mkdir(parents=True, exist_ok=True)
         self.assembly = assemble(self.rotor)
         note = linear_model_note(self.rotor)

@@ -10,6 +10,8 @@ Models are built by :func:`rotorgen.runtime.model_io.load` from TOML or directly
 both are checked by :func:`rotorgen.runtime.model_io.validate`.
 """
 
+import re
+import unicodedata
 from dataclasses import dataclass, field
 from typing import Optional
 
@@ -17,6 +19,28 @@ import numpy as np
 
 DOF_NAMES = ("v", "w", "theta_y", "theta_z")
 DOFS_PER_NODE = 4
+MAX_COMPONENT_BYTES = 100  # of a folder name made from a rotor's name (file systems allow 255)
+_WINDOWS_DEVICES = re.compile(r"(CON|PRN|AUX|NUL|COM\d|LPT\d)(\..*)?", re.IGNORECASE)
+
+
+def path_component(name):
+    """``name`` (a rotor's) as one safe file or folder name, e.g. ``rotorgen-output/<path_component(name)>``.
+
+    The result has no path separator, is not ``.`` or ``..`` and holds no ``..``, does not start with a
+    dot (hidden) nor end with a dot or space (Windows drops them), holds no control or format character
+    (tab, newline, bidirectional overrides), no character Windows forbids (``: * ? " < > |``), is no
+    Windows device name, and is 1 to MAX_COMPONENT_BYTES bytes in UTF-8.  Each such character becomes
+    ``_``; letters of any script stay (``rötor``, NFC-normalised); an empty result is ``rotor``.  The
+    name itself, in results and plots, stays as written: this is only its place on disc.
+    """
+    text = unicodedata.normalize("NFC", str(name))
+    text = "".join("_" if (unicodedata.category(c)[0] in "CZ" and c != " ") or c in '/\\:*?"<>|' else c for c in text)
+    text = re.sub(r"\.{2,}", ".", text)
+    text = text.encode("utf-8")[:MAX_COMPONENT_BYTES].decode("utf-8", "ignore")  # whole characters only
+    text = text.lstrip(". ").rstrip(". ")
+    if _WINDOWS_DEVICES.fullmatch(text):
+        text += "_"
+    return text or "rotor"
 
 
 @dataclass(frozen=True)

@@ -69,13 +69,41 @@ is allowed; allowed but implausible values (usually a unit slip) give a
 :class:`PlausibilityWarning`.  Python models (the dataclasses of :mod:`rotorgen.runtime.model`)
 are checked by :func:`validate`, which runs the same reader on the model's TOML form, so its
 messages use the names of this format.
+
+What is refused
+---------------
+- Numbers: ``nan``, ``inf`` and ``-inf`` anywhere; outside each key's allowed range (above); and
+  outside its *sane bounds*, on the magnitude of a non-zero value, chosen far beyond any real machine
+  and narrow enough that no product or quotient the assembly forms overflows or underflows:
+  lengths, diameters and radii 1e-6 to 1e3 m; clearances, eccentricities and deflections 1e-9 to 1 m;
+  E and G 1e3 to 1e13 Pa; densities 1e-4 to 1e6 kg/m³; masses 1e-6 to 1e6 kg; inertias 1e-18 to
+  1e12 kg·m²; stiffnesses up to 1e15 N/m; damping up to 1e12 N·s/m; gravity up to 1e4 m/s²; speeds up
+  to 1e7 rpm; phases up to 100 turns; element parameters up to 1e20 (each key's message gives its
+  bounds).  The quantities derived from them (element length, area, second moments, Φ, element and
+  disc masses and inertias, G from ν) must be finite and positive, and the derived masses,
+  inertias and G within the bounds of their keys.
+- Consistency: inner diameter or radius below the outer; a ball bearing's outer race radius above
+  the inner one, its clearance below the ball's diameter (R − r_i) and below r_i, 3 to 100 balls;
+  a seal's clearance below its radius; discs, unbalances, bearings and seals at existing nodes;
+  one disc and one bearing per node (two bearings at a node are refused, not combined: a ball
+  bearing's contact forces are no coefficients to add, and two linear tables at one node are more
+  likely a slip; sum their coefficients in one table); at most 10,000 shaft elements in all (node
+  positions then strictly increase: an element is at least 1e-6 m long, the shaft at most 1e7 m);
+  at most one modal damping ratio per degree of freedom.
+- Files (:func:`load`): anything but a regular file (a folder, FIFO, device or socket is refused
+  after ``stat``, never opened for reading), more than 1 MiB, not UTF-8 (UTF-16, binary; a UTF-8
+  byte order mark is accepted), TOML syntax errors (with line and column), and tables or arrays
+  nested more than 8 deep.
 """
 
+import codecs
 import difflib
 import json
 import math
 import numbers
+import os
 import re
+import stat
 import sys
 import warnings
 from dataclasses import dataclass, replace
@@ -88,9 +116,9 @@ except ModuleNotFoundError:  # Python 3.10
 
 import numpy as np
 
-from .element_code import element_module
+from .element_code import element_module, shaft_arguments
 from .errors import ModelError, PlausibilityWarning
-from .model import BallBearing, Damping, Disc, LinearBearing, Material, Rotor, Seal, ShaftSection, Unbalance
+from .model import DOFS_PER_NODE, BallBearing, Damping, Disc, LinearBearing, Material, Rotor, Seal, ShaftSection, Unbalance
 
 RPM = 2 * math.pi / 60  # rad/s per rpm
 DEGREE = math.pi / 180  # rad per degree
@@ -106,7 +134,8 @@ GRAVITY_DIRECTIONS = {"+v": (1.0, 0.0), "-v": (-1.0, 0.0), "+w": (0.0, 1.0), "-w
 class _Key:
     """One key of a table: ``kind`` ("number", "numbers", "number_or_numbers", "integer",
     "boolean", "string", "kappa", "parameters"), what it means (with unit), its allowed range
-    (``low``/``high``, open or closed), string ``choices``, whether it is ``required``, and a
+    (``low``/``high``, open or closed), its sane ``bounds`` ``(lo, hi)`` on the magnitude of a
+    non-zero number (see the module docstring), string ``choices``, whether it is ``required``, and a
     plausible range ``(lo, hi, hint)`` outside which a PlausibilityWarning is given."""
 
     kind: str
@@ -115,6 +144,7 @@ class _Key:
     high: float = None
     low_open: bool = False
     high_open: bool = False
+    bounds: tuple = None
     choices: tuple = ()
     required: bool = False
     plausible: tuple = None
@@ -133,11 +163,30 @@ class _Key:
         text = kinds[self.kind]
         if self.choices:
             text = "one of " + ", ".join(repr(c) for c in self.choices)
-        if self.low is not None and self.high is not None:
+        if self.kind == "kappa":  # its text says "> 0"
+            pass
+        elif self.low is not None and self.high is not None:
             text += f" in {'(' if self.low_open else '['}{self.low:g}, {self.high:g}{')' if self.high_open else ']'}"
         elif self.low is not None:
             text += f" {'>' if self.low_open else '≥'} {self.low:g}"
-        return f"{text} ({self.meaning})"
+        text += f" ({self.meaning})"
+        if self.bounds is not None:
+            text += f"; sane bounds: {self.bounds_text()}"
+        return text
+
+    def bounds_text(self):
+        lo, hi = self.bounds
+        zero = self.low is None or (self.low <= 0 and not (self.low == 0 and self.low_open))
+        signed = self.low is None or self.low < 0
+        if lo == 0:
+            return f"{'magnitude ' if signed else ''}at most {hi:g}"
+        return f"{'0 or ' if zero else ''}{'magnitude ' if signed else ''}{lo:g} to {hi:g}"
+
+    def in_bounds(self, x):
+        if self.bounds is None or x == 0:
+            return True
+        lo, hi = self.bounds
+        return lo <= abs(x) <= hi
 
 
 def _positive(meaning, **kw):
@@ -148,97 +197,115 @@ def _nonnegative(meaning, **kw):
     return _Key("number", meaning, low=0.0, **kw)
 
 
+# Sane bounds (module docstring): far beyond any real machine, and narrow enough that no product
+# or quotient the assembly forms from them overflows or underflows.
+LENGTH = (1e-6, 1e3)  # m: shaft lengths and diameters, disc and race radii, seal radius and length
+SMALL_LENGTH = (1e-9, 1.0)  # m: clearances, eccentricities, deflections
+MODULUS = (1e3, 1e13)  # Pa: from gels to beyond diamond
+DENSITY = (1e-4, 1e6)  # kg/m³
+MASS = (1e-6, 1e6)  # kg: a milligram to a thousand tonnes
+INERTIA = (1e-18, 1e12)  # kg·m²: MASS × LENGTH²
+STIFFNESS = (0.0, 1e15)  # N/m
+VISCOUS_DAMPING = (0.0, 1e12)  # N·s/m
+GRAVITY = (0.0, 1e4)  # m/s², a thousand g
+MAX_ELEMENTS = 10_000  # shaft elements of a model, in total
+MAX_MODEL_SIZE = 1 << 20  # bytes of a model file (characters of a text): models take a few kB, long bearing tables more
+MAX_NESTING = 8  # levels of tables and arrays in a model document
+
 _NODE = _Key("integer", "a node number", low=0, required=True)
 _NAME = _Key("string", "a label")
 _DENSITY_PLAUSIBLE = (500.0, 25000.0, "densities of solids lie between 500 and 25000 kg/m³; is it in g/cm³ or kg/m³?")
 
 ROTOR_KEYS = {"name": _NAME, "description": _Key("string", "free text")}
 GRAVITY_KEYS = {
-    "g": _nonnegative("gravity acceleration, m/s²"),
+    "g": _nonnegative("gravity acceleration, m/s²", bounds=GRAVITY),
     "direction": _Key("string", "the direction gravity acts in", choices=tuple(GRAVITY_DIRECTIONS)),
-    "g_v": _Key("number", "gravity component along v, m/s²"),
-    "g_w": _Key("number", "gravity component along w, m/s²"),
+    "g_v": _Key("number", "gravity component along v, m/s²", bounds=GRAVITY),
+    "g_w": _Key("number", "gravity component along w, m/s²", bounds=GRAVITY),
 }
 MATERIAL_KEYS = {
-    "E": _positive("Young's modulus, Pa", required=True, plausible=(1e9, 1e12, "engineering solids have E between 1e9 and 1e12 Pa; is it in GPa or MPa?")),
-    "rho": _positive("density, kg/m³", required=True, plausible=_DENSITY_PLAUSIBLE),
-    "G": _positive("shear modulus, Pa", plausible=(4e8, 5e11, "engineering solids have G between 4e8 and 5e11 Pa; is it in GPa?")),
+    "E": _positive("Young's modulus, Pa", required=True, bounds=MODULUS,
+                   plausible=(1e9, 1e12, "engineering solids have E between 1e9 and 1e12 Pa; is it in GPa or MPa?")),
+    "rho": _positive("density, kg/m³", required=True, bounds=DENSITY, plausible=_DENSITY_PLAUSIBLE),
+    "G": _positive("shear modulus, Pa", bounds=MODULUS, plausible=(4e8, 5e11, "engineering solids have G between 4e8 and 5e11 Pa; is it in GPa?")),
     "nu": _Key("number", "Poisson's ratio", low=-1.0, high=0.5, low_open=True, high_open=True),
 }
 SHAFT_KEYS = {
-    "length": _positive("the section's length, m", required=True, plausible=(0.0, 50.0, "a shaft section longer than 50 m; is it in mm?")),
-    "outer_diameter": _positive("the outer diameter, m", required=True, plausible=(0.0, 5.0, "a shaft diameter over 5 m; is it in mm?")),
-    "inner_diameter": _nonnegative("the bore, m; 0 for a solid shaft, less than outer_diameter"),
+    "length": _positive("the section's length, m", required=True, bounds=LENGTH, plausible=(0.0, 50.0, "a shaft section longer than 50 m; is it in mm?")),
+    "outer_diameter": _positive("the outer diameter, m", required=True, bounds=LENGTH, plausible=(0.0, 5.0, "a shaft diameter over 5 m; is it in mm?")),
+    "inner_diameter": _nonnegative("the bore, m; 0 for a solid shaft, less than outer_diameter", bounds=LENGTH),
     "material": _Key("string", "the NAME of a [materials.NAME] table"),
-    "elements": _Key("integer", "number of equal elements", low=1),
-    "kappa": _Key("kappa", "shear coefficient"),
+    "elements": _Key("integer", "number of equal elements", low=1, high=MAX_ELEMENTS),
+    "kappa": _Key("kappa", "shear coefficient", low=0.0, low_open=True, bounds=(1e-3, 1e3)),
     "shear": _Key("boolean", "false for the Rayleigh beam, Φ = 0"),
     "element": _Key("string", "'timoshenko_shaft' or a .py file written by `rotorgen derive --out`, relative to the TOML file"),
-    "element_parameters": _Key("parameters", "values of the element's extra parameters"),
+    "element_parameters": _Key("parameters", "values of the element's extra parameters", bounds=(0.0, 1e20)),
 }
 DISC_MASS_KEYS = {
-    "mass": _positive("the disc's mass, kg", plausible=(0.0, 1e4, "a disc heavier than 10 t; is it in g?")),
-    "J_d": _nonnegative("diametral moment of inertia, kg·m²"),
-    "J_p": _nonnegative("polar moment of inertia, kg·m²"),
+    "mass": _positive("the disc's mass, kg", bounds=MASS, plausible=(0.0, 1e4, "a disc heavier than 10 t; is it in g?")),
+    "J_d": _nonnegative("diametral moment of inertia, kg·m²", bounds=INERTIA),
+    "J_p": _nonnegative("polar moment of inertia, kg·m²", bounds=INERTIA),
 }
 DISC_GEOMETRY_KEYS = {
-    "outer_radius": _positive("the disc's outer radius, m", plausible=(0.0, 2.5, "a disc more than 5 m across; is it in mm?")),
-    "inner_radius": _nonnegative("the disc's bore radius, m, less than outer_radius"),
-    "thickness": _positive("the disc's axial thickness, m", plausible=(0.0, 2.0, "a disc thicker than 2 m; is it in mm?")),
-    "density": _positive("the disc's density, kg/m³", plausible=_DENSITY_PLAUSIBLE),
+    "outer_radius": _positive("the disc's outer radius, m", bounds=LENGTH, plausible=(0.0, 2.5, "a disc more than 5 m across; is it in mm?")),
+    "inner_radius": _nonnegative("the disc's bore radius, m, less than outer_radius", bounds=LENGTH),
+    "thickness": _positive("the disc's axial thickness, m", bounds=LENGTH, plausible=(0.0, 2.0, "a disc thicker than 2 m; is it in mm?")),
+    "density": _positive("the disc's density, kg/m³", bounds=DENSITY, plausible=_DENSITY_PLAUSIBLE),
 }
 DISC_KEYS = {"node": _NODE, "name": _NAME, **DISC_MASS_KEYS, **DISC_GEOMETRY_KEYS}
 UNBALANCE_KEYS = {
     "node": _NODE,
-    "me": _nonnegative("mass × eccentricity, kg·m"),
-    "eccentricity": _nonnegative("distance of the mass centre from the axis, m"),
-    "mass": _positive("kg, the mass that is eccentric (default: the disc's)"),
-    "phase_deg": _Key("number", "phase of the unbalance, degrees"),
-    "phase_rad": _Key("number", "phase of the unbalance, rad"),
+    "me": _nonnegative("mass × eccentricity, kg·m", bounds=(1e-15, 1e6)),
+    "eccentricity": _nonnegative("distance of the mass centre from the axis, m", bounds=SMALL_LENGTH),
+    "mass": _positive("kg, the mass that is eccentric (default: the disc's)", bounds=MASS),
+    "phase_deg": _Key("number", "phase of the unbalance, degrees", bounds=(0.0, 36000.0)),
+    "phase_rad": _Key("number", "phase of the unbalance, rad", bounds=(0.0, 630.0)),
 }
 BEARING_KEYS = {"node": _NODE, "type": _Key("string", "the bearing model", choices=("linear", "ball"), required=True), "name": _NAME}
 _DIRECT_STIFFNESS = (0.0, math.inf, "a negative direct stiffness pushes the shaft away from the bearing")
 LINEAR_BEARING_KEYS = {
-    **{k: _Key("number_or_numbers", "stiffness, N/m", plausible=_DIRECT_STIFFNESS if k in ("kvv", "kww") else None) for k in ("kvv", "kww", "kvw", "kwv")},
-    **{k: _Key("number_or_numbers", "direct damping, N·s/m", low=0.0) for k in ("cvv", "cww")},
-    **{k: _Key("number_or_numbers", "cross-coupled damping, N·s/m") for k in ("cvw", "cwv")},
-    "speed_rpm": _Key("numbers", "speeds of the table, rpm, increasing"),
-    "speed_rad_s": _Key("numbers", "speeds of the table, rad/s, increasing"),
+    **{k: _Key("number_or_numbers", "stiffness, N/m", bounds=STIFFNESS, plausible=_DIRECT_STIFFNESS if k in ("kvv", "kww") else None)
+       for k in ("kvv", "kww", "kvw", "kwv")},
+    **{k: _Key("number_or_numbers", "direct damping, N·s/m", low=0.0, bounds=VISCOUS_DAMPING) for k in ("cvv", "cww")},
+    **{k: _Key("number_or_numbers", "cross-coupled damping, N·s/m", bounds=VISCOUS_DAMPING) for k in ("cvw", "cwv")},
+    "speed_rpm": _Key("numbers", "speeds of the table, rpm, increasing", bounds=(0.0, 1e7)),
+    "speed_rad_s": _Key("numbers", "speeds of the table, rad/s, increasing", bounds=(0.0, 1e6)),
 }
 BALL_BEARING_KEYS = {
-    "n_balls": _Key("integer", "number of balls N_b", low=1, required=True),
-    "contact_stiffness": _positive("Hertz contact stiffness C_b, N/m^1.5", required=True),
-    "clearance": _nonnegative("radial clearance r_0, m", required=True),
-    "inner_race_radius": _positive("r_i, m", required=True),
-    "outer_race_radius": _positive("R, m, more than inner_race_radius", required=True),
-    "damping": _nonnegative("viscous damping of the bearing, N·s/m"),
-    "linear_stiffness": _positive("stiffness for the linear analyses, N/m"),
-    "max_deflection": _positive("largest ball deflection a transient accepts, m"),
+    "n_balls": _Key("integer", "number of balls N_b", low=3, high=100, required=True),
+    "contact_stiffness": _positive("Hertz contact stiffness C_b, N/m^1.5", required=True, bounds=(1e3, 1e15)),
+    "clearance": _nonnegative("radial clearance r_0, m, less than the ball (R − r_i) and than r_i", required=True, bounds=SMALL_LENGTH),
+    "inner_race_radius": _positive("r_i, m", required=True, bounds=LENGTH),
+    "outer_race_radius": _positive("R, m, more than inner_race_radius", required=True, bounds=LENGTH),
+    "damping": _nonnegative("viscous damping of the bearing, N·s/m", bounds=VISCOUS_DAMPING),
+    "linear_stiffness": _positive("stiffness for the linear analyses, N/m", bounds=STIFFNESS),
+    "max_deflection": _positive("largest ball deflection a transient accepts, m", bounds=SMALL_LENGTH),
 }
 SEAL_KEYS = {
     "node": _NODE,
     "name": _NAME,
-    "radius": _positive("R_g, m", required=True),
-    "length": _positive("ℓ_g, m", required=True),
-    "clearance": _positive("c_g, m, less than radius", required=True),
-    "pressure_drop": _nonnegative("Δp, Pa", required=True),
-    "viscosity": _positive("kinematic, m²/s"),
-    "n": _Key("number", "Muszynska's exponent n"),
-    "b": _Key("number", "Muszynska's b"),
-    "tau0": _nonnegative("fluid circumferential velocity ratio τ0"),
-    "xi": _Key("number", "Childs' ξ"),
-    "n0": _Key("number", "Childs' n0"),
-    "m0": _Key("number", "Childs' m0"),
+    "radius": _positive("R_g, m", required=True, bounds=LENGTH),
+    "length": _positive("ℓ_g, m", required=True, bounds=LENGTH),
+    "clearance": _positive("c_g, m, less than radius", required=True, bounds=SMALL_LENGTH),
+    "pressure_drop": _nonnegative("Δp, Pa", required=True, bounds=(0.0, 1e10)),
+    "viscosity": _positive("kinematic, m²/s", bounds=(1e-9, 10.0)),
+    "n": _Key("number", "Muszynska's exponent n", bounds=(0.0, 10.0)),
+    "b": _Key("number", "Muszynska's b", bounds=(0.0, 10.0)),
+    "tau0": _nonnegative("fluid circumferential velocity ratio τ0", bounds=(0.0, 10.0)),
+    # ξ > −1 and −1 ≤ m0 ≤ 0: where Childs' axial velocity is a contracting fixed point (runtime/seal.py)
+    "xi": _Key("number", "Childs' ξ", low=-1.0, low_open=True, bounds=(0.0, 100.0)),
+    "n0": _positive("Childs' n0", bounds=(0.0, 10.0)),
+    "m0": _Key("number", "Childs' m0", low=-1.0, high=0.0),
     "closure": _Key("string", "the seal coefficients' closure", choices=("paper", "childs")),
     "fluid_density": _positive(
-        "ρ of the sealed fluid, kg/m³, for closure 'childs'",
+        "ρ of the sealed fluid, kg/m³, for closure 'childs'", bounds=DENSITY,
         plausible=(0.01, 25000.0, "fluid densities lie between 0.01 (thin gas) and 25000 kg/m³; is it in g/cm³ or kg/m³?"),
     ),
 }
 DAMPING_KEYS = {
-    "alpha": _nonnegative("Rayleigh mass factor, 1/s"),
-    "beta": _nonnegative("Rayleigh stiffness factor, s"),
-    "modal_ratios": _Key("numbers", "modal damping ratios of the lowest modes", low=0.0),
+    "alpha": _nonnegative("Rayleigh mass factor, 1/s", bounds=(0.0, 1e6)),
+    "beta": _nonnegative("Rayleigh stiffness factor, s", bounds=(0.0, 1.0)),
+    "modal_ratios": _Key("numbers", "modal damping ratios of the lowest modes", low=0.0, bounds=(0.0, 100.0)),
 }
 TABLES = {  # top-level name -> "table" or "array" (of tables)
     "rotor": "table", "gravity": "table", "materials": "table", "shaft": "array", "disc": "array",
@@ -260,7 +327,16 @@ def _is_number(value):
     return _is_symbol(value) or (isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_)))
 
 
+_SHOWN = 160  # characters of a value that a message shows
+
+
 def _show(value):
+    """``value`` as a message shows it: its TOML text and what it is, at most about _SHOWN characters."""
+    text = _describe(value)
+    return text if len(text) <= _SHOWN else f"{text[:_SHOWN]}… ({len(text)} characters)"
+
+
+def _describe(value):
     if isinstance(value, (bool, np.bool_)):
         return f"{str(bool(value)).lower()} (a boolean)"
     if isinstance(value, str):
@@ -273,6 +349,8 @@ def _show(value):
         return f"a table {value!r}"
     if isinstance(value, (list, tuple, np.ndarray)) and all(map(_is_number, value)):
         return f"an array {_toml_value(value)}"
+    if isinstance(value, numbers.Integral) and abs(value) > 10**18:  # its digits may be too many to print
+        return f"an integer of about {math.ceil(abs(int(value)).bit_length() * math.log10(2))} digits"
     if isinstance(value, numbers.Real):
         return _toml_value(value)
     return repr(value)
@@ -308,13 +386,17 @@ def _number(value, spec, key, where, entry=None):
         raise _bad(where, label, value, spec.allowed())
     if _is_symbol(value):
         return value
-    x = float(value)
-    if math.isnan(x) or not _in_range(x, spec):
+    try:
+        x = float(value)
+    except OverflowError:  # an integer beyond the floats
+        raise _bad(where, label, value, spec.allowed()) from None
+    if not math.isfinite(x) or not _in_range(x, spec):
         raise _bad(where, label, value, spec.allowed())
-    if spec.plausible is not None:
-        lo, hi, hint = spec.plausible
-        if not lo <= x <= hi:
-            _warn(f"{label} = {x:g} in {where} is outside the plausible range {lo:g} to {hi:g}: {hint}")
+    lo, hi, hint = spec.plausible or (-math.inf, math.inf, "")
+    if not spec.in_bounds(x):
+        raise ModelError(f"{_bad(where, label, value, spec.allowed())}{'' if lo <= x <= hi else f' ({hint})'}")
+    if not lo <= x <= hi:
+        _warn(f"{label} = {x:g} in {where} is outside the plausible range {lo:g} to {hi:g}: {hint}")
     return x
 
 
@@ -324,7 +406,8 @@ def _value(value, spec, key, where):
     if kind == "number" or (kind == "number_or_numbers" and not isinstance(value, (list, tuple, np.ndarray))):
         return _number(value, spec, key, where)
     if kind in ("numbers", "number_or_numbers"):
-        if not isinstance(value, (list, tuple, np.ndarray)) or np.ndim(value) != 1:
+        # entries are checked one by one (np.ndim would raise on a ragged nesting)
+        if not isinstance(value, (list, tuple, np.ndarray)) or (isinstance(value, np.ndarray) and value.ndim != 1):
             raise _bad(where, key, value, spec.allowed())
         return [_number(x, spec, key, where, i) for i, x in enumerate(value)]
     if kind == "integer":
@@ -340,11 +423,11 @@ def _value(value, spec, key, where):
             if value not in ("hutchinson", "cowper"):
                 raise ModelError(f"{_bad(where, key, value, spec.allowed())}{_suggestion(value, ('hutchinson', 'cowper'))}")
             return value
-        return _number(value, replace(spec, kind="number", low=0.0, low_open=True), key, where)
+        return _number(value, replace(spec, kind="number"), key, where)
     if kind == "parameters":
         if not isinstance(value, dict):
             raise _bad(where, key, value, spec.allowed())
-        return {str(k): _number(v, _Key("number", "an element parameter"), f"{key}.{k}", where) for k, v in value.items()}
+        return {str(k): _number(v, _Key("number", "an element parameter", bounds=spec.bounds), f"{key}.{k}", where) for k, v in value.items()}
     # string
     if not isinstance(value, str):
         raise _bad(where, key, value, spec.allowed())
@@ -419,22 +502,34 @@ class Reader:
         head = _read_table(self.table(doc, "rotor"), ROTOR_KEYS, self.where("[rotor]"))
         gravity = self.gravity(self.table(doc, "gravity"))
         materials = self.materials(self.table(doc, "materials"))
-        sections = tuple(self.section(t, where, materials, gravity) for t, where in self.tables(doc, "shaft"))
+        shaft = self.tables(doc, "shaft")
+        sections = tuple(self.section(t, where, materials, gravity) for t, where in shaft)
         if not sections:
             raise ModelError(f"{self.source} has no [[shaft]] section; at least one is needed")
+        n_elements = sum(s.n_elements for s in sections)
+        if n_elements > MAX_ELEMENTS:
+            raise ModelError(f"the [[shaft]] sections of {self.source} have {n_elements} elements in all; allowed: at most {MAX_ELEMENTS}")
+        for section, (_, where) in zip(sections, shaft):
+            _check_section(section, where)
+        # Node positions strictly increase: every element is at least 1e-6 m long (LENGTH) and the shaft at
+        # most MAX_ELEMENTS × 1e3 m long, where positions round by less than 2e-9 m.
         total = sum(s.length for s in sections if not _is_symbol(s.length))
         if total > 50.0:
             _warn(f"the shaft of {self.source} is {total:g} m long (more than 50 m); are the lengths in mm?")
-        n_nodes = sum(s.n_elements for s in sections) + 1
+        n_nodes = n_elements + 1
         discs = self.discs(doc, n_nodes)
+        damping = self.damping(self.table(doc, "damping"))
+        if len(damping.modal_ratios) > DOFS_PER_NODE * n_nodes:
+            raise _bad(self.where("[damping]"), "modal_ratios", list(damping.modal_ratios),
+                       f"at most one ratio per degree of freedom ({DOFS_PER_NODE * n_nodes}; the model has {n_nodes} nodes)")
         return Rotor(
             sections=sections,
             discs=discs,
             unbalances=tuple(self.unbalance(t, where, n_nodes, discs) for t, where in self.tables(doc, "unbalance")),
-            bearings=tuple(self.bearing(t, where, n_nodes) for t, where in self.tables(doc, "bearing")),
+            bearings=self.bearings(doc, n_nodes),
             seals=tuple(self.seal(t, where, n_nodes) for t, where in self.tables(doc, "seal")),
             gravity=gravity,
-            damping=self.damping(self.table(doc, "damping")),
+            damping=damping,
             name=head.get("name", "rotor"),
             description=head.get("description", ""),
             node_labels=self.labels(self.table(doc, "node_labels"), n_nodes),
@@ -460,7 +555,10 @@ class Reader:
             where = self.where(f"[materials.{name}]")
             values = _read_table(entry, MATERIAL_KEYS, where)
             _one_of(values, ("G", "nu"), where)
-            materials[name] = Material(E=values["E"], rho=values["rho"], G_shear=values.get("G"), nu=values.get("nu"), name=name)
+            material = Material(E=values["E"], rho=values["rho"], G_shear=values.get("G"), nu=values.get("nu"), name=name)
+            if "nu" in values and not any(map(_is_symbol, (values["E"], values["nu"]))):
+                _derived(where, "the shear modulus E / (2 (1 + nu))", material.shear_modulus, "Pa", ("E", "nu"), MATERIAL_KEYS["G"].bounds)
+            materials[name] = material
         return materials
 
     def section(self, table, where, materials, gravity):
@@ -509,9 +607,7 @@ class Reader:
         for table, where in self.tables(doc, "disc"):
             values = _read_table(table, DISC_KEYS, where)
             node = _node(values, where, n_nodes)
-            if node in at:
-                raise _bad(where, "node", node, f"a node without a disc (node {node} already has the disc of [[disc]] #{at[node] + 1})")
-            at[node] = len(discs)
+            _claim(at, node, "disc", len(discs) + 1, where, "")
             mass_keys = [k for k in DISC_MASS_KEYS if k in values]
             geometry_keys = [k for k in DISC_GEOMETRY_KEYS if k in values]
             if mass_keys and geometry_keys:
@@ -532,9 +628,16 @@ class Reader:
             if key not in values:
                 raise ModelError(f"missing key '{key}' in {where}; needed: {DISC_GEOMETRY_KEYS[key].allowed()}")
         r_o, r_i, t, rho = values["outer_radius"], values.get("inner_radius", 0.0), values["thickness"], values["density"]
-        if not _is_symbol(r_i) and not _is_symbol(r_o) and r_i >= r_o:
+        if any(map(_is_symbol, (r_o, r_i, t, rho))):
+            return disc_mass_properties(r_o, r_i, t, rho)
+        if r_i >= r_o:
             raise _bad(where, "inner_radius", r_i, f"less than outer_radius = {r_o:g} m")
-        return disc_mass_properties(r_o, r_i, t, rho)
+        mass, J_d, J_p = disc_mass_properties(r_o, r_i, t, rho)
+        keys = ("outer_radius", "inner_radius", "thickness", "density")
+        _derived(where, "the mass ρ π (r_o² − r_i²) t", mass, "kg", keys, DISC_MASS_KEYS["mass"].bounds)
+        for name, J in (("J_d", J_d), ("J_p", J_p)):
+            _derived(where, f"the moment of inertia {name}", J, "kg·m²", keys, DISC_MASS_KEYS[name].bounds)
+        return mass, J_d, J_p
 
     def unbalance(self, table, where, n_nodes, discs):
         values = _read_table(table, UNBALANCE_KEYS, where)
@@ -552,6 +655,17 @@ class Reader:
         phase = 0.0 if phase_key is None else values[phase_key] * (DEGREE if phase_key == "phase_deg" else 1.0)
         return Unbalance(node=node, me=me, phase=phase)
 
+    def bearings(self, doc, n_nodes):
+        """The bearings, one per node: two at a node are refused rather than combined, since a ball bearing's
+        contact forces cannot be added to another model's as coefficients, and two linear tables at a node are
+        more likely a typing slip than meant (their coefficients, summed, go in one table)."""
+        bearings, at = [], {}
+        for table, where in self.tables(doc, "bearing"):
+            bearing = self.bearing(table, where, n_nodes)
+            _claim(at, bearing.node, "bearing", len(bearings) + 1, where, "; one bearing per node: sum two linear bearings' coefficients in one table")
+            bearings.append(bearing)
+        return tuple(bearings)
+
     def bearing(self, table, where, n_nodes):
         kind = _read_table({k: v for k, v in table.items() if k in BEARING_KEYS}, BEARING_KEYS, where)["type"]
         own, other = (LINEAR_BEARING_KEYS, BALL_BEARING_KEYS) if kind == "linear" else (BALL_BEARING_KEYS, LINEAR_BEARING_KEYS)
@@ -561,6 +675,7 @@ class Reader:
         node = _node(values, where, n_nodes)
         name = values.get("name", "")
         if kind == "ball":
+            _check_races(values, where)
             return BallBearing(node=node, name=name, **{k: values[k] for k in BALL_BEARING_KEYS if k in values})
         return self.linear_bearing(values, where, node, name)
 
@@ -621,6 +736,58 @@ class Reader:
         return labels
 
 
+def _claim(at, node, kind, number, where, rule):
+    """Record [[kind]] #number at ``node`` in ``at``; a second one there raises, naming the first."""
+    if node in at:
+        raise _bad(where, "node", node, f"a node without a {kind} (node {node} already has the {kind} of [[{kind}]] #{at[node]}){rule}")
+    at[node] = number
+
+
+def _derived(where, quantity, value, unit, keys, bounds):
+    """A quantity derived from ``keys`` of one table: finite, positive and within ``bounds``, or a ModelError."""
+    lo, hi = bounds
+    if not (math.isfinite(value) and value > 0 and lo <= value <= hi):
+        raise ModelError(
+            f"{where}: {quantity} = {value:g} {unit}, derived from the keys {', '.join(keys)}; allowed: "
+            f"a number > 0, sane bounds {lo:g} to {hi:g}"
+        )
+
+
+def _check_section(section, where):
+    """The quantities the assembly derives from a [[shaft]] section (per element) are finite and positive."""
+    m = section.material
+    values = (section.length, section.outer_diameter, section.inner_diameter, m.E, m.rho, m.G_shear, m.nu, section.kappa)
+    if any(map(_is_symbol, values)):
+        return
+    a = shaft_arguments(section, (0.0, 0.0))
+    diameters = ("outer_diameter", "inner_diameter")
+    checks = [
+        ("the element length L = length / elements", a["L"], "m", ("length", "elements"), LENGTH),
+        ("the area A", a["A"], "m²", diameters, (0.0, math.inf)),
+        ("the second moment I_d", a["I_d"], "m⁴", diameters, (0.0, math.inf)),
+        ("the polar moment I_p", a["I_p"], "m⁴", diameters, (0.0, math.inf)),
+        ("the element mass ρ A L", m.rho * a["A"] * a["L"], "kg", ("length", "elements", *diameters, "the material's rho"), (0.0, math.inf)),
+    ]
+    if section.shear:
+        checks.append(("the shear parameter Φ = 12 E I_d / (κ G A L²)", a["Phi"], "",
+                       ("length", "elements", *diameters, "kappa", "the material's E and G or nu"), (0.0, math.inf)))
+    for quantity, value, unit, keys, bounds in checks:
+        _derived(where, quantity, value, unit, keys, bounds)
+
+
+def _check_races(values, where):
+    """A ball bearing's geometry: the outer race outside the inner one, the clearance less than the ball
+    (diameter R − r_i) and than the inner race."""
+    r_i, R, r_0 = values["inner_race_radius"], values["outer_race_radius"], values["clearance"]
+    if any(map(_is_symbol, (r_i, R, r_0))):
+        return
+    if R <= r_i:
+        raise _bad(where, "outer_race_radius", R, f"more than inner_race_radius = {r_i:g} m")
+    if r_0 >= min(R - r_i, r_i):
+        raise _bad(where, "clearance", r_0, f"less than the ball's diameter outer_race_radius − inner_race_radius = {R - r_i:g} m "
+                                            f"and than inner_race_radius = {r_i:g} m")
+
+
 def disc_mass_properties(outer_radius, inner_radius, thickness, density):
     """(m, J_d, J_p) of a uniform hollow disc (kg, kg·m², kg·m²).
 
@@ -629,7 +796,8 @@ def disc_mass_properties(outer_radius, inner_radius, thickness, density):
     Ferraris, *Rotordynamics Prediction in Engineering*, the disc of their single-rotor model).
     """
     r2 = outer_radius**2 + inner_radius**2
-    mass = density * math.pi * (outer_radius**2 - inner_radius**2) * thickness
+    # (r_o − r_i)(r_o + r_i), not r_o² − r_i²: a thin ring's squares may round to equal
+    mass = density * math.pi * (outer_radius - inner_radius) * (outer_radius + inner_radius) * thickness
     return mass, mass * (3 * r2 + thickness**2) / 12, mass * r2 / 2
 
 
@@ -640,25 +808,91 @@ def disc_mass_properties(outer_radius, inner_radius, thickness, density):
 
 def loads(text, source_name="<string>", base_dir=None):
     """The Rotor described by TOML ``text``; ``source_name`` names it in messages, ``base_dir``
-    (default: the current folder) is where relative element paths start.  ``Rotor.source`` is ``text``."""
-    try:
-        doc = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ModelError(f"{source_name} is not valid TOML: {exc}") from None
+    (default: the current folder) is where relative element paths start.  ``Rotor.source`` is ``text``
+    (without a leading byte order mark)."""
+    if len(text) > MAX_MODEL_SIZE:
+        raise ModelError(f"{source_name} is {len(text)} characters long; allowed: at most {MAX_MODEL_SIZE} (1 MiB)")
+    text = text.removeprefix("\ufeff")
+    doc = _parse(text, source_name)
+    _check_nesting(doc, source_name)
     rotor = Reader(source_name, Path.cwd() if base_dir is None else base_dir).rotor(doc)
     return replace(rotor, source=text)
 
 
 def load(path_or_text):
-    """The Rotor of a TOML file (a ``Path``, or a string without ``=`` or a newline), or of TOML text."""
+    """The Rotor of a TOML file (a ``Path``, or a string without ``=`` or a newline), or of TOML text.
+
+    The file must be a regular file (checked before it is opened: a FIFO or a device is never read) of at
+    most 1 MiB in UTF-8 (a byte order mark is accepted)."""
     if isinstance(path_or_text, str) and ("\n" in path_or_text or "=" in path_or_text):
         return loads(path_or_text)
     path = Path(path_or_text)
+    return loads(_read_text(path), str(path_or_text), path.resolve().parent)
+
+
+def _read_text(path):
+    """The text of the model file ``path``, or a ModelError naming it."""
     try:
-        text = path.read_text(encoding="utf-8")
+        info = path.stat()
+        if not stat.S_ISREG(info.st_mode):
+            raise ModelError(f"the model file {path} is {_file_kind(info.st_mode)}; allowed: a regular file")
+        if info.st_size > MAX_MODEL_SIZE:
+            raise ModelError(f"the model file {path} is {info.st_size} bytes long; allowed: at most {MAX_MODEL_SIZE} (1 MiB)")
+        # O_NONBLOCK: should the path have become a FIFO since stat, opening it does not wait for a writer.
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+        with os.fdopen(fd, "rb") as file:
+            now = os.fstat(file.fileno())
+            if (now.st_dev, now.st_ino) != (info.st_dev, info.st_ino) or not stat.S_ISREG(now.st_mode):
+                raise ModelError(f"the model file {path} changed while it was opened; allowed: a regular file")
+            data = file.read(MAX_MODEL_SIZE + 1)
     except OSError as exc:
         raise ModelError(f"cannot read the model file {path}: {exc.strerror}") from None
-    return loads(text, str(path_or_text), path.resolve().parent)
+    if len(data) > MAX_MODEL_SIZE:
+        raise ModelError(f"the model file {path} is more than {MAX_MODEL_SIZE} bytes long; allowed: at most {MAX_MODEL_SIZE} (1 MiB)")
+    if data.startswith((codecs.BOM_UTF16_LE, codecs.BOM_UTF16_BE)):
+        raise ModelError(f"{path} is not a UTF-8 TOML file: it starts with the byte order mark of UTF-16 (or UTF-32); save it as UTF-8")
+    nul = data.find(b"\0")
+    if nul >= 0:
+        raise ModelError(f"{path} is not a UTF-8 TOML file: it holds a NUL byte at byte {nul} (a binary file, or UTF-16)")
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        line = data.count(b"\n", 0, exc.start) + 1
+        raise ModelError(f"{path} is not a UTF-8 TOML file: byte {exc.start} (line {line}) is {data[exc.start]:#04x}, not UTF-8; save it as UTF-8") from None
+
+
+def _file_kind(mode):
+    kinds = ((stat.S_ISDIR, "a folder"), (stat.S_ISFIFO, "a FIFO (named pipe)"), (stat.S_ISCHR, "a character device"),
+             (stat.S_ISBLK, "a block device"), (stat.S_ISSOCK, "a socket"))
+    return next((name for test, name in kinds if test(mode)), "not a regular file")
+
+
+def _parse(text, source_name):
+    """The document (nested dicts) of TOML ``text``, or a ModelError with the line and column."""
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:  # its message ends "(at line L, column C)"
+        raise ModelError(f"{source_name} is not valid TOML: {exc}") from None
+    except RecursionError:  # tomllib parses nested arrays and inline tables recursively
+        raise ModelError(f"{source_name}: arrays or inline tables nested too deeply to read; allowed: at most {MAX_NESTING} levels") from None
+    except ValueError:  # the integer literal is longer than Python converts (4300 digits)
+        digits = re.search(r"\d{1000,}", text)
+        line = text.count("\n", 0, digits.start()) + 1 if digits else "?"
+        raise ModelError(f"{source_name}, line {line}: an integer of more than 4300 digits; allowed: numbers within the sane bounds of their keys") from None
+
+
+def _check_nesting(doc, source_name):
+    """Tables and arrays nested at most MAX_NESTING deep (a deeper document is not a model, and
+    Python's recursion would fail printing it)."""
+    stack = [(doc, ())]
+    while stack:
+        value, path = stack.pop()
+        if len(path) > MAX_NESTING:
+            shown = ".".join(map(str, path[:MAX_NESTING]))
+            raise ModelError(f"{source_name}: '{shown}…' holds tables or arrays nested more than {MAX_NESTING} deep; "
+                             f"allowed: at most {MAX_NESTING} (the format itself needs 3)")
+        items = value.items() if isinstance(value, dict) else enumerate(value)
+        stack.extend((v, (*path, k)) for k, v in items if isinstance(v, (dict, list)))
 
 
 def validate(rotor, source="<python>"):

@@ -43,7 +43,7 @@ def write_netcdf(path, analysis, rotor, dims, variables, attrs=None):
         f.title = f"rotorgen {analysis}"
         f.analysis = analysis
         f.rotorgen_version = _version()
-        f.model_name = rotor.name
+        f.model_name = rotor.name.encode("utf-8")  # UTF-8 bytes like the text below: names of any script
         # netCDF-3 text is bytes: written as UTF-8 (the model's comments have units and symbols).
         f.model_toml = model_text(rotor).encode("utf-8")
         for key, value in (attrs or {}).items():

@@ -1,7 +1,13 @@
 """The TOML model format: the bundled turbocharger, the round trip, the error messages, the warnings."""
 
+import codecs
+import json
 import math
+import os
+import shutil
 import textwrap
+import threading
+import time
 import warnings
 from dataclasses import replace
 from pathlib import Path
@@ -9,10 +15,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from rotorgen.runtime import model_io
+from rotorgen.runtime import model_io, results_io
 from rotorgen.runtime.assembly import assemble
 from rotorgen.runtime.errors import ModelError, PlausibilityWarning
-from rotorgen.runtime.model import BallBearing, Damping, Disc, LinearBearing, Material, Rotor, ShaftSection, Unbalance
+from rotorgen.runtime.model import BallBearing, Damping, Disc, LinearBearing, Material, Rotor, ShaftSection, Unbalance, path_component
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLE = ROOT / "examples" / "turbocharger.toml"
@@ -203,6 +209,10 @@ pressure_drop = 6e5
 """
 
 
+BALL = ('type = "ball"\nn_balls = 8\ncontact_stiffness = 1e10\nclearance = 1e-5\ninner_race_radius = 0.02\n'
+        'outer_race_radius = 0.03')
+
+
 def write(tmp_path, old, new, count=1):
     assert old in BASE, old
     path = tmp_path / "rotor.toml"
@@ -224,7 +234,7 @@ BAD = {
     "missing key": ("length = 0.2\nouter_diameter = 0.03\n", "length = 0.2\n", ["[[shaft]] #1", "missing key 'outer_diameter'", "> 0"]),
     "string for number": ("length = 0.3", 'length = "0.3"', ["[[shaft]] #2", "'length'", "'0.3'", "string", "a number > 0"]),
     "bool for number": ("mass = 5.0", "mass = true", ["[[disc]] #1", "'mass'", "true (a boolean)", "a number > 0"]),
-    "float for integer": ("elements = 2\n", "elements = 2.5\n", ["[[shaft]] #1", "'elements'", "2.5", "an integer ≥ 1"]),
+    "float for integer": ("elements = 2\n", "elements = 2.5\n", ["[[shaft]] #1", "'elements'", "2.5", "an integer in [1, 10000]"]),
     "negative length": ("length = 0.3", "length = -0.3", ["[[shaft]] #2", "'length'", "-0.3", "> 0"]),
     "zero diameter": ("outer_diameter = 0.03\nelements = 2\n\n[[disc]]", "outer_diameter = 0\nelements = 2\n\n[[disc]]", ["[[shaft]] #2", "'outer_diameter'", "0", "> 0"]),
     "zero density": ("rho = 7800", "rho = 0", ["[materials.steel]", "'rho'", "0", "> 0"]),
@@ -261,6 +271,53 @@ BAD = {
     "missing element file": ("elements = 2\n\n[[disc]]", 'elements = 2\nelement = "elements/mine.py"\n\n[[disc]]', ["[[shaft]] #2", "'element'", "'elements/mine.py'", "relative to the TOML file"]),
     "unknown element parameter": ("elements = 2\n\n[[disc]]", "elements = 2\nelement_parameters = {P = 1e4}\n\n[[disc]]", ["[[shaft]] #2", "unknown key 'P' in element_parameters", "no extra parameters"]),
     "invalid TOML": ("mass = 5.0", "mass = 5.0.0", ["rotor.toml is not valid TOML"]),
+    # line 18 of BASE is "mass = 5.0"; the second "." is its 11th character
+    "syntax error's place": ("mass = 5.0", "mass = 5.0.0", ["rotor.toml is not valid TOML", "line 18, column 11"]),
+    # nan, inf and -inf are refused alike, wherever a number goes
+    "inf kappa": ("elements = 2\n\n[[disc]]", "elements = 2\nkappa = inf\n\n[[disc]]", ["[[shaft]] #2", "'kappa'", "inf", "a number > 0"]),
+    "-inf phase": ("me = 1e-4", "me = 1e-4\nphase_deg = -inf", ["[[unbalance]] #1", "'phase_deg'", "-inf", "magnitude at most 36000"]),
+    "inf eccentricity": ("me = 1e-4", "eccentricity = inf", ["[[unbalance]] #1", "'eccentricity'", "inf", "≥ 0"]),
+    "nan gravity": ("[materials.steel]", '[gravity]\ng = nan\ndirection = "-v"\n\n[materials.steel]', ["[gravity]", "'g'", "nan", "≥ 0"]),
+    "-inf gravity component": ("[materials.steel]", "[gravity]\ng_v = -inf\n\n[materials.steel]", ["[gravity]", "'g_v'", "-inf", "magnitude at most 10000"]),
+    "inf speed": ("speed_rpm = [0, 1000]", "speed_rpm = [0, inf]", ["[[bearing]] #2", "'speed_rpm[1]'", "inf"]),
+    "inf seal radius": ("radius = 0.05", "radius = inf", ["[[seal]] #1", "'radius'", "inf", "> 0"]),
+    "float beyond the floats": ("mass = 5.0", "mass = 1e400", ["[[disc]] #1", "'mass'", "inf"]),
+    # sane bounds, before any arithmetic
+    "huge modulus": ("E = 2.1e11", "E = 1e300", ["[materials.steel]", "'E'", "1e+300", "sane bounds: 1000 to 1e+13"]),
+    "modulus in GPa": ("E = 2.1e11", "E = 210", ["[materials.steel]", "'E'", "210", "sane bounds: 1000 to 1e+13", "is it in GPa or MPa?"]),
+    "huge length": ("length = 0.3", "length = 1e300", ["[[shaft]] #2", "'length'", "1e+300", "sane bounds: 1e-06 to 1000"]),
+    "tiny diameter": ("outer_diameter = 0.03\nelements = 2\n\n[[disc]]", "outer_diameter = 1e-300\nelements = 2\n\n[[disc]]",
+                      ["[[shaft]] #2", "'outer_diameter'", "1e-300", "sane bounds: 1e-06 to 1000"]),
+    "tiny bore": ("length = 0.3\n", "length = 0.3\ninner_diameter = 1e-300\n", ["[[shaft]] #2", "'inner_diameter'", "1e-300", "sane bounds: 0 or 1e-06 to 1000"]),
+    "tiny density": ("rho = 7800", "rho = 1e-300", ["[materials.steel]", "'rho'", "1e-300", "sane bounds: 0.0001 to 1e+06"]),
+    "huge cross stiffness": ("kvv = 1e7\nkww = 1e7\ncvv", "kvv = 1e7\nkww = 1e7\nkvw = -1e300\ncvv",
+                             ["[[bearing]] #1", "'kvw'", "-1e+300", "sane bounds: magnitude at most 1e+15"]),
+    "integer beyond the floats": ("mass = 5.0", "mass = 1" + "0" * 400, ["[[disc]] #1", "'mass'", "an integer of about 401 digits"]),
+    "huge element count": ("elements = 2\n", "elements = 20000\n", ["[[shaft]] #1", "'elements'", "20000", "an integer in [1, 10000]"]),
+    "elements in all": ("elements = 2\n", "elements = 9999\n", ["[[shaft]] sections", "have 10001 elements in all", "at most 10000"]),
+    # derived quantities: finite, positive, within the bounds of their keys
+    "short elements": ("length = 0.2\nouter_diameter = 0.03\nelements = 2", "length = 1e-5\nouter_diameter = 0.03\nelements = 100",
+                       ["[[shaft]] #1", "the element length L = length / elements = 1e-07 m", "length, elements", "1e-06 to 1000"]),
+    # π 1000 (1e-5)² 1e-5 = π·1e-12 kg
+    "disc mass from the geometry": ("mass = 5.0\nJ_d = 0.01\nJ_p = 0.02", "outer_radius = 1e-5\nthickness = 1e-5\ndensity = 1000",
+                                    ["[[disc]] #1", "the mass ρ π (r_o² − r_i²) t = 3.14159e-12 kg", "outer_radius, inner_radius, thickness, density",
+                                     "1e-06 to 1e+06"]),
+    # G = 2.1e11 / (2 (1 − 0.9999999999)) = 1.05e21 Pa
+    "shear modulus from nu": ("nu = 0.3", "nu = -0.9999999999", ["[materials.steel]", "the shear modulus E / (2 (1 + nu)) = 1.05e+21 Pa", "E, nu", "1000 to 1e+13"]),
+    "modal ratios": ("[materials.steel]", f"[damping]\nmodal_ratios = [{', '.join(['0.01'] * 21)}]\n\n[materials.steel]",
+                     ["[damping]", "'modal_ratios'", "at most one ratio per degree of freedom (20; the model has 5 nodes)"]),
+    # physical consistency
+    "two bearings at a node": ("node = 4\ntype", "node = 0\ntype", ["[[bearing]] #2", "'node'", "0", "already has the bearing of [[bearing]] #1", "one bearing per node"]),
+    "ball count low": ('type = "linear"\nkvv = 1e7\nkww = 1e7\ncvv = 100', BALL.replace("n_balls = 8", "n_balls = 2"), ["[[bearing]] #1", "'n_balls'", "2", "an integer in [3, 100]"]),
+    "ball count high": ('type = "linear"\nkvv = 1e7\nkww = 1e7\ncvv = 100', BALL.replace("n_balls = 8", "n_balls = 101"), ["[[bearing]] #1", "'n_balls'", "101", "an integer in [3, 100]"]),
+    "races": ('type = "linear"\nkvv = 1e7\nkww = 1e7\ncvv = 100', BALL.replace("outer_race_radius = 0.03", "outer_race_radius = 0.02"),
+              ["[[bearing]] #1", "'outer_race_radius'", "0.02", "more than inner_race_radius = 0.02 m"]),
+    # the ball: 0.03 − 0.02 = 0.01 m across
+    "clearance over the ball": ('type = "linear"\nkvv = 1e7\nkww = 1e7\ncvv = 100', BALL.replace("clearance = 1e-5", "clearance = 0.011"),
+                                ["[[bearing]] #1", "'clearance'", "0.011", "less than the ball's diameter outer_race_radius − inner_race_radius = 0.01 m"]),
+    "clearance over the inner race": ('type = "linear"\nkvv = 1e7\nkww = 1e7\ncvv = 100',
+                                      BALL.replace("clearance = 1e-5", "clearance = 0.005").replace("inner_race_radius = 0.02", "inner_race_radius = 0.002"),
+                                      ["[[bearing]] #1", "'clearance'", "0.005", "than inner_race_radius = 0.002 m"]),
 }
 
 
@@ -286,7 +343,7 @@ IMPLAUSIBLE = {
     "disc mass": ("mass = 5.0", "mass = 2e4", ["mass = 20000", "10 t"]),
     "shaft length": ("length = 0.3", "length = 300", ["length = 300", "[[shaft]] #2", "50 m"]),
     "shaft diameter": ("outer_diameter = 0.03\nelements = 2\n\n[[shaft]]", "outer_diameter = 30\nelements = 2\n\n[[shaft]]", ["outer_diameter = 30", "[[shaft]] #1", "5 m"]),
-    "modulus in GPa": ("E = 2.1e11", "E = 210", ["E = 210", "[materials.steel]", "GPa"]),
+    "modulus in MPa": ("E = 2.1e11", "E = 2.1e5", ["E = 210000", "[materials.steel]", "MPa"]),
     "density in g/cm3": ("rho = 7800", "rho = 7.8", ["rho = 7.8", "500"]),
 }
 
@@ -388,3 +445,165 @@ def test_user_element_relative_to_the_toml_file(tmp_path, monkeypatch):
     model.write_text(text.replace("element_parameters = {P = 1e4}\n", ""), encoding="utf-8")
     with pytest.raises(ModelError, match=r"missing key 'P' in element_parameters of \[\[shaft\]\] #2 of .*rotor.toml"):
         model_io.load(model)
+
+
+# --- files ---------------------------------------------------------------------------------
+
+
+def test_a_utf8_byte_order_mark_is_accepted(tmp_path):
+    path = tmp_path / "rotor.toml"
+    path.write_bytes(codecs.BOM_UTF8 + BASE.encode("utf-8"))
+    rotor = load_quietly(path)
+    assert rotor == model_io.loads(BASE) and rotor.source == BASE
+    assert model_io.loads("\ufeff" + BASE).source == BASE
+
+
+@pytest.mark.parametrize(
+    "encoding, content, parts",
+    [
+        ("utf-16", BASE.encode("utf-16"), ["byte order mark of UTF-16"]),
+        ("utf-16-le", BASE.encode("utf-16-le"), ["NUL byte at byte 1"]),  # '[' then its zero high byte
+        ("latin-1", ("# rötor\n" + BASE).encode("latin-1"), ["byte 3 (line 1) is 0xf6"]),  # ö in Latin-1
+        ("binary", bytes(range(256)), ["NUL byte at byte 0"]),
+    ],
+)
+def test_files_that_are_not_utf8_are_refused(tmp_path, encoding, content, parts):
+    path = tmp_path / "rotor.toml"
+    path.write_bytes(content)
+    with pytest.raises(ModelError) as bad:
+        model_io.load(path)
+    for part in [f"{path} is not a UTF-8 TOML file", *parts]:
+        assert part in str(bad.value)
+
+
+def load_in_a_thread(path, seconds=10.0):
+    """The message of load(path)'s ModelError; fails if load blocks (a daemon thread, so a hang ends the test, not the run)."""
+    outcome = []
+    thread = threading.Thread(target=lambda: outcome.append(_error(path)), daemon=True)
+    thread.start()
+    thread.join(seconds)
+    assert outcome, f"load({path}) blocked for {seconds} s"
+    return outcome[0]
+
+
+def _error(path):
+    try:
+        model_io.load(path)
+    except ModelError as exc:
+        return str(exc)
+    return "loaded"
+
+
+@pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="FIFOs are POSIX")
+def test_a_fifo_is_refused_without_blocking(tmp_path):
+    fifo = tmp_path / "rotor.toml"
+    os.mkfifo(fifo)  # no writer: opening it for reading would wait forever
+    assert load_in_a_thread(fifo) == f"the model file {fifo} is a FIFO (named pipe); allowed: a regular file"
+
+
+def test_folders_and_devices_are_refused(tmp_path):
+    assert load_in_a_thread(tmp_path) == f"the model file {tmp_path} is a folder; allowed: a regular file"
+    if Path("/dev/zero").exists():  # endless: read, it would fill the memory
+        assert load_in_a_thread(Path("/dev/zero")) == "the model file /dev/zero is a character device; allowed: a regular file"
+
+
+def test_files_over_a_mebibyte_are_refused(tmp_path):
+    path = tmp_path / "rotor.toml"
+    padding = "# " + "x" * 98 + "\n"  # 101 bytes a line
+    path.write_text(BASE + padding * (2**20 // 101), encoding="utf-8")
+    size = len(BASE) + 101 * (2**20 // 101)
+    assert size > 2**20
+    with pytest.raises(ModelError, match=rf"the model file .*rotor.toml is {size} bytes long; allowed: at most 1048576 \(1 MiB\)"):
+        model_io.load(path)
+    with pytest.raises(ModelError, match=rf"<string> is {size} characters long; allowed: at most 1048576"):
+        model_io.loads(path.read_text(encoding="utf-8"))
+
+
+@pytest.mark.parametrize(
+    "nesting",
+    [
+        "[rotor]\nname = " + "[" * 10_000 + "]" * 10_000,
+        "[rotor]\nname = " + "{a = " * 10_000 + "1" + "}" * 10_000,
+        "[" + ".".join(["rotor"] * 10_000) + "]\nx = 1",  # dotted tables nest without recursion in the parser
+    ],
+    ids=["arrays", "inline tables", "dotted tables"],
+)
+def test_deep_nesting_is_refused_fast(nesting):
+    start = time.perf_counter()
+    with pytest.raises(ModelError, match="<string>: .*nested .*allowed: at most 8"):
+        model_io.loads(nesting)
+    assert time.perf_counter() - start < 2.0
+
+
+def test_integer_literals_too_long_to_convert(tmp_path):
+    path = write(tmp_path, "mass = 5.0", "mass = " + "9" * 5000)
+    with pytest.raises(ModelError, match=r"rotor.toml, line 18: an integer of more than 4300 digits"):
+        model_io.load(path)
+
+
+def test_node_positions_increase_at_the_extremes():
+    """A 1e-6 m element after 1000 m of shaft (the shortest element after the longest section): node
+    positions, from the element lengths, are 0, 1000 and 1000 + 1e-6 m (the rounding of 1000 is 1.1e-13 m)."""
+    text = BASE.replace("length = 0.2\nouter_diameter = 0.03\nelements = 2", "length = 1000\nouter_diameter = 0.03\nelements = 1")
+    text = text.replace("length = 0.3\nouter_diameter = 0.03\nelements = 2", "length = 1e-6\nouter_diameter = 0.03\nelements = 1")
+    text = text.replace("node = 4\ntype", "node = 1\ntype")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", PlausibilityWarning)
+        rotor = model_io.loads(text)
+    positions = rotor.node_positions
+    assert np.all(np.diff(positions) > 0)
+    assert len(positions) == 3 and positions[2] - positions[1] == pytest.approx(1e-6, rel=1e-6)
+
+
+# --- names ---------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "name, component",
+    [
+        ("turbocharger", "turbocharger"),
+        ("bearing test rig", "bearing test rig"),
+        ("rötor", "rötor"),
+        ("ro\u0308tor", "rötor"),  # o + combining diaeresis: NFC, one letter as on every other system
+        ("../../x", "_._x"),
+        ("/etc/passwd", "_etc_passwd"),
+        ("..", "rotor"),
+        ("", "rotor"),
+        (".hidden", "hidden"),
+        ("a\nb\tc\x00d", "a_b_c_d"),
+        ("evil\u202etxt.exe", "evil_txt.exe"),  # a right-to-left override
+        ('C:\\x*?"<>|', "C__x______"),
+        ("NUL", "NUL_"),
+        ("end. ", "end"),
+        ("ö" * 60, "ö" * 50),  # 100 bytes, whole characters
+    ],
+)
+def test_a_rotor_name_becomes_one_safe_path_component(name, component):
+    assert path_component(name) == component
+    assert path_component(component) == component
+
+
+HOSTILE_NAMES = ["../../escaped", "/ABSOLUTE/escaped", "..", "a/../../escaped", "rötor", "line\nbreak", ".", ""]
+
+
+def test_hostile_names_write_only_inside_the_output_folder(tmp_path, monkeypatch, capsys):
+    """rotorgen modal with each name, in a folder two levels down: every file it writes is in
+    rotorgen-output/<one component>, and the results keep the name as written."""
+    from rotorgen.runtime.cli import main
+
+    work = tmp_path / "a" / "b"
+    work.mkdir(parents=True)
+    monkeypatch.chdir(work)
+    small = BASE.replace("[[seal]]\nnode = 2\nradius = 0.05\nlength = 0.04\nclearance = 5e-4\npressure_drop = 6e5\n", "")
+    for name in HOSTILE_NAMES:
+        name = name.replace("/ABSOLUTE", str(tmp_path))
+        model = tmp_path / "model.toml"
+        model.write_text(f"[rotor]\nname = {json.dumps(name)}\n\n{small}", encoding="utf-8")
+        assert main(["modal", str(model), "--no-plots", "--json"]) == 0, capsys.readouterr().err
+        summary = json.loads(capsys.readouterr().out)
+        written = {p for p in tmp_path.rglob("*") if p.is_file()} - {model}
+        folder = work / "rotorgen-output" / path_component(name)
+        assert written and all(p.parent == folder for p in written), (name, written)
+        data, attrs = results_io.read_netcdf(folder / "modal_0rpm.nc")
+        assert attrs["model_name"] == name and Path(summary["output"]) == Path("rotorgen-output") / path_component(name)
+        shutil.rmtree(work / "rotorgen-output")
