@@ -87,8 +87,9 @@ What is refused
   a seal's clearance below its radius; discs, unbalances, bearings and seals at existing nodes;
   one disc and one bearing per node (two bearings at a node are refused, not combined: a ball
   bearing's contact forces are no coefficients to add, and two linear tables at one node are more
-  likely a slip; sum their coefficients in one table); at most 10,000 shaft elements in all (node
-  positions then strictly increase: an element is at least 1e-6 m long, the shaft at most 1e7 m);
+  likely a slip; sum their coefficients in one table); at most 1,000 shaft elements in all (the
+  assembly's dense matrices of 4004 DOFs take 128 MB each; node positions then strictly increase:
+  an element is at least 1e-6 m long, the shaft at most 1e6 m);
   at most one modal damping ratio per degree of freedom.
 - Files (:func:`load`): anything but a regular file (a folder, FIFO, device or socket is refused
   after ``stat``, never opened for reading), more than 1 MiB, not UTF-8 (UTF-16, binary; a UTF-8
@@ -208,7 +209,7 @@ INERTIA = (1e-18, 1e12)  # kg·m²: MASS × LENGTH²
 STIFFNESS = (0.0, 1e15)  # N/m
 VISCOUS_DAMPING = (0.0, 1e12)  # N·s/m
 GRAVITY = (0.0, 1e4)  # m/s², a thousand g
-MAX_ELEMENTS = 10_000  # shaft elements of a model, in total
+MAX_ELEMENTS = 1000  # shaft elements of a model, in total: the dense matrices of 4004 DOFs take 128 MB each
 MAX_MODEL_SIZE = 1 << 20  # bytes of a model file (characters of a text): models take a few kB, long bearing tables more
 MAX_NESTING = 8  # levels of tables and arrays in a model document
 
@@ -512,7 +513,7 @@ class Reader:
         for section, (_, where) in zip(sections, shaft):
             _check_section(section, where)
         # Node positions strictly increase: every element is at least 1e-6 m long (LENGTH) and the shaft at
-        # most MAX_ELEMENTS × 1e3 m long, where positions round by less than 2e-9 m.
+        # most MAX_ELEMENTS × 1e3 m long, where positions round by less than 2e-10 m.
         total = sum(s.length for s in sections if not _is_symbol(s.length))
         if total > 50.0:
             _warn(f"the shaft of {self.source} is {total:g} m long (more than 50 m); are the lengths in mm?")
