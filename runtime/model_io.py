@@ -164,21 +164,23 @@ class _Key:
         text = kinds[self.kind]
         if self.choices:
             text = "one of " + ", ".join(repr(c) for c in self.choices)
-        if self.kind == "kappa":  # its text says "> 0"
-            pass
-        elif self.low is not None and self.high is not None:
-            text += f" in {'(' if self.low_open else '['}{self.low:g}, {self.high:g}{')' if self.high_open else ']'}"
-        elif self.low is not None:
-            text += f" {'>' if self.low_open else '≥'} {self.low:g}"
+        if self.kind != "kappa":  # whose text says "> 0"
+            text += self.range_text()
         text += f" ({self.meaning})"
         if self.bounds is not None:
             text += f"; sane bounds: {self.bounds_text()}"
         return text
 
+    def range_text(self):
+        if self.low is not None and self.high is not None:
+            return f" in {'(' if self.low_open else '['}{self.low:g}, {self.high:g}{')' if self.high_open else ']'}"
+        if self.low is not None:
+            return f" {'>' if self.low_open else '≥'} {self.low:g}"
+        return ""
+
     def bounds_text(self):
         lo, hi = self.bounds
-        zero = self.low is None or (self.low <= 0 and not (self.low == 0 and self.low_open))
-        signed = self.low is None or self.low < 0
+        zero, signed = _in_range(0.0, self), self.low is None or self.low < 0
         if lo == 0:
             return f"{'magnitude ' if signed else ''}at most {hi:g}"
         return f"{'0 or ' if zero else ''}{'magnitude ' if signed else ''}{lo:g} to {hi:g}"
@@ -333,7 +335,10 @@ _SHOWN = 160  # characters of a value that a message shows
 
 def _show(value):
     """``value`` as a message shows it: its TOML text and what it is, at most about _SHOWN characters."""
-    text = _describe(value)
+    return _clip(_describe(value))
+
+
+def _clip(text):
     return text if len(text) <= _SHOWN else f"{text[:_SHOWN]}… ({len(text)} characters)"
 
 
@@ -444,7 +449,7 @@ def _read_table(table, keys, where, note=""):
     for key in table:
         if key not in keys:
             raise ModelError(
-                f"unknown key '{key}' in {where}{note}{_suggestion(key, keys)} (allowed keys: {', '.join(keys)})"
+                f"unknown key '{_clip(key)}' in {where}{note}{_suggestion(key, keys)} (allowed keys: {', '.join(keys)})"
             )
     for key, spec in keys.items():
         if spec.required and key not in table:
@@ -499,7 +504,7 @@ class Reader:
     def rotor(self, doc):
         for name in doc:
             if name not in TABLES:
-                raise ModelError(f"unknown table [{name}] in {self.source}{_suggestion(name, TABLES)} (allowed tables: {', '.join(TABLES)})")
+                raise ModelError(f"unknown table [{_clip(name)}] in {self.source}{_suggestion(name, TABLES)} (allowed tables: {', '.join(TABLES)})")
         head = _read_table(self.table(doc, "rotor"), ROTOR_KEYS, self.where("[rotor]"))
         gravity = self.gravity(self.table(doc, "gravity"))
         materials = self.materials(self.table(doc, "materials"))
@@ -553,7 +558,7 @@ class Reader:
     def materials(self, table):
         materials = {}
         for name, entry in table.items():
-            where = self.where(f"[materials.{name}]")
+            where = self.where(f"[materials.{_clip(name)}]")
             values = _read_table(entry, MATERIAL_KEYS, where)
             _one_of(values, ("G", "nu"), where)
             material = Material(E=values["E"], rho=values["rho"], G_shear=values.get("G"), nu=values.get("nu"), name=name)
@@ -569,7 +574,7 @@ class Reader:
             raise _bad(where, "inner_diameter", D_i, f"less than outer_diameter = {D_o:g} m")
         name = values.get("material", "steel")
         if name not in materials:
-            defined = ", ".join(materials) or "none are defined"
+            defined = _clip(", ".join(materials)) or "none are defined"
             raise ModelError(f"{_bad(where, 'material', name, f'the name of a [materials.NAME] table ({defined})')}{_suggestion(name, materials)}")
         element = values.get("element", "timoshenko_shaft")
         parameters = values.get("element_parameters", {})
@@ -729,8 +734,8 @@ class Reader:
         where = self.where("[node_labels]")
         labels = {}
         for key, label in table.items():
-            if not re.fullmatch(r"\d+", str(key)) or int(key) >= n_nodes:
-                raise ModelError(f"key '{key}' in {where}: allowed: node numbers 0..{n_nodes - 1}")
+            if not re.fullmatch(r"\d{1,9}", str(key)) or int(key) >= n_nodes:  # (int of thousands of digits raises)
+                raise ModelError(f"key '{_clip(str(key))}' in {where}: allowed: node numbers 0..{n_nodes - 1}")
             if not isinstance(label, str):
                 raise _bad(where, key, label, "a string, the node's label")
             labels[int(key)] = label
@@ -811,6 +816,8 @@ def loads(text, source_name="<string>", base_dir=None):
     """The Rotor described by TOML ``text``; ``source_name`` names it in messages, ``base_dir``
     (default: the current folder) is where relative element paths start.  ``Rotor.source`` is ``text``
     (without a leading byte order mark)."""
+    if not isinstance(text, str):
+        raise ModelError(f"{source_name} is {type(text).__name__}; allowed: TOML text, a str (bytes: decode them as UTF-8)")
     if len(text) > MAX_MODEL_SIZE:
         raise ModelError(f"{source_name} is {len(text)} characters long; allowed: at most {MAX_MODEL_SIZE} (1 MiB)")
     text = text.removeprefix("\ufeff")
@@ -876,9 +883,11 @@ def _parse(text, source_name):
         raise ModelError(f"{source_name} is not valid TOML: {exc}") from None
     except RecursionError:  # tomllib parses nested arrays and inline tables recursively
         raise ModelError(f"{source_name}: arrays or inline tables nested too deeply to read; allowed: at most {MAX_NESTING} levels") from None
-    except ValueError:  # the integer literal is longer than Python converts (4300 digits)
-        digits = re.search(r"\d{1000,}", text)
-        line = text.count("\n", 0, digits.start()) + 1 if digits else "?"
+    except ValueError as exc:  # an integer literal longer than Python converts (4300 digits)
+        digits = re.search(r"\d{4300,}", text)
+        if digits is None:
+            raise ModelError(f"{source_name} is not valid TOML: {exc}") from None
+        line = text.count("\n", 0, digits.start()) + 1
         raise ModelError(f"{source_name}, line {line}: an integer of more than 4300 digits; allowed: numbers within the sane bounds of their keys") from None
 
 

@@ -9,7 +9,7 @@ deleted, a key added (misspelt, unknown, or a key of another table), a table emp
 (two bearings, two discs) or turned into another kind; then the TOML text itself may be damaged (a
 line deleted or repeated, the text cut short, a table header repeated).
 
-In CI the run is bounded: ROTORGEN_FUZZ_EXAMPLES examples (default 200, a few seconds), each with
+In CI the run is bounded: ROTORGEN_FUZZ_EXAMPLES examples (default 400, about 6 s), each with
 a deadline.  The long run, a few minutes:
 
     ROTORGEN_FUZZ_EXAMPLES=20000 .venv/bin/python -m pytest -q tests/runtime/test_loader_property.py
@@ -44,14 +44,14 @@ except ModuleNotFoundError:  # Python 3.10
 
 EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "turbocharger.toml"
 BASE = tomllib.loads(EXAMPLE.read_text(encoding="utf-8"))
-EXAMPLES = int(os.environ.get("ROTORGEN_FUZZ_EXAMPLES", "200"))
+EXAMPLES = int(os.environ.get("ROTORGEN_FUZZ_EXAMPLES", "400"))
 KNOWN_KEYS = sorted({k for table in (model_io.ROTOR_KEYS, model_io.GRAVITY_KEYS, model_io.MATERIAL_KEYS, model_io.SHAFT_KEYS,
                                      model_io.DISC_KEYS, model_io.UNBALANCE_KEYS, model_io.BEARING_KEYS, model_io.LINEAR_BEARING_KEYS,
                                      model_io.BALL_BEARING_KEYS, model_io.SEAL_KEYS, model_io.DAMPING_KEYS) for k in table})
 FUZZ = settings(
     max_examples=EXAMPLES,
     deadline=5000,  # ms: the slowest document (1000 elements) assembles in about a second
-    derandomize=EXAMPLES <= 200,  # CI: the same documents every run
+    derandomize="ROTORGEN_FUZZ_EXAMPLES" not in os.environ,  # CI: the same documents every run
     suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
     database=None,
 )
@@ -59,9 +59,11 @@ FUZZ = settings(
 
 # --- values --------------------------------------------------------------------------------
 
+EXTREMES = [0, 0.0, -0.0, 1, -1, 2, 3, 100, 101, 1000, 1001, math.nan, math.inf, -math.inf, 1e-300, -1e-300, 5e-324, 1e300,
+            -1e300, 1.7976931348623157e308, 2**63, -(2**63), 2**64, 10**30, 10**400]
+EDGES = [0, -1, 1001, math.nan, math.inf, -math.inf, 1e-300, 1e300, 2**64, 10**400]  # one of each kind of trouble
 numbers = st.one_of(
-    st.sampled_from([0, 0.0, -0.0, 1, -1, 2, 3, 100, 101, 1000, 1001, math.nan, math.inf, -math.inf, 1e-300, -1e-300, 5e-324,
-                     1e300, -1e300, 1.7976931348623157e308, 2**63, -(2**63), 2**64, 10**30, 10**400]),
+    st.sampled_from(EXTREMES),
     st.floats(allow_nan=True, allow_infinity=True),
     st.floats(min_value=1e-12, max_value=1e12),
     st.integers(min_value=-10, max_value=10**6),
@@ -128,16 +130,27 @@ def toml_text(doc):
 # --- mutations -----------------------------------------------------------------------------
 
 
-def containers(doc):
-    """Every (container, key) pair of the document: dict keys and list indices, at every depth."""
-    found, stack = [], [doc]
+def paths(doc):
+    """The path (keys and list indices) of every value of the document, at every depth."""
+    found, stack = [], [()]
     while stack:
-        node = stack.pop()
+        path = stack.pop()
+        node = get(doc, path)
         for key in (list(node) if isinstance(node, dict) else range(len(node))):
-            found.append((node, key))
+            found.append((*path, key))
             if isinstance(node[key], (dict, list)):
-                stack.append(node[key])
+                stack.append((*path, key))
     return found
+
+
+def get(doc, path):
+    for key in path:
+        doc = doc[key]
+    return doc
+
+
+def is_number(value):
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
 
 
 def misspelt(draw, key):
@@ -151,15 +164,18 @@ def misspelt(draw, key):
 def documents(draw):
     doc = copy.deepcopy(BASE)
     for _ in range(draw(st.integers(1, 4))):
-        places = containers(doc)
+        places = paths(doc)
         if not places:
-            doc = {}
             break
-        node, key = draw(st.sampled_from(places))
-        operation = draw(st.sampled_from(["replace", "replace", "scale", "scale", "delete", "add", "rename", "duplicate", "empty"]))
-        if operation == "replace":
+        *path, key = draw(st.sampled_from(places))
+        node = get(doc, path)
+        number = is_number(node[key])
+        operation = draw(st.sampled_from(["number"] * 4 * number + ["replace", "scale", "scale", "delete", "add", "rename", "duplicate", "empty"]))
+        if operation == "number":  # most keys hold numbers: extremes in their place reach the deepest checks
+            node[key] = draw(numbers)
+        elif operation == "replace":
             node[key] = draw(values)
-        elif operation == "scale" and isinstance(node[key], (int, float)) and not isinstance(node[key], bool):
+        elif operation == "scale" and number:
             exponent = draw(st.sampled_from([-300, -30, -12, -6, -3, -1, 1, 3, 6, 12, 30, 300]))
             try:
                 node[key] = node[key] * 10.0**exponent * draw(st.sampled_from([1, -1]))
@@ -205,9 +221,8 @@ def model_texts(draw):
 # --- the properties ------------------------------------------------------------------------
 
 
-@FUZZ
-@given(model_texts())
-def test_every_document_loads_to_finite_matrices_or_gets_a_model_error(text):
+def load_and_assemble(text):
+    """"ModelError" or "loaded and assembled" (to finite matrices); anything else fails the property."""
     with warnings.catch_warnings(), np.errstate(over="raise", invalid="raise", divide="raise"):
         warnings.simplefilter("ignore", UserWarning)  # plausibility, and the seal left out of the linear matrices
         try:
@@ -215,13 +230,33 @@ def test_every_document_loads_to_finite_matrices_or_gets_a_model_error(text):
             assembly = assemble(rotor)
         except ModelError as exc:
             assert "fuzz.toml" in str(exc) or "node" in str(exc), str(exc)  # named: the file, or (assembly) the node
-            event("ModelError")  # --hypothesis-show-statistics counts the outcomes
-            return
-    event("loaded and assembled")
+            return "ModelError"
     for name in ("M", "G", "K", "C", "K_Omega_dot"):
         matrix = np.asarray(getattr(assembly, name), float)
         assert matrix.shape == (rotor.n_dofs, rotor.n_dofs) and np.all(np.isfinite(matrix)), name
     assert np.all(np.isfinite(assembly.F_gravity)) and np.all(np.isfinite(assembly.F_unbalance))
+    return "loaded and assembled"
+
+
+@FUZZ
+@given(model_texts())
+def test_every_document_loads_to_finite_matrices_or_gets_a_model_error(text):
+    event(load_and_assemble(text))  # --hypothesis-show-statistics counts the outcomes
+
+
+def test_every_extreme_in_every_place_of_a_number():
+    """Exhaustive where Hypothesis samples: each number of the example, one at a time, replaced by each of EDGES."""
+    places = [path for path in paths(BASE) if is_number(get(BASE, path))]
+    assert len(places) > 40
+    for path in places:
+        for extreme in EDGES:
+            doc = copy.deepcopy(BASE)
+            get(doc, path[:-1])[path[-1]] = extreme
+            text = toml_text(doc)
+            try:
+                load_and_assemble(text)
+            except Exception as exc:
+                raise AssertionError(f"{'.'.join(map(str, path))} = {toml_value(extreme)}: {exc!r}") from exc
 
 
 def test_the_unmutated_example_passes_the_property():

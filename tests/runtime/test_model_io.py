@@ -535,6 +535,11 @@ def test_deep_nesting_is_refused_fast(nesting):
     assert time.perf_counter() - start < 2.0
 
 
+def test_loads_takes_text():
+    with pytest.raises(ModelError, match=r"<string> is bytes; allowed: TOML text, a str \(bytes: decode them as UTF-8\)"):
+        model_io.loads(BASE.encode("utf-8"))
+
+
 def test_integer_literals_too_long_to_convert(tmp_path):
     path = write(tmp_path, "mass = 5.0", "mass = " + "9" * 5000)
     with pytest.raises(ModelError, match=r"rotor.toml, line 18: an integer of more than 4300 digits"):
@@ -607,3 +612,21 @@ def test_hostile_names_write_only_inside_the_output_folder(tmp_path, monkeypatch
         data, attrs = results_io.read_netcdf(folder / "modal_0rpm.nc")
         assert attrs["model_name"] == name and Path(summary["output"]) == Path("rotorgen-output") / path_component(name)
         shutil.rmtree(work / "rotorgen-output")
+
+
+@pytest.mark.parametrize(
+    "old, new, start",
+    [
+        ("[[shaft]]", "[[shaft]]\n" + "k" * 5000 + " = 1", "unknown key 'kkk"),
+        ("[[shaft]]", "[" + "t" * 5000 + "]\n[[shaft]]", "unknown table [ttt"),
+        ("mass = 5.0", f"mass = {json.dumps('m' * 5000)}", "key 'mass' in [[disc]] #1"),
+        ("[[shaft]]", "[node_labels]\n" + "9" * 5000 + ' = "x"\n\n[[shaft]]', "key '999"),
+    ],
+    ids=["key", "table", "value", "node label"],
+)
+def test_long_keys_and_values_are_shown_cut_short(tmp_path, old, new, start):
+    """A message shows at most 160 characters of a key or value, and how long it was."""
+    with pytest.raises(ModelError) as bad:
+        model_io.load(write(tmp_path, old, new))
+    message = str(bad.value)
+    assert message.startswith(start) and "characters)" in message and len(message) < 500 + len(str(tmp_path)), message
