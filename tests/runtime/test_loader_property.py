@@ -26,16 +26,13 @@ import warnings
 from pathlib import Path
 
 import numpy as np
-import pytest
+from hypothesis import HealthCheck, event, given, settings
+from hypothesis import strategies as st
 
-hypothesis = pytest.importorskip("hypothesis")
-from hypothesis import HealthCheck, event, given, settings  # noqa: E402
-from hypothesis import strategies as st  # noqa: E402
-
-from rotorgen.runtime import model_io  # noqa: E402
-from rotorgen.runtime.assembly import assemble  # noqa: E402
-from rotorgen.runtime.errors import ModelError  # noqa: E402
-from rotorgen.runtime.model import path_component  # noqa: E402
+from rotorgen.runtime import model_io
+from rotorgen.runtime.assembly import assemble
+from rotorgen.runtime.errors import ModelError
+from rotorgen.runtime.model import path_component
 
 try:
     import tomllib
