@@ -52,7 +52,7 @@ import numpy as np
 from scipy.interpolate import CubicHermiteSpline
 
 from . import integrate
-from .errors import ModelError
+from .errors import ModelError, OptionError
 from .model import DOF_NAMES, BallBearing
 
 STATUSES = ("completed", "stopped", "failed", "interrupted", "not run")
@@ -437,23 +437,36 @@ def bifurcation_plot(result: BifurcationDiagram, path=None):
 
 def add_bifurcation(parser):
     """Options of ``rotorgen bifurcation``."""
+    from . import options
     from .commands import add_common
 
     add_common(parser)
-    parser.add_argument("--min-rpm", type=float, default=1000.0, help="lowest speed (rpm), default 1000")
-    parser.add_argument("--max-rpm", type=float, default=30000.0, help="highest speed (rpm), default 30000")
-    parser.add_argument("--points", type=int, default=30, help="number of speeds (default 30)")
-    parser.add_argument("--t-end", type=float, default=1.0, help="simulated time per speed (s), default 1")
-    parser.add_argument("--step", type=float, default=1e-4, help="time step h (s), default 1e-4")
-    parser.add_argument("--skip", type=float, default=0.5, help="fraction of each run discarded as start-up (default 0.5)")
-    parser.add_argument("--node", type=int, default=None, help="sampled node (default: the last disc's)")
+    parser.add_argument("--min-rpm", type=options.positive_speed_rpm, default=1000.0, help="lowest speed (rpm), default 1000")
+    parser.add_argument("--max-rpm", type=options.positive_speed_rpm, default=30000.0, help="highest speed (rpm), default 30000")
+    parser.add_argument("--points", type=options.points, default=30, help="number of speeds (default 30)")
+    parser.add_argument("--t-end", type=options.positive_float, default=1.0, help="simulated time per speed (s), default 1")
+    parser.add_argument("--step", type=options.positive_float, default=1e-4, help="time step h (s), default 1e-4")
+    parser.add_argument("--skip", type=options.fraction, default=0.5,
+                        help="fraction of each run discarded as start-up (0 to below 1, default 0.5)")
+    parser.add_argument("--node", type=options.nonnegative_int, default=None, help="sampled node (default: the last disc's)")
     parser.add_argument("--dof", choices=DOF_NAMES, default="v", help="sampled coordinate (default v)")
     parser.add_argument("--sampling", choices=SAMPLINGS, default="revolution", help="sample once per revolution (default) or per ball pass")
     parser.add_argument("--scheme", choices=integrate.SCHEMES, default="newmark", help="integrator (default newmark)")
     parser.add_argument("--down", action="store_true", help="sweep back down as well (hysteresis)")
     parser.add_argument("--independent", action="store_true",
                         help="start every speed from the equilibrium instead of the previous end state, on --workers processes")
-    parser.add_argument("--workers", type=int, default=2, help="processes for --independent (default 2)")
+    parser.add_argument("--workers", type=options.positive_int, default=2, help="processes for --independent (default 2)")
+    parser.set_defaults(check_options=check_bifurcation)
+
+
+def check_bifurcation(args):
+    """bifurcation: --min-rpm <= --max-rpm, one speed where they are equal, a step within each run."""
+    from . import options
+
+    options.ordered(args, "min_rpm", "max_rpm")
+    if args.min_rpm == args.max_rpm and args.points > 1:
+        raise OptionError(f"--points {args.points} between equal --min-rpm and --max-rpm {args.min_rpm:g}: allowed --points 1")
+    options.step_within(args)
 
 
 class _PointProgress:
@@ -470,30 +483,26 @@ class _PointProgress:
 
 def bifurcation_command(args):
     """``rotorgen bifurcation``: the speed sweep of the model, results file, plot and summary."""
-    from .commands import Job, guard
+    from .commands import Job, node_option
 
-    @guard
-    def run(args):
-        job = Job(args)
-        if not (args.points >= 1 and args.max_rpm >= args.min_rpm > 0):
-            raise ModelError(f"bifurcation: need 0 < --min-rpm <= --max-rpm and --points >= 1, got {args.min_rpm}, {args.max_rpm}, {args.points}")
-        node = args.node if args.node is not None else (job.rotor.discs[-1].node if job.rotor.discs else 0)
-        speeds = np.linspace(args.min_rpm, args.max_rpm, args.points) / RPM
-        result = speed_sweep(job.rotor, speeds, node, args.dof, t_end=args.t_end, h=args.step, skip=args.skip,
-                             sampling=args.sampling, scheme=integrate.Scheme(args.scheme), continuation=not args.independent,
-                             down=args.down, workers=args.workers, progress=_PointProgress())
-        save_bifurcation(result, job.file("bifurcation.nc"))
-        job.plot("bifurcation.png", "bifurcation_plot", result, module="bifurcation_diagram")
-        summary = [{"speed_rpm": float(s * RPM), "direction": int(d), "status": st, "n_samples": len(x),
-                    "spread_m": float(np.ptp(x)) if len(x) else None, "message": m}
-                   for s, d, st, x, m in zip(result.speeds, result.direction, result.status, result.samples, result.messages)]
-        job.summary["bifurcation"] = {"node": node, "dof": args.dof, "sampling": args.sampling, "points": summary}
-        lines = [f"bifurcation diagram, {args.dof} at node {node}, {len(result.values)} runs of {args.t_end:g} s "
-                 f"({'continued' if result.continuation else 'independent'}), samples {args.sampling}:"]
-        lines += [f"  {p['speed_rpm']:9.0f} rpm {'up  ' if p['direction'] > 0 else 'down'} {p['status']:10s} "
-                  f"{p['n_samples']:4d} samples" + (f", spread {p['spread_m'] * 1e6:.3f} um" if p["spread_m"] is not None else "")
-                  + (f"  {p['message']}" if p["message"] else "") for p in summary]
-        job.finish(lines)
-        return 0 if all(s == "completed" for s in result.status) else 1
-
-    return run(args)
+    job = Job(args)
+    node = node_option(job.rotor, args.node, job.rotor.discs[-1].node if job.rotor.discs else 0)
+    if args.sampling == "ball_pass":
+        sampling_period(job.rotor, 1.0, args.sampling)  # a rotor without ball bearings fails here, not at every point
+    speeds = np.linspace(args.min_rpm, args.max_rpm, args.points) / RPM
+    result = speed_sweep(job.rotor, speeds, node, args.dof, t_end=args.t_end, h=args.step, skip=args.skip,
+                         sampling=args.sampling, scheme=integrate.Scheme(args.scheme), continuation=not args.independent,
+                         down=args.down, workers=args.workers, progress=_PointProgress())
+    save_bifurcation(result, job.file("bifurcation.nc"))
+    job.plot("bifurcation.png", "bifurcation_plot", result, module="bifurcation_diagram")
+    summary = [{"speed_rpm": float(s * RPM), "direction": int(d), "status": st, "n_samples": len(x),
+                "spread_m": float(np.ptp(x)) if len(x) else None, "message": m}
+               for s, d, st, x, m in zip(result.speeds, result.direction, result.status, result.samples, result.messages)]
+    job.summary["bifurcation"] = {"node": node, "dof": args.dof, "sampling": args.sampling, "points": summary}
+    lines = [f"bifurcation diagram, {args.dof} at node {node}, {len(result.values)} runs of {args.t_end:g} s "
+             f"({'continued' if result.continuation else 'independent'}), samples {args.sampling}:"]
+    lines += [f"  {p['speed_rpm']:9.0f} rpm {'up  ' if p['direction'] > 0 else 'down'} {p['status']:10s} "
+              f"{p['n_samples']:4d} samples" + (f", spread {p['spread_m'] * 1e6:.3f} um" if p["spread_m"] is not None else "")
+              + (f"  {p['message']}" if p["message"] else "") for p in summary]
+    job.finish(lines)
+    return 0 if all(s == "completed" for s in result.status) else 1

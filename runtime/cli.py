@@ -1,23 +1,101 @@
 """The ``rotorgen`` command.
 
 Subcommands load their stage lazily, so that ``rotorgen --help`` is quick and the runtime
-never imports SymPy unless a derivation is asked for.
+never imports SymPy unless a derivation is asked for.  :func:`main` is the one place where an
+error becomes an exit status and a message (:data:`EXIT_STATUSES`): no traceback reaches the
+user but with ``rotorgen --debug``.
 """
 
 import argparse
 import sys
+import traceback
+import warnings
 from importlib import metadata
+
+#: Exit statuses of every command, as the epilog of ``rotorgen --help`` lists them.
+EXIT_STATUSES = {
+    0: "done",
+    1: "a numerical failure (a solver that did not converge, a run that stopped early, with time and reason), "
+       "or for verify: the matrices differ, for derive --check: a file is stale",
+    2: "bad input: an option, a model file, a matrix file or a folder (named in the message)",
+    3: "internal error: a bug of rotorgen (please report it with the command and the --debug output)",
+    130: "interrupted (Ctrl-C)",
+}
+FAILED, INPUT, INTERNAL, INTERRUPTED = 1, 2, 3, 130
+
+
+def _loaded(module, name):
+    """The class ``name`` of ``module`` if that module is loaded, else None: an error of a module that was
+    never imported cannot have been raised, and looking it up does not import SymPy for the runtime's commands."""
+    return getattr(sys.modules.get(module), name, None)
+
+
+def _status(exc):
+    """(exit status, what it is) of an exception that ended a command."""
+    from rotorgen.runtime import errors
+
+    numerical = (errors.ConvergenceError, errors.EquilibriumError, errors.ContinuationError, errors.EvaluationFailure,
+                 errors.IntegrationError)
+    derive = [_loaded(f"rotorgen.derive.{m}", n) for m, n in
+              (("errors", "DerivationError"), ("textmatrix", "MatrixFileError"), ("verify", "VerifyInputError"))]
+    bad_input = (errors.ModelError, errors.OptionError, errors.PlotError, errors.ShootingError, errors.SweepError,
+                 *filter(None, derive))
+    if isinstance(exc, numerical):
+        return FAILED, "failed"
+    if isinstance(exc, bad_input):
+        return INPUT, "error"
+    if isinstance(exc, KeyboardInterrupt):
+        return INTERRUPTED, "interrupted"
+    if isinstance(exc, MemoryError):
+        return FAILED, "failed: out of memory"
+    if isinstance(exc, OSError):  # a file or folder that cannot be read or written: named, without "[Errno n]"
+        return INPUT, "error"
+    return INTERNAL, "internal error"
+
+
+def _message(exc, status):
+    if isinstance(exc, KeyboardInterrupt):
+        return ""
+    if isinstance(exc, OSError):
+        return f": {exc.filename}: {exc.strerror or exc}" if exc.filename is not None else f": {exc.strerror or exc}"
+    if status == INTERNAL:
+        first = (str(exc).strip().splitlines() or [""])[0]
+        return (f": {type(exc).__name__}: {first}. This is a bug: please report it with the command and the "
+                "--debug output.")
+    return f": {exc}"
+
+
+def _run(args):
+    """The command of ``args`` after its options' cross-check; every error as its exit status and one message,
+    every warning as one line (without the source line that Python shows, but with ``--debug``)."""
+    try:
+        with warnings.catch_warnings():
+            if not args.debug:
+                warnings.showwarning = lambda message, *_, **__: print(f"rotorgen {args.command}: warning: {message}",
+                                                                       file=sys.stderr)
+            check = getattr(args, "check_options", None)
+            if check is not None:
+                check(args)
+            return args.func(args)
+    except (Exception, KeyboardInterrupt) as exc:
+        status, what = _status(exc)
+        if args.debug:
+            traceback.print_exception(exc, file=sys.stderr)
+        print(f"rotorgen {args.command}: {what}{_message(exc, status)}", file=sys.stderr)
+        return status
 
 
 def _derive(args):
     from rotorgen.derive.command import run
-    from rotorgen.derive.errors import DerivationError
 
-    try:
-        return run(energies=args.energies, out=args.out, check=args.check)
-    except DerivationError as exc:
-        print(f"rotorgen derive: error: {exc}", file=sys.stderr)
-        return 2
+    return run(energies=args.energies, out=args.out, check=args.check)
+
+
+def _check_derive(args):
+    from rotorgen.runtime.errors import OptionError
+
+    if args.energies and not args.out:
+        raise OptionError("--energies needs --out DIR (generated/ holds only the built-in models)")
 
 
 def _verify(args):
@@ -30,12 +108,17 @@ def build_parser():
     parser = argparse.ArgumentParser(
         prog="rotorgen",
         description="Rotor-bearing dynamics from energy expressions: derive element matrices, verify hand-derived ones.",
+        epilog="exit status:\n" + "\n".join(f"  {code:<4d} {what}" for code, what in EXIT_STATUSES.items())
+               + "\n\nEvery option is checked before any work; an error names the option, file or key, the value and "
+                 "what is allowed.\nrotorgen --debug COMMAND ... shows the traceback of an error as well.",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     try:
         version = metadata.version("rotorgen")
     except metadata.PackageNotFoundError:
         version = "unknown"
     parser.add_argument("--version", action="version", version=f"rotorgen {version}")
+    parser.add_argument("--debug", action="store_true", help="show the traceback of an error (for a bug report)")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
 
@@ -51,7 +134,7 @@ def build_parser():
     p.add_argument("--check", action="store_true", help="write nothing; exit 1 and name each file that differs from what derive would write")
     p.add_argument("--energies", metavar="FILE", help="a Python file defining models() -> list of EnergyModel (it is executed)")
     p.add_argument("--out", metavar="DIR", help="folder to write into (default: rotorgen's generated/ folder)")
-    p.set_defaults(func=_derive)
+    p.set_defaults(func=_derive, check_options=_check_derive)
 
     from rotorgen.derive import verify_cli
 
@@ -94,11 +177,9 @@ def _commands():
 
 
 def main(argv=None):
-    args = build_parser().parse_args(argv)
-    if args.command == "derive" and args.energies and not args.out:
-        print("rotorgen derive: error: --energies needs --out DIR (generated/ holds only the built-in models)", file=sys.stderr)
-        return 2
-    return args.func(args)
+    """Run ``rotorgen`` with the arguments ``argv`` (default: the command line); returns the exit status
+    (:data:`EXIT_STATUSES`; argparse exits with 2 itself for an option it refuses)."""
+    return _run(build_parser().parse_args(argv))
 
 
 if __name__ == "__main__":

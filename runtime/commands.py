@@ -6,16 +6,17 @@ summary (or JSON with ``--json``).
 """
 
 import argparse
+import os
 import sys
 from importlib import resources
 from pathlib import Path
 
 import numpy as np
 
-from . import reports
+from . import options, reports
 from .assembly import assemble, linear_model_note
 from .campbell import campbell
-from .errors import ModelError
+from .errors import ModelError, OptionError
 from .modal import modes
 from .model import BallBearing
 from .model_io import load
@@ -39,74 +40,123 @@ def add_common(parser):
 
 def add_modal(p):
     add_common(p)
-    p.add_argument("--speed-rpm", type=float, default=0.0, help="rotor speed (rpm), default 0")
-    p.add_argument("--modes", type=int, default=8, help="number of modes (default 8)")
+    p.add_argument("--speed-rpm", type=options.speed_rpm, default=0.0, help="rotor speed (rpm), default 0")
+    p.add_argument("--modes", type=options.positive_int, default=8, help="number of modes (default 8)")
 
 
 def add_campbell(p):
     add_common(p)
-    p.add_argument("--min-rpm", type=float, default=0.0, help="lowest speed (rpm), default 0")
-    p.add_argument("--max-rpm", type=float, default=30000.0, help="highest speed (rpm), default 30000")
-    p.add_argument("--speeds", type=int, default=200, help="number of speeds (default 200)")
-    p.add_argument("--modes", type=int, default=8, help="number of branches (default 8)")
-    p.add_argument("--orders", default="1", help="excitation orders for critical speeds, comma-separated (default 1)")
+    p.add_argument("--min-rpm", type=options.speed_rpm, default=0.0, help="lowest speed (rpm), default 0")
+    p.add_argument("--max-rpm", type=options.speed_rpm, default=30000.0, help="highest speed (rpm), default 30000")
+    p.add_argument("--speeds", type=options.whole(2, options.MAX_POINTS), default=200, help="number of speeds (default 200)")
+    p.add_argument("--modes", type=options.positive_int, default=8, help="number of branches (default 8)")
+    p.add_argument("--orders", type=options.orders, default=(1.0,),
+                   help="excitation orders (> 0) for critical speeds, comma-separated (default 1)")
+    p.set_defaults(check_options=check_speed_range)
 
 
 def add_unbalance(p):
     add_common(p)
-    p.add_argument("--min-rpm", type=float, default=100.0, help="lowest speed (rpm), default 100")
-    p.add_argument("--max-rpm", type=float, default=30000.0, help="highest speed (rpm), default 30000")
-    p.add_argument("--speeds", type=int, default=400, help="number of speeds (default 400)")
-    p.add_argument("--nodes", default=None, help="nodes to report, comma-separated (default: disc and bearing nodes)")
+    p.add_argument("--min-rpm", type=options.speed_rpm, default=100.0, help="lowest speed (rpm), default 100")
+    p.add_argument("--max-rpm", type=options.speed_rpm, default=30000.0, help="highest speed (rpm), default 30000")
+    p.add_argument("--speeds", type=options.whole(2, options.MAX_POINTS), default=400, help="number of speeds (default 400)")
+    p.add_argument("--nodes", type=options.nodes, default=None,
+                   help="nodes to report, comma-separated (default: disc and bearing nodes)")
+    p.set_defaults(check_options=check_speed_range)
+
+
+def check_speed_range(args):
+    """campbell, unbalance: --min-rpm < --max-rpm."""
+    options.ordered(args, "min_rpm", "max_rpm", strict=True)
 
 
 def _add_integration(p, scheme):
     """--step, --scheme (default ``scheme``), --alpha, --start: the transient's options, shared by its commands."""
-    p.add_argument("--step", type=float, default=1e-4, help="time step h (s), default 1e-4")
+    p.add_argument("--step", type=options.positive_float, default=1e-4, help="time step h (s), default 1e-4")
     p.add_argument("--scheme", choices=("houbolt", "newmark", "hht", "sdirk"), default=scheme,
                    help=f"integrator (default {scheme}; sdirk: 5-stage SDIRK of order 4, fewer steps at equal accuracy)")
-    p.add_argument("--alpha", type=float, default=-0.05, help="HHT-alpha's alpha (-1/3..0), default -0.05")
+    p.add_argument("--alpha", type=options.hht_alpha, default=-0.05, help="HHT-alpha's alpha (-1/3..0), default -0.05")
     p.add_argument("--start", choices=("equilibrium", "rest"), default="equilibrium",
                    help="initial state: static equilibrium under gravity (default) or q = 0")
 
 
 def add_transient(p):
     add_common(p)
-    p.add_argument("--speed-rpm", type=float, default=1000.0, help="constant rotor speed (rpm), default 1000 (the paper's)")
-    p.add_argument("--t-end", type=float, default=10.0, help="simulated time (s), default 10 (the paper's)")
+    p.add_argument("--speed-rpm", type=options.speed_rpm, default=1000.0,
+                   help="constant rotor speed (rpm), default 1000 (the paper's)")
+    p.add_argument("--t-end", type=options.positive_float, default=10.0, help="simulated time (s), default 10 (the paper's)")
     _add_integration(p, "houbolt")  # as in the paper
-    p.add_argument("--ramp-to-rpm", type=float, default=None,
+    p.add_argument("--ramp-to-rpm", type=options.positive_speed_rpm, default=None,
                    help="run-up (or coast-down) at constant acceleration from --speed-rpm to this speed over --t-end, with "
                         "the Ω̇ terms; adds the order tracking run_up.png (1× amplitude and peak-to-peak against speed) and waterfall.png")
-    p.add_argument("--newton-rtol", type=float, default=1e-8,
+    p.add_argument("--newton-rtol", type=options.newton_rtol, default=1e-8,
                    help="Newton tolerance of each step (of an SDIRK stage), relative to the force scale (default 1e-8; "
                         "for sdirk at its long steps 1e-5 gives the same trajectory to ~1e-6 of the swing, 10-25 %% faster)")
-    p.add_argument("--output-every", type=int, default=1, help="record every N-th step (default 1)")
+    p.add_argument("--output-every", type=options.positive_int, default=1,
+                   help="record every N-th step (default 1; at most the run's number of steps)")
+    p.set_defaults(check_options=check_transient)
+
+
+def check_transient(args):
+    """transient: a step within the run, --output-every within its steps, a ramp from a speed > 0."""
+    options.step_within(args)
+    steps = round(args.t_end / args.step)
+    if args.output_every > steps:
+        raise OptionError(f"--output-every {args.output_every}: the run has {steps} steps (--t-end {args.t_end:g} s, "
+                          f"--step {args.step:g} s); allowed: 1..{steps}")
+    if args.ramp_to_rpm is not None and not args.speed_rpm > 0:
+        raise OptionError(f"--ramp-to-rpm {args.ramp_to_rpm:g} from --speed-rpm {args.speed_rpm:g}: the start speed must "
+                          "be > 0 (the order tracking follows the spin angle; the paper's seal closure is undefined at rest)")
 
 
 def add_sweep(p):
     add_common(p)
-    p.add_argument("--speeds-rpm", default="1000:15000:8",
+    p.add_argument("--speeds-rpm", type=options.speeds_rpm, default="1000:15000:8",
                    help="speeds (rpm): LOW:HIGH:N (N evenly spaced) or a comma-separated list; default 1000:15000:8")
-    p.add_argument("--t-end", type=float, default=0.5, help="simulated time per point (s), default 0.5")
+    p.add_argument("--t-end", type=options.positive_float, default=0.5, help="simulated time per point (s), default 0.5")
     _add_integration(p, "newmark")
-    p.add_argument("--monte-carlo", type=int, default=0, metavar="N",
+    p.add_argument("--monte-carlo", type=options.whole(0, options.MAX_POINTS), default=0, metavar="N",
                    help="N random draws of unbalance and ball-bearing clearance at each speed (default 0: none)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the Monte Carlo draws (default 0)")
-    p.add_argument("--unbalance-spread", type=float, default=10.0, help="Monte Carlo: unbalance me within +-this %% (default 10)")
-    p.add_argument("--clearance-spread", type=float, default=10.0,
+    p.add_argument("--seed", type=options.nonnegative_int, default=0, help="seed of the Monte Carlo draws (default 0)")
+    p.add_argument("--unbalance-spread", type=options.spread_percent, default=10.0,
+                   help="Monte Carlo: unbalance me within +-this %% (0 to below 100, default 10)")
+    p.add_argument("--clearance-spread", type=options.spread_percent, default=10.0,
                    help="Monte Carlo: ball-bearing clearance within +-this %% (default 10; 0 for a rotor without ball bearings)")
     p.add_argument("--scheduler", metavar="ADDRESS", help="address of a running Dask scheduler (tcp://host:8786); default: local")
-    p.add_argument("--workers", type=int, default=2, help="local worker processes without --scheduler (default 2; 1: this process)")
+    p.add_argument("--workers", type=options.positive_int, default=2,
+                   help="local worker processes without --scheduler (default 2; 1: this process)")
     p.add_argument("--retry-failed", action="store_true", help="run again the points an earlier run of this sweep recorded as failed")
+    p.set_defaults(check_options=check_sweep)
+
+
+def check_sweep(args):
+    """sweep: a step within each run, at most MAX_POINTS points in all."""
+    options.step_within(args)
+    total = len(args.speeds_rpm) * max(1, args.monte_carlo)
+    if total > options.MAX_POINTS:
+        raise OptionError(f"--speeds-rpm and --monte-carlo {args.monte_carlo}: {total:,} points; allowed at most "
+                          f"{options.MAX_POINTS:,}")
+
+
+#: The time step of run's transient (s).
+RUN_STEP = 1e-4
 
 
 def add_run(p):
     add_common(p)
-    p.add_argument("--speed-rpm", type=float, default=1000.0,
+    p.add_argument("--speed-rpm", type=options.speed_rpm, default=1000.0,
                    help="speed of the modal analysis at speed and of the transient (rpm), default 1000")
-    p.add_argument("--max-rpm", type=float, default=30000.0, help="highest speed of the sweeps (rpm), default 30000")
-    p.add_argument("--t-end", type=float, default=10.0, help="simulated time of the transient (s), default 10; 0 skips it")
+    p.add_argument("--max-rpm", type=options.positive_speed_rpm, default=30000.0, help="highest speed of the sweeps (rpm), default 30000")
+    p.add_argument("--t-end", type=options.nonnegative_float, default=10.0,
+                   help=f"simulated time of the transient (s), default 10; 0 skips it, else at least its step {RUN_STEP:g} s")
+    p.set_defaults(check_options=check_run)
+
+
+def check_run(args):
+    """run: a transient, if any, at least one step long."""
+    if 0 < args.t_end < RUN_STEP:
+        raise OptionError(f"--t-end {args.t_end:g} s is shorter than the transient's step {RUN_STEP:g} s; allowed: 0 (no "
+                          f"transient) or at least {RUN_STEP:g} s")
 
 
 class Job:
@@ -117,7 +167,7 @@ class Job:
         self.path = Path(args.model) if args.model else bundled_example()
         self.rotor = load(self.path)
         self.out = Path(args.out) if args.out else Path("rotorgen-output") / self.rotor.name
-        self.out.mkdir(parents=True, exist_ok=True)
+        output_folder(self.out, "--out" if args.out else "the output folder")
         self.assembly = assemble(self.rotor)
         note = linear_model_note(self.rotor)
         if note and args.command not in ("transient", "bifurcation", "sweep"):
@@ -155,6 +205,19 @@ class Job:
         else:
             print("\n".join(text_lines + [f"results in {self.out}/: " + ", ".join(Path(f).name for f in self.summary["files"])]))
         return 0
+
+
+def output_folder(path, what):
+    """Make the folder ``path`` (and its parents) for results; OptionError naming ``what`` and ``path`` where it
+    cannot be made or written (a file in the way, no permission), before any work."""
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        in_the_way = " (a file is in the way)" if isinstance(exc, (FileExistsError, NotADirectoryError)) else ""
+        raise OptionError(f"{what} {path}: cannot be made: {exc.strerror}{in_the_way}") from None
+    if not os.access(path, os.W_OK | os.X_OK):
+        raise OptionError(f"{what} {path}: cannot be written (no permission)")
+    return path
 
 
 def _speeds(lo_rpm, hi_rpm, n, what):
@@ -201,50 +264,49 @@ def _unbalance(job, speeds, nodes, c=None):
     return lines
 
 
-def _default_nodes(rotor, text):
-    if text:
-        nodes = [int(x) for x in text.split(",")]
-        bad = [n for n in nodes if not 0 <= n < rotor.n_nodes]
+def _default_nodes(rotor, nodes):
+    """--nodes (a tuple, or None for the disc and bearing nodes), checked against the model's nodes."""
+    if nodes:
+        bad = [n for n in nodes if n >= rotor.n_nodes]
         if bad:
-            raise ModelError(f"--nodes {text}: nodes {bad} do not exist; allowed 0..{rotor.n_nodes - 1}")
-        return nodes
+            raise OptionError(f"--nodes {','.join(map(str, nodes))}: nodes {bad} do not exist; allowed 0..{rotor.n_nodes - 1}")
+        return list(nodes)
     return sorted({d.node for d in rotor.discs} | {b.node for b in rotor.bearings})
 
 
-def guard(run):
-    """Bad input (ModelError, ValueError) exits 2 with its message; a numerical failure (a Newton solve, an
-    equilibrium or a continuation that did not converge) exits 1 with its message (what, where, how far)."""
-    from .errors import ContinuationError, ConvergenceError, EquilibriumError, EvaluationFailure
-
-    def wrapped(args):
-        try:
-            return run(args)
-        except (ModelError, ValueError) as exc:
-            print(f"rotorgen {args.command}: error: {exc}", file=sys.stderr)
-            return 2
-        except (ConvergenceError, EquilibriumError, ContinuationError, EvaluationFailure) as exc:
-            print(f"rotorgen {args.command}: failed: {exc}", file=sys.stderr)
-            return 1
-    return wrapped
+def node_option(rotor, node, default):
+    """--node (None: ``default``), checked against the model's nodes."""
+    if node is None:
+        return default
+    if node >= rotor.n_nodes:
+        raise OptionError(f"--node {node}: no such node in {rotor.name!r}; allowed 0..{rotor.n_nodes - 1}")
+    return node
 
 
-@guard
+def _modes_option(rotor, n_modes):
+    """--modes, at most one mode per coordinate of the model."""
+    if n_modes > rotor.n_dofs:
+        raise OptionError(f"--modes {n_modes}: {rotor.name!r} has {rotor.n_dofs} coordinates, so at most "
+                          f"{rotor.n_dofs} modes; allowed 1..{rotor.n_dofs}")
+    return n_modes
+
+
 def modal_command(args):
     job = Job(args)
-    return job.finish(_modal(job, args.speed_rpm, args.modes, f"{args.speed_rpm:g}rpm"))
+    return job.finish(_modal(job, args.speed_rpm, _modes_option(job.rotor, args.modes), f"{args.speed_rpm:g}rpm"))
 
 
-@guard
 def campbell_command(args):
     job = Job(args)
-    orders = tuple(float(x) for x in args.orders.split(","))
-    lines, _ = _campbell(job, _speeds(args.min_rpm, args.max_rpm, args.speeds, "campbell"), args.modes, orders)
+    speeds = _speeds(args.min_rpm, args.max_rpm, args.speeds, "campbell")
+    lines, _ = _campbell(job, speeds, _modes_option(job.rotor, args.modes), args.orders)
     return job.finish(lines)
 
 
-@guard
 def unbalance_command(args):
     job = Job(args)
+    if not np.any(job.assembly.F_unbalance):
+        raise ModelError(f"{job.path}: the model has no unbalance, so no unbalance response; add [[unbalance]] entries")
     nodes = _default_nodes(job.rotor, args.nodes)
     return job.finish(_unbalance(job, _speeds(args.min_rpm, args.max_rpm, args.speeds, "unbalance"), nodes))
 
@@ -284,9 +346,6 @@ def _transient(job, args):
     system = job.system
     speed = args.speed_rpm / RPM
     ramp = args.ramp_to_rpm
-    if ramp is not None and not (ramp > 0 and args.speed_rpm > 0):
-        raise ModelError(f"transient: --ramp-to-rpm {ramp:g} from --speed-rpm {args.speed_rpm:g}: both must be > 0 "
-                         "(the order tracking follows the spin angle; the paper's seal closure is undefined at rest)")
     acceleration = 0.0 if ramp is None else (ramp - args.speed_rpm) / RPM / args.t_end  # rad/s²
     scheme = integrate.Scheme(args.scheme, args.alpha if args.scheme == "hht" else 0.0)
     q0 = system.static_equilibrium(speed) if args.start == "equilibrium" else None
@@ -365,26 +424,11 @@ def _stability(job, speeds):
     return lines
 
 
-@guard
 def transient_command(args):
     job = Job(args)
     lines, tr = _transient(job, args)
     job.finish(lines)
     return 0 if tr.status == "completed" else 1
-
-
-def _speeds_rpm(text):
-    try:
-        if ":" in text:
-            lo, hi, n = text.split(":")
-            speeds = np.linspace(float(lo), float(hi), int(n))
-        else:
-            speeds = np.array([float(x) for x in text.split(",")])
-    except ValueError:
-        speeds = np.zeros(0)
-    if len(speeds) < 1 or np.any(~(speeds > 0)):
-        raise ModelError(f"--speeds-rpm {text}: allowed LOW:HIGH:N (0 < LOW <= HIGH, N >= 1) or a comma-separated list of speeds > 0 (rpm)")
-    return speeds
 
 
 class _SweepProgress:
@@ -397,14 +441,13 @@ class _SweepProgress:
               f"{p.elapsed_s:.1f} s elapsed, about {p.eta_s:.0f} s left", file=sys.stderr, flush=True)
 
 
-@guard
 def sweep_command(args):
     """Transients over speeds (and Monte Carlo draws), on local processes or a Dask cluster, resumable in --out."""
     from . import sweep
     from .results_io import model_text
 
     job = Job(args)
-    speeds = _speeds_rpm(args.speeds_rpm)
+    speeds = args.speeds_rpm
     if args.monte_carlo:
         tasks = sweep.monte_carlo_tasks(speeds, args.monte_carlo, args.seed, args.unbalance_spread / 100, args.clearance_spread / 100)
         sweep.perturbed(job.rotor, 1.0, 1.0 + args.clearance_spread / 100)  # a clearance spread needs a ball bearing: fail early
@@ -464,7 +507,6 @@ def _waterfall(job, result, nodes):
         job.plot("waterfall.png", "waterfall", spectra, speeds, module="plots_transient", rotor_name=job.rotor.name)
 
 
-@guard
 def run_command(args):
     """The main job: modes at rest and at speed, the Campbell diagram, the unbalance response and, for a
     rotor with seals or ball bearings, the nonlinear transient at ``--speed-rpm``."""
@@ -477,7 +519,7 @@ def run_command(args):
     if job.rotor.seals:
         lines += _stability(job, _speeds(min(100.0, args.max_rpm / 10), args.max_rpm, 300, "run"))
     if args.t_end > 0 and (job.rotor.seals or any(isinstance(b, BallBearing) for b in job.rotor.bearings)):
-        transient_args = argparse.Namespace(speed_rpm=args.speed_rpm, t_end=args.t_end, step=1e-4, scheme="houbolt",
+        transient_args = argparse.Namespace(speed_rpm=args.speed_rpm, t_end=args.t_end, step=RUN_STEP, scheme="houbolt",
                                             alpha=0.0, start="equilibrium", output_every=1, newton_rtol=1e-8,
                                             ramp_to_rpm=None)
         more, _ = _transient(job, transient_args)
@@ -492,40 +534,67 @@ def _ratio(z, noise=1e-10):
 
 def add_continue(p):
     add_common(p)
-    p.add_argument("--min-rpm", type=float, default=10000.0, help="start speed of the continuation (rpm), default 10000")
-    p.add_argument("--max-rpm", type=float, default=20000.0, help="end speed (rpm), default 20000")
-    p.add_argument("--node", type=int, default=None, help="node of the amplitude (default: the last disc's)")
+    p.add_argument("--min-rpm", type=options.positive_speed_rpm, default=10000.0,
+                   help="start speed of the continuation (rpm), default 10000")
+    p.add_argument("--max-rpm", type=options.positive_speed_rpm, default=20000.0,
+                   help="end speed (rpm, above or below --min-rpm), default 20000")
+    p.add_argument("--node", type=options.nonnegative_int, default=None, help="node of the amplitude (default: the last disc's)")
     p.add_argument("--dof", choices=("v", "w"), default="v", help="coordinate of the amplitude (default v)")
-    p.add_argument("--steps-per-cycle", type=int, default=32,
+    p.add_argument("--steps-per-cycle", type=options.positive_int, default=32,
                    help="collocation steps per cycle of the fastest excitation (default 32; check by doubling)")
-    p.add_argument("--segments", type=int, default=None,
+    p.add_argument("--segments", type=options.positive_int, default=None,
                    help="shooting segments (default: one per revolution of the common period, at least 1)")
-    p.add_argument("--step", type=float, default=0.05, help="largest continuation step, about a relative speed change (default 0.05)")
-    p.add_argument("--max-points", type=int, default=100, help="most points on the branch (default 100)")
+    p.add_argument("--step", type=options.positive_float, default=0.05,
+                   help="largest continuation step, about a relative speed change (default 0.05)")
+    p.add_argument("--max-points", type=options.points, default=100, help="most points on the branch (default 100)")
     p.add_argument("--method", choices=("shooting", "hb"), default="shooting",
                    help="shooting (default) or harmonic balance with Hill stability; its folds are confirmed by shooting")
-    p.add_argument("--harmonics", type=int, default=None,
+    p.add_argument("--harmonics", type=options.positive_int, default=None,
                    help="harmonic balance: harmonics of the common period's frequency (default 16 per cycle of the fastest excitation)")
-    p.add_argument("--samples", type=int, default=None,
-                   help="harmonic balance: AFT time samples per period (default: 16 per fastest cycle, at least 4H+1, a power of 2)")
+    p.add_argument("--samples", type=options.positive_int, default=None,
+                   help="harmonic balance: AFT time samples per period (default: 16 per fastest cycle, at least 4H+1, "
+                        "a power of 2; given: at least 2H+1)")
     p.add_argument("--condensed", action="store_true",
                    help="harmonic balance: unknowns on the bearing and seal coordinates only (the shaft solved exactly "
                         "by its receptances), stability from the monodromy along each orbit instead of Hill's method")
+    p.set_defaults(check_options=check_continue)
+
+
+def check_continue(args):
+    """continue: two different speeds; the harmonic balance's options only with --method hb, samples >= 2H + 1."""
+    if args.min_rpm == args.max_rpm:
+        raise OptionError(f"--min-rpm {args.min_rpm:g} and --max-rpm {args.max_rpm:g}: allowed are two different speeds")
+    if args.method != "hb":
+        given = [f for f, v in (("--harmonics", args.harmonics), ("--samples", args.samples), ("--condensed", args.condensed or None))
+                 if v is not None]
+        if given:
+            raise OptionError(f"{', '.join(given)}: options of the harmonic balance; allowed with --method hb only")
+    if args.harmonics is not None and args.samples is not None and args.samples < 2 * args.harmonics + 1:
+        raise OptionError(f"--samples {args.samples} for --harmonics {args.harmonics}: allowed at least 2H + 1 = "
+                          f"{2 * args.harmonics + 1}")
 
 
 def add_whirl(p):
     add_common(p)
-    p.add_argument("--min-rpm", type=float, default=None,
+    p.add_argument("--min-rpm", type=options.positive_speed_rpm, default=None,
                    help="start speed (rpm), past the Hopf point of the seal whirl (default: 1.04 × that speed)")
-    p.add_argument("--max-rpm", type=float, default=15000.0, help="end speed (rpm), default 15000")
-    p.add_argument("--harmonics", type=int, default=5, help="harmonics of the whirl frequency (default 5; check by raising it)")
-    p.add_argument("--amplitude", type=float, default=1e-5,
+    p.add_argument("--max-rpm", type=options.positive_speed_rpm, default=15000.0, help="end speed (rpm), default 15000")
+    p.add_argument("--harmonics", type=options.positive_int, default=5,
+                   help="harmonics of the whirl frequency (default 5; check by raising it)")
+    p.add_argument("--amplitude", type=options.positive_float, default=1e-5,
                    help="amplitude (m) of the critical mode in the start guess, default 1e-5")
-    p.add_argument("--step", type=float, default=60.0, help="largest continuation step in speed (rad/s), default 60")
-    p.add_argument("--max-points", type=int, default=40, help="most points on the branch (default 40)")
-    p.add_argument("--node", type=int, default=None, help="node of the amplitude (default: the first seal's)")
+    p.add_argument("--step", type=options.positive_float, default=60.0,
+                   help="largest continuation step in speed (rad/s), default 60")
+    p.add_argument("--max-points", type=options.points, default=40, help="most points on the branch (default 40)")
+    p.add_argument("--node", type=options.nonnegative_int, default=None, help="node of the amplitude (default: the first seal's)")
     p.add_argument("--bearings", choices=("averaged", "linear"), default="averaged",
                    help="ball bearings: Hertz force averaged over a ball pass (default) or their linear stiffness")
+    p.set_defaults(check_options=check_whirl)
+
+
+def check_whirl(args):
+    """whirl: --min-rpm, if given, below --max-rpm."""
+    options.ordered(args, "min_rpm", "max_rpm", strict=True)
 
 
 class _PointReport:
@@ -542,7 +611,6 @@ class _PointReport:
               file=sys.stderr, flush=True)
 
 
-@guard
 def continue_command(args):
     """Periodic orbits of the forced rotor continued in speed by shooting, with Floquet stability per point."""
     import math
@@ -550,9 +618,7 @@ def continue_command(args):
     from . import rotor_periodic as rp
 
     job = Job(args)
-    if not (args.min_rpm > 0 and args.max_rpm > 0 and args.min_rpm != args.max_rpm):
-        raise ModelError(f"continue: need two different speeds > 0, got --min-rpm {args.min_rpm}, --max-rpm {args.max_rpm}")
-    node = args.node if args.node is not None else (job.rotor.discs[-1].node if job.rotor.discs else 0)
+    node = node_option(job.rotor, args.node, job.rotor.discs[-1].node if job.rotor.discs else 0)
     common = rp.common_period(job.rotor)
     segments = args.segments or max(1, math.floor(common.revolutions))
     rf = rp.forced_system(job.system, steps_per_cycle=args.steps_per_cycle, n_segments=segments)
@@ -591,7 +657,6 @@ def continue_command(args):
     return 0 if branch.status == "completed" else 1
 
 
-@guard
 def whirl_command(args):
     """The seal-whirl limit cycles of the balanced rotor past the Hopf point of its equilibrium, continued in speed by
     the condensed harmonic balance, with Floquet stability per point (rotor_hb.autonomous_hb)."""
@@ -606,7 +671,7 @@ def whirl_command(args):
     system = System(replace(job.rotor, unbalances=()))
     if not system.rotor.seals:
         raise ModelError("whirl: the rotor has no seal; the whirl cycles start at a Hopf point of a seal's cross-coupling")
-    node = args.node if args.node is not None else system.rotor.seals[0].node
+    node = node_option(system.rotor, args.node, system.rotor.seals[0].node)
     top = args.max_rpm / RPM
     rc = rh.autonomous_hb(system, args.harmonics, args.bearings)
     eq = equilibria.equilibria(rc.auto, np.linspace(500 / RPM, top, 40), equilibria.linear_guess(system))

@@ -5,6 +5,11 @@ class ModelError(ValueError):
     """A rotor model that cannot be built as given (file, table, key, value, what is allowed)."""
 
 
+class OptionError(ValueError):
+    """Command-line options that cannot run as given, together or on this model (names each option, its value
+    and what is allowed)."""
+
+
 class PlausibilityWarning(UserWarning):
     """A model value that is allowed but physically implausible (often a unit slip: mm for m, GPa for Pa)."""
 
