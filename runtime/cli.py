@@ -7,6 +7,7 @@ user but with ``rotorgen --debug``.
 """
 
 import argparse
+import re
 import sys
 import traceback
 import warnings
@@ -22,6 +23,17 @@ EXIT_STATUSES = {
     130: "interrupted (Ctrl-C)",
 }
 FAILED, INPUT, INTERNAL, INTERRUPTED = 1, 2, 3, 130
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse's parser, taking ``-1e-4``, ``-inf`` and ``-.5`` for values: argparse itself knows only ``-1`` and
+    ``-1.5`` as negative numbers and says "expected one argument" for ``--step -1e-4`` instead of refusing the value."""
+
+    _NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)(e[-+]?\d+)?$|^-(inf|infinity|nan)$", re.IGNORECASE)
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = self._NEGATIVE_NUMBER
 
 
 def _loaded(module, name):
@@ -105,7 +117,7 @@ def _verify(args):
 
 
 def build_parser():
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="rotorgen",
         description="Rotor-bearing dynamics from energy expressions: derive element matrices, verify hand-derived ones.",
         epilog="exit status:\n" + "\n".join(f"  {code:<4d} {what}" for code, what in EXIT_STATUSES.items())

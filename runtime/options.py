@@ -66,9 +66,17 @@ def listed(item, what):
         parts = [p.strip() for p in text.split(",")]
         if not all(parts):
             raise _refuse(text, f"{what}, comma-separated")
-        return tuple(item(p) for p in parts)
+        return tuple(_part(item, p, text) for p in parts)
 
     return check
+
+
+def _part(check, part, text):
+    """``check(part)``, its refusal naming the whole option value ``text`` as well."""
+    try:
+        return check(part)
+    except argparse.ArgumentTypeError as exc:
+        raise argparse.ArgumentTypeError(f"{exc} (in {text!r})") from None
 
 
 positive_int = whole(1)
@@ -93,7 +101,7 @@ def speeds_rpm(text):
         parts = text.split(":")
         if len(parts) != 3:
             raise _refuse(text, "LOW:HIGH:N or a comma-separated list of speeds (rpm)")
-        low, high, n = positive_speed_rpm(parts[0]), positive_speed_rpm(parts[1]), points(parts[2])
+        low, high, n = (_part(check, p, text) for check, p in zip((positive_speed_rpm, positive_speed_rpm, points), parts))
         if low > high or (n > 1 and low == high):
             raise _refuse(text, "LOW < HIGH in LOW:HIGH:N (or LOW = HIGH with N = 1)")
         return np.linspace(low, high, n)
