@@ -16,9 +16,9 @@ from importlib import metadata
 #: Exit statuses of every command, as the epilog of ``rotorgen --help`` lists them.
 EXIT_STATUSES = {
     0: "done",
-    1: "a numerical failure (a solver that did not converge, a run that stopped early, with time and reason), "
-       "or for verify: the matrices differ, for derive --check: a file is stale",
-    2: "bad input: an option, a model file, a matrix file or a folder (named in the message)",
+    1: "a numerical failure, named with time or speed and reason (a solver that did not converge, a run or a point\n"
+       "       that stopped early, a branch not completed); verify: the matrices differ; derive --check: a stale file",
+    2: "bad input: an option, a model file, a matrix file or a folder, named in the message with what is allowed",
     3: "internal error: a bug of rotorgen (please report it with the command and the --debug output)",
     130: "interrupted (Ctrl-C)",
 }
