@@ -483,9 +483,10 @@ class _PointProgress:
 
 def bifurcation_command(args):
     """``rotorgen bifurcation``: the speed sweep of the model, results file, plot and summary."""
-    from .commands import Job, node_option
+    from .commands import Job, history_fits, node_option
 
     job = Job(args)
+    history_fits(job.rotor, args.t_end, args.step)
     node = node_option(job.rotor, args.node, job.rotor.discs[-1].node if job.rotor.discs else 0)
     if args.sampling == "ball_pass":
         sampling_period(job.rotor, 1.0, args.sampling)  # a rotor without ball bearings fails here, not at every point

@@ -339,10 +339,26 @@ class _Progress:
               file=sys.stderr, flush=True)
 
 
+def history_fits(rotor, t_end, step):
+    """OptionError where a transient's history (q, q̇ and q̈ after every step, 8-byte numbers) would need more than
+    this machine's memory, with both figures: refused before the run instead of failing to allocate at its start."""
+    steps = round(t_end / step)
+    need = (steps + 1) * 3 * rotor.n_dofs * 8
+    try:
+        memory = os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (AttributeError, ValueError, OSError):  # not a POSIX system: left to the allocation
+        return
+    if need > memory:
+        raise OptionError(f"--t-end {t_end:g} s at --step {step:g} s: the history of {steps:,} steps of {rotor.n_dofs} "
+                          f"coordinates needs {need / 1e9:.3g} GB, more than this machine's {memory / 1e9:.3g} GB of "
+                          "memory; allowed: a shorter --t-end or a longer --step")
+
+
 def _transient(job, args):
     from . import integrate
     from .transient_post import spectrum
 
+    history_fits(job.rotor, args.t_end, args.step)
     system = job.system
     speed = args.speed_rpm / RPM
     ramp = args.ramp_to_rpm
@@ -447,6 +463,7 @@ def sweep_command(args):
     from .results_io import model_text
 
     job = Job(args)
+    history_fits(job.rotor, args.t_end, args.step)
     speeds = args.speeds_rpm
     if args.monte_carlo:
         tasks = sweep.monte_carlo_tasks(speeds, args.monte_carlo, args.seed, args.unbalance_spread / 100, args.clearance_spread / 100)

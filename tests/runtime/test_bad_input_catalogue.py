@@ -235,6 +235,8 @@ def option_cases():
         yield command, ["--step", "1", "--t-end", "0.01"], ("--step", "--t-end")
         for value in ("0", "-1", "nan", "inf"):
             yield command, ["--t-end", value], ("--t-end", value)
+        # 1e12 steps of q, q̇, q̈ of the turbocharger's 20 coordinates: 480 TB, more than any machine's memory
+        yield command, ["--t-end", "1e6", "--step", "1e-6"], ("--t-end", "--step", "memory")
     for value in ("0", "-1", "2.5"):
         yield "transient", ["--output-every", value], ("--output-every", value)
     yield "transient", ["--output-every", "1000", "--t-end", "0.01"], ("--output-every", "1000")
