@@ -98,8 +98,10 @@ def add_transient(p):
 
 
 def check_transient(args):
-    """transient: a step within the run, --output-every within its steps, a ramp from a speed > 0."""
+    """transient: a step within the run and a whole number of them, --output-every within its steps, a ramp from a
+    speed > 0."""
     options.step_within(args)
+    options.whole_steps(args)
     steps = round(args.t_end / args.step)
     if args.output_every > steps:
         raise OptionError(f"--output-every {args.output_every}: the run has {steps} steps (--t-end {args.t_end:g} s, "
@@ -130,8 +132,9 @@ def add_sweep(p):
 
 
 def check_sweep(args):
-    """sweep: a step within each run, at most MAX_POINTS points in all."""
+    """sweep: a step within each run and a whole number of them, at most MAX_POINTS points in all."""
     options.step_within(args)
+    options.whole_steps(args)
     total = len(args.speeds_rpm) * max(1, args.monte_carlo)
     if total > options.MAX_POINTS:
         raise OptionError(f"--speeds-rpm and --monte-carlo {args.monte_carlo}: {total:,} points; allowed at most "

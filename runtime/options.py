@@ -130,3 +130,13 @@ def step_within(args, step="step", length="t_end"):
     if h > t:
         raise OptionError(f"{flag(step)} {h:g} s is longer than {flag(length)} {t:g} s; allowed: a step no "
                           "longer than the run")
+
+
+def whole_steps(args, step="step", length="t_end"):
+    """OptionError unless the run ``length`` (s) is a whole number of steps ``step`` (s), to round-off: the
+    integrator takes round(length / step) steps, so another length would end the run early or late, unsaid."""
+    h, t = getattr(args, step), getattr(args, length)
+    steps = round(t / h)
+    if abs(t / h - steps) > 1e-6 * max(1, steps):
+        raise OptionError(f"{flag(length)} {t:g} s is {t / h:.6g} steps of {flag(step)} {h:g} s; allowed: a whole "
+                          f"number of steps (the run would end at {steps * h:g} s)")

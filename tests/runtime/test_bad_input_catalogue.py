@@ -239,6 +239,8 @@ def option_cases():
         yield command, ["--t-end", "1e6", "--step", "1e-6"], ("--t-end", "--step", "memory")
     for value in ("0", "-1", "2.5"):
         yield "transient", ["--output-every", value], ("--output-every", value)
+    for command in ("transient", "sweep"):  # 0.25 s is 2.5 steps of 0.1 s
+        yield command, ["--t-end", "0.25", "--step", "0.1"], ("--t-end", "--step", "0.25")
     yield "transient", ["--output-every", "1000", "--t-end", "0.01"], ("--output-every", "1000")
     for value in ("0.5", "-1", "nan"):
         yield "transient", ["--alpha", value], ("--alpha", value)
