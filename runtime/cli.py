@@ -1,23 +1,113 @@
 """The ``rotorgen`` command.
 
 Subcommands load their stage lazily, so that ``rotorgen --help`` is quick and the runtime
-never imports SymPy unless a derivation is asked for.
+never imports SymPy unless a derivation is asked for.  :func:`main` is the one place where an
+error becomes an exit status and a message (:data:`EXIT_STATUSES`): no traceback reaches the
+user but with ``rotorgen --debug``.
 """
 
 import argparse
+import re
 import sys
+import traceback
+import warnings
 from importlib import metadata
+
+#: Exit statuses of every command, as the epilog of ``rotorgen --help`` lists them.
+EXIT_STATUSES = {
+    0: "done",
+    1: "a numerical failure, named with time or speed and reason (a solver that did not converge, a run or a point\n"
+       "       that stopped early, a branch not completed); verify: the matrices differ; derive --check: a stale file",
+    2: "bad input: an option, a model file, a matrix file or a folder, named in the message with what is allowed",
+    3: "internal error: a bug of rotorgen (please report it with the command and the --debug output)",
+    130: "interrupted (Ctrl-C)",
+}
+FAILED, INPUT, INTERNAL, INTERRUPTED = 1, 2, 3, 130
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse's parser, taking ``-1e-4``, ``-inf`` and ``-.5`` for values: argparse itself knows only ``-1`` and
+    ``-1.5`` as negative numbers and says "expected one argument" for ``--step -1e-4`` instead of refusing the value."""
+
+    _NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)(e[-+]?\d+)?$|^-(inf|infinity|nan)$", re.IGNORECASE)
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = self._NEGATIVE_NUMBER
+
+
+def _loaded(module, name):
+    """The class ``name`` of ``module`` if that module is loaded, else None: an error of a module that was
+    never imported cannot have been raised, and looking it up does not import SymPy for the runtime's commands."""
+    return getattr(sys.modules.get(module), name, None)
+
+
+def _status(exc):
+    """(exit status, what it is) of an exception that ended a command."""
+    from rotorgen.runtime import errors
+
+    numerical = (errors.ConvergenceError, errors.EquilibriumError, errors.ContinuationError, errors.EvaluationFailure,
+                 errors.IntegrationError)
+    derive = [_loaded(f"rotorgen.derive.{m}", n) for m, n in
+              (("errors", "DerivationError"), ("textmatrix", "MatrixFileError"), ("verify", "VerifyInputError"))]
+    bad_input = (errors.ModelError, errors.OptionError, errors.PlotError, errors.ShootingError, errors.SweepError,
+                 *filter(None, derive))
+    if isinstance(exc, numerical):
+        return FAILED, "failed"
+    if isinstance(exc, bad_input):
+        return INPUT, "error"
+    if isinstance(exc, KeyboardInterrupt):
+        return INTERRUPTED, "interrupted"
+    if isinstance(exc, MemoryError):
+        return FAILED, "failed: out of memory"
+    if isinstance(exc, OSError):  # a file or folder that cannot be read or written: named, without "[Errno n]"
+        return INPUT, "error"
+    return INTERNAL, "internal error"
+
+
+def _message(exc, status):
+    if isinstance(exc, KeyboardInterrupt):
+        return ""
+    if isinstance(exc, OSError):
+        return f": {exc.filename}: {exc.strerror or exc}" if exc.filename is not None else f": {exc.strerror or exc}"
+    if status == INTERNAL:
+        first = (str(exc).strip().splitlines() or [""])[0]
+        return (f": {type(exc).__name__}: {first}. This is a bug: please report it with the command and the "
+                "--debug output.")
+    return f": {exc}"
+
+
+def _run(args):
+    """The command of ``args`` after its options' cross-check; every error as its exit status and one message,
+    every warning as one line (without the source line that Python shows, but with ``--debug``)."""
+    try:
+        with warnings.catch_warnings():
+            if not args.debug:
+                warnings.showwarning = lambda message, *_, **__: print(f"rotorgen {args.command}: warning: {message}",
+                                                                       file=sys.stderr)
+            check = getattr(args, "check_options", None)
+            if check is not None:
+                check(args)
+            return args.func(args)
+    except (Exception, KeyboardInterrupt) as exc:
+        status, what = _status(exc)
+        if args.debug:
+            traceback.print_exception(exc, file=sys.stderr)
+        print(f"rotorgen {args.command}: {what}{_message(exc, status)}", file=sys.stderr)
+        return status
 
 
 def _derive(args):
     from rotorgen.derive.command import run
-    from rotorgen.derive.errors import DerivationError
 
-    try:
-        return run(energies=args.energies, out=args.out, check=args.check)
-    except DerivationError as exc:
-        print(f"rotorgen derive: error: {exc}", file=sys.stderr)
-        return 2
+    return run(energies=args.energies, out=args.out, check=args.check)
+
+
+def _check_derive(args):
+    from rotorgen.runtime.errors import OptionError
+
+    if args.energies and not args.out:
+        raise OptionError("--energies needs --out DIR (generated/ holds only the built-in models)")
 
 
 def _verify(args):
@@ -27,15 +117,20 @@ def _verify(args):
 
 
 def build_parser():
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="rotorgen",
         description="Rotor-bearing dynamics from energy expressions: derive element matrices, verify hand-derived ones.",
+        epilog="exit status:\n" + "\n".join(f"  {code:<4d} {what}" for code, what in EXIT_STATUSES.items())
+               + "\n\nEvery option is checked before any work; an error names the option, file or key, the value and "
+                 "what is allowed.\nrotorgen --debug COMMAND ... shows the traceback of an error as well.",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     try:
         version = metadata.version("rotorgen")
     except metadata.PackageNotFoundError:
         version = "unknown"
     parser.add_argument("--version", action="version", version=f"rotorgen {version}")
+    parser.add_argument("--debug", action="store_true", help="show the traceback of an error (for a bug report)")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
 
@@ -53,7 +148,7 @@ def build_parser():
                    help="a Python file defining models() -> list of EnergyModel (it is executed); each model is written into "
                         "--out as <name>.py and as <name>.element, the data file a model names (read, never run)")
     p.add_argument("--out", metavar="DIR", help="folder to write into (default: rotorgen's generated/ folder)")
-    p.set_defaults(func=_derive)
+    p.set_defaults(func=_derive, check_options=_check_derive)
 
     from rotorgen.derive import verify_cli
 
@@ -96,11 +191,9 @@ def _commands():
 
 
 def main(argv=None):
-    args = build_parser().parse_args(argv)
-    if args.command == "derive" and args.energies and not args.out:
-        print("rotorgen derive: error: --energies needs --out DIR (generated/ holds only the built-in models)", file=sys.stderr)
-        return 2
-    return args.func(args)
+    """Run ``rotorgen`` with the arguments ``argv`` (default: the command line); returns the exit status
+    (:data:`EXIT_STATUSES`; argparse exits with 2 itself for an option it refuses)."""
+    return _run(build_parser().parse_args(argv))
 
 
 if __name__ == "__main__":
