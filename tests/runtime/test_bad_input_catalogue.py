@@ -5,12 +5,10 @@ Each case runs ``rotorgen`` in this process (:func:`rotorgen.runtime.cli.main`; 
 ``SystemExit``) on files written to a fresh folder, and fails before any heavy computation: model files go to
 ``modal`` with two modes, and a command's options are refused before its analysis starts.  The expected names are
 the inputs themselves (the key or option the case changes, the file it writes), not text printed by the code.
-
-Cases in areas fixed on other branches of issue 12 that fail today are marked ``xfail(strict=True)``, so that they
-turn into failures once fixed there and the marker is removed at the merge.
 """
 
 import json
+import os
 from dataclasses import dataclass, field
 
 import pytest
@@ -83,10 +81,8 @@ beta = 1e-5
 0 = "left bearing"
 """
 
-MODEL_AREA = "issue 12: model-file validation (runtime/model_io.py), fixed on another branch"
-SECURITY_AREA = "issue 12: element files as data, fixed on another branch"
-VERIFY_AREA = "issue 12: verify's inputs (derive/), fixed on another branch"
-SWEEP_AREA = "issue 12: the sweep's results folder (runtime/sweep.py), fixed on another branch"
+
+FIFO = object()  # a file's content in Case.files: make a named pipe there instead (nothing ever writes to it)
 
 
 @dataclass
@@ -99,7 +95,6 @@ class Case:
     status: int
     names: tuple
     files: dict = field(default_factory=dict)
-    xfail: str = None
 
 
 def changed(old, new, text=BASE):
@@ -120,12 +115,12 @@ NO_BALL_BEARING = without('[[bearing]]\nnode = 4\ntype = "ball"')
 MODAL = ["modal", "{dir}/model.toml", "--modes", "2", "--no-plots", "--out", "{dir}/out"]
 
 
-def model_case(id, text, names, status=2, xfail=None):
-    return Case(f"model-{id}", MODAL, status, ("model.toml", *names), {"model.toml": text}, xfail)
+def model_case(id, text, names, status=2):
+    return Case(f"model-{id}", MODAL, status, ("model.toml", *names), {"model.toml": text})
 
 
 def key_cases():
-    """(id, old line, new line, names, xfail) of one changed key of BASE each."""
+    """(id, old line, new line, names) of one changed key of BASE each."""
     positive = ("nan", "inf", "-inf", "-1", "0", '"abc"', "true", "[1, 2]")  # for a value that must be > 0
     for key, line, bad in (("E", "E = 2.1e11", positive), ("rho", "rho = 7800", positive), ("length", "length = 0.3", positive),
                            ("outer_diameter", "outer_diameter = 0.02", positive), ("mass", "mass = 2.0", positive),
@@ -134,37 +129,36 @@ def key_cases():
                            ("kvv", "kvv = 1e7", ("nan", "inf", "-inf", '"1e7"', "false")),
                            ("pressure_drop", "pressure_drop = 1e5", ("nan", "inf", '"high"'))):
         for value in bad:
-            xfail = MODEL_AREA if value == "inf" or (key, value) == ("kvv", "-inf") else None  # refused as nan is
-            yield f"{key}={value}", line, f"{key} = {value}", (key,), xfail
-    for key, line, value, xfail in (
-        ("kappa", 'kappa = "hutchinson"', "inf", MODEL_AREA), ("kappa", 'kappa = "hutchinson"', "-1", None),
-        ("kappa", 'kappa = "hutchinson"', '"timoshenko"', None),
-        ("me", "me = 1e-4", "inf", MODEL_AREA), ("me", "me = 1e-4", "nan", None),
-        ("phase_deg", "phase_deg = 0", "inf", MODEL_AREA), ("phase_deg", "phase_deg = 0", '"north"', None),
-        ("g", "g = 9.81", "inf", MODEL_AREA), ("g", "g = 9.81", "nan", None), ("direction", 'direction = "-v"', '"up"', None),
-        ("nu", "nu = 0.3", "-1", None), ("nu", "nu = 0.3", "0.5", None), ("nu", "nu = 0.3", "nan", None),
-        ("inner_diameter", "inner_diameter = 0.0", "0.03", None), ("inner_diameter", "inner_diameter = 0.0", "-0.01", None),
-        ("elements", "elements = 4", "0", None), ("elements", "elements = 4", "-2", None),
-        ("elements", "elements = 4", "1.5", None), ("elements", "elements = 4", '"4"', None),
-        ("node", "node = 2\nmass = 2.0", "9\nmass = 2.0", None), ("node", "node = 2\nmass = 2.0", "-1\nmass = 2.0", None),
-        ("node", "node = 2\nmass = 2.0", "1.5\nmass = 2.0", None),
-        ("J_p", "J_p = 0.02", "inf", MODEL_AREA), ("J_d", "J_d = 0.01", "-0.01", None),
-        ("type", 'type = "linear"', '"magnetic"', None),
-        ("cvv", "cvv = 100", "-inf", None), ("n_balls", "n_balls = 8", "0", None), ("n_balls", "n_balls = 8", "2.5", None),
-        ("clearance", "clearance = 1e-5", "-1e-5", None), ("linear_stiffness", "linear_stiffness = 1e8", "nan", None),
-        ("outer_race_radius", "outer_race_radius = 0.015", "0.005", MODEL_AREA),
-        ("clearance", "clearance = 2e-4", "0", None), ("clearance", "clearance = 2e-4", "inf", None),
-        ("alpha", "alpha = 1.0", "-1", None), ("beta", "beta = 1e-5", "nan", None),
-        ("E", "E = 2.1e11", "1e300", MODEL_AREA), ("length", "length = 0.3", "1e300", MODEL_AREA),
-        ("me", "me = 1e-4", "1e300", MODEL_AREA),
-        ("outer_diameter", "outer_diameter = 0.02", "1e-300", MODEL_AREA),
+            yield f"{key}={value}", line, f"{key} = {value}", (key,)
+    for key, line, value in (
+        ("kappa", 'kappa = "hutchinson"', "inf"), ("kappa", 'kappa = "hutchinson"', "-1"),
+        ("kappa", 'kappa = "hutchinson"', '"timoshenko"'),
+        ("me", "me = 1e-4", "inf"), ("me", "me = 1e-4", "nan"),
+        ("phase_deg", "phase_deg = 0", "inf"), ("phase_deg", "phase_deg = 0", '"north"'),
+        ("g", "g = 9.81", "inf"), ("g", "g = 9.81", "nan"), ("direction", 'direction = "-v"', '"up"'),
+        ("nu", "nu = 0.3", "-1"), ("nu", "nu = 0.3", "0.5"), ("nu", "nu = 0.3", "nan"),
+        ("inner_diameter", "inner_diameter = 0.0", "0.03"), ("inner_diameter", "inner_diameter = 0.0", "-0.01"),
+        ("elements", "elements = 4", "0"), ("elements", "elements = 4", "-2"),
+        ("elements", "elements = 4", "1.5"), ("elements", "elements = 4", '"4"'),
+        ("node", "node = 2\nmass = 2.0", "9\nmass = 2.0"), ("node", "node = 2\nmass = 2.0", "-1\nmass = 2.0"),
+        ("node", "node = 2\nmass = 2.0", "1.5\nmass = 2.0"),
+        ("J_p", "J_p = 0.02", "inf"), ("J_d", "J_d = 0.01", "-0.01"),
+        ("type", 'type = "linear"', '"magnetic"'),
+        ("cvv", "cvv = 100", "-inf"), ("n_balls", "n_balls = 8", "0"), ("n_balls", "n_balls = 8", "2.5"),
+        ("clearance", "clearance = 1e-5", "-1e-5"), ("linear_stiffness", "linear_stiffness = 1e8", "nan"),
+        ("outer_race_radius", "outer_race_radius = 0.015", "0.005"),
+        ("clearance", "clearance = 2e-4", "0"), ("clearance", "clearance = 2e-4", "inf"),
+        ("alpha", "alpha = 1.0", "-1"), ("beta", "beta = 1e-5", "nan"),
+        ("E", "E = 2.1e11", "1e300"), ("length", "length = 0.3", "1e300"),
+        ("me", "me = 1e-4", "1e300"),
+        ("outer_diameter", "outer_diameter = 0.02", "1e-300"),
     ):
-        yield f"{key}={value.splitlines()[0]}", line, f"{key} = {value}", (key,), xfail
+        yield f"{key}={value.splitlines()[0]}", line, f"{key} = {value}", (key,)
 
 
 def model_cases():
-    for id, old, new, names, xfail in key_cases():
-        yield model_case(id, changed(old, new), names, xfail=xfail)
+    for id, old, new, names in key_cases():
+        yield model_case(id, changed(old, new), names)
     yield model_case("unknown-key", changed("rho = 7800", "rho = 7800\nrhoo = 7800"), ("rhoo",))
     yield model_case("unknown-table", BASE + "\n[bearings]\nnode = 0\n", ("bearings",))
     yield model_case("missing-rho", changed("rho = 7800", ""), ("rho",))
@@ -187,19 +181,20 @@ def model_cases():
     yield model_case("toml-duplicate-key", changed("rho = 7800", "rho = 7800\nrho = 7900"), ("line",))
     yield model_case("empty-file", "", ("shaft",))
     yield model_case("two-bearings-one-node", BASE + '\n[[bearing]]\nnode = 0\ntype = "linear"\nkvv = 1e6\nkww = 1e6\n',
-                     ("bearing", "node 0"), xfail=MODEL_AREA)
-    yield model_case("deep-nesting", BASE + "deep = " + "[" * 10000 + "]" * 10000 + "\n", (), xfail=MODEL_AREA)
-    yield Case("model-utf16", MODAL, 2, ("model.toml", "UTF-8"), {"model.toml": BASE.encode("utf-16")}, MODEL_AREA)
-    yield Case("model-binary", MODAL, 2, ("model.toml", "UTF-8"), {"model.toml": bytes(range(256)) * 4}, MODEL_AREA)
+                     ("bearing", "node 0"))
+    yield model_case("deep-nesting", BASE + "deep = " + "[" * 10000 + "]" * 10000 + "\n", ())
+    yield Case("model-utf16", MODAL, 2, ("model.toml", "UTF-8"), {"model.toml": BASE.encode("utf-16")})
+    yield Case("model-binary", MODAL, 2, ("model.toml", "UTF-8"), {"model.toml": bytes(range(256)) * 4})
     yield Case("model-missing", MODAL, 2, ("model.toml",))
+    yield Case("model-is-a-fifo", MODAL, 2, ("model.toml", "FIFO"), {"model.toml": FIFO})  # refused, never opened
     yield Case("model-is-a-folder", ["modal", "{dir}", "--no-plots", "--out", "{dir}/out"], 2, ("{dir}",))
     yield Case("model-is-a-results-file", ["modal", "{dir}/modal_0rpm.nc", "--no-plots", "--out", "{dir}/out"], 2,
-               ("modal_0rpm.nc",), {"modal_0rpm.nc": b"CDF\x01\x00\x00\x00\x00" + bytes(range(128, 256))}, MODEL_AREA)
+               ("modal_0rpm.nc",), {"modal_0rpm.nc": b"CDF\x01\x00\x00\x00\x00" + bytes(range(128, 256))})
     yield Case("model-is-a-summary", ["modal", "{dir}/summary.json", "--no-plots", "--out", "{dir}/out"], 2,
                ("summary.json",), {"summary.json": json.dumps({"model": "x", "files": []})})
     yield Case("element-python-file", MODAL, 2, ("model.toml", "element"),
                {"model.toml": changed("elements = 4", 'elements = 4\nelement = "evil.py"'),
-                "evil.py": "raise SystemExit('the model file ran code')\n"}, SECURITY_AREA)
+                "evil.py": "raise SystemExit('the model file ran code')\n"})
     yield Case("element-missing-file", MODAL, 2, ("model.toml", "element", "nowhere.py"),
                {"model.toml": changed("elements = 4", 'elements = 4\nelement = "nowhere.py"')})
 
@@ -316,11 +311,11 @@ VALUES = "L=0.1,rho=7800,D_o=0.05,E=2.1e11,G_shear=8.1e10,nu=0.3"
 
 
 def verify_cases():
-    def text(id, body, names, xfail=None, extra=()):
-        return Case(f"verify-text-{id}", ["verify", "{dir}/m.txt", *extra], 2, ("m.txt", *names), {"m.txt": body}, xfail)
+    def text(id, body, names, extra=()):
+        return Case(f"verify-text-{id}", ["verify", "{dir}/m.txt", *extra], 2, ("m.txt", *names), {"m.txt": body})
 
-    def numeric(id, name, body, names, xfail=None, extra=("--matrix", "M", "--values", VALUES)):
-        return Case(f"verify-{id}", ["verify", f"{{dir}}/{name}", *extra], 2, (name, *names), {name: body}, xfail)
+    def numeric(id, name, body, names, extra=("--matrix", "M", "--values", VALUES)):
+        return Case(f"verify-{id}", ["verify", f"{{dir}}/{name}", *extra], 2, (name, *names), {name: body})
 
     yield text("syntax", "M[1,1] = (rho*A\n", ("line 1",))
     yield text("unknown-symbol", "M[1,1] = rho*A*Q\n", ("Q",))
@@ -328,39 +323,42 @@ def verify_cases():
     yield text("python-code", "M[1,1] = __import__('os')\n", ("line 1",))
     yield text("symmetric-disagrees", "M[1,2] = rho\nM[2,1] = A\nsymmetric M\n", ("symmetric",))
     yield text("bad-keyword", "sizes M 8\n", ("sizes",))
-    yield text("10000-digit-literal", "M[1,1] = " + "9" * 10000 + "\n", ("line 1",), xfail=VERIFY_AREA)
-    yield text("10000-parentheses", "M[1,1] = " + "(" * 10000 + "1" + ")" * 10000 + "\n", ("line 1",), xfail=VERIFY_AREA)
-    yield text("utf16", "M[1,1] = rho\n".encode("utf-16"), (), xfail=VERIFY_AREA)
+    yield text("10000-digit-literal", "M[1,1] = " + "9" * 10000 + "\n", ("line 1",))
+    yield text("10000-parentheses", "M[1,1] = " + "(" * 10000 + "1" + ")" * 10000 + "\n", ("line 1",))
+    yield text("power-tower", "M[1,1] = 9**9**9**9\n", ("line 1",))
+    yield text("caret-tower", "M[1,1] = 10^10^10\n", ("line 1",))
+    yield text("huge-exponent-literal", "M[1,1] = 1e999999999\n", ("line 1",))
+    yield text("utf16", "M[1,1] = rho\n".encode("utf-16"), ())
     yield Case("verify-missing-file", ["verify", "{dir}/absent.txt"], 2, ("absent.txt",))
     yield Case("verify-unknown-format", ["verify", "{dir}/m.dat"], 2, ("m.dat",), {"m.dat": "1 2\n"})
     yield numeric("mtx-bad-header", "m.mtx", "%%MatrixMarket matrix nonsense\n1 1 1\n1 1 1.0\n", ())
     yield numeric("mtx-complex", "m.mtx", "%%MatrixMarket matrix coordinate complex general\n8 8 1\n1 1 1.0 2.0\n",
-                  (), VERIFY_AREA)
+                  ())
     yield numeric("mtx-huge-header", "m.mtx", "%%MatrixMarket matrix coordinate real general\n100000000 100000000 1\n1 1 1.0\n",
-                  (), VERIFY_AREA)
+                  ())
     yield numeric("mtx-without-matrix", "m.mtx", "%%MatrixMarket matrix coordinate real general\n8 8 1\n1 1 1.0\n",
                   ("--matrix",), extra=("--values", VALUES))
     yield Case("verify-mtx-wrong-size", ["verify", "{dir}/m.mtx", "--matrix", "M", "--values", VALUES], 2, ("M", "8"),
                {"m.mtx": "%%MatrixMarket matrix coordinate real general\n2 2 1\n1 1 1.0\n"})  # the shaft element is 8×8
-    yield numeric("csv-text", "m.csv", "1, 2\nx, 4\n", ("line 2",), VERIFY_AREA)
+    yield numeric("csv-text", "m.csv", "1, 2\nx, 4\n", ("line 2",))
     yield numeric("csv-ragged", "m.csv", "1, 2\n3\n", ("rows",))
-    yield numeric("csv-nan", "m.csv", "\n".join([", ".join(["nan"] * 8)] * 8) + "\n", (), VERIFY_AREA)
+    yield numeric("csv-nan", "m.csv", "\n".join([", ".join(["nan"] * 8)] * 8) + "\n", ())
     yield numeric("csv-empty", "m.csv", "# nothing\n", ())
     good = "\n".join([", ".join(["1"] * 8)] * 8) + "\n"
-    for values, names, xfail in (("L=0," + VALUES[6:], ("L",), VERIFY_AREA), (VALUES.replace("nu=0.3", "nu=-1"), ("nu",), VERIFY_AREA),
-                                 (VALUES.replace("E=2.1e11", "E=abc"), ("E",), None), ("L", ("L",), None),
-                                 (VALUES.replace("rho=7800", "rho=nan"), ("rho",), VERIFY_AREA)):
+    for values, names in (("L=0," + VALUES[6:], ("L",)), (VALUES.replace("nu=0.3", "nu=-1"), ("nu",)),
+                                 (VALUES.replace("E=2.1e11", "E=abc"), ("E",)), ("L", ("L",)),
+                                 (VALUES.replace("rho=7800", "rho=nan"), ("rho",))):
         yield Case(f"verify-values-{'-'.join(names)}-{values[:5]}", ["verify", "{dir}/m.csv", "--matrix", "M", "--values", values],
-                   2, ("--values", *names), {"m.csv": good}, xfail)
+                   2, ("--values", *names), {"m.csv": good})
     for rtol in ("-1", "nan", "0", "inf"):
         yield Case(f"verify-rtol-{rtol}", ["verify", "{dir}/m.csv", "--matrix", "M", "--values", VALUES, "--rtol", rtol], 2,
-                   ("--rtol",), {"m.csv": good}, VERIFY_AREA)
+                   ("--rtol",), {"m.csv": good})
     yield Case("verify-values-file-missing", ["verify", "{dir}/m.csv", "--matrix", "M", "--values-file", "{dir}/p.toml"], 2,
-               ("p.toml",), {"m.csv": good}, VERIFY_AREA)
+               ("p.toml",), {"m.csv": good})
     yield Case("verify-values-file-text", ["verify", "{dir}/m.csv", "--matrix", "M", "--values-file", "{dir}/p.toml"], 2,
                ("p.toml", "L"), {"m.csv": good, "p.toml": 'L = "long"\n'})
     yield Case("verify-values-file-syntax", ["verify", "{dir}/m.csv", "--matrix", "M", "--values-file", "{dir}/p.toml"], 2,
-               ("p.toml",), {"m.csv": good, "p.toml": "L = = 1\n"}, VERIFY_AREA)
+               ("p.toml",), {"m.csv": good, "p.toml": "L = = 1\n"})
 
 
 SWEEP = ["sweep", "--speeds-rpm", "3000", "--t-end", "0.01", "--workers", "1", "--no-plots", "--out", "{dir}/out"]
@@ -375,21 +373,23 @@ def sweep_cases():
     yield Case("sweep-another-sweep", SWEEP, 2, ("out/sweep",),
                {"out/sweep/sweep.json": json.dumps({"format": "rotorgen-sweep 1", "runner": {"runner": "campbell"}, "n_tasks": 1})})
     for id, text in (("torn", '{"format": "rotorgen-sw'), ("empty", ""), ("null", "null"), ("list", "[1, 2]")):
-        yield Case(f"sweep-header-{id}", SWEEP, 2, ("sweep.json",), {"out/sweep/sweep.json": text}, SWEEP_AREA)
+        yield Case(f"sweep-header-{id}", SWEEP, 2, ("sweep.json",), {"out/sweep/sweep.json": text})
 
 
 CASES = [*model_cases(), *command_cases(), *verify_cases(), *sweep_cases()]
 
 
 def params(cases):
-    return [pytest.param(c, id=c.id, marks=[pytest.mark.xfail(strict=True, reason=c.xfail)] if c.xfail else []) for c in cases]
+    return [pytest.param(c, id=c.id) for c in cases]
 
 
 def run_case(case, folder, capsys):
     for name, content in case.files.items():
         path = folder / name
         path.parent.mkdir(parents=True, exist_ok=True)
-        if isinstance(content, bytes):
+        if content is FIFO:
+            os.mkfifo(path)
+        elif isinstance(content, bytes):
             path.write_bytes(content)
         else:
             path.write_text(content, encoding="utf-8")
