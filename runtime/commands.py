@@ -465,7 +465,7 @@ class _SweepProgress:
 def sweep_command(args):
     """Transients over speeds (and Monte Carlo draws), on local processes or a Dask cluster, resumable in --out."""
     from . import sweep
-    from .results_io import model_text
+    from .model_io import to_toml
 
     job = Job(args)
     history_fits(job.rotor, args.t_end, args.step)
@@ -476,8 +476,10 @@ def sweep_command(args):
     else:
         tasks = sweep.speed_tasks(speeds)
     nodes = tuple(sorted(d.node for d in job.rotor.discs)) or (0,)
-    runner = sweep.TransientPoint(model_text(job.rotor), args.t_end, args.step, args.scheme,
-                                  args.alpha if args.scheme == "hht" else 0.0, args.start, nodes=nodes)
+    # to_toml: the element paths absolute (the workers' folder is not the model file's), the opt-in passed on
+    runner = sweep.TransientPoint(to_toml(job.rotor), args.t_end, args.step, args.scheme,
+                                  args.alpha if args.scheme == "hht" else 0.0, args.start, nodes=nodes,
+                                  allow_python_elements=args.allow_python_elements)
     result = sweep.sweep(tasks, runner, job.out / "sweep", scheduler=args.scheduler, workers=args.workers,
                          progress=_SweepProgress(), retry_failed=args.retry_failed)
     job.summary["files"].append(str(result.path / "index.jsonl"))

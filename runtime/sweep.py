@@ -585,7 +585,9 @@ class TransientPoint:
     :func:`rotorgen.runtime.integrate.run`; ``start`` "equilibrium" (static, under gravity) or "rest";
     ``compile`` True, False or "auto" (C for runs of more than
     :data:`rotorgen.runtime.bifurcation_diagram.COMPILE_MIN_STEPS` steps); ``nodes`` the reported nodes
-    (default: the discs'); ``skip`` the fraction of the run left out of the peak-to-peak.
+    (default: the discs'); ``skip`` the fraction of the run left out of the peak-to-peak;
+    ``allow_python_elements`` as :func:`rotorgen.runtime.model_io.loads` (element paths in ``model_toml`` are
+    read from the current folder: give them absolute, as :func:`rotorgen.runtime.model_io.to_toml` writes them).
 
     Returns per point: ``status`` and ``message`` of the transient, ``steps``, ``worst_residual_N``,
     ``nodes``, ``peak_to_peak_v_m`` and ``peak_to_peak_w_m`` (lists, one per node), ``transient_wall_time_s``;
@@ -603,6 +605,7 @@ class TransientPoint:
     compile: object = "auto"
     nodes: tuple = ()
     skip: float = 0.5
+    allow_python_elements: bool = False
 
     def describe(self):
         config = {k: getattr(self, k) for k in ("t_end", "h", "scheme", "alpha", "start", "compile", "nodes", "skip")}
@@ -614,7 +617,8 @@ class TransientPoint:
         from .model_io import loads
         from .reports import transient_summary
 
-        base = cache.get(("rotor", hashlib.sha256(self.model_toml.encode()).hexdigest()), lambda: loads(self.model_toml))
+        base = cache.get(("rotor", hashlib.sha256(self.model_toml.encode()).hexdigest()),
+                         lambda: loads(self.model_toml, allow_python_elements=self.allow_python_elements))
         me, clearance = params.get("me_scale", 1.0), params.get("clearance_scale", 1.0)
         rotor = base if me == 1.0 and clearance == 1.0 else perturbed(base, me, clearance)
         system = cache.system(rotor)
@@ -657,7 +661,7 @@ class TransientPoint:
 # is the loader's "[[bearing]] #1".
 
 
-def _canonical_document(model_toml):
+def _canonical_document(model_toml, allow_python_elements=False):
     from .model_io import loads
 
     try:
@@ -666,7 +670,7 @@ def _canonical_document(model_toml):
         import tomli as tomllib
     from .model_io import to_toml
 
-    return tomllib.loads(to_toml(loads(model_toml)))
+    return tomllib.loads(to_toml(loads(model_toml, allow_python_elements=allow_python_elements)))
 
 
 def _locate_path(doc, path):
@@ -712,23 +716,24 @@ def _kind(value):
     return type(value).__name__
 
 
-def check_paths(model_toml, paths):
+def check_paths(model_toml, paths, allow_python_elements=False):
     """Raise SweepError for the first of ``paths`` that names no value of the model (see ``apply_changes``)."""
-    doc = _canonical_document(model_toml)
+    doc = _canonical_document(model_toml, allow_python_elements)
     for path in paths:
         _locate_path(doc, path)
 
 
-def apply_changes(model_toml, changes):
+def apply_changes(model_toml, changes, allow_python_elements=False):
     """The Rotor of ``model_toml`` with each value named by a parameter path set: ``{"bearing.0.kvv": 2e7}``.
 
     Paths are over the model's canonical TOML document (see the comment above :func:`check_paths`); a path
     that names no value, or a value of another kind, raises :class:`SweepError` naming the path and what is
     allowed; a value the model loader refuses raises its :class:`rotorgen.runtime.errors.ModelError`.
+    ``allow_python_elements``: as :func:`rotorgen.runtime.model_io.loads` (a Python element module is run only then).
     """
     from .model_io import Reader
 
-    doc = _canonical_document(model_toml)
+    doc = _canonical_document(model_toml, allow_python_elements)
     for path, value in changes.items():
         container, key = _locate_path(doc, path)
         old = container[key]
@@ -737,7 +742,7 @@ def apply_changes(model_toml, changes):
                              f"allowed: {_kind(old)}")
         container[key] = float(value) if isinstance(old, float) and _kind(value) == "a number" else value
     where = "the sweep's model with " + ", ".join(f"{p} = {v!r}" for p, v in changes.items()) if changes else "the sweep's model"
-    return replace(Reader(where, Path.cwd()).rotor(doc), source="")
+    return replace(Reader(where, Path.cwd(), allow_python_elements).rotor(doc), source="")
 
 
 def grid_tasks(axes):
@@ -755,11 +760,11 @@ def grid_tasks(axes):
     return [dict(zip(names, combo)) for combo in itertools.product(*(list(axes[n]) for n in names))]
 
 
-def _model_cached(cache, model_toml, changes):
+def _model_cached(cache, model_toml, changes, allow_python_elements=False):
     """The changed Rotor, built once per worker for the same model and changes."""
     digest = hashlib.sha256(model_toml.encode()).hexdigest()
     key = ("changed-rotor", digest, json.dumps(changes, sort_keys=True))
-    return cache.get(key, lambda: apply_changes(model_toml, changes))
+    return cache.get(key, lambda: apply_changes(model_toml, changes, allow_python_elements))
 
 
 def _merged(fixed, params, reserved=()):
@@ -794,6 +799,7 @@ class CampbellPoint:
     n_modes: int = 8
     orders: tuple = (1.0,)
     changes: dict = field(default_factory=dict)
+    allow_python_elements: bool = False
 
     def describe(self):
         return {"runner": "campbell", "model_sha256": hashlib.sha256(self.model_toml.encode()).hexdigest(),
@@ -801,7 +807,7 @@ class CampbellPoint:
                 "orders": [float(o) for o in self.orders], "changes": dict(self.changes)}
 
     def check(self, tasks):
-        check_paths(self.model_toml, set(self.changes) | {p for t in tasks for p in t})
+        check_paths(self.model_toml, set(self.changes) | {p for t in tasks for p in t}, self.allow_python_elements)
         for t in tasks:
             _merged(self.changes, t)
 
@@ -809,7 +815,7 @@ class CampbellPoint:
         from .assembly import assemble
         from .campbell import campbell
 
-        rotor = _model_cached(cache, self.model_toml, _merged(self.changes, params))
+        rotor = _model_cached(cache, self.model_toml, _merged(self.changes, params), self.allow_python_elements)
         c = campbell(assemble(rotor), np.asarray(self.speeds_rpm, float) / RPM, self.n_modes, tuple(self.orders))
         return {
             "frequency_hz": c.frequency_hz, "damping_ratio": c.damping_ratio, "speeds_rpm": c.speeds * RPM,
@@ -854,6 +860,7 @@ class PoincarePoint:
     start: str = "equilibrium"
     compile: object = "auto"
     changes: dict = field(default_factory=dict)
+    allow_python_elements: bool = False
 
     SPEEDS = ("speed_rpm", "speed_rad_s")
 
@@ -872,13 +879,14 @@ class PoincarePoint:
             if sum(s in t for s in self.SPEEDS) != 1:
                 raise SweepError(f"tasks[{k}] = {t!r}: a Poincaré point needs one of 'speed_rpm' or 'speed_rad_s'")
             _merged(self.changes, t, self.SPEEDS)
-        check_paths(self.model_toml, set(self.changes) | {p for t in tasks for p in t if p not in self.SPEEDS})
+        check_paths(self.model_toml, set(self.changes) | {p for t in tasks for p in t if p not in self.SPEEDS},
+                    self.allow_python_elements)
 
     def __call__(self, params, cache):
         from . import integrate
         from .bifurcation_diagram import Options, run_point
 
-        rotor = _model_cached(cache, self.model_toml, _merged(self.changes, params, self.SPEEDS))
+        rotor = _model_cached(cache, self.model_toml, _merged(self.changes, params, self.SPEEDS), self.allow_python_elements)
         system = cache.system(rotor)
         speed = params["speed_rad_s"] if "speed_rad_s" in params else params["speed_rpm"] / RPM
         opts = Options(self.node, self.dof, float(self.t_end), float(self.h), float(self.skip), self.sampling,

@@ -463,3 +463,39 @@ def test_poincare_and_campbell_points_on_a_dask_cluster_equal_the_serial_run(cli
     grid = sw.grid_tasks({"bearing.1.kww": [2e7, 5e7]})
     campbell = sw.CampbellPoint(to_toml(TINY), CAMPBELL_RPM, 4, changes={"damping.beta": 1e-5})
     same_points(sw.sweep(grid, campbell, tmp_path / "c1", workers=1), sw.sweep(grid, campbell, tmp_path / "c2", scheduler=client))
+
+
+def test_cli_sweep_finds_a_relative_element_file_and_passes_the_python_opt_in(tmp_path, monkeypatch, capsys,
+                                                                               example_element_files):
+    """A model naming its element relative to the TOML file is swept from another folder (the workers read the
+    model with the path made absolute), and a Python element runs in the points only with --allow-python-elements.
+    Expected: the points equal those of the same sweep run from the model's own folder, where the relative path
+    resolves either way; the Rayleigh element (no shear) differs from the built-in Timoshenko one."""
+    import shutil
+
+    folder = tmp_path / "model"
+    shutil.copytree(example_element_files("rayleigh"), folder / "el")
+    text = to_toml(TINY)
+    assert text.count('element = "timoshenko_shaft"') >= 1
+    (folder / "tiny.toml").write_text(text.replace('element = "timoshenko_shaft"', 'element = "el/rayleigh_shaft.element"'))
+    (folder / "tiny_py.toml").write_text(text.replace('element = "timoshenko_shaft"', 'element = "el/rayleigh_shaft.py"'))
+    (folder / "builtin.toml").write_text(text)
+
+    def points(model, cwd, *extra):
+        monkeypatch.chdir(cwd)
+        out = tmp_path / f"out-{model}-{cwd.name}"
+        status = main(["sweep", str(folder / model), "--speeds-rpm", "2000", "--t-end", "0.02", "--start", "rest",
+                       "--workers", "1", "--out", str(out), "--no-plots", *extra])
+        assert status == 0, capsys.readouterr().err
+        return json.loads((out / "summary.json").read_text())["sweep"]["points"]
+
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    relative = points("tiny.toml", elsewhere)
+    assert relative[0]["status"] == "done" and relative[0]["transient"] == "completed"
+    assert relative == points("tiny.toml", folder)
+    assert relative != points("builtin.toml", elsewhere)
+    assert main(["sweep", str(folder / "tiny_py.toml"), "--speeds-rpm", "2000", "--t-end", "0.02", "--workers", "1",
+                 "--out", str(tmp_path / "refused"), "--no-plots"]) == 2
+    assert "--allow-python-elements" in capsys.readouterr().err
+    assert points("tiny_py.toml", elsewhere, "--allow-python-elements") == relative
