@@ -93,14 +93,20 @@ def save_figure(fig, path):
         fig.savefig(partial, format=fmt, dpi=DPI)
 
 
+def plain(text):
+    """``text`` (a name the user wrote) shown as written: matplotlib reads text between two ``$`` as mathematics,
+    and a name such as ``a$\\frac$b`` would break the figure."""
+    return str(text).replace("$", r"\$")
+
+
 def _rotor_name(result):
-    return result.assembly.rotor.name
+    return plain(result.assembly.rotor.name)
 
 
 def node_name(rotor, node):
     """``node`` as the figures name it: "node 3", or "node 3 (disc)" when ``rotor`` labels it."""
     label = rotor.node_labels.get(node)
-    return f"node {node} ({label})" if label else f"node {node}"
+    return f"node {node} ({plain(label)})" if label else f"node {node}"
 
 
 def check_nodes(rotor, nodes, argument):
@@ -452,7 +458,7 @@ def mode_shapes(m, modes=None, path=None, ncols=None):
     if disc_nodes:
         handles.append(Line2D([], [], linestyle="none", marker="|", markersize=14, markeredgewidth=4, color="0.55", label="disc"))
     fig.legend(handles=handles, loc="outside lower center", ncols=len(handles), fontsize=8, frameon=False)
-    fig.suptitle(f"Mode shapes — {rotor.name} at {rpm_text(m.speed)}")
+    fig.suptitle(f"Mode shapes — {plain(rotor.name)} at {rpm_text(m.speed)}")
     save_figure(fig, path)
     return fig
 
@@ -513,7 +519,7 @@ def bode(u, node, dof="v", campbell=None, path=None, ax=None):
     ax_p.set_ylabel("phase (deg)")
     ax_p.set_xlabel("speed (rpm)")
     ax_a.set_xlim(x[0], x[-1])
-    ax_a.set_title(f"Unbalance response — {rotor.name}")
+    ax_a.set_title(f"Unbalance response — {plain(rotor.name)}")
     style_axes(ax_a, log=True)
     style_axes(ax_p, rpm_axis=True)
     ax_p.yaxis.set_major_locator(MaxNLocator(nbins=7, steps=[1, 1.5, 3, 4.5, 9, 10]))  # multiples of 15°, 45°, 90°
@@ -574,7 +580,7 @@ def orbit_plot(u, speed=None, nodes=None, *, speed_index=None, ax=None, path=Non
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel("w (µm)")
     ax.set_ylabel("v (µm)")
-    ax.set_title(f"Unbalance orbits — {rotor.name} at {rpm_text(u.speeds[k])}")
+    ax.set_title(f"Unbalance orbits — {plain(rotor.name)} at {rpm_text(u.speeds[k])}")
     ax.annotate("spin Ω: w → v, counter-clockwise", (0.01, 0.01), xycoords="axes fraction", ha="left", va="bottom",
                 fontsize=8, color="0.35", bbox=LABEL_BOX)
     handles, labels = ax.get_legend_handles_labels()

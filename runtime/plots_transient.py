@@ -22,7 +22,7 @@ from matplotlib.lines import Line2D
 from .model import DOF_NAMES, BallBearing
 from .plots import (
     LABEL_BOX, MICRO, NODE_COLORS, UNSTABLE_COLOR, WHIRL_STYLES, PlotError, check_nodes, dof_unit, micron_text,
-    new_figure, node_name, orbit_sense, place_labels, rpm_text, save_figure, style_axes, whirl_arrow,
+    new_figure, node_name, orbit_sense, place_labels, plain, rpm_text, save_figure, style_axes, whirl_arrow,
 )
 from .transient_post import poincare, run_up
 
@@ -55,7 +55,7 @@ def _speed_text(tr):
 
 
 def _run_title(what, tr):
-    return f"{what} — {tr.system.rotor.name} at {_speed_text(tr)}, {_scheme_text(tr)}"
+    return f"{what} — {plain(tr.system.rotor.name)} at {_speed_text(tr)}, {_scheme_text(tr)}"
 
 
 def _default_nodes(rotor, *groups):
@@ -433,7 +433,7 @@ def spectrum_plot(spectrum, path=None, max_hz=None, *, rotor_name=None):
         labels.append(((f, peak * 6), f"{_group_text(names)}: {f:.3g} Hz", style["color"]))
     ax.set_xlabel("frequency (Hz)")
     ax.set_ylabel(f"amplitude ({unit})")
-    title = f"Amplitude spectrum of {s.label}" + (f" — {rotor_name}" if rotor_name else "")
+    title = f"Amplitude spectrum of {s.label}" + (f" — {plain(rotor_name)}" if rotor_name else "")
     ax.set_title(f"{title}\nwindow t = {s.t_start:.3g} to {s.t_end:.3g} s (Hann), resolution Δf = {s.resolution_hz:.3g} Hz",
                  fontsize=10.5)
     style_axes(ax, log=True)
@@ -462,7 +462,7 @@ def poincare_plot(p, path=None, *, rotor_name=None):
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel("w (µm)")
     ax.set_ylabel("v (µm)")
-    title = f"Poincaré section of node {p.node}" + (f" — {rotor_name}" if rotor_name else "")
+    title = f"Poincaré section of node {p.node}" + (f" — {plain(rotor_name)}" if rotor_name else "")
     speed = f" at {rpm_text(2 * np.pi / (p.t[1] - p.t[0]))}" if len(p.t) > 1 else ""  # one sample a revolution
     ax.set_title(f"{title}\n{len(p.t)} revolutions{speed}, {_window_text(p.t)}", fontsize=10.5)
     style_axes(ax)
@@ -545,7 +545,7 @@ def waterfall(spectra, speeds_rpm, path=None, max_hz=None, *, rotor_name=None):
     ax.yaxis.set_major_formatter("{x:,.0f}")
     ax.set_xlabel("frequency (Hz)")
     ax.set_ylabel("speed (rpm)")
-    title = f"Waterfall of the spectra of {spectra[0].label}" + (f" — {rotor_name}" if rotor_name else "")
+    title = f"Waterfall of the spectra of {spectra[0].label}" + (f" — {plain(rotor_name)}" if rotor_name else "")
     ax.set_title(f"{title}\nresolution Δf = {spectra[-1].resolution_hz:.3g} Hz; order lines joined across speeds",
                  fontsize=10.5)
     ax.grid(True, axis="x", color="0.88", linewidth=0.7)

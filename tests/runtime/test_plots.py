@@ -8,6 +8,7 @@ threshold exists (the follower-force mechanism of a seal or a fluid bearing, e.g
 Prediction in Engineering", 2nd ed., §2.3).
 """
 
+from dataclasses import replace
 import re
 
 import matplotlib
@@ -240,3 +241,20 @@ def test_bad_requests_name_the_argument_and_what_is_allowed(diagram, response, t
     for call, message in cases:
         with pytest.raises(plots.PlotError, match=message):
             call()
+
+
+def test_names_with_dollar_signs_are_shown_as_written(tmp_path):
+    """A rotor name or node label holding ``$…$`` is text, not mathematics: the figures draw and save, and their
+    titles and legends read the name as the user wrote it (matplotlib's unescaping of ``\\$``)."""
+    from matplotlib import cbook
+
+    name, label = r"a$\frac$b", "$x$"
+    a = assemble(replace(rotor(4e7 * np.eye(2), 1e8 * np.eye(2), name), node_labels={2: label, 4: "turbine"}))
+    fig = plots.mode_shapes(modes(a, 0.0, 4), path=tmp_path / "shapes.png")
+    title = fig._suptitle.get_text()
+    assert not cbook.is_math_text(title) and title.replace(r"\$", "$").startswith(f"Mode shapes — {name} at")
+    fig = plots.bode(unbalance_response(a, np.linspace(10.0, 3000.0, 20)), 2, path=tmp_path / "bode.png")
+    texts = [t.get_text() for ax in fig.axes for t in [ax.title, *(ax.get_legend().get_texts() if ax.get_legend() else [])]]
+    assert any(t.replace(r"\$", "$") == f"Unbalance response — {name}" for t in texts)
+    assert not any(cbook.is_math_text(t) for t in texts)
+    assert (tmp_path / "shapes.png").stat().st_size > 0 and (tmp_path / "bode.png").stat().st_size > 0
