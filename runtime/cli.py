@@ -47,7 +47,7 @@ def _status(exc):
     from rotorgen.runtime import errors
 
     numerical = (errors.ConvergenceError, errors.EquilibriumError, errors.ContinuationError, errors.EvaluationFailure,
-                 errors.IntegrationError)
+                 errors.IntegrationError, errors.SingularSystemError)
     derive = [_loaded(f"rotorgen.derive.{m}", n) for m, n in
               (("errors", "DerivationError"), ("textmatrix", "MatrixFileError"), ("verify", "VerifyInputError"))]
     bad_input = (errors.ModelError, errors.OptionError, errors.PlotError, errors.ShootingError, errors.SweepError,

@@ -30,6 +30,10 @@ class ConvergenceError(RuntimeError):
     """A Newton solve or continuation of the harmonic balance that did not converge (what, where, how far)."""
 
 
+class SingularSystemError(RuntimeError):
+    """A linear system that is singular where it must be solved (names the analysis, the speed and what to do)."""
+
+
 class IntegrationError(ValueError):
     """A transient that cannot run as asked: a step's linear part that cannot be factorised as the integrator
     needs, a history that would not fit in memory (message: what, value, what to do)."""

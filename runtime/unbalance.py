@@ -16,6 +16,7 @@ import numpy as np
 import scipy.linalg
 
 from .assembly import Assembly
+from .errors import ModelError, SingularSystemError
 from .model import DOFS_PER_NODE
 from .modal import Orbit, orbits
 
@@ -50,7 +51,7 @@ def unbalance_response(assembly: Assembly, speeds, progress=None) -> UnbalanceRe
     """Steady-state response to the model's unbalances at each of ``speeds`` (rad/s)."""
     speeds = np.asarray(speeds, float)
     if not np.any(assembly.F_unbalance):
-        raise ValueError("unbalance response: the model has no unbalance; add [[unbalance]] entries")
+        raise ModelError("unbalance response: the model has no unbalance; add [[unbalance]] entries")
     M, G = np.asarray(assembly.M, float), np.asarray(assembly.G, float)
     Q = np.empty((len(speeds), assembly.rotor.n_dofs), complex)
     for k, speed in enumerate(speeds):
@@ -59,7 +60,7 @@ def unbalance_response(assembly: Assembly, speeds, progress=None) -> UnbalanceRe
         try:
             Q[k] = scipy.linalg.solve(dynamic, speed**2 * assembly.F_unbalance)
         except scipy.linalg.LinAlgError:
-            raise ValueError(
+            raise SingularSystemError(
                 f"unbalance response at {speed:.6g} rad/s ({speed * 30 / np.pi:.6g} rpm): the dynamic stiffness is "
                 "singular (an undamped critical speed or a free rigid-body mode); add damping or move the speed"
             ) from None

@@ -188,6 +188,7 @@ def test_every_exception_is_one_line_and_an_exit_status(monkeypatch, capsys, exc
     ("ModelError", 2, "error"), ("OptionError", 2, "error"), ("SweepError", 2, "error"), ("ShootingError", 2, "error"),
     ("PlotError", 2, "error"), ("ConvergenceError", 1, "failed"), ("EquilibriumError", 1, "failed"),
     ("ContinuationError", 1, "failed"), ("IntegrationError", 1, "failed"), ("ShootingConvergenceError", 1, "failed"),
+    ("SingularSystemError", 1, "failed"),
 ])
 def test_project_errors_are_input_or_numerical(monkeypatch, capsys, error, status, what):
     from rotorgen.runtime import errors
@@ -229,3 +230,26 @@ def test_help_lists_the_exit_statuses_and_debug(capsys):
     for code in EXIT_STATUSES:
         assert f"\n  {code:<4d} " in out
     assert "--debug" in out
+
+
+def test_a_singular_unbalance_solve_is_a_numerical_failure_naming_the_speed(monkeypatch, capsys, tmp_path):
+    """The dynamic stiffness singular at a speed of the grid (exactly on an undamped critical speed, or a free
+    rigid-body mode): exit 1 with the speed in rpm, no traceback (was a plain ValueError: an internal error)."""
+    import scipy.linalg
+
+    from rotorgen.runtime import unbalance
+
+    calls, solve_for_real = [], scipy.linalg.solve
+
+    def solve(a, b):
+        calls.append(1)
+        if len(calls) == 3:
+            raise scipy.linalg.LinAlgError("singular matrix")
+        return solve_for_real(a, b)
+
+    monkeypatch.setattr(unbalance.scipy.linalg, "solve", solve)
+    status = main(["unbalance", "--min-rpm", "1000", "--max-rpm", "2000", "--speeds", "11", "--no-plots",
+                   "--out", str(tmp_path)])
+    err = capsys.readouterr().err
+    assert status == 1 and "Traceback" not in err
+    assert "rotorgen unbalance: failed: unbalance response at" in err and "(1200 rpm)" in err and "singular" in err
