@@ -284,7 +284,7 @@ def load_python(path, names=("M", "G", "K", "C", "K_Omega_dot", "K_Omega2")):
     files you wrote or trust.  For files from elsewhere use the text format (:func:`load_text`),
     which is parsed without evaluation.  Values may be SymPy matrices or NumPy arrays.
     """
-    _read(path, "python input")  # a regular UTF-8 file of sane size: a FIFO or device would block runpy
+    read_input(path, "python input")  # a regular UTF-8 file of sane size: a FIFO or device would block runpy
     namespace = runpy.run_path(str(path), run_name="__rotorgen_verify__")
     found = {}
     for name in names:
@@ -304,7 +304,7 @@ def load_text(path, reference):
     return dict(load_matrix_text(path, symbols).matrices)
 
 
-def _read(path, what):
+def read_input(path, what):
     """The text of ``path``, refused as an input error unless a regular UTF-8 file within the text limit."""
     try:
         return read_text_file(path)
@@ -322,7 +322,7 @@ def load_numeric(path, fmt="auto", size=None):
     fmt = detect_format(path) if fmt == "auto" else fmt
     if fmt not in ("mtx", "csv"):
         raise VerifyInputError(f"numeric input {path}: format {fmt!r}; allowed are mtx and csv")
-    text = _read(path, f"{'MatrixMarket' if fmt == 'mtx' else 'csv'} input")
+    text = read_input(path, f"{'MatrixMarket' if fmt == 'mtx' else 'csv'} input")
     matrix = _matrix_market(text, path, size) if fmt == "mtx" else _csv(text, path)
     bad = np.argwhere(~np.isfinite(matrix))
     if bad.size:

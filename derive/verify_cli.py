@@ -66,17 +66,35 @@ def read_values_file(path):
     return {k: float(v) for k, v in data.items()}
 
 
+def _read_early(args):
+    """What can be read of the user's file before the derivation, which takes seconds: a numeric matrix whole
+    ({name: matrix}), a text file parsed over the element's parameter names (the grammar and its limits; None
+    returned, the SymPy matrices are built after the derivation), a Python file not at all (None)."""
+    import importlib
+
+    from rotorgen.runtime.element_text import parse_statements
+
+    from . import verify as V
+
+    element = importlib.import_module(f"rotorgen.generated.{args.element}")
+    fmt = V.detect_format(args.file) if args.format == "auto" else args.format
+    if fmt == "text":
+        parse_statements(V.read_input(args.file, "matrix file"), element.PARAMETERS, source=str(args.file))
+        return None
+    if fmt == "python":
+        return None
+    if not args.matrix:
+        raise V.VerifyInputError(f"{args.file}: a {fmt} file holds one matrix; name it with --matrix (M, G, K, ...)")
+    return {args.matrix: V.load_numeric(args.file, fmt, size=len(element.DOFS))}
+
+
 def _load(args, reference):
     from . import verify as V
 
     fmt = V.detect_format(args.file) if args.format == "auto" else args.format
     if fmt == "python":
         return V.load_python(args.file)
-    if fmt == "text":
-        return V.load_text(args.file, reference)
-    if not args.matrix:
-        raise V.VerifyInputError(f"{args.file}: a {fmt} file holds one matrix; name it with --matrix (M, G, K, ...)")
-    return {args.matrix: V.load_numeric(args.file, fmt, size=len(reference.dofs))}
+    return V.load_text(args.file, reference)
 
 
 def run(args):
@@ -93,8 +111,9 @@ def run(args):
             values = V.check_values(parse_values(args.values), "--values")
         elif args.values_file is not None:
             values = V.check_values(read_values_file(args.values_file), f"--values-file {args.values_file}")
+        user = _read_early(args)
         reference = V.Reference.from_element(element_reference(args.element))
-        user = _load(args, reference)
+        user = user if user is not None else _load(args, reference)
         report = V.verify(user, reference, values=values, rtol=args.rtol)
     except (V.VerifyInputError, MatrixFileError, ValueError, OSError) as exc:
         if args.json:

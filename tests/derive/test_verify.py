@@ -353,3 +353,22 @@ def test_an_element_data_file_is_verified_as_text(ref, builtin_elements, tmp_pat
     path.write_text(emit.element_data_source(builtin_elements[0], "test"), encoding="utf-8")
     assert cli([str(path)]) == 0
     assert "status: equal" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("name, content, expected", [
+    ("tower.txt", "M[1,1] = 9**9**9**9\n", ["line 1", "MAX_EXPONENT"]),
+    ("unknown.txt", "M[1,1] = rho*A*Q\n", ["'Q'"]),
+    ("huge.mtx", "%%MatrixMarket matrix coordinate real general\n100000000 100000000 1\n1 1 1.0\n", ["100000000×100000000"]),
+])
+def test_a_bad_file_is_refused_before_the_derivation(name, content, expected, tmp_path, capsys, monkeypatch):
+    """The reference element is derived (seconds) only once the user's file has been read and parsed: a bad file
+    is refused at once (the derivation, replaced by a trap, is never reached)."""
+    from rotorgen.derive import reference
+
+    def trap(*args):
+        raise AssertionError("derived before the user's file was checked")
+
+    monkeypatch.setattr(reference, "element_reference", trap)
+    path = tmp_path / name
+    path.write_text(content, encoding="utf-8")
+    refused([str(path), "--matrix", "K", "--values", VALUES], capsys, str(path), *expected)
