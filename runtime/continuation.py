@@ -42,6 +42,7 @@ import numpy as np
 import scipy.linalg
 
 from .errors import ContinuationError, EvaluationFailure
+from .interrupts import reason
 
 
 @dataclass
@@ -135,9 +136,12 @@ class Branch:
         decreasing modulus / real part; empty for "algebraic"
     stable : (N,) bool (all |μ| < 1, or all Re λ < 0), all False for "algebraic"
     special : list of SpecialPoint in the order met
-    status : "completed" (left the λ range or reached max_points), "interrupted" (KeyboardInterrupt) or "gave up"
-    message : why it stopped; rejected : number of rejected steps (corrector failures recovered by halving)
+    status : "completed" (left the λ range or reached max_points), "interrupted" (Ctrl-C or SIGTERM: the points
+        finished before it) or "gave up"
+    message : why it stopped (for an interruption: by what, after how many points, at which λ)
+    rejected : number of rejected steps (corrector failures recovered by halving)
     kind, parameter, nonsmooth : copied from the ZeroProblem
+    interrupted_by : what interrupted it, "Ctrl-C" or "SIGTERM" ("" when it was not)
     """
 
     u: np.ndarray
@@ -153,10 +157,16 @@ class Branch:
     kind: str
     parameter: str
     nonsmooth: str = "smooth"
+    interrupted_by: str = ""
 
     def points_of(self, kind):
         """The special points of one kind ("fold", "PD", ...)."""
         return [s for s in self.special if s.kind == kind]
+
+    @property
+    def interrupted(self):
+        """Whether Ctrl-C or SIGTERM stopped the continuation (the branch holds the points finished before)."""
+        return self.status == "interrupted"
 
 
 @dataclass
@@ -438,7 +448,8 @@ def continue_branch(
     as the first direction.  Otherwise the first direction is the null vector of [G_u G_λ] with sign(t_λ) =
     ``direction``.  Steps h (arclength in (u, λ)) stay in [h_min, h_max]; continuation stops when λ leaves
     ``lam_range`` or after ``max_points``.  ``progress(i, lam, h)`` is called after each accepted point; a
-    KeyboardInterrupt (there or in the computation) returns the branch computed so far with status "interrupted".
+    KeyboardInterrupt (Ctrl-C, or SIGTERM as :class:`rotorgen.runtime.interrupts.Terminated`; there or in the
+    computation) returns the points accepted so far with status "interrupted", and the special points between them.
     """
     c = _Continuer(problem, tol, max_iter, easy_iterations, h_min, max_turn_deg, unit_tol)
     x = np.concatenate([np.asarray(u0, float).ravel(), [float(lam0)]])
@@ -462,7 +473,7 @@ def continue_branch(
     pts = [c.point(x, J, t)]
     steps, special, rejected = [0.0], [], 0
     h = min(max(h0, h_min), h_max)
-    status, message = "completed", f"reached max_points = {max_points}"
+    status, message, interrupted_by = "completed", f"reached max_points = {max_points}", ""
     try:
         while len(pts) < max_points:
             a = pts[-1]
@@ -489,8 +500,8 @@ def continue_branch(
                         p = b
                     if c.genuine(kind, p):
                         special.append(c.special(kind, p, len(pts) - 1))
+            steps.append(h)  # before the point: an interruption between the two leaves a step to cut, not one missing
             pts.append(b)
-            steps.append(h)
             if progress is not None:
                 progress(len(pts) - 1, float(xn[-1]), h)
             if not lo <= xn[-1] <= hi:
@@ -498,8 +509,11 @@ def continue_branch(
                 break
             if easy:
                 h = min(h * grow, h_max)
-    except KeyboardInterrupt:
-        status, message = "interrupted", f"interrupted after {len(pts)} points at {problem.parameter} = {pts[-1].x[-1]:.12g}"
+    except KeyboardInterrupt as exc:
+        status, interrupted_by = "interrupted", reason(exc)
+        message = f"interrupted ({interrupted_by}) after {len(pts)} points at {problem.parameter} = {pts[-1].x[-1]:.12g}"
+        # An interruption between a point's bookkeeping steps: keep only what belongs to the accepted points.
+        steps, special = steps[: len(pts)], [s for s in special if s.after + 1 < len(pts)]
     m = 0 if pts[0].spectrum is None else pts[0].spectrum.size
     return Branch(
         u=np.array([p.x[:-1] for p in pts]),
@@ -515,6 +529,7 @@ def continue_branch(
         kind=problem.kind,
         parameter=problem.parameter,
         nonsmooth=problem.nonsmooth,
+        interrupted_by=interrupted_by,
     )
 
 

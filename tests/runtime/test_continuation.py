@@ -68,6 +68,54 @@ def test_interruption_returns_the_points_computed():
     assert b.status == "interrupted" and len(b.lam) == 6
 
 
+@pytest.mark.parametrize("signal", ["Ctrl-C", "SIGTERM"])
+def test_interruption_keeps_exactly_the_first_points_of_the_uninterrupted_branch(signal):
+    """Stopped after point 7 (Ctrl-C, or SIGTERM as interrupts.Terminated), the branch is the uninterrupted one's first
+    8 points (and their fold, between points passed), marked and named where it stopped; its steps one per point."""
+    from rotorgen.runtime.interrupts import Terminated
+
+    problem = ZeroProblem.from_casadi(cubic(), [0.0, 0.0], 0)
+    options = dict(lam_range=(-2.5, 2.5), h0=0.05, h_max=0.2)
+    full = continue_branch(problem, [1.5], -2.0, **options)
+    k = 1 + max(f.after for f in full.points_of("fold")[:1]) + 1  # the first fold lies between points k − 2 and k − 1
+
+    def stop(i, lam, h):
+        if i == k - 1:
+            raise Terminated if signal == "SIGTERM" else KeyboardInterrupt
+
+    b = continue_branch(problem, [1.5], -2.0, progress=stop, **options)
+    assert b.interrupted and not full.interrupted and b.interrupted_by == signal
+    np.testing.assert_array_equal(b.u, full.u[:k])
+    np.testing.assert_array_equal(b.lam, full.lam[:k])
+    assert len(b.step) == len(b.stable) == k
+    assert [f.lam for f in b.special] == [full.special[0].lam]
+    assert f"interrupted ({signal}) after {k} points at lambda = {full.lam[k - 1]:.12g}" == b.message
+
+
+@pytest.mark.parametrize("calls", [40, 70, 90])
+def test_interruption_inside_a_corrector_keeps_the_points_accepted_before(calls):
+    """Ctrl-C during an evaluation of G (call 40: a corrector's; 70: one of the first fold's location, before its
+    point is accepted; 90: after it): the branch is a prefix of the uninterrupted one, with one step per point and
+    only the special points between its points."""
+    problem = ZeroProblem.from_casadi(cubic(), [0.0, 0.0], 0)
+    options = dict(lam_range=(-2.5, 2.5), h0=0.05, h_max=0.2)
+    full = continue_branch(problem, [1.5], -2.0, **options)
+    count = [0]
+
+    def evaluate(u, lam):
+        count[0] += 1
+        if count[0] == calls:
+            raise KeyboardInterrupt
+        return problem.evaluate(u, lam)
+
+    b = continue_branch(dataclasses.replace(problem, evaluate=evaluate), [1.5], -2.0, **options)
+    k = len(b.lam)
+    assert b.interrupted and b.interrupted_by == "Ctrl-C" and 1 < k < len(full.lam)
+    np.testing.assert_array_equal(b.u, full.u[:k])
+    assert len(b.step) == k and all(s.after + 1 < k for s in b.special)
+    assert [s.lam for s in b.special] == [s.lam for s in full.special if s.after + 1 < k]
+
+
 def test_fold_continued_in_a_second_parameter():
     """The folds of u − u³ + μu² = λ: 1 − 3u² + 2μu = 0, i.e. u = (μ ± √(μ² + 3))/3, λ = u − u³ + μu²."""
     G = cubic()

@@ -1,0 +1,85 @@
+"""Interrupting a long command: Ctrl-C and SIGTERM stop it alike, and what it finished is kept.
+
+Python turns SIGINT (Ctrl-C) into KeyboardInterrupt in the main thread; every long loop of the runtime (the
+transient's blocks, the continuations' points, the sweeps' points) catches it, stops and returns what it has,
+marked "interrupted".  SIGTERM (what ``kill``, a batch system's time limit or a container's stop sends) would
+end the process on the spot, leaving no results.  :func:`interruptible` makes a command treat it as Ctrl-C: while
+the command runs, SIGTERM raises :class:`Terminated`, a KeyboardInterrupt, and the previous handler is restored
+after.  Either signal takes effect when the running computation returns to Python, so the long pieces return
+between points and iterations (a harmonic balance's monodromy is evaluated in chunks of samples, not one call).
+"""
+
+import functools
+import signal
+import sys
+import threading
+from contextlib import contextmanager
+from pathlib import Path
+
+#: Exit status of a command that was interrupted (128 + SIGINT, as shells report it).
+EXIT_INTERRUPTED = 130
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised in the main thread as an interruption: every handler of KeyboardInterrupt stops the same way."""
+
+    def __str__(self):
+        return "SIGTERM"
+
+
+def reason(exc):
+    """What interrupted: "SIGTERM" for :class:`Terminated`, else "Ctrl-C" (a KeyboardInterrupt has no text)."""
+    return str(exc) or "Ctrl-C"
+
+
+def interruption(by):
+    """The exception that :func:`reason` names ``by`` ("SIGTERM" or "Ctrl-C"): to pass on an interruption that a
+    loop inside took as its end (its result says ``interrupted_by``), to the loop around it."""
+    return Terminated() if by == "SIGTERM" else KeyboardInterrupt()
+
+
+def _raise_terminated(signum, frame):
+    raise Terminated
+
+
+@contextmanager
+def terminate_as_interrupt():
+    """SIGTERM raises :class:`Terminated` in the main thread while the block runs (elsewhere a signal handler
+    cannot be set, and the block runs unchanged); the previous handler is restored after."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGTERM, _raise_terminated)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def interruptible(command):
+    """The command ``command(args)`` with SIGTERM handled as Ctrl-C (:func:`terminate_as_interrupt`).
+
+    An interruption the command does not handle itself (before its first finished point, or a second one while
+    it writes what it kept) ends it with exit status :data:`EXIT_INTERRUPTED` and a line on stderr: the files
+    finished before it are kept, the rest are not written (each file is written to a temporary name and renamed
+    into place, so an interrupted write leaves no torn file)."""
+
+    @functools.wraps(command)
+    def wrapped(args):
+        with terminate_as_interrupt():
+            try:
+                return command(args)
+            except KeyboardInterrupt as exc:
+                print(f"rotorgen {args.command}: interrupted ({reason(exc)}); only the files finished before it "
+                      "were written", file=sys.stderr, flush=True)
+                return EXIT_INTERRUPTED
+
+    return wrapped
+
+
+def say_kept(command, what, files):
+    """The line on stderr that says what an interrupted command kept: ``what`` (where it stopped, after how
+    many points) and the names of ``files``; returns :data:`EXIT_INTERRUPTED`."""
+    names = ", ".join(Path(f).name for f in files)
+    print(f"rotorgen {command}: {what}; kept in {names}", file=sys.stderr, flush=True)
+    return EXIT_INTERRUPTED
