@@ -64,6 +64,11 @@ from .hb_structured import with_jacobians
 LIOUVILLE_TOL = 1e-6
 MAX_STEP_DOUBLINGS = 3
 
+#: The force Jacobians at the Lawson stage times are evaluated at most this many times per call, so that Ctrl-C and
+#: SIGTERM take effect between calls: a signal waits for the running call, and one call at the 10,529 stage times of
+#: the turbocharger's whirl cycle (averaged ball contacts) took 7 s; 1024 take under 1 s.  The last call is padded.
+STAGE_CHUNK = 1024
+
 
 def _dense(f):
     """``f`` with every output stored dense (for :class:`rotorgen.runtime.compile.BufferedCall`)."""
@@ -248,6 +253,7 @@ class CondensedHarmonicBalance:
             self._g_fixed = not ca.depends_on(ca.substitute(out, t, gsym.sym("tau") / w), w)
             self._g_constant = not (ca.depends_on(out, t) or ca.depends_on(out, w))  # gravity: autonomous
         self._cache, self._maps, self._state, self._g_value = {}, {}, {}, None
+        self._stage_calls = {}  # samples per call -> the mapped force Jacobians (``_stage_jacobians``)
         self._modes = self._modal()
 
     # -- the linear part, per ω ----------------------------------------------------------------
@@ -616,14 +622,14 @@ class CondensedHarmonicBalance:
 
     def _stage_jacobians(self, Y, omega, s, speed=None):
         """J_q − K_s, J_q̇, J_q̈ (2s+1, m, m) of the orbit at t = jh/2, j = 0 … 2s (the RK4 stage times of s steps),
-        from the exact Fourier series."""
+        from the exact Fourier series, :data:`STAGE_CHUNK` times per call."""
         m, H = self.m, self.H
         if s not in self._maps:  # kωt_j = kjπ/s: the basis at the stage times does not depend on ω
             if len(self._maps) > 4:
                 self._maps.clear()
             phase = np.outer(np.arange(2 * s + 1) * np.pi / s, np.arange(1, H + 1))
-            self._maps[s] = (BufferedCall(self._f_one.map(2 * s + 1)), np.cos(phase), np.sin(phase))
-        f, C, Sn = self._maps[s]
+            self._maps[s] = (np.cos(phase), np.sin(phase))
+        C, Sn = self._maps[s]
         tj = np.arange(2 * s + 1) * (np.pi / omega / s)
         Ym = np.asarray(Y, float).reshape(self.nh, m)
         kw = np.arange(1, H + 1) * omega
@@ -631,8 +637,18 @@ class CondensedHarmonicBalance:
         y = Ym[0] + C @ a + Sn @ b
         yd = Sn @ (-kw[:, None] * a) + C @ (kw[:, None] * b)
         ydd = -(C @ (kw[:, None] ** 2 * a) + Sn @ (kw[:, None] ** 2 * b))
-        out = f(y.T, yd.T, ydd.T, tj.reshape(1, -1), omega if speed is None else speed)
-        Jq, Jqd, Jqdd = (o.reshape(m, len(tj), m).transpose(1, 0, 2) for o in out[1:4])
+        n_t = len(tj)
+        size = min(n_t, STAGE_CHUNK)
+        if size not in self._stage_calls:
+            if len(self._stage_calls) > 4:
+                self._stage_calls.clear()
+            self._stage_calls[size] = BufferedCall(self._f_one.map(size))
+        f, parts = self._stage_calls[size], []
+        for start in range(0, n_t, size):
+            j = np.minimum(np.arange(start, start + size), n_t - 1)  # the last call padded with the last time
+            out = f(y[j].T, yd[j].T, ydd[j].T, tj[j].reshape(1, -1), omega if speed is None else speed)
+            parts.append([o.reshape(m, size, m)[:, : n_t - start] for o in out[1:4]])
+        Jq, Jqd, Jqdd = (np.concatenate([p[i] for p in parts], axis=1).transpose(1, 0, 2) for i in range(3))
         return Jq - self.K_s, Jqd, Jqdd
 
     # -- continuation ---------------------------------------------------------------------------

@@ -190,6 +190,27 @@ def test_default_steps_double_while_liouvilles_check_fails(monkeypatch):
     assert hb.floquet(s, base.steps).steps == base.steps
 
 
+def test_stage_jacobians_in_chunks_give_the_monodromy_of_one_call(monkeypatch):
+    """The force Jacobians along the orbit evaluated 7 stage times per call (the last call padded: 2·152 + 1 = 305 =
+    43·7 + 4), as they are STAGE_CHUNK at a time so that Ctrl-C takes effect between calls: the same monodromy as
+    in one call, and the multipliers of the variational equations (DOP853)."""
+    import rotorgen.runtime.hb_condensed as hc
+
+    Omega = 1.15
+    a = closed_form_amplitudes(Omega)[-1]
+    one = duffing(9)
+    s = one.solve(Omega, np.r_[0.0, closed_form_coefficients(Omega, a), np.zeros(16)])
+    whole = one.floquet(s, 152)
+    monkeypatch.setattr(hc, "STAGE_CHUNK", 7)
+    hb = duffing(9)
+    chunked = hb.floquet(s, 152)
+    assert set(hb._stage_calls) == {7}  # seven at a time, not all at once
+    np.testing.assert_allclose(chunked.monodromy, whole.monodromy, rtol=1e-13, atol=1e-13)
+    assert chunked.liouville_error == pytest.approx(whole.liouville_error, rel=1e-9, abs=1e-15)
+    ref = np.linalg.eigvals(monodromy(Omega, np.r_[s.q(0.0)[0], s.q(0.0, 1)[0]]))
+    assert matched(chunked.multipliers, ref) <= 1e-6
+
+
 def test_lawson_steps_converge_at_fourth_order():
     hb = duffing(9)
     Omega = 1.15
