@@ -32,8 +32,8 @@ the sweep by giving ``PoincarePoint`` tasks with a parameter path (``grid_tasks`
 
 Every point has a status: "completed"; "stopped" (an event of the integrator, e.g. the rotor reached
 a seal's clearance: ``messages`` says when and where; the samples before it are kept); "failed" (an
-exception: its message is kept); "interrupted" (Ctrl-C during the run) or "not run" (after an
-interruption).  Ctrl-C keeps every finished point.
+exception: its message is kept); "interrupted" (Ctrl-C or SIGTERM during the run) or "not run" (after an
+interruption).  An interruption keeps every finished point, and the diagram says so (``interrupted_by``).
 
 The time step's compiled code depends on the speed (its linear factorisation is a constant of it), so
 every point is a new function: ``compile="auto"`` compiles to C only for runs of more than
@@ -53,6 +53,7 @@ from scipy.interpolate import CubicHermiteSpline
 
 from . import integrate
 from .errors import ModelError
+from .interrupts import interruptible, reason, say_kept
 from .model import DOF_NAMES, BallBearing
 
 STATUSES = ("completed", "stopped", "failed", "interrupted", "not run")
@@ -80,6 +81,7 @@ class BifurcationDiagram:
     t_end, h, skip, scheme, continuation : the runs' length (s, before rounding to whole periods), step (s),
         discarded fraction, integrator name, whether runs were continued
     wall_time : seconds per point; rotor : the model (of the first value for a parameter sweep)
+    interrupted_by : what interrupted the sweep, "Ctrl-C" or "SIGTERM" ("" when it ran to its end)
     """
 
     parameter: str
@@ -103,6 +105,16 @@ class BifurcationDiagram:
     continuation: bool
     wall_time: np.ndarray
     rotor: object
+    interrupted_by: str = ""
+
+    @property
+    def interrupted(self):
+        """Whether Ctrl-C or SIGTERM stopped the sweep (the points before it are kept, the rest "not run")."""
+        return bool(self.interrupted_by)
+
+    def finished(self):
+        """Indices of the points that ran to their end (completed, stopped or failed)."""
+        return [k for k, s in enumerate(self.status) if s not in ("interrupted", "not run")]
 
 
 @dataclass(frozen=True)
@@ -244,6 +256,7 @@ def sweep(model, values, speeds, node, dof="v", parameter="parameter", unit="", 
     opts = Options(node, dof, float(t_end), float(h), float(skip), sampling, scheme, start, compile)
     n_points = len(order)
     out = [None] * n_points
+    interrupted_by = ""
     try:
         if not continuation and (results_path is not None or scheduler is not None):
             _through_sweep(model, values, speeds, order, opts, workers, out, progress, results_path, scheduler)
@@ -251,8 +264,8 @@ def sweep(model, values, speeds, node, dof="v", parameter="parameter", unit="", 
             _sequential(model, values, speeds, order, opts, continuation, out, progress)
         else:
             _parallel(model, values, speeds, order, opts, workers, out, progress)
-    except KeyboardInterrupt:
-        pass  # the finished points are in ``out``; the rest are "not run"
+    except KeyboardInterrupt as exc:
+        interrupted_by = reason(exc)  # the finished points are in ``out``; the rest are "not run"
     n = first.n_dofs
     status = tuple(o[2] if o else "not run" for o in out)
     messages = tuple(o[3] if o else "not run: the sweep was interrupted" for o in out)
@@ -266,7 +279,7 @@ def sweep(model, values, speeds, node, dof="v", parameter="parameter", unit="", 
         sampling if isinstance(sampling, str) else "custom",
         np.array([o[1] if o else np.nan for o in out]), status, messages, node, dof, q_end, qd_end,
         float(t_end), float(h), float(skip), scheme.name, bool(continuation),
-        np.array([o[6] if o else 0.0 for o in out]), first)
+        np.array([o[6] if o else 0.0 for o in out]), first, interrupted_by)
 
 
 def _rotor_or_failure(model, value):
@@ -372,7 +385,8 @@ def distinct_points(samples, tol):
 
 
 def save_bifurcation(result: BifurcationDiagram, path):
-    """The diagram as netCDF: samples padded with NaN to (point, sample), ``n_samples`` per point, status codes."""
+    """The diagram as netCDF: samples padded with NaN to (point, sample), ``n_samples`` per point, status codes;
+    the attribute ``interrupted`` 1 for the finished part of an interrupted sweep."""
     from .results_io import write_netcdf
 
     counts = np.array([len(s) for s in result.samples], np.int32)
@@ -397,7 +411,7 @@ def save_bifurcation(result: BifurcationDiagram, path):
     }
     attrs = {"parameter": result.parameter, "node": result.node, "dof": result.dof, "sampling": result.sampling,
              "t_end": result.t_end, "h": result.h, "skip": result.skip, "scheme": result.scheme,
-             "continuation": int(result.continuation), "messages": json.dumps(list(result.messages), ensure_ascii=False)}
+             "continuation": int(result.continuation), "interrupted": int(result.interrupted), "messages": json.dumps(list(result.messages), ensure_ascii=False)}
     write_netcdf(path, "bifurcation", result.rotor, {"point": len(result.values), "sample": width, "dof": result.q_end.shape[1]},
                  variables, attrs)
 
@@ -473,6 +487,7 @@ def bifurcation_command(args):
     from .commands import Job, guard
 
     @guard
+    @interruptible
     def run(args):
         job = Job(args)
         if not (args.points >= 1 and args.max_rpm >= args.min_rpm > 0):
@@ -487,13 +502,19 @@ def bifurcation_command(args):
         summary = [{"speed_rpm": float(s * RPM), "direction": int(d), "status": st, "n_samples": len(x),
                     "spread_m": float(np.ptp(x)) if len(x) else None, "message": m}
                    for s, d, st, x, m in zip(result.speeds, result.direction, result.status, result.samples, result.messages)]
-        job.summary["bifurcation"] = {"node": node, "dof": args.dof, "sampling": args.sampling, "points": summary}
+        job.summary["bifurcation"] = {"node": node, "dof": args.dof, "sampling": args.sampling,
+                                      "interrupted": result.interrupted, "points": summary}
         lines = [f"bifurcation diagram, {args.dof} at node {node}, {len(result.values)} runs of {args.t_end:g} s "
                  f"({'continued' if result.continuation else 'independent'}), samples {args.sampling}:"]
         lines += [f"  {p['speed_rpm']:9.0f} rpm {'up  ' if p['direction'] > 0 else 'down'} {p['status']:10s} "
                   f"{p['n_samples']:4d} samples" + (f", spread {p['spread_m'] * 1e6:.3f} um" if p["spread_m"] is not None else "")
                   + (f"  {p['message']}" if p["message"] else "") for p in summary]
         job.finish(lines)
+        if result.interrupted:
+            done = result.finished()
+            where = f" at {result.speeds[done[-1]] * RPM:,.0f} rpm" if done else ""
+            return say_kept(args.command, f"interrupted ({result.interrupted_by}){where} after {len(done)} of "
+                                          f"{len(result.values)} points", job.summary["files"])
         return 0 if all(s == "completed" for s in result.status) else 1
 
     return run(args)

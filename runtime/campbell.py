@@ -19,6 +19,10 @@ branch's damping ratio changes sign.  Both are bracketed on the grid and then lo
 Brent's method on the branch, to the eigen-solver's precision; each of its iterates is the one
 branch's mode of the full model, by inverse iteration from the branch's latest mode (confirmed
 by their correlation, else the mode correlating best among all, as on the grid).
+
+Ctrl-C or SIGTERM (KeyboardInterrupt) returns what is finished, marked ``interrupted_by``: during the tracking,
+the speeds settled so far (at least two, else it is passed on) without critical speeds or thresholds; while these
+are located, the whole diagram with those found before it.
 """
 
 from dataclasses import dataclass
@@ -27,6 +31,7 @@ import numpy as np
 import scipy.optimize
 
 from .assembly import Assembly
+from .interrupts import reason
 from .modal import StateSpace, Sweep, orbits, whirl_direction
 from .model import DOFS_PER_NODE
 
@@ -74,6 +79,8 @@ class Campbell:
     critical_speeds : list of CriticalSpeed, for each order asked
     thresholds : list of Threshold
     orders : the excitation orders checked (1 = synchronous)
+    interrupted_by : "Ctrl-C" or "SIGTERM" when an interruption stopped it ("" when it ran to its end); ``message``
+        then says what is kept
     """
 
     assembly: Assembly
@@ -87,6 +94,13 @@ class Campbell:
     critical_speeds: list
     thresholds: list
     orders: tuple
+    interrupted_by: str = ""
+    message: str = ""
+
+    @property
+    def interrupted(self):
+        """Whether Ctrl-C or SIGTERM stopped it (module docstring: what it then holds)."""
+        return bool(self.interrupted_by)
 
 
 def _mac(a, b):
@@ -122,7 +136,8 @@ def _campbell(assembly, speeds, n_modes, orders, progress):
     # Degenerate pairs at rest: their split at a tiny speed, in the same frequency order, names them.
     start = len(speeds) if speeds[0] == 0.0 else 0
     grid = np.append(speeds, 1e-6 * speeds[-1]) if start else speeds
-    lam, shapes, start_shapes = _track(Sweep(space, grid, n_candidates), len(speeds), n_modes, start, progress)
+    lam, shapes, start_shapes, by = _track(Sweep(space, grid, n_candidates), len(speeds), n_modes, start, progress)
+    n_total, speeds = len(speeds), speeds[: len(lam)]
     n_modes = lam.shape[1]
     nodes = np.concatenate([start_shapes[None], shapes[1:]]).reshape(len(speeds) * n_modes, -1, DOFS_PER_NODE)
     whirl = np.asarray(whirl_direction(orbits(nodes[..., 0], nodes[..., 1])), object).reshape(len(speeds), n_modes)
@@ -130,9 +145,21 @@ def _campbell(assembly, speeds, n_modes, orders, progress):
     freq = lam.imag / (2 * np.pi)
     zeta = -lam.real / np.abs(lam)
     branch_whirl = tuple(_majority(whirl[:, j]) for j in range(n_modes))
-    crit = [c for order in orders for c in _critical(space, speeds, lam, tracked, order)]
-    thr = _thresholds(space, speeds, lam, tracked)
-    return Campbell(assembly, speeds, lam, freq, zeta, -2 * np.pi * lam.real / lam.imag, whirl, branch_whirl, crit, thr, tuple(orders))
+    crit, thr, message = [], [], ""
+    if by:
+        message = (f"interrupted ({by}) after {len(speeds)} of {n_total} speeds, at {speeds[-1]:.6g} rad/s: the "
+                   "critical speeds and stability thresholds are not located")
+    else:
+        try:
+            for order in orders:
+                crit += _critical(space, speeds, lam, tracked, order)
+            thr = _thresholds(space, speeds, lam, tracked)
+        except KeyboardInterrupt as exc:
+            by = reason(exc)
+            message = (f"interrupted ({by}) while locating the critical speeds and stability thresholds: the "
+                       f"{len(crit)} critical speeds and {len(thr)} thresholds found before it are kept")
+    return Campbell(assembly, speeds, lam, freq, zeta, -2 * np.pi * lam.real / lam.imag, whirl, branch_whirl, crit, thr,
+                    tuple(orders), by, message)
 
 
 # Tracking on a reduced model is accepted at a speed when, with the full model's (refined) shapes, each
@@ -158,6 +185,8 @@ def _track(sweep, n_grid, n_modes, start, progress=None):
     TRACK_MARGIN).  At the first speed that fails the check, the full model's modes replace the
     reduced ones and the assignment is redone from there (after n_grid / 10 such speeds, the full
     model takes all speeds left).  A speed whose candidates are the full model's is taken as assigned.
+    ``progress(settled, n_grid)`` after each check.  A KeyboardInterrupt keeps the speeds settled before it (the
+    fourth result, "Ctrl-C" or "SIGTERM"; "" when all were tracked); with fewer than two it is passed on.
     """
     initial = {k: _lowest(sweep, k, n_modes) for k in dict.fromkeys((0, start))}
     n_modes = len(initial[0])
@@ -167,27 +196,33 @@ def _track(sweep, n_grid, n_modes, start, progress=None):
     def settled_shapes(k):  # full-model shapes that speed k + 1 is tracked from
         return sweep.modes_of(start, initial[start])[1] if k == 0 else sweep.modes_of(k, choice[k])[1]
 
-    k0, failures = 1, 0
-    while k0 < n_grid:
-        full, reduced = settled_shapes(k0 - 1), None
-        for k in range(k0, n_grid):
-            rows, cols = scipy.optimize.linear_sum_assignment(-_mac_to(sweep, full, reduced, k))
-            choice[k] = cols[np.argsort(rows)]
-            shapes = sweep.shapes(k)[choice[k]]
-            full, reduced = (shapes, None) if sweep.exact[k] else (None, shapes)
-        ks = np.arange(k0, n_grid)
-        sweep.refine(ks[:, None], choice[k0:])
-        bad = _first_unsettled(sweep, choice, k0, settled_shapes(k0 - 1))
-        if progress:
-            progress(n_grid if bad is None else bad, n_grid)
-        if bad is None:
-            break
-        failures += 1
-        for k in range(bad, n_grid if failures > max(2, n_grid // 10) else bad + 1):
-            sweep.solve_full(k)
-        k0 = bad
-    lam, shapes, _ = sweep.modes_of(np.arange(n_grid)[:, None], choice)
-    return lam, shapes, settled_shapes(0)
+    k0, failures, settled, by = 1, 0, 1, ""  # speeds below ``settled`` are assigned and confirmed
+    try:
+        while k0 < n_grid:
+            full, reduced = settled_shapes(k0 - 1), None
+            for k in range(k0, n_grid):
+                rows, cols = scipy.optimize.linear_sum_assignment(-_mac_to(sweep, full, reduced, k))
+                choice[k] = cols[np.argsort(rows)]
+                shapes = sweep.shapes(k)[choice[k]]
+                full, reduced = (shapes, None) if sweep.exact[k] else (None, shapes)
+            ks = np.arange(k0, n_grid)
+            sweep.refine(ks[:, None], choice[k0:])
+            bad = _first_unsettled(sweep, choice, k0, settled_shapes(k0 - 1))
+            settled = n_grid if bad is None else bad
+            if progress:
+                progress(settled, n_grid)
+            if bad is None:
+                break
+            failures += 1
+            for k in range(bad, n_grid if failures > max(2, n_grid // 10) else bad + 1):
+                sweep.solve_full(k)
+            k0 = bad
+    except KeyboardInterrupt as exc:
+        if settled < 2:
+            raise
+        by = reason(exc)
+    lam, shapes, _ = sweep.modes_of(np.arange(settled)[:, None], choice[:settled])
+    return lam, shapes, settled_shapes(0), by
 
 
 def _lowest(sweep, k, n_modes):

@@ -16,6 +16,7 @@ from . import reports
 from .assembly import assemble, linear_model_note
 from .campbell import campbell
 from .errors import ModelError
+from .interrupts import interruptible, say_kept
 from .modal import modes
 from .model import BallBearing
 from .model_io import load
@@ -178,10 +179,12 @@ def _campbell(job, speeds, n_modes, orders):
     c = campbell(job.assembly, speeds, n_modes, orders=orders)
     reports.save_campbell(c, job.file("campbell.nc"))
     job.plot("campbell.png", "campbell_diagram", c)
-    job.summary["campbell"] = reports.campbell_summary(c)
-    lines = [f"Campbell diagram, {len(speeds)} speeds {speeds[0] * RPM:g}-{speeds[-1] * RPM:g} rpm; critical speeds:"]
+    job.summary["campbell"] = {**reports.campbell_summary(c), "interrupted": c.interrupted, "message": c.message}
+    lines = [f"Campbell diagram, {len(c.speeds)} speeds {c.speeds[0] * RPM:g}-{c.speeds[-1] * RPM:g} rpm; critical speeds:"]
     lines += [f"  {x.speed * RPM:10.1f} rpm  {x.frequency_hz:9.3f} Hz  {x.order:g}x  {x.whirl}" for x in c.critical_speeds]
     lines += [f"  stability threshold {t.speed * RPM:.1f} rpm (branch {t.branch})" for t in c.thresholds]
+    if c.interrupted:
+        lines.append("  " + c.message)
     return lines, c
 
 
@@ -235,11 +238,15 @@ def modal_command(args):
 
 
 @guard
+@interruptible
 def campbell_command(args):
     job = Job(args)
     orders = tuple(float(x) for x in args.orders.split(","))
-    lines, _ = _campbell(job, _speeds(args.min_rpm, args.max_rpm, args.speeds, "campbell"), args.modes, orders)
-    return job.finish(lines)
+    lines, c = _campbell(job, _speeds(args.min_rpm, args.max_rpm, args.speeds, "campbell"), args.modes, orders)
+    job.finish(lines)
+    if c.interrupted:
+        return say_kept(args.command, c.message, job.summary["files"])
+    return 0
 
 
 @guard
@@ -365,11 +372,19 @@ def _stability(job, speeds):
     return lines
 
 
+def _transient_kept(job, tr):
+    """Say on stderr how far an interrupted transient ran and which files keep it; the exit status."""
+    return say_kept(job.args.command, f"interrupted at t = {tr.t[-1]:.6g} s after {tr.steps} steps", job.summary["files"])
+
+
 @guard
+@interruptible
 def transient_command(args):
     job = Job(args)
     lines, tr = _transient(job, args)
     job.finish(lines)
+    if tr.status == "interrupted":
+        return _transient_kept(job, tr)
     return 0 if tr.status == "completed" else 1
 
 
@@ -398,6 +413,7 @@ class _SweepProgress:
 
 
 @guard
+@interruptible
 def sweep_command(args):
     """Transients over speeds (and Monte Carlo draws), on local processes or a Dask cluster, resumable in --out."""
     from . import sweep
@@ -465,6 +481,7 @@ def _waterfall(job, result, nodes):
 
 
 @guard
+@interruptible
 def run_command(args):
     """The main job: modes at rest and at speed, the Campbell diagram, the unbalance response and, for a
     rotor with seals or ball bearings, the nonlinear transient at ``--speed-rpm``."""
@@ -472,6 +489,9 @@ def run_command(args):
     lines = _modal(job, 0.0, 8, "0rpm") + _modal(job, args.speed_rpm, 8, f"{args.speed_rpm:g}rpm")
     more, c = _campbell(job, _speeds(0.0, args.max_rpm, 200, "run"), 8, (1.0,))
     lines += more
+    if c.interrupted:  # the rest of the job is not started
+        job.finish(lines)
+        return say_kept(args.command, c.message, job.summary["files"])
     if np.any(job.assembly.F_unbalance):
         lines += _unbalance(job, _speeds(min(100.0, args.max_rpm / 10), args.max_rpm, 400, "run"), _default_nodes(job.rotor, None), c)
     if job.rotor.seals:
@@ -480,8 +500,11 @@ def run_command(args):
         transient_args = argparse.Namespace(speed_rpm=args.speed_rpm, t_end=args.t_end, step=1e-4, scheme="houbolt",
                                             alpha=0.0, start="equilibrium", output_every=1, newton_rtol=1e-8,
                                             ramp_to_rpm=None)
-        more, _ = _transient(job, transient_args)
+        more, tr = _transient(job, transient_args)
         lines += more
+        if tr.status == "interrupted":
+            job.finish(lines)
+            return _transient_kept(job, tr)
     return job.finish(lines)
 
 
@@ -543,6 +566,7 @@ class _PointReport:
 
 
 @guard
+@interruptible
 def continue_command(args):
     """Periodic orbits of the forced rotor continued in speed by shooting, with Floquet stability per point."""
     import math
@@ -577,7 +601,8 @@ def continue_command(args):
                "amplitude_m": float(a)} for s, st, mu, a in zip(branch.lam, branch.stable, branch.spectrum, amp.values)]
     job.summary["continue"] = {
         "node": node, "dof": args.dof, "amplitude": amp.label, "status": branch.status, "message": branch.message,
-        "period_revolutions": str(common.revolutions), "common_period": common.note, "integrator": rf.shooting.description,
+        "interrupted": branch.interrupted, "period_revolutions": str(common.revolutions), "common_period": common.note,
+        "integrator": rf.shooting.description,
         "nonsmooth": branch.nonsmooth, "start_diagnostic": start.diagnostic, "points": points,
         "special": [{"kind": s.kind, "speed_rpm": float(s.lam * RPM)} for s in branch.special],
     }
@@ -588,10 +613,13 @@ def continue_command(args):
               f"{amp.label} {p['amplitude_m'] * 1e6:.3f} um" for p in points]
     lines += [f"  {s.kind} at {s.lam * RPM:.1f} rpm" for s in branch.special]
     job.finish(lines)
+    if branch.interrupted:
+        return _kept(job, branch.interrupted_by, branch.lam[-1], len(branch.lam))
     return 0 if branch.status == "completed" else 1
 
 
 @guard
+@interruptible
 def whirl_command(args):
     """The seal-whirl limit cycles of the balanced rotor past the Hopf point of its equilibrium, continued in speed by
     the condensed harmonic balance, with Floquet stability per point (rotor_hb.autonomous_hb)."""
@@ -638,7 +666,7 @@ def whirl_command(args):
     job.summary["whirl"] = {
         "hopf_speed_rpm": hopf[0].speed * RPM, "hopf_frequency_hz": hopf[0].frequency_hz, "whirl": hopf[0].whirl,
         "harmonics": args.harmonics, "bearings": args.bearings, "node": node, "amplitude": amp.label,
-        "status": branch.status, "message": branch.message, "nonsmooth": branch.nonsmooth,
+        "status": branch.status, "message": branch.message, "interrupted": branch.interrupted, "nonsmooth": branch.nonsmooth,
         "start": {"trivial_multiplier_error": start.trivial_error, "liouville_error": start.liouville_error,
                   "lawson_steps": start.steps},
         "points": points, "special": [{"kind": s.kind, "speed_rpm": float(s.lam * RPM)} for s in sp],
@@ -652,7 +680,16 @@ def whirl_command(args):
               f"{'stable  ' if p['stable'] else 'unstable'}  {amp.label} {p['amplitude_m'] * 1e6:.3f} um" for p in points]
     lines += [f"  {s.kind} at {s.lam * RPM:.1f} rpm (not confirmed by shooting)" for s in sp]
     job.finish(lines)
+    if branch.interrupted:
+        return _kept(job, branch.interrupted_by, branch.lam[-1], len(branch.lam))
     return 0 if branch.status == "completed" else 1
+
+
+def _kept(job, by, speed, points):
+    """Say on stderr where an interrupted continuation stopped (``speed`` rad/s after ``points`` points) and which
+    files keep them; the exit status of an interruption."""
+    return say_kept(job.args.command, f"interrupted ({by}) at {speed * RPM:,.0f} rpm after {points} points",
+                    job.summary["files"])
 
 
 def _continue_hb(args, job, rf, start, node, common):
@@ -681,7 +718,7 @@ def _continue_hb(args, job, rf, start, node, common):
     job.summary["continue"] = {
         "method": method, "stability": stability, "H": H, "n_time": rhb.hb.n_time, "unknowns": rhb.hb.N,
         "node": node, "dof": args.dof,
-        "amplitude": amp.label, "status": branch.status, "message": branch.message,
+        "amplitude": amp.label, "status": branch.status, "message": branch.message, "interrupted": branch.interrupted,
         "period_revolutions": str(common.revolutions), "common_period": common.note, "nonsmooth": branch.nonsmooth,
         "points": points, "folds": folds,
         "special": [{"kind": s.kind, "speed_rpm": float(s.lam * RPM)} for s in branch.special],
@@ -694,4 +731,6 @@ def _continue_hb(args, job, rf, start, node, common):
     lines += [f"  fold at {f['hb_speed_rpm']:.1f} rpm: {f['message']}" for f in folds]
     lines += [f"  {s.kind} at {s.lam * RPM:.1f} rpm" for s in branch.special]
     job.finish(lines)
+    if branch.interrupted:
+        return _kept(job, branch.interrupted_by, branch.speed[-1], len(branch.speed))
     return 0 if branch.status == "completed" else 1

@@ -73,7 +73,8 @@ def save_campbell(c, path):
             "threshold_branch": (("threshold",), np.array([t.branch for t in c.thresholds], np.int32), {}),
             "threshold_unstable_above": (("threshold",), np.array([t.unstable_above for t in c.thresholds], np.int32), {}),
         })
-    write_netcdf(path, "campbell", rotor, dims, variables, {"orders": np.asarray(c.orders, float)})
+    write_netcdf(path, "campbell", rotor, dims, variables, {"orders": np.asarray(c.orders, float),
+                                                            "interrupted": int(c.interrupted), "message": c.message})
 
 
 def save_unbalance(u, path):

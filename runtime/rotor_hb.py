@@ -37,6 +37,7 @@ from .continuation import Branch, continue_branch
 from .errors import ModelError, ShootingConvergenceError, ShootingError
 from .harmonic_balance import HarmonicBalance, HBSolution, HillResult
 from .hb_condensed import CondensedHarmonicBalance, FloquetResult
+from .interrupts import interruption, reason
 from .model import BallBearing
 from .rotor_periodic import BranchMeasure, CommonPeriod, RotorForced, common_period, continue_speed, settled_transient
 from .shooting import PeriodicOrbit
@@ -239,7 +240,9 @@ class RotorHBBranch:
 
     ``speed`` (p,) Ω (rad/s); ``solutions`` the HBSolutions; ``stable`` (p,) from Hill; ``max_multiplier`` (p,)
     largest |μ| (both None when continued without stability); ``folds`` the fold HBSolutions; ``fold_checks`` a FoldCheck per fold (empty if not confirmed);
-    ``special`` the other special points; ``status``, ``message``; ``nonsmooth`` the note.
+    ``special`` the other special points; ``status``, ``message``; ``nonsmooth`` the note.  An interruption
+    (Ctrl-C or SIGTERM: ``interrupted``, ``interrupted_by``) keeps the points finished before it; its folds are then
+    not confirmed (``fold_checks`` empty), and ``message`` says where it stopped.
     """
 
     speed: np.ndarray
@@ -253,6 +256,7 @@ class RotorHBBranch:
     message: str = ""
     nonsmooth: str = ""
     branch: Optional[Branch] = None
+    interrupted_by: str = ""
 
     def amplitude(self, rhb: RotorHB, node, dof="v", n_samples: int = 256):
         """Peak-to-peak of coordinate ``dof`` of ``node`` along the branch (m), from the series."""
@@ -262,6 +266,11 @@ class RotorHBBranch:
             x = s.q(np.linspace(0, s.period, n_samples, endpoint=False))[k]
             out.append(float(np.ptp(x)))
         return np.array(out)
+
+    @property
+    def interrupted(self):
+        """Whether Ctrl-C or SIGTERM stopped the continuation or the shooting that confirms its folds."""
+        return self.status == "interrupted"
 
 
 def continue_speed_hb(rhb: RotorHB, speed_range, start=None, h0: float = 0.02, h_max: float = 0.05, max_points: int = 200,
@@ -274,6 +283,8 @@ def continue_speed_hb(rhb: RotorHB, speed_range, start=None, h0: float = 0.02, h
     relative changes.  ``stability`` False skips Hill's method (folds are still found, from the tangent; period
     doubling and Neimark–Sacker points need it).  ``confirm`` a RotorForced (shooting problem of the same rotor): every fold is re-examined
     by :func:`confirm_folds`, ``window`` (relative speed) beyond it.  ``start`` as in :func:`hb_orbit`.
+    ``progress(i, speed, h)`` after each point.  Ctrl-C or SIGTERM returns the points finished, status
+    "interrupted", its folds unconfirmed (:class:`RotorHBBranch`).
     """
     lo, hi = (float(s) for s in speed_range)
     if not (lo > 0 and hi > 0 and lo != hi):
@@ -308,9 +319,16 @@ def continue_speed_hb(rhb: RotorHB, speed_range, start=None, h0: float = 0.02, h
                            max_multiplier=np.abs(spectrum[:, 0]) if spectrum.size else None, folds=folds,
                            special=[replace(s, u=s.u * su, lam=s.lam * sl * L) for s in br.special if s.kind != "fold"],
                            status=br.status, message=br.message, branch=physical,
-                           nonsmooth=rhb.hb.nonsmooth)
-    if confirm is not None:
-        branch.fold_checks = confirm_folds(rhb, confirm, branch, [p.after for p in br.points_of("fold")], window)
+                           nonsmooth=rhb.hb.nonsmooth, interrupted_by=br.interrupted_by)
+    unconfirmed = f"{len(folds)} fold(s) not confirmed by shooting"
+    if confirm is not None and folds and br.interrupted:
+        branch.message = f"{br.message}; {unconfirmed}"
+    elif confirm is not None and folds:
+        try:
+            branch.fold_checks = confirm_folds(rhb, confirm, branch, [p.after for p in br.points_of("fold")], window)
+        except KeyboardInterrupt as exc:
+            branch.status, branch.interrupted_by = "interrupted", reason(exc)
+            branch.message = f"{br.message}; interrupted ({reason(exc)}) while shooting confirmed the folds: {unconfirmed}"
     return branch
 
 
@@ -327,7 +345,9 @@ def confirm_folds(rhb: RotorHB, rf: RotorForced, branch: "RotorHBBranch", fold_a
     (relative speed) are examined by one shooting continuation.  Shooting starts from the harmonic-balance point
     at least ``window``/2 before the first fold of a group (at a fold the fixed-speed problem is singular) and is
     continued in speed through the group to ``window`` beyond its last fold; each harmonic-balance fold is
-    confirmed when shooting found a fold within ``tolerance`` (relative) of it.
+    confirmed when shooting found a fold within ``tolerance`` (relative) of it.  Ctrl-C or SIGTERM during the
+    shooting raises KeyboardInterrupt (:class:`rotorgen.runtime.interrupts.Terminated`): a window not crossed has
+    no verdict.
     """
     folds = sorted(zip(fold_after, branch.folds), key=lambda x: x[0])
     groups = []
@@ -354,6 +374,8 @@ def confirm_folds(rhb: RotorHB, rf: RotorForced, branch: "RotorHBBranch", fold_a
         except (ShootingError, ShootingConvergenceError, RuntimeError) as e:
             checks += [FoldCheck(s, None, False, tolerance, f"shooting from {s_b:.6g} rad/s failed: {e}") for s in group_speeds]
             continue
+        if br.interrupted:  # no verdict on a window shooting did not cross: the interruption goes on to the caller
+            raise interruption(br.interrupted_by)
         found = [p.lam for p in br.points_of("fold")]
         for s in group_speeds:
             if not found:
@@ -395,7 +417,7 @@ def _ptp(solution: HBSolution, k: int, n_samples: int) -> float:
 
 def save_branch(rhb: RotorHB, branch: RotorHBBranch, path, amplitude: Optional[BranchMeasure] = None):
     """A harmonic-balance speed branch as netCDF: speed, Fourier coefficients, Hill stability, special points and
-    the shooting verdict on each fold."""
+    the shooting verdict on each fold; the attribute ``interrupted`` 1 for the finished part of an interrupted one."""
     from .results_io import write_netcdf
 
     br = branch.branch
@@ -425,7 +447,7 @@ def save_branch(rhb: RotorHB, branch: RotorHBBranch, path, amplitude: Optional[B
         variables["amplitude"] = (("point",), amplitude.values, {"units": "m", "long_name": amplitude.label})
     method = "harmonic balance condensed onto the nonlinear coordinates" if rhb.condensed else "harmonic balance"
     attrs = {"method": method, "H": rhb.H, "n_time": rhb.hb.n_time, "status": branch.status,
-             "message": branch.message, "nonsmooth": branch.nonsmooth, "revolutions": str(rhb.common.revolutions),
+             "message": branch.message, "interrupted": int(branch.interrupted), "nonsmooth": branch.nonsmooth, "revolutions": str(rhb.common.revolutions),
              "common_period": rhb.common.note}
     dims = {"point": N, "harmonic_row": C.shape[1], "dof": C.shape[2], "special": len(sp), "fold": len(branch.fold_checks)}
     empty = {d for d, size in dims.items() if size == 0}  # netCDF-3 allows one zero-length (record) dimension only
@@ -520,7 +542,8 @@ def measure_cycles(rc: RotorCycles, branch: Branch, node: int, dof: str = "v", n
 
 def save_cycles(rc: RotorCycles, branch: Branch, path, amplitude: BranchMeasure, attrs=None):
     """A branch of whirl cycles as netCDF: speed, whirl frequency, unknowns, nontrivial multipliers, stability, the
-    amplitude, the special points' speeds; ``attrs`` added to the file's."""
+    amplitude, the special points' speeds, ``interrupted`` (1 for the finished part of an interrupted branch);
+    ``attrs`` added to the file's."""
     from .results_io import write_netcdf
 
     sp = branch.special
@@ -538,6 +561,7 @@ def save_cycles(rc: RotorCycles, branch: Branch, path, amplitude: BranchMeasure,
                              {"flag_values": np.array([0, 1], np.int32), "flag_meanings": "unstable stable"}),
                   "amplitude": (("point",), amplitude.values, {"units": "m", "long_name": amplitude.label}),
                   "special_speed": (("special",), np.array([s.lam for s in sp], float), {"units": "rad/s"})},
-                 {"status": branch.status, "message": branch.message, "nonsmooth": branch.nonsmooth,
+                 {"status": branch.status, "message": branch.message, "interrupted": int(branch.interrupted),
+                  "nonsmooth": branch.nonsmooth,
                   "special_kinds": " ".join(s.kind for s in sp), "harmonics": rc.cycles.hb.H,
                   "nl_dofs": " ".join(str(i) for i in rc.S), **(attrs or {})})

@@ -420,7 +420,8 @@ def save_orbit(rf: RotorForced, orbit: PeriodicOrbit, path):
 
 
 def save_branch(rf: RotorForced, branch: Branch, path, amplitude: Optional[BranchMeasure] = None):
-    """A speed branch as netCDF: speed, unknowns, multipliers, stability per point, special points, the amplitude."""
+    """A speed branch as netCDF: speed, unknowns, multipliers, stability per point, special points, the amplitude;
+    the attribute ``interrupted`` 1 for the finished part of an interrupted continuation."""
     from .results_io import write_netcdf
 
     N, nu = branch.u.shape
@@ -439,7 +440,7 @@ def save_branch(rf: RotorForced, branch: Branch, path, amplitude: Optional[Branc
     if amplitude is not None:
         variables["amplitude"] = (("point",), amplitude.values, {"units": "m", "long_name": amplitude.label})
         variables["special_amplitude"] = (("special",), amplitude.special, {"units": "m", "long_name": amplitude.label})
-    attrs = {"parameter": branch.parameter, "status": branch.status, "message": branch.message, "nonsmooth": branch.nonsmooth,
-             "integrator": rf.shooting.description, "revolutions": str(rf.common.revolutions), "common_period": rf.common.note}
+    attrs = {"parameter": branch.parameter, "status": branch.status, "message": branch.message,
+             "interrupted": int(branch.interrupted), "nonsmooth": branch.nonsmooth, "integrator": rf.shooting.description, "revolutions": str(rf.common.revolutions), "common_period": rf.common.note}
     write_netcdf(path, "speed_continuation", rf.rotor,
                  {"point": N, "unknown": nu, "state": branch.spectrum.shape[1], "special": len(sp)}, variables, attrs)
