@@ -20,9 +20,10 @@ EXIT_STATUSES = {
        "       that stopped early, a branch not completed); verify: the matrices differ; derive --check: a stale file",
     2: "bad input: an option, a model file, a matrix file or a folder, named in the message with what is allowed",
     3: "internal error: a bug of rotorgen (please report it with the command and the --debug output)",
-    130: "interrupted (Ctrl-C)",
+    130: "interrupted (Ctrl-C or SIGTERM); a long command keeps the points it finished",
 }
-FAILED, INPUT, INTERNAL, INTERRUPTED = 1, 2, 3, 130
+FAILED, INPUT, INTERNAL = 1, 2, 3
+INTERRUPTED = 130  # rotorgen.runtime.interrupts.EXIT_INTERRUPTED: 128 + SIGINT, as shells report it
 
 
 class _Parser(argparse.ArgumentParser):
@@ -66,8 +67,10 @@ def _status(exc):
 
 
 def _message(exc, status):
-    if isinstance(exc, KeyboardInterrupt):
-        return ""
+    if isinstance(exc, KeyboardInterrupt):  # one the command did not handle: before its first finished point
+        from rotorgen.runtime.interrupts import reason
+
+        return f" ({reason(exc)}); only the files finished before it were written"
     if isinstance(exc, OSError):
         return f": {exc.filename}: {exc.strerror or exc}" if exc.filename is not None else f": {exc.strerror or exc}"
     if status == INTERNAL:
@@ -79,9 +82,12 @@ def _message(exc, status):
 
 def _run(args):
     """The command of ``args`` after its options' cross-check; every error as its exit status and one message,
-    every warning as one line (without the source line that Python shows, but with ``--debug``)."""
+    every warning as one line (without the source line that Python shows, but with ``--debug``), SIGTERM taken as
+    Ctrl-C (:func:`rotorgen.runtime.interrupts.terminate_as_interrupt`: the long commands keep what they finished)."""
+    from rotorgen.runtime.interrupts import terminate_as_interrupt
+
     try:
-        with warnings.catch_warnings():
+        with warnings.catch_warnings(), terminate_as_interrupt():
             if not args.debug:
                 warnings.showwarning = lambda message, *_, **__: print(f"rotorgen {args.command}: warning: {message}",
                                                                        file=sys.stderr)
