@@ -166,7 +166,7 @@ def test_a_writer_killed_mid_write_leaves_the_old_or_the_new_complete_file(tmp_p
     model = tmp_path / "rotor.toml"
     model.write_text(to_toml(ROTOR), encoding="utf-8")
     job = Job(argparse.Namespace(model=str(model), out=str(tmp_path / "out"), command="transient", json=False,
-                                 no_plots=False))
+                                 no_plots=False, allow_python_elements=False))
     _write_round(job, 0)  # fonts and caches loaded
     clock = time.perf_counter()
     netcdf = _write_round(job, 1)
