@@ -173,7 +173,7 @@ def _failing(monkeypatch, exc):
 @pytest.mark.parametrize("exc, status, text", [
     (ZeroDivisionError("float division by zero"), 3, "rotorgen modal: internal error: ZeroDivisionError: float division by "
      "zero. This is a bug: please report it with the command and the --debug output."),
-    (KeyboardInterrupt(), 130, "rotorgen modal: interrupted"),
+    (KeyboardInterrupt(), 130, "rotorgen modal: interrupted (Ctrl-C); only the files finished before it were written"),
     (MemoryError("Unable to allocate 8 GiB"), 1, "rotorgen modal: failed: out of memory: Unable to allocate 8 GiB"),
     (FileNotFoundError(2, "No such file or directory", "out/x.nc"), 2, "rotorgen modal: error: out/x.nc: No such file or directory"),
 ])
