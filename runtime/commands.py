@@ -350,26 +350,25 @@ class _Progress:
               file=sys.stderr, flush=True)
 
 
-def history_fits(rotor, t_end, step):
-    """OptionError where a transient's history (q, q̇ and q̈ after every step, 8-byte numbers) would need more than
-    this machine's memory, with both figures: refused before the run instead of failing to allocate at its start."""
-    steps = round(t_end / step)
-    need = (steps + 1) * 3 * rotor.n_dofs * 8
+def history_fits(rotor, t_end, step, output_every=1):
+    """OptionError where a transient's kept history would not fit in memory (the integrator's own estimate,
+    :func:`rotorgen.runtime.integrate.check_memory`), with the figures: refused before the equilibrium and any
+    compilation rather than at the run's start."""
+    from .errors import IntegrationError
+    from .integrate import BLOCK_SIZE, check_memory
+
     try:
-        memory = os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
-    except (AttributeError, ValueError, OSError):  # not a POSIX system: left to the allocation
-        return
-    if need > memory:
-        raise OptionError(f"--t-end {t_end:g} s at --step {step:g} s: the history of {steps:,} steps of {rotor.n_dofs} "
-                          f"coordinates needs {need / 1e9:.3g} GB, more than this machine's {memory / 1e9:.3g} GB of "
-                          "memory; allowed: a shorter --t-end or a longer --step")
+        check_memory(rotor.n_dofs, round(t_end / step), output_every, BLOCK_SIZE, step)
+    except IntegrationError as exc:
+        raise OptionError(f"--t-end {t_end:g} s at --step {step:g} s and --output-every {output_every}: not enough "
+                          f"memory: {exc}") from None
 
 
 def _transient(job, args):
     from . import integrate
     from .transient_post import spectrum
 
-    history_fits(job.rotor, args.t_end, args.step)
+    history_fits(job.rotor, args.t_end, args.step, args.output_every)
     system = job.system
     speed = args.speed_rpm / RPM
     ramp = args.ramp_to_rpm

@@ -738,6 +738,10 @@ class _History:
         return t, rows[:, :n], rows[:, n : 2 * n], rows[:, 2 * n :], self.iterations[:k]
 
 
+#: Steps of one compiled block of a run (one CasADi call): the default of :func:`run`.
+BLOCK_SIZE = 500
+
+
 def history_bytes(n, n_steps, every, block_size):
     """Bytes a run of ``n_steps`` on ``n`` coordinates keeps: (q, q̇, q̈) at every ``every``-th step, one block's
     buffer of ``block_size`` states (3 n each) and the Newton iterations of every step."""
@@ -770,7 +774,7 @@ def _size(nbytes):
         nbytes /= 1000
 
 
-def _check_memory(n, n_steps, every, block_size, h):
+def check_memory(n, n_steps, every, block_size, h):
     """Refuse a run whose history (:func:`history_bytes`) would take more than MEMORY_SHARE of the available
     memory, saying how much it needs, how much there is, and the output_every or t_end that would fit."""
     need, available = history_bytes(n, n_steps, every, block_size), available_memory()
@@ -791,7 +795,7 @@ def _check_memory(n, n_steps, every, block_size, h):
 
 
 def run(system, scheme=Scheme(), h=1e-4, t_end=1.0, speed=0.0, q0=None, v0=None, output_every=1,
-        newton_iterations=None, block_size=500, rtol=1e-8, progress=None, compile=True, acceleration=0.0,
+        newton_iterations=None, block_size=BLOCK_SIZE, rtol=1e-8, progress=None, compile=True, acceleration=0.0,
         first_check=None) -> Transient:
     """Integrate from t = 0 to ``t_end`` at ``speed`` (rad/s) with step ``h`` (s).
 
@@ -825,7 +829,7 @@ def run(system, scheme=Scheme(), h=1e-4, t_end=1.0, speed=0.0, q0=None, v0=None,
     n = system.n
     # Houbolt's start takes two steps however short the run.
     n_steps = max(int(round(t_end / h)), 2 if scheme.name == "houbolt" else 0)
-    _check_memory(n, n_steps, output_every, block_size, h)
+    check_memory(n, n_steps, output_every, block_size, h)
     p = np.array([float(speed), float(acceleration)])
     if newton_iterations is None:
         newton_iterations = 6 if scheme.name == "sdirk" else 4

@@ -369,3 +369,22 @@ def test_the_steps_force_with_speed_factors_from_its_data_is_the_systems(rotor, 
                                        rtol=1e-12, atol=1e-6)
     ramp = integrate.Stepper(system, integrate.Scheme("newmark"), 1e-4, [400.0, 100.0], block_size=1, compile=False)
     assert ramp.n_factors == 0  # under a ramp the factors follow Ω(t), computed in the force itself
+
+
+def test_the_command_lines_memory_check_counts_only_the_kept_rows(monkeypatch):
+    """The refusal before the run (commands.history_fits) is the integrator's own estimate, so --output-every makes
+    a long run fit. By hand, for the turbocharger's 20 coordinates, 1e9 steps, 20 GB available (10 GB for a run):
+    every step kept, (1e9 + 501) rows × 60 × 8 bytes = 480 GB plus the 1e9 steps' iteration counts (4 bytes each),
+    4 GB: 484 GB, refused; every 1e5-th kept, 10,501 rows × 480 bytes + 4 GB = 4.0 GB, accepted."""
+    from rotorgen.runtime import integrate
+    from rotorgen.runtime.commands import bundled_example, history_fits
+    from rotorgen.runtime.errors import OptionError
+    from rotorgen.runtime.model_io import load
+
+    monkeypatch.setattr(integrate, "available_memory", lambda: 20e9)
+    rotor = load(bundled_example())
+    assert rotor.n_dofs == 20
+    with pytest.raises(OptionError, match=r"--t-end 1000 s at --step 1e-06 s and --output-every 1: not enough memory: "
+                                          r"the history would need 484 GB"):
+        history_fits(rotor, 1e3, 1e-6)
+    history_fits(rotor, 1e3, 1e-6, 10**5)
