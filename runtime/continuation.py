@@ -42,7 +42,7 @@ import numpy as np
 import scipy.linalg
 
 from .errors import ContinuationError, EvaluationFailure
-from .interrupts import reason
+from .interrupts import raise_pending, reason
 
 
 @dataclass
@@ -483,6 +483,7 @@ def continue_branch(
                 if tn @ a.t < c.cos_turn:
                     raise _Fail(f"tangent turned by {math.degrees(math.acos(np.clip(tn @ a.t, -1, 1))):.1f}° > {max_turn_deg}° at λ = {xn[-1]:.12g}")
             except (_Fail, EvaluationFailure, np.linalg.LinAlgError) as f:
+                raise_pending()  # an interruption an inner solver took for its own failure
                 rejected += 1
                 h *= 0.5
                 if h < h_min:
@@ -497,6 +498,7 @@ def continue_branch(
                     try:
                         p = c.locate(kind, a, b, h, locate_tol * (1 + h))
                     except (_Fail, EvaluationFailure):
+                        raise_pending()
                         p = b
                     if c.genuine(kind, p):
                         special.append(c.special(kind, p, len(pts) - 1))

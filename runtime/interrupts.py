@@ -37,22 +37,45 @@ def interruption(by):
     return Terminated() if by == "SIGTERM" else KeyboardInterrupt()
 
 
-def _raise_terminated(signum, frame):
-    raise Terminated
+#: The interruption a signal asked for while :func:`terminate_as_interrupt` ran, None before any (see :func:`pending`).
+_asked = None
+
+
+def _interrupt(signum, frame):
+    """The handler of SIGINT and SIGTERM: remember the interruption, then raise it."""
+    global _asked
+    _asked = Terminated if signum == signal.SIGTERM else KeyboardInterrupt
+    raise _asked()
+
+
+def raise_pending():
+    """Raise the interruption a signal asked for, if there was one.
+
+    CasADi checks for signals inside its long calls (a rootfinder's iterations) and turns the KeyboardInterrupt our
+    handler raised there into a RuntimeError of its own, which an analysis would take for a failed inner solve (a
+    continuation would halve its step and go on).  Code that catches such errors calls this first, so that the
+    interruption is not lost; its text names what interrupted."""
+    if _asked is not None:
+        raise _asked()
 
 
 @contextmanager
 def terminate_as_interrupt():
-    """SIGTERM raises :class:`Terminated` in the main thread while the block runs (elsewhere a signal handler
-    cannot be set, and the block runs unchanged); the previous handler is restored after."""
+    """SIGTERM raises :class:`Terminated`, and SIGINT KeyboardInterrupt, in the main thread while the block runs, and
+    both are remembered for :func:`raise_pending` (elsewhere a signal handler cannot be set, and the block runs
+    unchanged); the previous handlers are restored after."""
+    global _asked
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    previous = signal.signal(signal.SIGTERM, _raise_terminated)
+    _asked = None
+    previous = {s: signal.signal(s, _interrupt) for s in (signal.SIGTERM, signal.SIGINT)}
     try:
         yield
     finally:
-        signal.signal(signal.SIGTERM, previous)
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+        _asked = None
 
 
 def say_kept(command, what, files):

@@ -43,6 +43,7 @@ import numpy as np
 from .compile import compiled
 from .continuation import Branch, SpecialPoint, ZeroProblem, continue_branch
 from .errors import ShootingConvergenceError, ShootingError
+from .interrupts import raise_pending
 
 
 @dataclass(frozen=True)
@@ -202,6 +203,7 @@ class Shooting:
         try:
             out = function(u, p)
         except RuntimeError as e:
+            raise_pending()  # CasADi's text for a signal it saw: the interruption, not a failed solve
             raise self._inner_failure(u, p, where, e) from None
         return [np.array(a) for a in out] if isinstance(out, (tuple, list)) else np.array(out)
 

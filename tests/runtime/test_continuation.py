@@ -116,6 +116,39 @@ def test_interruption_inside_a_corrector_keeps_the_points_accepted_before(calls)
     assert [s.lam for s in b.special] == [s.lam for s in full.special if s.after + 1 < k]
 
 
+@pytest.mark.parametrize("signum, by", [("SIGTERM", "SIGTERM"), ("SIGINT", "Ctrl-C")])
+def test_a_signal_an_inner_solver_took_for_its_own_failure_still_interrupts(signum, by):
+    """CasADi checks for signals in its long calls and turns the KeyboardInterrupt raised there into a RuntimeError
+    of its own (here: an EvaluationFailure, as shooting makes of it). Under the command line's handlers
+    (interrupts.terminate_as_interrupt) the signal is remembered, so the branch stops there, interrupted, instead
+    of halving its step and going on: a prefix of the uninterrupted branch, named by the signal."""
+    import os
+    import signal
+
+    from rotorgen.runtime.errors import EvaluationFailure
+    from rotorgen.runtime.interrupts import terminate_as_interrupt
+
+    problem = ZeroProblem.from_casadi(cubic(), [0.0, 0.0], 0)
+    options = dict(lam_range=(-2.5, 2.5), h0=0.05, h_max=0.2)
+    full = continue_branch(problem, [1.5], -2.0, **options)
+    count = [0]
+
+    def evaluate(u, lam):
+        count[0] += 1
+        if count[0] == 40:
+            try:
+                os.kill(os.getpid(), getattr(signal, signum))  # the handler raises as os.kill returns
+            except KeyboardInterrupt as exc:
+                raise EvaluationFailure(f"inner solver: {type(exc).__name__}") from None
+        return problem.evaluate(u, lam)
+
+    with terminate_as_interrupt():
+        b = continue_branch(dataclasses.replace(problem, evaluate=evaluate), [1.5], -2.0, **options)
+    k = len(b.lam)
+    assert b.interrupted and b.interrupted_by == by and 1 < k < len(full.lam)
+    np.testing.assert_array_equal(b.u, full.u[:k])
+
+
 def test_fold_continued_in_a_second_parameter():
     """The folds of u − u³ + μu² = λ: 1 − 3u² + 2μu = 0, i.e. u = (μ ± √(μ² + 3))/3, λ = u − u³ + μu²."""
     G = cubic()
