@@ -251,6 +251,7 @@ class Shooting:
             try:
                 u.append(np.array(self._segment(x0=u[-1], p=np.append(p, k / self.n_segments))["xf"]).ravel())
             except RuntimeError as e:
+                raise_pending()
                 u_k = np.concatenate(u + [np.zeros((self.n_segments - k - 1) * self.system.n)])
                 raise self._inner_failure(u_k, p, "integrating the initial guess to the segment starts", e) from None
         return np.concatenate(u)
@@ -299,6 +300,7 @@ class Shooting:
         try:
             zs = np.array(sampler(x0=u[:self.system.n], p=np.append(p, 0.0))["xf"]).T
         except RuntimeError as e:
+            raise_pending()
             raise self._inner_failure(u, p, f"sampling the orbit at {n_samples} times ({steps} steps between samples)",
                                       e, segments=False) from None
         return PeriodicOrbit(
