@@ -101,11 +101,12 @@ def test_stability_map_plot_marks_the_hopf_points(tmp_path):
     assert (tmp_path / "stability.png").stat().st_size > 10_000
 
 
-def test_whirl_command_continues_the_seal_whirl_cycle_with_files(tmp_path, capsys):
+def test_whirl_command_continues_the_seal_whirl_cycle_with_files(tmp_path, capsys, monkeypatch):
     """`rotorgen whirl` on the bundled turbocharger: the Hopf point of the equilibrium, the whirl cycle past it and
     the branch with stability; the netCDF (xarray) and the JSON agree, the trivial multiplier is within 1e-4 of 1
     (the accuracy diagnostic), and the cycle at 5,800 rpm is stable with a seal amplitude of micrometres (as shooting
-    finds it: benchmarks/RESULTS_floquet.md)."""
+    finds it: benchmarks/RESULTS_floquet.md).  Interrupted (Ctrl-C) at the report of the second cycle of a longer
+    branch, it exits 130 and keeps exactly these two cycles, marked interrupted."""
     args = ["whirl", "--harmonics", "3", "--max-points", "2", "--min-rpm", "5800", "--max-rpm", "6500", "--json",
             "--out", str(tmp_path)]
     assert main(args) == 0
@@ -121,6 +122,28 @@ def test_whirl_command_continues_the_seal_whirl_cycle_with_files(tmp_path, capsy
     assert ds["stable"].values.tolist() == [1, 1]
     ds.close()
     assert (tmp_path / "whirl.png").stat().st_size > 10_000
+
+    from rotorgen.runtime import commands
+
+    class Stop:
+        def __init__(self, what):
+            pass
+
+        def __call__(self, i, speed, h):
+            if i == 1:
+                raise KeyboardInterrupt
+
+    monkeypatch.setattr(commands, "_PointReport", Stop)
+    cut_args = [a for a in args if a != "--json"] + ["--no-plots", "--max-points", "4", "--out", str(tmp_path / "cut")]
+    assert main(cut_args) == 130
+    full, full_attrs = read_netcdf(tmp_path / "whirl.nc")
+    cut, attrs = read_netcdf(tmp_path / "cut" / "whirl.nc")
+    assert attrs["interrupted"] == 1 and full_attrs["interrupted"] == 0
+    for name in ("speed", "amplitude", "whirl_frequency", "stable"):
+        np.testing.assert_array_equal(cut[name], full[name])
+    summary = json.loads((tmp_path / "cut" / "summary.json").read_text())["whirl"]
+    assert summary["interrupted"] is True and len(summary["points"]) == 2
+    assert "rotorgen whirl: interrupted (Ctrl-C) at" in capsys.readouterr().err
 
 
 def test_whirl_command_refuses_a_start_below_the_hopf_point(tmp_path, capsys):
