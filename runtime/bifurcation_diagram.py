@@ -53,7 +53,7 @@ from scipy.interpolate import CubicHermiteSpline
 
 from . import integrate
 from .errors import ModelError, OptionError
-from .interrupts import reason, say_kept
+from .interrupts import raise_pending, reason, say_kept
 from .model import DOF_NAMES, BallBearing
 
 STATUSES = ("completed", "stopped", "failed", "interrupted", "not run")
@@ -309,6 +309,7 @@ def _sequential(model, values, speeds, order, opts, continuation, out, progress)
         if progress:
             progress(k + 1, len(order), values[j], result[2])
         if result[2] == "interrupted":
+            raise_pending()  # the signal that stopped the run, if the command line's handlers saw it
             raise KeyboardInterrupt
 
 

@@ -84,6 +84,7 @@ import numpy as np
 
 from .compile import BufferedCall
 from .errors import IntegrationError
+from .interrupts import reason
 from .system import System
 
 SCHEMES = ("newmark", "hht", "houbolt", "sdirk")
@@ -903,8 +904,8 @@ def run(system, scheme=Scheme(), h=1e-4, t_end=1.0, speed=0.0, q0=None, v0=None,
                 check = next_first_check(diag[4, :take])
             if progress:
                 progress(k * h, n_steps * h)
-    except KeyboardInterrupt:
-        status, message = "interrupted", f"interrupted by the user at t = {k * h:.6g} s; the history up to then is kept"
+    except KeyboardInterrupt as exc:
+        status, message = "interrupted", f"interrupted ({reason(exc)}) at t = {k * h:.6g} s; the history up to then is kept"
     t, q, qd, qdd, its = history.upto(k)
     return Transient(system, scheme, h, p, t, q, qd, qdd, status, message, worst, k, time.perf_counter() - start,
                      its, retries, (force_tol, floor))

@@ -77,6 +77,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import SweepError
+from .interrupts import raise_pending
 from .results_io import atomic_path, strict_json, to_jsonable, write_text
 
 FORMAT = "rotorgen-sweep 1"
@@ -628,8 +629,9 @@ class TransientPoint:
         compile = steps > COMPILE_MIN_STEPS if self.compile == "auto" else bool(self.compile)
         tr = integrate.run(system, integrate.Scheme(self.scheme, self.alpha), h=self.h, t_end=self.t_end, speed=speed,
                            q0=q0, compile=compile)
-        if tr.status == "interrupted":
-            raise KeyboardInterrupt  # Ctrl-C in a serial sweep: the point is not finished, it is not recorded
+        if tr.status == "interrupted":  # Ctrl-C or SIGTERM in a serial sweep: the point is not finished, not recorded
+            raise_pending()
+            raise KeyboardInterrupt
         nodes = list(self.nodes) or sorted(d.node for d in rotor.discs) or [0]
         summary = transient_summary(tr, nodes, self.skip)
         spectra = {}
