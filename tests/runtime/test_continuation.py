@@ -92,25 +92,34 @@ def test_interruption_keeps_exactly_the_first_points_of_the_uninterrupted_branch
     assert f"interrupted ({signal}) after {k} points at lambda = {full.lam[k - 1]:.12g}" == b.message
 
 
+def branches_interrupted_at(call, interrupt):
+    """(interrupted, full) branches of the cubic: the first with ``interrupt()`` called at the ``call``-th evaluation of
+    G, the second uninterrupted."""
+    problem = ZeroProblem.from_casadi(cubic(), [0.0, 0.0], 0)
+    options = dict(lam_range=(-2.5, 2.5), h0=0.05, h_max=0.2)
+    full = continue_branch(problem, [1.5], -2.0, **options)  # first: before any signal is remembered
+    count = [0]
+
+    def evaluate(u, lam):
+        count[0] += 1
+        if count[0] == call:
+            interrupt()
+        return problem.evaluate(u, lam)
+
+    return continue_branch(dataclasses.replace(problem, evaluate=evaluate), [1.5], -2.0, **options), full
+
+
 @pytest.mark.parametrize("calls", [40, 70, 90])
 def test_interruption_inside_a_corrector_keeps_the_points_accepted_before(calls):
     """Ctrl-C during an evaluation of G (call 40: a corrector's; 70: one of the first fold's location, before its
     point is accepted; 90: after it): the branch is a prefix of the uninterrupted one, with one step per point and
     only the special points between its points."""
-    problem = ZeroProblem.from_casadi(cubic(), [0.0, 0.0], 0)
-    options = dict(lam_range=(-2.5, 2.5), h0=0.05, h_max=0.2)
-    full = continue_branch(problem, [1.5], -2.0, **options)
-    count = [0]
+    def ctrl_c():
+        raise KeyboardInterrupt
 
-    def evaluate(u, lam):
-        count[0] += 1
-        if count[0] == calls:
-            raise KeyboardInterrupt
-        return problem.evaluate(u, lam)
-
-    b = continue_branch(dataclasses.replace(problem, evaluate=evaluate), [1.5], -2.0, **options)
+    b, full = branches_interrupted_at(calls, ctrl_c)
     k = len(b.lam)
-    assert b.interrupted and b.interrupted_by == "Ctrl-C" and 1 < k < len(full.lam)
+    assert b.interrupted and not full.interrupted and b.interrupted_by == "Ctrl-C" and 1 < k < len(full.lam)
     np.testing.assert_array_equal(b.u, full.u[:k])
     assert len(b.step) == k and all(s.after + 1 < k for s in b.special)
     assert [s.lam for s in b.special] == [s.lam for s in full.special if s.after + 1 < k]
@@ -128,24 +137,16 @@ def test_a_signal_an_inner_solver_took_for_its_own_failure_still_interrupts(sign
     from rotorgen.runtime.errors import EvaluationFailure
     from rotorgen.runtime.interrupts import terminate_as_interrupt
 
-    problem = ZeroProblem.from_casadi(cubic(), [0.0, 0.0], 0)
-    options = dict(lam_range=(-2.5, 2.5), h0=0.05, h_max=0.2)
-    full = continue_branch(problem, [1.5], -2.0, **options)
-    count = [0]
-
-    def evaluate(u, lam):
-        count[0] += 1
-        if count[0] == 40:
-            try:
-                os.kill(os.getpid(), getattr(signal, signum))  # the handler raises as os.kill returns
-            except KeyboardInterrupt as exc:
-                raise EvaluationFailure(f"inner solver: {type(exc).__name__}") from None
-        return problem.evaluate(u, lam)
+    def signal_taken_for_a_failure():
+        try:
+            os.kill(os.getpid(), getattr(signal, signum))  # the handler raises as os.kill returns
+        except KeyboardInterrupt as exc:
+            raise EvaluationFailure(f"inner solver: {type(exc).__name__}") from None
 
     with terminate_as_interrupt():
-        b = continue_branch(dataclasses.replace(problem, evaluate=evaluate), [1.5], -2.0, **options)
+        b, full = branches_interrupted_at(40, signal_taken_for_a_failure)
     k = len(b.lam)
-    assert b.interrupted and b.interrupted_by == by and 1 < k < len(full.lam)
+    assert b.interrupted and not full.interrupted and b.interrupted_by == by and 1 < k < len(full.lam)
     np.testing.assert_array_equal(b.u, full.u[:k])
 
 
