@@ -55,12 +55,12 @@ from . import integrate
 from .errors import ModelError, OptionError
 from .interrupts import raise_pending, reason, say_kept
 from .model import DOF_NAMES, BallBearing
+from .units import RPM_PER_RAD_S
 
 STATUSES = ("completed", "stopped", "failed", "interrupted", "not run")
 SAMPLINGS = ("revolution", "ball_pass")
 #: Runs of more steps than this are compiled to C (see the module docstring).
 COMPILE_MIN_STEPS = 50_000
-RPM = 30 / np.pi
 
 
 @dataclass(frozen=True)
@@ -425,7 +425,7 @@ def bifurcation_plot(result: BifurcationDiagram, path=None):
     fig = new_figure()
     ax = fig.add_subplot()
     speed = result.parameter == "speed"
-    x_all = result.values * RPM if speed else result.values
+    x_all = result.values * RPM_PER_RAD_S if speed else result.values
     scale, label = (1.0, "rad") if result.dof.startswith("theta") else (1e6, "µm")
     for sign, color, name in ((1, "#222222", "sweep up"), (-1, "#d9711c", "sweep down")):
         xs = [np.full(len(s), x) for s, x, d in zip(result.samples, x_all, result.direction) if d == sign]
@@ -492,7 +492,7 @@ class _PointProgress:
 
     def __call__(self, done, total, value, status):
         now = time.perf_counter() - self.start
-        print(f"bifurcation: point {done} of {total} ({value * RPM:.0f} rpm) {status}, {now:.1f} s elapsed, "
+        print(f"bifurcation: point {done} of {total} ({value * RPM_PER_RAD_S:.0f} rpm) {status}, {now:.1f} s elapsed, "
               f"about {now / done * (total - done):.1f} s left", file=sys.stderr, flush=True)
 
 
@@ -505,13 +505,13 @@ def bifurcation_command(args):
     node = node_option(job.rotor, args.node, job.rotor.discs[-1].node if job.rotor.discs else 0)
     if args.sampling == "ball_pass":
         sampling_period(job.rotor, 1.0, args.sampling)  # a rotor without ball bearings fails here, not at every point
-    speeds = np.linspace(args.min_rpm, args.max_rpm, args.points) / RPM
+    speeds = np.linspace(args.min_rpm, args.max_rpm, args.points) / RPM_PER_RAD_S
     result = speed_sweep(job.rotor, speeds, node, args.dof, t_end=args.t_end, h=args.step, skip=args.skip,
                          sampling=args.sampling, scheme=integrate.Scheme(args.scheme), continuation=not args.independent,
                          down=args.down, workers=args.workers, progress=_PointProgress())
     save_bifurcation(result, job.file("bifurcation.nc"))
     job.plot("bifurcation.png", "bifurcation_plot", result, module="bifurcation_diagram")
-    summary = [{"speed_rpm": float(s * RPM), "direction": int(d), "status": st, "n_samples": len(x),
+    summary = [{"speed_rpm": float(s * RPM_PER_RAD_S), "direction": int(d), "status": st, "n_samples": len(x),
                 "spread_m": float(np.ptp(x)) if len(x) else None, "message": m}
                for s, d, st, x, m in zip(result.speeds, result.direction, result.status, result.samples, result.messages)]
     job.summary["bifurcation"] = {"node": node, "dof": args.dof, "sampling": args.sampling,
@@ -524,7 +524,7 @@ def bifurcation_command(args):
     job.finish(lines)
     if result.interrupted:
         done = result.finished()
-        where = f" at {result.speeds[done[-1]] * RPM:,.0f} rpm" if done else ""
+        where = f" at {result.speeds[done[-1]] * RPM_PER_RAD_S:,.0f} rpm" if done else ""
         return say_kept(args.command, f"interrupted ({result.interrupted_by}){where} after {len(done)} of "
                                       f"{len(result.values)} points", job.summary["files"])
     return 0 if all(s == "completed" for s in result.status) else 1

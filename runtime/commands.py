@@ -23,8 +23,8 @@ from .model import BallBearing, path_component
 from .model_io import load
 from .results_io import dumps, write_text
 from .unbalance import unbalance_response
+from .units import RPM_PER_RAD_S
 
-RPM = 30 / np.pi
 
 
 def bundled_example():
@@ -229,11 +229,11 @@ def output_folder(path, what):
 def _speeds(lo_rpm, hi_rpm, n, what):
     if not (n >= 2 and hi_rpm > lo_rpm >= 0):
         raise ModelError(f"{what}: need 0 <= --min-rpm < --max-rpm and --speeds >= 2, got {lo_rpm}, {hi_rpm}, {n}")
-    return np.linspace(lo_rpm, hi_rpm, n) / RPM
+    return np.linspace(lo_rpm, hi_rpm, n) / RPM_PER_RAD_S
 
 
 def _modal(job, speed_rpm, n_modes, tag):
-    m = modes(job.assembly, speed_rpm / RPM, n_modes)
+    m = modes(job.assembly, speed_rpm / RPM_PER_RAD_S, n_modes)
     reports.save_modes(m, job.file(f"modal_{tag}.nc"))
     job.plot(f"mode_shapes_{tag}.png", "mode_shapes", m)
     job.summary[f"modal_{tag}"] = reports.modes_summary(m)
@@ -248,9 +248,9 @@ def _campbell(job, speeds, n_modes, orders):
     reports.save_campbell(c, job.file("campbell.nc"))
     job.plot("campbell.png", "campbell_diagram", c)
     job.summary["campbell"] = {**reports.campbell_summary(c), "interrupted": c.interrupted, "message": c.message}
-    lines = [f"Campbell diagram, {len(c.speeds)} speeds {c.speeds[0] * RPM:g}-{c.speeds[-1] * RPM:g} rpm; critical speeds:"]
-    lines += [f"  {x.speed * RPM:10.1f} rpm  {x.frequency_hz:9.3f} Hz  {x.order:g}x  {x.whirl}" for x in c.critical_speeds]
-    lines += [f"  stability threshold {t.speed * RPM:.1f} rpm (branch {t.branch})" for t in c.thresholds]
+    lines = [f"Campbell diagram, {len(c.speeds)} speeds {c.speeds[0] * RPM_PER_RAD_S:g}-{c.speeds[-1] * RPM_PER_RAD_S:g} rpm; critical speeds:"]
+    lines += [f"  {x.speed * RPM_PER_RAD_S:10.1f} rpm  {x.frequency_hz:9.3f} Hz  {x.order:g}x  {x.whirl}" for x in c.critical_speeds]
+    lines += [f"  stability threshold {t.speed * RPM_PER_RAD_S:.1f} rpm (branch {t.branch})" for t in c.thresholds]
     if c.interrupted:
         lines.append("  " + c.message)
     return lines, c
@@ -370,9 +370,9 @@ def _transient(job, args):
 
     history_fits(job.rotor, args.t_end, args.step, args.output_every)
     system = job.system
-    speed = args.speed_rpm / RPM
+    speed = args.speed_rpm / RPM_PER_RAD_S
     ramp = args.ramp_to_rpm
-    acceleration = 0.0 if ramp is None else (ramp - args.speed_rpm) / RPM / args.t_end  # rad/s²
+    acceleration = 0.0 if ramp is None else (ramp - args.speed_rpm) / RPM_PER_RAD_S / args.t_end  # rad/s²
     scheme = integrate.Scheme(args.scheme, args.alpha if args.scheme == "hht" else 0.0)
     q0 = system.static_equilibrium(speed) if args.start == "equilibrium" else None
     tr = integrate.run(system, scheme, h=args.step, t_end=args.t_end, speed=speed, q0=q0, rtol=args.newton_rtol,
@@ -439,13 +439,13 @@ def _stability(job, speeds):
     job.plot("stability.png", "stability_map", eq)
     job.summary["stability"] = {
         "note": eq.note,
-        "hopf_points": [{"speed_rpm": h.speed * RPM, "frequency_hz": h.frequency_hz, "whirl": h.whirl,
+        "hopf_points": [{"speed_rpm": h.speed * RPM_PER_RAD_S, "frequency_hz": h.frequency_hz, "whirl": h.whirl,
                          "unstable_above": h.unstable_above} for h in eq.hopf],
-        "unstable_at_rpm": [float(s * RPM) for s, st in zip(eq.speeds, eq.stability) if st == "unstable"][:1],
+        "unstable_at_rpm": [float(s * RPM_PER_RAD_S) for s, st in zip(eq.speeds, eq.stability) if st == "unstable"][:1],
     }
     how = {"averaged": "Hertz forces averaged over a ball pass", "linear": "linear bearing stiffness"}.get(eq.bearings, eq.bearings)
     lines = [f"stability of the equilibrium (no unbalance; {how}):"]
-    lines += [f"  Hopf point at {h.speed * RPM:.0f} rpm, {h.frequency_hz:.2f} Hz, {h.whirl} whirl, "
+    lines += [f"  Hopf point at {h.speed * RPM_PER_RAD_S:.0f} rpm, {h.frequency_hz:.2f} Hz, {h.whirl} whirl, "
               f"{'unstable above' if h.unstable_above else 'stable above'}" for h in eq.hopf] or ["  no Hopf point in the range"]
     return lines
 
@@ -534,7 +534,7 @@ def _waterfall(job, result, nodes):
         arrays = result.arrays(k)
         if "spectrum_hz" not in arrays:
             continue
-        speed = params["speed_rpm"] / RPM
+        speed = params["speed_rpm"] / RPM_PER_RAD_S
         f = arrays["spectrum_hz"]
         spectra.append(Spectrum(f, arrays["spectrum_v_m"][0], rotor_lines(job.rotor, speed), float("nan"), float("nan"),
                                 float(f[1] - f[0]), f"v at node {nodes[0]}"))
@@ -649,7 +649,7 @@ class _PointReport:
         self.start = self.clock()
 
     def __call__(self, i, speed, h):
-        print(f"{self.what}: point {i} at {speed * RPM:.1f} rpm (step {h:.3g}), {self.clock() - self.start:.1f} s elapsed",
+        print(f"{self.what}: point {i} at {speed * RPM_PER_RAD_S:.1f} rpm (step {h:.3g}), {self.clock() - self.start:.1f} s elapsed",
               file=sys.stderr, flush=True)
 
 
@@ -664,7 +664,7 @@ def continue_command(args):
     common = rp.common_period(job.rotor)
     segments = args.segments or max(1, math.floor(common.revolutions))
     rf = rp.forced_system(job.system, steps_per_cycle=args.steps_per_cycle, n_segments=segments)
-    lo, hi = args.min_rpm / RPM, args.max_rpm / RPM
+    lo, hi = args.min_rpm / RPM_PER_RAD_S, args.max_rpm / RPM_PER_RAD_S
     print(f"continue: common period {common.revolutions} revolution(s), {rf.n_steps} steps, {segments} segment(s); "
           f"transient start and shooting at {args.min_rpm:g} rpm", file=sys.stderr, flush=True)
     start = rp.periodic_orbit(rf, lo)
@@ -680,22 +680,22 @@ def continue_command(args):
              title=f"Floquet multipliers at {args.min_rpm:g} rpm, max |μ| = {abs(start.multipliers[0]):.6f}")
     last = rp.orbit_at(rf, branch, len(branch.lam) - 1)
     job.plot("floquet_end.png", "floquet_plot", last, module="plots_continuation",
-             title=f"Floquet multipliers at {branch.lam[-1] * RPM:.0f} rpm, max |μ| = {abs(last.multipliers[0]):.6f}")
-    points = [{"speed_rpm": float(s * RPM), "stable": bool(st), "max_multiplier_modulus": float(abs(mu[0])),
+             title=f"Floquet multipliers at {branch.lam[-1] * RPM_PER_RAD_S:.0f} rpm, max |μ| = {abs(last.multipliers[0]):.6f}")
+    points = [{"speed_rpm": float(s * RPM_PER_RAD_S), "stable": bool(st), "max_multiplier_modulus": float(abs(mu[0])),
                "amplitude_m": float(a)} for s, st, mu, a in zip(branch.lam, branch.stable, branch.spectrum, amp.values)]
     job.summary["continue"] = {
         "node": node, "dof": args.dof, "amplitude": amp.label, "status": branch.status, "message": branch.message,
         "interrupted": branch.interrupted, "period_revolutions": str(common.revolutions), "common_period": common.note,
         "integrator": rf.shooting.description,
         "nonsmooth": branch.nonsmooth, "start_diagnostic": start.diagnostic, "points": points,
-        "special": [{"kind": s.kind, "speed_rpm": float(s.lam * RPM)} for s in branch.special],
+        "special": [{"kind": s.kind, "speed_rpm": float(s.lam * RPM_PER_RAD_S)} for s in branch.special],
     }
     lines = [f"periodic orbits continued in speed, {args.min_rpm:g} to {args.max_rpm:g} rpm: {branch.status} ({branch.message})",
              f"  period {common.revolutions} revolution(s); {rf.shooting.description}; Hertz term: {branch.nonsmooth}",
              f"  start: residual {start.residual:.1e}, Liouville diagnostic {start.diagnostic:.1e}"]
     lines += [f"  {p['speed_rpm']:9.1f} rpm  max |mu| {p['max_multiplier_modulus']:.6f}  {'stable  ' if p['stable'] else 'unstable'}  "
               f"{amp.label} {p['amplitude_m'] * 1e6:.3f} um" for p in points]
-    lines += [f"  {s.kind} at {s.lam * RPM:.1f} rpm" for s in branch.special]
+    lines += [f"  {s.kind} at {s.lam * RPM_PER_RAD_S:.1f} rpm" for s in branch.special]
     job.finish(lines)
     if branch.interrupted:
         return _kept(job, branch.interrupted_by, branch.lam[-1], len(branch.lam))
@@ -717,23 +717,23 @@ def whirl_command(args):
     if not system.rotor.seals:
         raise ModelError("whirl: the rotor has no seal; the whirl cycles start at a Hopf point of a seal's cross-coupling")
     node = node_option(system.rotor, args.node, system.rotor.seals[0].node)
-    top = args.max_rpm / RPM
+    top = args.max_rpm / RPM_PER_RAD_S
     rc = rh.autonomous_hb(system, args.harmonics, args.bearings)
-    eq = equilibria.equilibria(rc.auto, np.linspace(500 / RPM, top, 40), equilibria.linear_guess(system))
+    eq = equilibria.equilibria(rc.auto, np.linspace(500 / RPM_PER_RAD_S, top, 40), equilibria.linear_guess(system))
     hopf = [h for h in eq.hopf if h.unstable_above]
     if not hopf:
         raise ModelError(f"whirl: the equilibrium has no Hopf point below --max-rpm {args.max_rpm:g} (stable throughout, "
                          "or unstable from the start); allowed: a speed range with one")
-    start_speed = args.min_rpm / RPM if args.min_rpm is not None else 1.04 * hopf[0].speed
+    start_speed = args.min_rpm / RPM_PER_RAD_S if args.min_rpm is not None else 1.04 * hopf[0].speed
     if not hopf[0].speed < start_speed < top:
-        raise ModelError(f"whirl: --min-rpm {start_speed * RPM:g} must lie between the Hopf point "
-                         f"({hopf[0].speed * RPM:.0f} rpm) and --max-rpm {args.max_rpm:g}")
-    print(f"whirl: Hopf point at {hopf[0].speed * RPM:.1f} rpm ({hopf[0].frequency_hz:.3f} Hz, {hopf[0].whirl}); "
-          f"cycle at {start_speed * RPM:.0f} rpm, H = {args.harmonics}, {rc.cycles.N} unknowns", file=sys.stderr, flush=True)
+        raise ModelError(f"whirl: --min-rpm {start_speed * RPM_PER_RAD_S:g} must lie between the Hopf point "
+                         f"({hopf[0].speed * RPM_PER_RAD_S:.0f} rpm) and --max-rpm {args.max_rpm:g}")
+    print(f"whirl: Hopf point at {hopf[0].speed * RPM_PER_RAD_S:.1f} rpm ({hopf[0].frequency_hz:.3f} Hz, {hopf[0].whirl}); "
+          f"cycle at {start_speed * RPM_PER_RAD_S:.0f} rpm, H = {args.harmonics}, {rc.cycles.N} unknowns", file=sys.stderr, flush=True)
     try:
         start = rh.whirl_cycle(rc, start_speed, args.amplitude)
     except ConvergenceError as exc:
-        raise ConvergenceError(f"no whirl cycle found at {start_speed * RPM:.0f} rpm from the critical mode at "
+        raise ConvergenceError(f"no whirl cycle found at {start_speed * RPM_PER_RAD_S:.0f} rpm from the critical mode at "
                                f"--amplitude {args.amplitude:g} m ({exc}); try another --amplitude or --min-rpm") from exc
     branch = rc.cycles.continuation(start, top, ds=min(5.0, args.step), ds_max=args.step, max_points=args.max_points,
                                     progress=_PointReport("whirl"))
@@ -741,26 +741,26 @@ def whirl_command(args):
     sp = branch.special
     rh.save_cycles(rc, branch, job.file("whirl.nc"), amp, {"hopf_speed_rad_s": hopf[0].speed})
     job.plot("whirl.png", "branch_plot", branch, amp, module="plots_continuation",
-             title=f"seal-whirl limit cycles, H = {args.harmonics} (Hopf point {hopf[0].speed * RPM:,.0f} rpm)")
-    points = [{"speed_rpm": float(p * RPM), "whirl_frequency_hz": float(u[-1] / (2 * np.pi)), "stable": bool(st),
+             title=f"seal-whirl limit cycles, H = {args.harmonics} (Hopf point {hopf[0].speed * RPM_PER_RAD_S:,.0f} rpm)")
+    points = [{"speed_rpm": float(p * RPM_PER_RAD_S), "whirl_frequency_hz": float(u[-1] / (2 * np.pi)), "stable": bool(st),
                "max_multiplier_modulus": float(np.abs(mu).max()), "amplitude_m": float(a)}
               for p, u, st, mu, a in zip(branch.lam, branch.u, branch.stable, branch.spectrum, amp.values)]
     job.summary["whirl"] = {
-        "hopf_speed_rpm": hopf[0].speed * RPM, "hopf_frequency_hz": hopf[0].frequency_hz, "whirl": hopf[0].whirl,
+        "hopf_speed_rpm": hopf[0].speed * RPM_PER_RAD_S, "hopf_frequency_hz": hopf[0].frequency_hz, "whirl": hopf[0].whirl,
         "harmonics": args.harmonics, "bearings": args.bearings, "node": node, "amplitude": amp.label,
         "status": branch.status, "message": branch.message, "interrupted": branch.interrupted, "nonsmooth": branch.nonsmooth,
         "start": {"trivial_multiplier_error": start.trivial_error, "liouville_error": start.liouville_error,
                   "lawson_steps": start.steps},
-        "points": points, "special": [{"kind": s.kind, "speed_rpm": float(s.lam * RPM)} for s in sp],
+        "points": points, "special": [{"kind": s.kind, "speed_rpm": float(s.lam * RPM_PER_RAD_S)} for s in sp],
     }
-    lines = [f"seal-whirl limit cycles (condensed harmonic balance, H = {args.harmonics}) from {start_speed * RPM:.0f} to "
+    lines = [f"seal-whirl limit cycles (condensed harmonic balance, H = {args.harmonics}) from {start_speed * RPM_PER_RAD_S:.0f} to "
              f"{args.max_rpm:g} rpm: {branch.status} ({branch.message})",
-             f"  Hopf point of the equilibrium {hopf[0].speed * RPM:.1f} rpm, {hopf[0].frequency_hz:.3f} Hz, "
+             f"  Hopf point of the equilibrium {hopf[0].speed * RPM_PER_RAD_S:.1f} rpm, {hopf[0].frequency_hz:.3f} Hz, "
              f"{hopf[0].whirl}; {branch.nonsmooth}",
              f"  start: trivial multiplier {start.trivial_error:.1e} from 1, Liouville {start.liouville_error:.1e}"]
     lines += [f"  {p['speed_rpm']:9.1f} rpm  {p['whirl_frequency_hz']:8.3f} Hz  max |mu| {p['max_multiplier_modulus']:.6f}  "
               f"{'stable  ' if p['stable'] else 'unstable'}  {amp.label} {p['amplitude_m'] * 1e6:.3f} um" for p in points]
-    lines += [f"  {s.kind} at {s.lam * RPM:.1f} rpm (not confirmed by shooting)" for s in sp]
+    lines += [f"  {s.kind} at {s.lam * RPM_PER_RAD_S:.1f} rpm (not confirmed by shooting)" for s in sp]
     job.finish(lines)
     if branch.interrupted:
         return _kept(job, branch.interrupted_by, branch.lam[-1], len(branch.lam))
@@ -770,7 +770,7 @@ def whirl_command(args):
 def _kept(job, by, speed, points):
     """Say on stderr where an interrupted continuation stopped (``speed`` rad/s after ``points`` points) and which
     files keep them; the exit status of an interruption."""
-    return say_kept(job.args.command, f"interrupted ({by}) at {speed * RPM:,.0f} rpm after {points} points",
+    return say_kept(job.args.command, f"interrupted ({by}) at {speed * RPM_PER_RAD_S:,.0f} rpm after {points} points",
                     job.summary["files"])
 
 
@@ -784,7 +784,7 @@ def _continue_hb(args, job, rf, start, node, common):
     rhb = rh.harmonic_balance(rf, H, args.samples, condensed=args.condensed)
     method = "harmonic balance, condensed onto the nonlinear coordinates" if args.condensed else "harmonic balance"
     stability = "monodromy" if args.condensed else "Hill"
-    lo, hi = args.min_rpm / RPM, args.max_rpm / RPM
+    lo, hi = args.min_rpm / RPM_PER_RAD_S, args.max_rpm / RPM_PER_RAD_S
     print(f"continue: harmonic balance, H = {H}, {rhb.hb.n_time} samples per period, {rhb.hb.N} unknowns; "
           "folds are confirmed by shooting", file=sys.stderr, flush=True)
     branch = rh.continue_speed_hb(rhb, (lo, hi), start=start, h0=min(0.02, args.step), h_max=args.step,
@@ -793,17 +793,17 @@ def _continue_hb(args, job, rf, start, node, common):
     rh.save_branch(rhb, branch, job.file("continuation_hb.nc"), amp)
     job.plot("branch_hb.png", "branch_plot", branch.branch, amp, module="plots_continuation",
              title=f"harmonic balance, H = {H}: periodic orbits against speed ({branch.status})")
-    points = [{"speed_rpm": float(s * RPM), "stable": bool(st), "max_multiplier_modulus": float(mu), "amplitude_m": float(a)}
+    points = [{"speed_rpm": float(s * RPM_PER_RAD_S), "stable": bool(st), "max_multiplier_modulus": float(mu), "amplitude_m": float(a)}
               for s, st, mu, a in zip(branch.speed, branch.stable, branch.max_multiplier, amp.values)]
-    folds = [{"hb_speed_rpm": c.hb_speed * RPM, "confirmed": bool(c.confirmed), "message": c.message,
-              "shooting_speed_rpm": None if c.shooting_speed is None else c.shooting_speed * RPM} for c in branch.fold_checks]
+    folds = [{"hb_speed_rpm": c.hb_speed * RPM_PER_RAD_S, "confirmed": bool(c.confirmed), "message": c.message,
+              "shooting_speed_rpm": None if c.shooting_speed is None else c.shooting_speed * RPM_PER_RAD_S} for c in branch.fold_checks]
     job.summary["continue"] = {
         "method": method, "stability": stability, "H": H, "n_time": rhb.hb.n_time, "unknowns": rhb.hb.N,
         "node": node, "dof": args.dof,
         "amplitude": amp.label, "status": branch.status, "message": branch.message, "interrupted": branch.interrupted,
         "period_revolutions": str(common.revolutions), "common_period": common.note, "nonsmooth": branch.nonsmooth,
         "points": points, "folds": folds,
-        "special": [{"kind": s.kind, "speed_rpm": float(s.lam * RPM)} for s in branch.special],
+        "special": [{"kind": s.kind, "speed_rpm": float(s.lam * RPM_PER_RAD_S)} for s in branch.special],
     }
     lines = [f"{method} (H = {H}, {rhb.hb.n_time} samples, {rhb.hb.N} unknowns) continued in speed, {args.min_rpm:g} to "
              f"{args.max_rpm:g} rpm: {branch.status} ({branch.message})",
@@ -811,7 +811,7 @@ def _continue_hb(args, job, rf, start, node, common):
     lines += [f"  {p['speed_rpm']:9.1f} rpm  max |mu| {p['max_multiplier_modulus']:.6f} ({stability})  "
               f"{'stable  ' if p['stable'] else 'unstable'}  {amp.label} {p['amplitude_m'] * 1e6:.3f} um" for p in points]
     lines += [f"  fold at {f['hb_speed_rpm']:.1f} rpm: {f['message']}" for f in folds]
-    lines += [f"  {s.kind} at {s.lam * RPM:.1f} rpm" for s in branch.special]
+    lines += [f"  {s.kind} at {s.lam * RPM_PER_RAD_S:.1f} rpm" for s in branch.special]
     job.finish(lines)
     if branch.interrupted:
         return _kept(job, branch.interrupted_by, branch.speed[-1], len(branch.speed))

@@ -122,8 +122,8 @@ from .element_code import element_module, shaft_arguments
 from .element_data import DATA_SUFFIX
 from .errors import ModelError, PlausibilityWarning
 from .model import DOFS_PER_NODE, BallBearing, Damping, Disc, LinearBearing, Material, Rotor, Seal, ShaftSection, Unbalance
+from .units import RAD_S_PER_RPM
 
-RPM = 2 * math.pi / 60  # rad/s per rpm
 DEGREE = math.pi / 180  # rad per degree
 GRAVITY_DIRECTIONS = {"+v": (1.0, 0.0), "-v": (-1.0, 0.0), "+w": (0.0, 1.0), "-w": (0.0, -1.0)}
 
@@ -720,7 +720,7 @@ class Reader:
                     raise _bad(where, k, values[k], f"a number or an array of {len(table)} entries, one per speed of {speed_key} (it has {len(values[k])} entries)")
             speeds = np.array(table, dtype=object if any(map(_is_symbol, table)) else float)
             if speed_key == "speed_rpm":
-                speeds = speeds * RPM
+                speeds = speeds * RAD_S_PER_RPM
 
         def get(k):  # a coefficient, as an array of one entry per speed if tabulated (a number: constant)
             value = values.get(k, 0.0)
@@ -842,13 +842,6 @@ def loads(text, source_name="<string>", base_dir=None, allow_python_elements=Fal
     _check_nesting(doc, source_name)
     rotor = Reader(source_name, Path.cwd() if base_dir is None else base_dir, allow_python_elements).rotor(doc)
     return replace(rotor, source=text)
-
-
-def load(path_or_text):
-    """The Rotor of a TOML file (a ``Path``, or a string without ``=`` or a newline), or of TOML text.
-
-    The file must be a regular file (checked before it is opened: a FIFO or a device is never read) of at
-    most 1 MiB in UTF-8 (a byte order mark is accepted)."""
 
 
 def load(path_or_text, allow_python_elements=False):
@@ -1037,7 +1030,7 @@ def _bearing_document(b, where):
         if array.shape != shape:
             raise ModelError(f"{where}: {key} has shape {array.shape}; allowed: {shape} ({'2×2' if b.speeds is None else 'one 2×2 per speed'})")
     if b.speeds is not None:
-        table.update(_typed_or_si(list(b.speeds), RPM, "speed_rpm", "speed_rad_s"))
+        table.update(_typed_or_si(list(b.speeds), RAD_S_PER_RPM, "speed_rpm", "speed_rad_s"))
     for i, a in enumerate("vw"):
         for j, c in enumerate("vw"):
             for letter, array in (("k", K), ("c", C)):

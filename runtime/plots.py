@@ -26,6 +26,7 @@ from matplotlib.transforms import Bbox
 from .errors import PlotError
 from .model import DOF_NAMES
 from .results_io import atomic_path
+from .units import RPM_PER_RAD_S
 
 #: Line style of a mode by its whirl: forward solid, backward dashed, mixed dotted.
 WHIRL_STYLES = {
@@ -43,19 +44,18 @@ LABEL_BOX = {"boxstyle": "round,pad=0.15", "facecolor": "white", "edgecolor": "n
 FIGURE_SIZE = (8.0, 5.0)  # inches
 DPI = 120
 SAVE_FORMATS = ("png", "pdf", "svg")
-_RPM_PER_RAD_S = 30 / np.pi
 #: Factor from metres to micrometres, the unit the figures show displacements in.
 MICRO = 1e6
 
 
 def rpm(speed):
     """Speed in rpm of ``speed`` in rad/s."""
-    return np.asarray(speed) * _RPM_PER_RAD_S
+    return np.asarray(speed) * RPM_PER_RAD_S
 
 
 def rpm_text(speed):
     """``speed`` (rad/s) as people read it, e.g. "9,711 rpm" (the text the critical speeds are annotated with)."""
-    return f"{float(speed) * _RPM_PER_RAD_S:,.0f} rpm"
+    return f"{float(speed) * RPM_PER_RAD_S:,.0f} rpm"
 
 
 # -- figures, axes, saving ---------------------------------------------------------------------------------------

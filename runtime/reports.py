@@ -4,8 +4,8 @@ import numpy as np
 
 from .model import DOF_NAMES
 from .results_io import WHIRL_ATTRS, whirl_codes, write_netcdf
+from .units import RPM_PER_RAD_S
 
-RPM = 30 / np.pi  # rad/s -> rpm
 
 
 def _node_vars(rotor):
@@ -38,7 +38,7 @@ def save_modes(m, path):
         "orbit_angle": (("mode", "node"), m.orbit.angle, {"units": "rad", "long_name": "major axis from w towards v"}),
     }
     write_netcdf(path, "modal", rotor, _dims(rotor, mode=len(m.eigenvalues)), variables,
-                 {"speed_rad_s": m.speed, "speed_rpm": m.speed * RPM})
+                 {"speed_rad_s": m.speed, "speed_rpm": m.speed * RPM_PER_RAD_S})
 
 
 def save_campbell(c, path):
@@ -48,7 +48,7 @@ def save_campbell(c, path):
     variables = {
         **_node_vars(rotor),
         "speed": (("speed",), c.speeds, {"units": "rad/s"}),
-        "speed_rpm": (("speed",), c.speeds * RPM, {"units": "rpm"}),
+        "speed_rpm": (("speed",), c.speeds * RPM_PER_RAD_S, {"units": "rpm"}),
         "frequency": (("speed", "branch"), c.frequency_hz, {"units": "Hz", "long_name": "damped natural frequency, tracked branch"}),
         "damping_ratio": (("speed", "branch"), c.damping_ratio, {"units": "1"}),
         "log_decrement": (("speed", "branch"), c.log_decrement, {"units": "1"}),
@@ -60,7 +60,7 @@ def save_campbell(c, path):
         dims["critical"] = n_crit
         variables.update({
             "critical_speed": (("critical",), [x.speed for x in c.critical_speeds], {"units": "rad/s"}),
-            "critical_speed_rpm": (("critical",), [x.speed * RPM for x in c.critical_speeds], {"units": "rpm"}),
+            "critical_speed_rpm": (("critical",), [x.speed * RPM_PER_RAD_S for x in c.critical_speeds], {"units": "rpm"}),
             "critical_frequency": (("critical",), [x.frequency_hz for x in c.critical_speeds], {"units": "Hz"}),
             "critical_order": (("critical",), [x.order for x in c.critical_speeds], {"units": "1", "long_name": "excitation order"}),
             "critical_branch": (("critical",), np.array([x.branch for x in c.critical_speeds], np.int32), {}),
@@ -83,7 +83,7 @@ def save_unbalance(u, path):
     variables = {
         **_node_vars(rotor),
         "speed": (("speed",), u.speeds, {"units": "rad/s"}),
-        "speed_rpm": (("speed",), u.speeds * RPM, {"units": "rpm"}),
+        "speed_rpm": (("speed",), u.speeds * RPM_PER_RAD_S, {"units": "rpm"}),
         "Q": (("speed", "dof"), u.Q, {"units": "m or rad", "long_name": "complex amplitude, q = Re(Q exp(i Omega t))", **_dof_attrs()}),
         "orbit_major": (("speed", "node"), u.orbit.major, {"units": "m"}),
         "orbit_minor": (("speed", "node"), u.orbit.minor, {"units": "m", "long_name": "signed: > 0 forward"}),
@@ -96,7 +96,7 @@ def modes_summary(m):
     """Per-mode table of a Modes result."""
     return {
         "speed_rad_s": m.speed,
-        "speed_rpm": m.speed * RPM,
+        "speed_rpm": m.speed * RPM_PER_RAD_S,
         "modes": [
             {
                 "mode": k + 1,
@@ -113,7 +113,7 @@ def modes_summary(m):
 
 def campbell_summary(c):
     return {
-        "speed_range_rpm": [float(c.speeds[0] * RPM), float(c.speeds[-1] * RPM)],
+        "speed_range_rpm": [float(c.speeds[0] * RPM_PER_RAD_S), float(c.speeds[-1] * RPM_PER_RAD_S)],
         "n_speeds": len(c.speeds),
         "branches": [
             {"branch": j, "whirl": c.branch_whirl[j], "frequency_hz_at_first_speed": float(c.frequency_hz[0, j]),
@@ -121,25 +121,25 @@ def campbell_summary(c):
             for j in range(c.frequency_hz.shape[1])
         ],
         "critical_speeds": [
-            {"branch": x.branch, "order": x.order, "speed_rpm": x.speed * RPM, "frequency_hz": x.frequency_hz, "whirl": x.whirl}
+            {"branch": x.branch, "order": x.order, "speed_rpm": x.speed * RPM_PER_RAD_S, "frequency_hz": x.frequency_hz, "whirl": x.whirl}
             for x in c.critical_speeds
         ],
         "stability_thresholds": [
-            {"branch": t.branch, "speed_rpm": t.speed * RPM, "frequency_hz": t.frequency_hz, "unstable_above": t.unstable_above}
+            {"branch": t.branch, "speed_rpm": t.speed * RPM_PER_RAD_S, "frequency_hz": t.frequency_hz, "unstable_above": t.unstable_above}
             for t in c.thresholds
         ],
     }
 
 
 def unbalance_summary(u, nodes):
-    out = {"speed_range_rpm": [float(u.speeds[0] * RPM), float(u.speeds[-1] * RPM)], "n_speeds": len(u.speeds), "nodes": []}
+    out = {"speed_range_rpm": [float(u.speeds[0] * RPM_PER_RAD_S), float(u.speeds[-1] * RPM_PER_RAD_S)], "n_speeds": len(u.speeds), "nodes": []}
     for node in nodes:
         k = int(np.argmax(u.orbit.major[:, node]))
         out["nodes"].append({
             "node": node,
             "label": u.assembly.rotor.node_labels.get(node, ""),
             "peak_major_semi_axis_m": float(u.orbit.major[k, node]),
-            "peak_speed_rpm": float(u.speeds[k] * RPM),
+            "peak_speed_rpm": float(u.speeds[k] * RPM_PER_RAD_S),
         })
     return out
 
@@ -159,7 +159,7 @@ def save_transient(tr, path):
     write_netcdf(path, "transient", rotor, _dims(rotor, time=len(tr.t)), variables, {
         "scheme": tr.scheme.name, "alpha": tr.scheme.alpha, "step_s": tr.h, "status": tr.status,
         "message": tr.message, "worst_residual_N": tr.worst_residual, "steps": tr.steps,
-        "speed_rpm": float(tr.p[0]) * RPM, "acceleration_rad_s2": float(tr.p[1]),
+        "speed_rpm": float(tr.p[0]) * RPM_PER_RAD_S, "acceleration_rad_s2": float(tr.p[1]),
     })
 
 
@@ -169,8 +169,8 @@ def transient_summary(tr, nodes, skip=0.5):
     out = {
         "status": tr.status, "message": tr.message, "scheme": tr.scheme.name, "step_s": tr.h,
         "steps": tr.steps, "t_end_s": float(tr.t[-1]), "wall_time_s": tr.wall_time,
-        "worst_newton_residual_N": tr.worst_residual, "speed_rpm": float(tr.p[0]) * RPM,
-        "end_speed_rpm": float(tr.speed[-1]) * RPM, "acceleration_rad_s2": float(tr.p[1]), "nodes": [],
+        "worst_newton_residual_N": tr.worst_residual, "speed_rpm": float(tr.p[0]) * RPM_PER_RAD_S,
+        "end_speed_rpm": float(tr.speed[-1]) * RPM_PER_RAD_S, "acceleration_rad_s2": float(tr.p[1]), "nodes": [],
     }
     for node in nodes:
         v, w = tr.dof(node, "v")[keep], tr.dof(node, "w")[keep]

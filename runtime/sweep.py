@@ -79,11 +79,11 @@ import numpy as np
 from .errors import SweepError
 from .interrupts import raise_pending
 from .results_io import atomic_path, strict_json, to_jsonable, write_text
+from .units import RPM_PER_RAD_S
 
 FORMAT = "rotorgen-sweep 1"
 STATUSES = ("done", "failed", "not run")
 PLUGIN_NAME = "rotorgen-sweep-cache"
-RPM = 30 / np.pi
 
 
 # -- the cache each worker owns ------------------------------------------------------------------------
@@ -623,7 +623,7 @@ class TransientPoint:
         me, clearance = params.get("me_scale", 1.0), params.get("clearance_scale", 1.0)
         rotor = base if me == 1.0 and clearance == 1.0 else perturbed(base, me, clearance)
         system = cache.system(rotor)
-        speed = params["speed_rpm"] / RPM
+        speed = params["speed_rpm"] / RPM_PER_RAD_S
         q0 = system.static_equilibrium(speed) if self.start == "equilibrium" else None
         steps = int(round(self.t_end / self.h))
         compile = steps > COMPILE_MIN_STEPS if self.compile == "auto" else bool(self.compile)
@@ -818,16 +818,16 @@ class CampbellPoint:
         from .campbell import campbell
 
         rotor = _model_cached(cache, self.model_toml, _merged(self.changes, params), self.allow_python_elements)
-        c = campbell(assemble(rotor), np.asarray(self.speeds_rpm, float) / RPM, self.n_modes, tuple(self.orders))
+        c = campbell(assemble(rotor), np.asarray(self.speeds_rpm, float) / RPM_PER_RAD_S, self.n_modes, tuple(self.orders))
         return {
-            "frequency_hz": c.frequency_hz, "damping_ratio": c.damping_ratio, "speeds_rpm": c.speeds * RPM,
-            "critical_speeds_rpm": [float(x.speed * RPM) for x in c.critical_speeds],
+            "frequency_hz": c.frequency_hz, "damping_ratio": c.damping_ratio, "speeds_rpm": c.speeds * RPM_PER_RAD_S,
+            "critical_speeds_rpm": [float(x.speed * RPM_PER_RAD_S) for x in c.critical_speeds],
             "critical_branches": [x.branch for x in c.critical_speeds],
             "critical_orders": [float(x.order) for x in c.critical_speeds],
             "critical_frequencies_hz": [x.frequency_hz for x in c.critical_speeds],
             "critical_whirl": [x.whirl for x in c.critical_speeds],
             "branch_whirl": list(c.branch_whirl),
-            "threshold_speeds_rpm": [float(t.speed * RPM) for t in c.thresholds],
+            "threshold_speeds_rpm": [float(t.speed * RPM_PER_RAD_S) for t in c.thresholds],
         }
 
 
@@ -890,7 +890,7 @@ class PoincarePoint:
 
         rotor = _model_cached(cache, self.model_toml, _merged(self.changes, params, self.SPEEDS), self.allow_python_elements)
         system = cache.system(rotor)
-        speed = params["speed_rad_s"] if "speed_rad_s" in params else params["speed_rpm"] / RPM
+        speed = params["speed_rad_s"] if "speed_rad_s" in params else params["speed_rpm"] / RPM_PER_RAD_S
         opts = Options(self.node, self.dof, float(self.t_end), float(self.h), float(self.skip), self.sampling,
                        integrate.Scheme(self.scheme, self.alpha), self.start, self.compile)
         samples, period, status, message, q_end, qd_end, wall = run_point(system, speed, None, opts)

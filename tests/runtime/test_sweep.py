@@ -22,6 +22,7 @@ from rotorgen.runtime import sweep as sw
 from rotorgen.runtime.cli import main
 from rotorgen.runtime.model import BallBearing, Damping, Disc, LinearBearing, Material, Rotor, ShaftSection, Unbalance
 from rotorgen.runtime.model_io import to_toml
+from rotorgen.runtime.units import RPM_PER_RAD_S
 
 distributed = pytest.importorskip("distributed")
 # The runners below live in this test module, which Dask's worker processes cannot import: send them by value.
@@ -390,11 +391,11 @@ def test_a_campbell_grid_equals_direct_campbell_calls(tmp_path):
         K[0, 0] = t["bearing.0.kvv"]
         rotor = replace(TINY, bearings=(replace(TINY.bearings[0], K=K), TINY.bearings[1]),
                         discs=(TINY.discs[0], replace(TINY.discs[1], mass=t["disc.1.mass"])))
-        direct = campbell(assemble(rotor), np.asarray(CAMPBELL_RPM) / sw.RPM, 4, (1.0,))
+        direct = campbell(assemble(rotor), np.asarray(CAMPBELL_RPM) / RPM_PER_RAD_S, 4, (1.0,))
         arrays = result.arrays(k)
         assert np.array_equal(arrays["frequency_hz"], direct.frequency_hz)
         assert np.array_equal(arrays["damping_ratio"], direct.damping_ratio)
-        assert result.records[k]["values"]["critical_speeds_rpm"] == [c.speed * sw.RPM for c in direct.critical_speeds]
+        assert result.records[k]["values"]["critical_speeds_rpm"] == [c.speed * RPM_PER_RAD_S for c in direct.critical_speeds]
         assert len(direct.critical_speeds) >= 2
     # the stiffer bearing raises the first critical speed; the heavier disc lowers it
     first = [r["values"]["critical_speeds_rpm"][0] for r in result.records]
@@ -429,7 +430,7 @@ def test_a_poincare_sweep_equals_the_direct_diagram_and_resumes(tmp_path):
 
     rpm = [1500.0, 3000.0, 4500.0]
     result = sw.sweep(sw.speed_tasks(rpm), poincare_runner(), tmp_path / "sweep", workers=1)
-    direct = bd.speed_sweep(TINY, np.asarray(rpm) / sw.RPM, 3, "v", t_end=0.06, h=1e-4, skip=0.5, continuation=False,
+    direct = bd.speed_sweep(TINY, np.asarray(rpm) / RPM_PER_RAD_S, 3, "v", t_end=0.06, h=1e-4, skip=0.5, continuation=False,
                             workers=1, compile=False)
     assert result.status == ("done",) * 3 and direct.status == ("completed",) * 3
     for k in range(3):
@@ -440,15 +441,15 @@ def test_a_poincare_sweep_equals_the_direct_diagram_and_resumes(tmp_path):
                      progress=lambda p: pytest.fail("a point ran again"))
     assert again.status == result.status
     # the diagram's independent mode through the sweep: the same samples, resumable from its folder
-    through = bd.speed_sweep(TINY, np.asarray(rpm) / sw.RPM, 3, "v", t_end=0.06, h=1e-4, skip=0.5, continuation=False,
+    through = bd.speed_sweep(TINY, np.asarray(rpm) / RPM_PER_RAD_S, 3, "v", t_end=0.06, h=1e-4, skip=0.5, continuation=False,
                              compile=False, workers=1, results_path=tmp_path / "diagram")
     assert through.status == direct.status and all(np.array_equal(a, b) for a, b in zip(through.samples, direct.samples))
     assert np.array_equal(through.q_end, direct.q_end)
     lines = (tmp_path / "diagram" / "index.jsonl").read_text()
-    bd.speed_sweep(TINY, np.asarray(rpm) / sw.RPM, 3, "v", t_end=0.06, h=1e-4, skip=0.5, continuation=False,
+    bd.speed_sweep(TINY, np.asarray(rpm) / RPM_PER_RAD_S, 3, "v", t_end=0.06, h=1e-4, skip=0.5, continuation=False,
                    compile=False, workers=1, results_path=tmp_path / "diagram")
     assert (tmp_path / "diagram" / "index.jsonl").read_text() == lines  # nothing recomputed
-    both = bd.speed_sweep(TINY, np.asarray(rpm) / sw.RPM, 3, "v", t_end=0.06, h=1e-4, skip=0.5, continuation=False,
+    both = bd.speed_sweep(TINY, np.asarray(rpm) / RPM_PER_RAD_S, 3, "v", t_end=0.06, h=1e-4, skip=0.5, continuation=False,
                           compile=False, workers=1, down=True, results_path=tmp_path / "diagram")
     assert (tmp_path / "diagram" / "index.jsonl").read_text() == lines  # down the same speeds: still nothing new
     assert all(np.array_equal(a, b) for a, b in zip(both.samples, direct.samples + direct.samples[::-1]))
