@@ -434,7 +434,7 @@ def _stability(job, speeds):
 
     system = job.system
     auto = equilibria.autonomous(system)
-    eq = equilibria.equilibria(auto, speeds, equilibria.linear_guess(system, speeds[0]))
+    eq = equilibria.equilibria(auto, speeds, equilibria.linear_guess(system))
     equilibria.save_equilibria(eq, job.file("stability.nc"))
     job.plot("stability.png", "stability_map", eq)
     job.summary["stability"] = {

@@ -519,7 +519,7 @@ def whirl_cycle(rc: RotorCycles, speed, amplitude: float, tol: float = 1e-10, ma
     ConvergenceError (e.g. Newton back on the equilibrium: a larger amplitude) or EquilibriumError."""
     from . import equilibria
 
-    qe, _ = equilibria.solve(rc.auto, speed, equilibria.linear_guess(rc.system, speed))
+    qe, _ = equilibria.solve(rc.auto, speed, equilibria.linear_guess(rc.system))
     lam, vec = equilibria.linearize(rc.auto, qe, speed)
     j = int(np.argmax(np.where(lam.imag > 0, lam.real, -np.inf)))
     lc = rc.cycles

@@ -255,11 +255,11 @@ class System:
         and what is there) where the residual is largest.
         """
         problem = _StaticProblem(self, float(speed), tol)
-        q_lin, A = linear_guess(self, speed), scipy.sparse.csr_matrix(self.K + _linear_bearings(self)[0])
+        q_lin, A = _linear_model(self)
         start = q_lin if guess is None else np.asarray(guess, float)
         # The direct Newton gets half the iterations (from a good start it needs fewer than ten), the
         # homotopy the rest.
-        q, _ = problem.newton(problem.residual, problem.inside(start), max(1, max_iter // 2))
+        q, _ = problem.newton(problem.residual, _inside_seals(self, start), max(1, max_iter // 2))
         if q is not None:
             return q
         budget = max_iter - max(1, max_iter // 2)
@@ -297,11 +297,16 @@ def _linear_bearings(system):
     return Kb, preload
 
 
-def linear_guess(system, speed=0.0):
+def linear_guess(system):
     """A start for Newton: the linear model's deflection under gravity (ball bearings at their linear
     stiffness, or at C_b √r0 if none is given), with each ball bearing's journal moved on by its clearance
     r0 in the direction it deflects (so that its balls are in contact, where the Hertz force has a
     stiffness), scaled back inside the seals' clearances."""
+    return _linear_model(system)[0]
+
+
+def _linear_model(system):
+    """(:func:`linear_guess`, the linear model's stiffness K + K_b as a scipy.sparse matrix)."""
     Kb, preload = _linear_bearings(system)
     K = scipy.sparse.csc_matrix(system.K + Kb)
     guess = _solve(K, system.F_gravity)
@@ -311,9 +316,14 @@ def linear_guess(system, speed=0.0):
         x = guess[i : i + 2]
         if np.hypot(*x) > 0:
             F[i : i + 2] += k * r0 * x / np.hypot(*x)
-    guess = _solve(K, F)
-    worst = max([np.hypot(*guess[4 * s.node : 4 * s.node + 2]) / s.clearance for s in system.rotor.seals], default=0.0)
-    return guess * (0.5 / worst if worst > 0.5 else 1.0)
+    return _inside_seals(system, _solve(K, F)), K
+
+
+def _inside_seals(system, q):
+    """q scaled back so that every seal is at most half-way to its clearance (where its force is defined)."""
+    worst = max([np.hypot(*q[DOFS_PER_NODE * s.node : DOFS_PER_NODE * s.node + 2]) / s.clearance
+                 for s in system.rotor.seals], default=0.0)
+    return q * (0.5 / worst) if worst > 0.5 else q
 
 
 def _solve(A, b):
@@ -362,11 +372,6 @@ class _StaticProblem:
     def tolerance(self, q):
         """tol × the force scale plus the round-off of K q (64 ε Σ |K_ij q_j|, which grows with the mesh's stiffness)."""
         return self.tol + 64 * np.finfo(float).eps * float((self.K_abs @ np.abs(q)).max())
-
-    def inside(self, q):
-        """q scaled back so that every seal is at most half-way to its clearance."""
-        worst = max([np.hypot(*q[i : i + 2]) / c for i, c in self.seals], default=0.0)
-        return q * (0.5 / worst) if worst > 0.5 else q
 
     def longest_step(self, q, dq):
         """The largest α <= 1 for q + α dq: no seal more than TO_WALL of the way from its eccentricity to

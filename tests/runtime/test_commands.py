@@ -94,7 +94,7 @@ def test_stability_map_plot_marks_the_hopf_points(tmp_path):
 
     system = System(load(bundled_example()))
     speeds = np.linspace(1000, 12000, 40) / (30 / np.pi)
-    eq = equilibria.equilibria(equilibria.autonomous(system), speeds, equilibria.linear_guess(system, speeds[0]))
+    eq = equilibria.equilibria(equilibria.autonomous(system), speeds, equilibria.linear_guess(system))
     fig = plots.stability_map(eq, path=tmp_path / "stability.png")
     texts = [t.get_text() for t in fig.axes[0].texts]
     assert len(texts) == len(eq.hopf) and all(plots.rpm_text(h.speed) in t for h, t in zip(eq.hopf, texts))
