@@ -22,7 +22,7 @@ the machine's load as well as ROSS's few long calls do): the table gives the med
 spread (min-max) of each, and the load average before and after, since the machine may be
 shared.  ``--damping c`` gives both programs' bearings a damping c (N s/m) in both directions:
 the undamped rotor is a conservative gyroscopic system, which rotorgen solves by a Hermitian
-eigenproblem (runtime/modal.py, _gyroscopic_modes), a damped one by the general eig.  It prints a
+eigenproblem (runtime/linear/modal.py, _gyroscopic_modes), a damped one by the general eig.  It prints a
 table and writes nothing; the numbers in benchmarks/RESULTS_campbell.md come from its output.
 
 The frequencies compared, at the speeds COMPARE_AT: rotorgen's N_MODES tracked branches sorted by
@@ -61,7 +61,7 @@ def speeds():
 
 
 def rotorgen_rotor(per_bay, kappa="hutchinson", damping=0.0):
-    from rotorgen.runtime.model import Disc, LinearBearing, Material, Rotor, ShaftSection
+    from rotorgen.runtime.model.rotor import Disc, LinearBearing, Material, Rotor, ShaftSection
 
     mat = Material(E=E, rho=RHO, G_shear=G_SHEAR, name="steel")
     return Rotor(
@@ -86,8 +86,8 @@ def ross_rotor(per_bay, damping=0.0):
 
 
 def time_rotorgen(per_bay, kappa, damping, repeat):
-    from rotorgen.runtime.assembly import assemble
-    from rotorgen.runtime.campbell import campbell
+    from rotorgen.runtime.system.assembly import assemble
+    from rotorgen.runtime.linear.campbell import campbell
 
     a = assemble(rotorgen_rotor(per_bay, kappa, damping))
     campbell(a, speeds()[:3], n_modes=N_MODES)  # warm-up (imports, first LAPACK call)
@@ -115,7 +115,7 @@ def dense_difference(result):
     """Largest |Δλ|/|λ| of each branch against the nearest eigenvalue of the dense eig, over all speeds."""
     import scipy.linalg
 
-    from rotorgen.runtime.modal import StateSpace
+    from rotorgen.runtime.linear.modal import StateSpace
 
     space = StateSpace(result.assembly)
     worst = np.zeros(result.eigenvalues.shape[1])

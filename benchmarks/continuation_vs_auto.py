@@ -12,7 +12,7 @@ Duffing oscillator x'' + 0.05 x' + x + 0.1 x³ = 0.18 cos Ωt (Krack & Gross 201
 
 Programs, each continuing the same branch from the same converged orbit at Ω = 0.7 until Ω passes 2.0:
 
-* rotorgen, shooting (runtime/shooting.py): single shooting, Gauss-Legendre collocation (degree 4) with 20 fixed
+* rotorgen, shooting (runtime/numerics/shooting.py): single shooting, Gauss-Legendre collocation (degree 4) with 20 fixed
   steps per period (SETTINGS), residual and Jacobian compiled to C, pseudo-arclength continuation with Broyden correctors and
   the Jacobian (hence the monodromy matrix and the Floquet multipliers) once per converged point; folds, branch
   points, PD and NS detected and folds located.
@@ -22,13 +22,13 @@ Programs, each continuing the same branch from the same converged orbit at Ω = 
   multipliers at every point (ISP = 2), folds located (ILP = 1); the start is the homotopy F: 0 → F from the
   analytic start of STPNT (not timed).  Run as its compiled executable, single-threaded (OMP_NUM_THREADS = 1),
   with the same Newton tolerance 1e-8 (EPSL = EPSU = 1e-8, rotorgen tol = 1e-8).
-* rotorgen, harmonic balance condensed onto the nonlinear coordinate (runtime/hb_condensed.py, continue_omega),
+* rotorgen, harmonic balance condensed onto the nonlinear coordinate (runtime/numerics/hb_condensed.py, continue_omega),
   H = 9 harmonics, n_time = 55: 19 unknowns whatever N, the chain's linear part solved exactly by its modal
   receptances, Newton corrector; without stability, and with the Floquet multipliers of the monodromy along each
   orbit (Lawson RK4, 152 steps a period, and 304 as a check) and the fold, BP, PD and NS tests at every point.
 * AUTO-07p also with ISP = 0 (no Floquet multipliers, no PD/NS/BP tests; folds still located, ILP = 1), the
   counterpart of harmonic balance without stability.
-* With --full-hb: harmonic balance on all coordinates (runtime/harmonic_balance.py, Hill's method), once.
+* With --full-hb: harmonic balance on all coordinates (runtime/numerics/harmonic_balance.py, Hill's method), once.
 
 Cost per converged point = wall time of the continuation run / number of points on the branch (AUTO: rows of its
 fort.7, located special points included; rotorgen: points of the Branch).  Excluded and reported separately:
@@ -75,8 +75,8 @@ import casadi as ca  # noqa: E402
 import numpy as np  # noqa: E402
 from scipy.integrate import solve_ivp  # noqa: E402
 
-from rotorgen.runtime.continuation import continue_branch  # noqa: E402
-from rotorgen.runtime.shooting import ForcedSystem, Shooting, ShootingConvergenceError  # noqa: E402
+from rotorgen.runtime.numerics.continuation import continue_branch  # noqa: E402
+from rotorgen.runtime.numerics.shooting import ForcedSystem, Shooting, ShootingConvergenceError  # noqa: E402
 
 OMEGA_RANGE = (0.7, 2.0)
 ZETA_1, GAMMA_MODAL, FORCE_MODAL = 0.025, 0.1, 0.18  # NLvib's Duffing, in modal terms
@@ -438,12 +438,12 @@ class AutoRun:
 class HBRun:
     """rotorgen's harmonic-balance continuation, without and with stability; ``once()`` times one run of each.
 
-    ``condensed``: runtime/hb_condensed.py (unknowns on the nonlinear coordinate only, Floquet multipliers from the
-    monodromy along the orbit); else runtime/harmonic_balance.py on all coordinates (Hill's method)."""
+    ``condensed``: runtime/numerics/hb_condensed.py (unknowns on the nonlinear coordinate only, Floquet multipliers from the
+    monodromy along the orbit); else runtime/numerics/harmonic_balance.py on all coordinates (Hill's method)."""
 
     def __init__(self, ch, H, ds_max, condensed=True, floquet_steps=None):
-        from rotorgen.runtime.harmonic_balance import HarmonicBalance
-        from rotorgen.runtime.hb_condensed import CondensedHarmonicBalance
+        from rotorgen.runtime.numerics.harmonic_balance import HarmonicBalance
+        from rotorgen.runtime.numerics.hb_condensed import CondensedHarmonicBalance
 
         q, t, w = ca.SX.sym("q"), ca.SX.sym("t"), ca.SX.sym("omega")
         f_nl = ca.Function("cubic", [q], [ch.gamma * q**3], ["q"], ["f"])
@@ -458,7 +458,7 @@ class HBRun:
         self.out = {False: dict(walls=[]), True: dict(walls=[])}
 
     def once(self, stabilities=(False, True)):
-        from rotorgen.runtime.harmonic_balance import continue_omega
+        from rotorgen.runtime.numerics.harmonic_balance import continue_omega
 
         for stability in stabilities:
             r = self.out[stability]
@@ -495,7 +495,7 @@ def multiplier_errors(ref, br, folds=(), count=8):
     matched one to one (Hungarian)."""
     from scipy.optimize import linear_sum_assignment
 
-    from rotorgen.runtime.harmonic_balance import HBSolution
+    from rotorgen.runtime.numerics.harmonic_balance import HBSolution
 
     worst = 0.0
     for i in subset(len(br.omega), count):
@@ -578,7 +578,7 @@ def errors_auto(ref, run, N):
 
 
 def errors_hb(ref, br, N):
-    from rotorgen.runtime.harmonic_balance import HBSolution
+    from rotorgen.runtime.numerics.harmonic_balance import HBSolution
 
     rows = []
     for i in subset(len(br.omega)):

@@ -38,7 +38,7 @@ def main(n=3):
     for _ in range(n):
         with tempfile.TemporaryDirectory() as out:
             start = time.perf_counter()
-            subprocess.run([sys.executable, "-m", "rotorgen.runtime.cli", "derive", "--out", out], check=True, capture_output=True)
+            subprocess.run([sys.executable, "-m", "rotorgen.runtime.cli.main", "derive", "--out", out], check=True, capture_output=True)
             whole.append(time.perf_counter() - start)
     stages = [list(map(float, subprocess.run([sys.executable, "-c", STAGES], check=True, capture_output=True, text=True).stdout.split())) for _ in range(n)]
     med = [statistics.median(s[i] for s in stages) for i in range(4)]

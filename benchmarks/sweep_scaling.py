@@ -20,8 +20,8 @@ from pathlib import Path
 
 import distributed
 
-from rotorgen.runtime import sweep as sw
-from rotorgen.runtime.commands import bundled_example
+from rotorgen.runtime.studies import sweep as sw
+from rotorgen.runtime.cli.commands import bundled_example
 
 
 def empty(params, cache):

@@ -75,12 +75,13 @@ for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
 import numpy as np  # noqa: E402
 import scipy.integrate  # noqa: E402
 
-from rotorgen.runtime import integrate, seal as seal_model  # noqa: E402
-from rotorgen.runtime.ball_bearing import cage_ratio  # noqa: E402
-from rotorgen.runtime.commands import bundled_example  # noqa: E402
-from rotorgen.runtime.model import DOFS_PER_NODE, BallBearing  # noqa: E402
-from rotorgen.runtime.model_io import load  # noqa: E402
-from rotorgen.runtime.system import System  # noqa: E402
+from rotorgen.runtime.transient import integrate
+from rotorgen.runtime.forces import seal as seal_model
+from rotorgen.runtime.forces.ball_bearing import cage_ratio  # noqa: E402
+from rotorgen.runtime.cli.commands import bundled_example  # noqa: E402
+from rotorgen.runtime.model.rotor import DOFS_PER_NODE, BallBearing  # noqa: E402
+from rotorgen.runtime.model.toml_io import load  # noqa: E402
+from rotorgen.runtime.system.system import System  # noqa: E402
 
 RPM = np.pi / 30  # rad/s per rpm
 T_END = 1.0  # s simulated
@@ -128,7 +129,7 @@ class NumpyModel:
     M_t = M + Sᵀ m_g S: the seal's inertia −m_g ẍ of Eq. 11 (m_g = μ2 μ3 T_g² does not depend on e,
     so the state-dependent mass is constant here).  F_s: Eq. 11 without that inertia,
     −(K(e) x + C(e) ẋ) with K_g = K0 (1 − e²)^(−n), D_g = D0 (1 − e²)^(−n), τ_g = τ0 (1 − e)^b
-    (K0, D0, m_g from :func:`rotorgen.runtime.seal.coefficients` at e = 0 and the speed).  F_b:
+    (K0, D0, m_g from :func:`rotorgen.runtime.forces.seal.coefficients` at e = 0 and the speed).  F_b:
     Eqs. 14–17, F = −Σ C_b max(δ_j, 0)^(3/2) (sin θ_j, cos θ_j), δ_j = w cos θ_j + v sin θ_j − r0.
     """
 

@@ -28,8 +28,10 @@ from dataclasses import replace
 
 import numpy as np
 
-from rotorgen.runtime import continuation, equilibria, model_io
-from rotorgen.runtime import rotor_periodic as rp
+from rotorgen.runtime.numerics import continuation
+from rotorgen.runtime.nonlinear import equilibria
+from rotorgen.runtime.model import toml_io as model_io
+from rotorgen.runtime.nonlinear import rotor_periodic as rp
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROTOR = model_io.load(os.path.join(HERE, "..", "examples", "turbocharger.toml"))

@@ -1,13 +1,13 @@
 """The turbocharger's seal-whirl limit cycle past the Hopf point of its equilibrium (README, beside the paper's claim).
 
-Model: examples/turbocharger.toml without its unbalances, as the autonomous rotor of runtime/equilibria.py (the
+Model: examples/turbocharger.toml without its unbalances, as the autonomous rotor of runtime/nonlinear/equilibria.py (the
 ball bearings' Hertz force averaged over one ball pass, the paper's seal closure, gravity).  Steps:
 
 1. the Hopf point of the equilibrium (equilibria over 500–30,000 rpm, located by Brent's method);
 2. the whirl cycle at 5,800 rpm by the condensed harmonic balance (rotor_hb.whirl_cycle, H = 9): frequency,
    first-harmonic amplitudes at the seal and bearing nodes, Floquet multipliers with their Liouville and trivial
    diagnostics (the Lawson steps doubled on Liouville's check);
-3. the same cycle by shooting (runtime/limit_cycles.py, 200 Gauss–Legendre steps, degree 4) from the harmonic
+3. the same cycle by shooting (runtime/numerics/limit_cycles.py, 200 Gauss–Legendre steps, degree 4) from the harmonic
    balance's start: period, orbit and multipliers, the independent check (about 3 minutes);
 4. the cycle continued in speed to 15,000 rpm without stability, with H = 5 and H = 9: amplitudes along the speed
    and the folds each finds (those of H = 9 are not confirmed by shooting here);
@@ -26,10 +26,11 @@ import numpy as np
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-from rotorgen.runtime import equilibria, model_io  # noqa: E402
-from rotorgen.runtime.limit_cycles import rotor_limit_cycles  # noqa: E402
-from rotorgen.runtime.rotor_hb import autonomous_hb, whirl_cycle  # noqa: E402
-from rotorgen.runtime.system import System  # noqa: E402
+from rotorgen.runtime.nonlinear import equilibria
+from rotorgen.runtime.model import toml_io as model_io
+from rotorgen.runtime.numerics.limit_cycles import rotor_limit_cycles  # noqa: E402
+from rotorgen.runtime.nonlinear.rotor_hb import autonomous_hb, whirl_cycle  # noqa: E402
+from rotorgen.runtime.system.system import System  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 RPM = 30 / np.pi

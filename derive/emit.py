@@ -58,7 +58,7 @@ class _Printer(StrPrinter):
 
 
 class _DataPrinter(_Printer):
-    """The grammar of element data files (runtime/element_text.py): no backend, rationals as ``(p/q)`` (which the
+    """The grammar of element data files (runtime/model/element_text.py): no backend, rationals as ``(p/q)`` (which the
     reader evaluates as ``b.rational(p, q)``), and the common subexpressions of one output renamed by ``rename``
     so that the lets of all outputs share one namespace.  The terms come in the order of :class:`_Printer`'s
     (the same symbols, printed under other names), so both forms evaluate in the same order."""
@@ -188,12 +188,12 @@ def _data_lines(name, outputs, shape, taken):
 
 def element_data_source(el: ElementMatrices, origin):
     """The element data file (``<name>.element``) of one element model: its header and the nonzero entries of every
-    matrix and of F, in the restricted grammar the runtime reads without running code (runtime/element_data.py).
+    matrix and of F, in the restricted grammar the runtime reads without running code (runtime/model/element_data.py).
 
     The file is read back with the runtime's reader before it is returned, so that derive never writes a data file
     the runtime refuses (a limit of the grammar, an unknown name)."""
-    from rotorgen.runtime.element_data import DATA_SUFFIX, parse_element
-    from rotorgen.runtime.element_text import MatrixFileError
+    from rotorgen.runtime.model.element_data import DATA_SUFFIX, parse_element
+    from rotorgen.runtime.model.element_text import MatrixFileError
 
     _check_free_symbols(el)
     model = el.model
@@ -262,7 +262,7 @@ def _modules(elements, origin):
 def files_for(elements, origin):
     """{file name: text} for a user's ElementMatrices: each element as a module and as a data file (the form a
     model file names, read without running code), and the package's ``__init__.py``."""
-    from rotorgen.runtime.element_data import DATA_SUFFIX
+    from rotorgen.runtime.model.element_data import DATA_SUFFIX
 
     files = _modules(elements, origin)
     files.update({el.model.name + DATA_SUFFIX: element_data_source(el, origin) for el in elements})
@@ -319,7 +319,7 @@ class Stale:
 
 def _load(path):
     """The element of a written file: a data file read by the runtime's reader, a module imported."""
-    from rotorgen.runtime.element_data import DATA_SUFFIX, read_element
+    from rotorgen.runtime.model.element_data import DATA_SUFFIX, read_element
 
     if path.name.endswith(DATA_SUFFIX):
         return read_element(path)
@@ -356,7 +356,7 @@ def _same_content(path, expected_text, element):
 
 def check(out_dir, files, elements=()):
     """Files in ``out_dir`` that differ from ``files`` ({name: text}); [] when up to date."""
-    from rotorgen.runtime.element_data import DATA_SUFFIX
+    from rotorgen.runtime.model.element_data import DATA_SUFFIX
 
     out = Path(out_dir)
     by_name = {el.model.name + suffix: el for el in elements for suffix in (".py", DATA_SUFFIX)}

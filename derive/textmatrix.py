@@ -1,6 +1,6 @@
 """A restricted reader for matrices typed as text, e.g. from a publication.
 
-Nothing in a file is evaluated as Python: :mod:`rotorgen.runtime.element_text` (the grammar the
+Nothing in a file is evaluated as Python: :mod:`rotorgen.runtime.model.element_text` (the grammar the
 runtime's element data files share, with its limits on size, nesting and exponents) splits the
 text into tokens and parses it into trees, and the SymPy expression is built from those directly
 (``sp.Integer``, ``sp.Rational``, ``sp.Add``, ``sp.Mul``, ``sp.Pow``), so a line such as
@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 
 import sympy as sp
 
-from rotorgen.runtime.element_text import MatrixFileError, at_position, parse_statements, read_text_file
+from rotorgen.runtime.model.element_text import MatrixFileError, at_position, parse_statements, read_text_file
 
 __all__ = ["MatrixFileError", "MatrixText", "load_matrix_text", "parse_matrix_text"]
 

@@ -25,8 +25,8 @@ from dataclasses import dataclass, field
 import numpy as np
 import sympy as sp
 
-from rotorgen.runtime.element_data import DATA_SUFFIX
-from rotorgen.runtime.element_text import MAX_MATRIX_SIZE, read_text_file
+from rotorgen.runtime.model.element_data import DATA_SUFFIX
+from rotorgen.runtime.model.element_text import MAX_MATRIX_SIZE, read_text_file
 
 from . import section
 from .textmatrix import MatrixFileError, load_matrix_text

@@ -52,7 +52,7 @@ def read_values_file(path):
         import tomllib
     except ImportError:  # Python 3.10
         import tomli as tomllib
-    from rotorgen.runtime.element_text import MatrixFileError, read_text_file
+    from rotorgen.runtime.model.element_text import MatrixFileError, read_text_file
 
     try:
         data = tomllib.loads(read_text_file(path))
@@ -72,7 +72,7 @@ def _read_early(args):
     returned, the SymPy matrices are built after the derivation), a Python file not at all (None)."""
     import importlib
 
-    from rotorgen.runtime.element_text import parse_statements
+    from rotorgen.runtime.model.element_text import parse_statements
 
     from . import verify as V
 

@@ -20,7 +20,7 @@ A cached library is loaded only if it is the file its build wrote: each build re
 SHA-256 beside it (``<name>.sha256``), and a library that differs from its record (cut short, 0 bytes,
 overwritten) or that the dynamic loader refuses is compiled again, with a logged warning.  The check
 comes first because a truncated library can crash the loader (SIGBUS) rather than fail.  A library is
-compiled to a temporary name and renamed into place (:func:`rotorgen.runtime.results_io.atomic_path`),
+compiled to a temporary name and renamed into place (:func:`rotorgen.runtime.files.atomic_path`),
 so that a compile killed half-way never leaves a torn library under the cache name.
 """
 
@@ -36,7 +36,7 @@ from pathlib import Path
 
 import casadi as ca
 
-from .results_io import atomic_path, write_text
+from rotorgen.runtime.files import atomic_path, write_text
 
 log = logging.getLogger("rotorgen")
 _warned = set()

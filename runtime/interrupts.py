@@ -3,7 +3,7 @@
 Python turns SIGINT (Ctrl-C) into KeyboardInterrupt in the main thread; every long loop of the runtime (the
 transient's blocks, the continuations' points, the sweeps' points) catches it, stops and returns what it has,
 marked "interrupted".  SIGTERM (what ``kill``, a batch system's time limit or a container's stop sends) would
-end the process on the spot, leaving no results.  The command line (:mod:`rotorgen.runtime.cli`) runs every command
+end the process on the spot, leaving no results.  The command line (:mod:`rotorgen.runtime.cli.main`) runs every command
 inside :func:`terminate_as_interrupt`: SIGTERM then raises :class:`Terminated`, a KeyboardInterrupt, and the
 previous handler is restored after; an interruption no command handled exits with :data:`EXIT_INTERRUPTED`.  Either signal takes effect when the running computation returns to Python, so the long pieces return
 between points and iterations (a harmonic balance's monodromy is evaluated in chunks of samples, not one call).

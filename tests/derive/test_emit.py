@@ -21,7 +21,7 @@ PRELOADED = ENERGIES / "preloaded_timoshenko.py"
 
 def rotorgen(*args, env=None):
     return subprocess.run(
-        [sys.executable, "-c", "from rotorgen.runtime.cli import main; import sys; sys.exit(main())", *args],
+        [sys.executable, "-c", "from rotorgen.runtime.cli.main import main; import sys; sys.exit(main())", *args],
         capture_output=True, text=True, env=env, cwd=ROOT,
     )
 
@@ -89,7 +89,7 @@ def test_check_by_expression_equality_when_written_by_another_sympy(copy_of_gene
 def test_cli_check_fails_and_names_the_stale_file(copy_of_generated, capsys):
     """`rotorgen derive --check` (the command's main, in this process: a fresh one is the hash-seed test's claim,
     and here SymPy's cache, warm from the session's derivation, halves the cost) exits 1 naming the stale file."""
-    from rotorgen.runtime.cli import main
+    from rotorgen.runtime.cli.main import main
 
     (copy_of_generated / "section.py").write_text("# edited by hand\n")
     assert main(["derive", "--check", "--out", str(copy_of_generated)]) == 1
@@ -101,7 +101,7 @@ def test_user_energies_are_derived_into_the_users_folder(tmp_path, capsys):
     """`rotorgen derive --energies FILE --out DIR` writes the user's element, `--check` then finds it up to date, and
     the element's stiffness is linear in the preload.  Both commands run in this process (a fresh one is the
     hash-seed test's claim), the check with SymPy's cache warm from the first: 3 s rather than 7."""
-    from rotorgen.runtime.cli import main
+    from rotorgen.runtime.cli.main import main
 
     out = tmp_path / "my_elements"
     assert main(["derive", "--energies", str(PRELOADED), "--out", str(out)]) == 0
@@ -120,7 +120,7 @@ def test_user_energies_are_derived_into_the_users_folder(tmp_path, capsys):
 
 def test_bad_energies_files_give_clear_errors(tmp_path, capsys):
     """Exit status 2 and a message on stderr, from the command's main in this process (no derivation is run)."""
-    from rotorgen.runtime.cli import main
+    from rotorgen.runtime.cli.main import main
 
     empty = tmp_path / "empty.py"
     empty.write_text("x = 1\n")

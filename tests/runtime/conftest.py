@@ -8,9 +8,9 @@ def short_rotor_shooting():
     """(RotorForced, PeriodicOrbit): the balanced short rotor of test_rotor_periodic.py as a shooting problem of 128
     collocation steps per ball pass, and its orbit at 3000 rpm from a transient.  Built once for the doubling and
     continuation tests there and the harmonic-balance tests of test_rotor_hb.py, whose reference it is."""
-    from test_rotor_periodic import SPEED, short_rotor
+    from rotors import RPM, short_rotor
 
-    from rotorgen.runtime import rotor_periodic as rp
+    from rotorgen.runtime.nonlinear import rotor_periodic as rp
 
     rf = rp.forced_system(short_rotor(), n_steps=128)
-    return rf, rp.periodic_orbit(rf, SPEED)
+    return rf, rp.periodic_orbit(rf, 3000 / RPM)

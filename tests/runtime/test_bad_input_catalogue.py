@@ -1,7 +1,7 @@
 """The catalogue of bad inputs (issue 12): every one ends with the exit status of its kind, no traceback, and a
 message that names what is wrong (the option, the model key, the file).
 
-Each case runs ``rotorgen`` in this process (:func:`rotorgen.runtime.cli.main`; argparse's own refusals are its
+Each case runs ``rotorgen`` in this process (:func:`rotorgen.runtime.cli.main.main`; argparse's own refusals are its
 ``SystemExit``) on files written to a fresh folder, and fails before any heavy computation: model files go to
 ``modal`` with two modes, and a command's options are refused before its analysis starts.  The expected names are
 the inputs themselves (the key or option the case changes, the file it writes), not text printed by the code.
@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 
 import pytest
 
-from rotorgen.runtime.cli import main
+from rotorgen.runtime.cli.main import main
 
 # A small rotor with every kind of table: the control case below runs it to exit 0, so each case's failure is
 # due to its one change.

@@ -13,17 +13,16 @@ import sys
 
 import numpy as np
 import pytest
-from test_bifurcation_diagram import small_rotor
-from test_rotor_periodic import short_rotor
+from rotors import short_rotor, small_rotor
 
-from rotorgen.runtime import campbell as cb
-from rotorgen.runtime import commands
-from rotorgen.runtime.assembly import assemble
-from rotorgen.runtime.cli import main
-from rotorgen.runtime.commands import bundled_example
+from rotorgen.runtime.linear import campbell as cb
+from rotorgen.runtime.cli import commands
+from rotorgen.runtime.system.assembly import assemble
+from rotorgen.runtime.cli.main import main
+from rotorgen.runtime.cli.commands import bundled_example
 from rotorgen.runtime.interrupts import EXIT_INTERRUPTED, Terminated, terminate_as_interrupt
-from rotorgen.runtime.model_io import load, to_toml
-from rotorgen.runtime.results_io import read_netcdf
+from rotorgen.runtime.model.toml_io import load, to_toml
+from rotorgen.runtime.present.results import read_netcdf
 
 RPM = 30 / np.pi
 
@@ -106,7 +105,7 @@ def test_campbell_command_interrupted_while_locating_keeps_the_diagram_and_the_c
 
 
 def test_bifurcation_command_interrupted_after_a_point_keeps_it(tmp_path, capsys, monkeypatch):
-    from rotorgen.runtime import bifurcation_diagram as bd
+    from rotorgen.runtime.studies import bifurcation_diagram as bd
 
     model = tmp_path / "small.toml"
     model.write_text(to_toml(small_rotor()))
@@ -170,7 +169,7 @@ def test_sigterm_to_a_running_continue_keeps_its_finished_points(short_model, tm
     """A real SIGTERM, sent when the first point is reported: exit 130, the branch file holds the finished points and
     says it was interrupted by SIGTERM."""
     out = tmp_path / "out"
-    proc = subprocess.Popen([sys.executable, "-m", "rotorgen.runtime.cli", "continue", str(short_model), "--min-rpm",
+    proc = subprocess.Popen([sys.executable, "-m", "rotorgen.runtime.cli.main", "continue", str(short_model), "--min-rpm",
                              "3000", "--max-rpm", "9000", "--max-points", "400", "--no-plots", "--out", str(out)],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     lines = []

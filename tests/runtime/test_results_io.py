@@ -16,12 +16,13 @@ import numpy as np
 import pytest
 import xarray
 
-from rotorgen.runtime import results_io
-from rotorgen.runtime.cli import main
-from rotorgen.runtime.commands import Job
-from rotorgen.runtime.model import Disc, LinearBearing, Material, Rotor, ShaftSection, Unbalance
-from rotorgen.runtime.model_io import loads, to_toml
-from rotorgen.runtime.plots import new_figure, save_figure
+from rotorgen.runtime import files
+from rotorgen.runtime.present import results as results_io
+from rotorgen.runtime.cli.main import main
+from rotorgen.runtime.cli.commands import Job
+from rotorgen.runtime.model.rotor import Disc, LinearBearing, Material, Rotor, ShaftSection, Unbalance
+from rotorgen.runtime.model.toml_io import loads, to_toml
+from rotorgen.runtime.present.plots import new_figure, save_figure
 
 STEEL = Material(E=2.1e11, rho=7800.0, nu=0.3)
 ROTOR = Rotor(  # a shaft on two bearings with a disc: 12 DOFs, its modes in milliseconds
@@ -49,15 +50,15 @@ def _strict(text):
 
 def test_a_write_replaces_the_file_only_when_complete(tmp_path):
     path = tmp_path / "summary.json"
-    results_io.write_text(path, "old")
+    files.write_text(path, "old")
     for failure in (OSError("disk full"), KeyboardInterrupt()):
         with pytest.raises(type(failure)):
-            with results_io.atomic_path(path) as partial:
+            with files.atomic_path(path) as partial:
                 partial.write_text("half of the new")
                 assert partial.parent == tmp_path and partial.name.startswith(".summary.json.")
                 raise failure
         assert path.read_text() == "old" and temporaries(tmp_path) == []
-    results_io.write_text(path, "new")
+    files.write_text(path, "new")
     assert path.read_text() == "new" and temporaries(tmp_path) == []
 
 
@@ -70,7 +71,7 @@ def test_temporaries_of_dead_writers_are_removed_by_the_next_write(tmp_path):
     other = tmp_path / f".campbell.nc.{child.pid}.0badc0de.tmp"
     for p in (dead, alive, other):
         p.write_bytes(b"torn")
-    results_io.write_text(tmp_path / "transient.nc", "complete")
+    files.write_text(tmp_path / "transient.nc", "complete")
     assert temporaries(tmp_path) == sorted([alive.name, other.name])
 
 

@@ -1,0 +1,210 @@
+"""The ``rotorgen`` command.
+
+Subcommands load their stage lazily, so that ``rotorgen --help`` is quick and the runtime
+never imports SymPy unless a derivation is asked for.  :func:`main` is the one place where an
+error becomes an exit status and a message (:data:`EXIT_STATUSES`): no traceback reaches the
+user but with ``rotorgen --debug``.
+"""
+
+import argparse
+import re
+import sys
+import traceback
+import warnings
+from importlib import metadata
+
+#: Exit statuses of every command, as the epilog of ``rotorgen --help`` lists them.
+EXIT_STATUSES = {
+    0: "done",
+    1: "a numerical failure, named with time or speed and reason (a solver that did not converge, a run or a point\n"
+       "       that stopped early, a branch not completed); verify: the matrices differ; derive --check: a stale file",
+    2: "bad input: an option, a model file, a matrix file or a folder, named in the message with what is allowed",
+    3: "internal error: a bug of rotorgen (please report it with the command and the --debug output)",
+    130: "interrupted (Ctrl-C or SIGTERM); a long command keeps the points it finished",
+}
+FAILED, INPUT, INTERNAL = 1, 2, 3
+INTERRUPTED = 130  # rotorgen.runtime.interrupts.EXIT_INTERRUPTED: 128 + SIGINT, as shells report it
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse's parser, taking ``-1e-4``, ``-inf`` and ``-.5`` for values: argparse itself knows only ``-1`` and
+    ``-1.5`` as negative numbers and says "expected one argument" for ``--step -1e-4`` instead of refusing the value."""
+
+    _NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)(e[-+]?\d+)?$|^-(inf|infinity|nan)$", re.IGNORECASE)
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = self._NEGATIVE_NUMBER
+
+
+def _loaded(module, name):
+    """The class ``name`` of ``module`` if that module is loaded, else None: an error of a module that was
+    never imported cannot have been raised, and looking it up does not import SymPy for the runtime's commands."""
+    return getattr(sys.modules.get(module), name, None)
+
+
+def _status(exc):
+    """(exit status, what it is) of an exception that ended a command."""
+    from rotorgen.runtime import errors
+
+    numerical = (errors.ConvergenceError, errors.EquilibriumError, errors.ContinuationError, errors.EvaluationFailure,
+                 errors.IntegrationError, errors.SingularSystemError)
+    derive = [_loaded(f"rotorgen.derive.{m}", n) for m, n in
+              (("errors", "DerivationError"), ("textmatrix", "MatrixFileError"), ("verify", "VerifyInputError"))]
+    bad_input = (errors.ModelError, errors.OptionError, errors.PlotError, errors.ShootingError, errors.SweepError,
+                 *filter(None, derive))
+    if isinstance(exc, numerical):
+        return FAILED, "failed"
+    if isinstance(exc, bad_input):
+        return INPUT, "error"
+    if isinstance(exc, KeyboardInterrupt):
+        return INTERRUPTED, "interrupted"
+    if isinstance(exc, MemoryError):
+        return FAILED, "failed: out of memory"
+    if isinstance(exc, OSError):  # a file or folder that cannot be read or written: named, without "[Errno n]"
+        return INPUT, "error"
+    return INTERNAL, "internal error"
+
+
+def _message(exc, status):
+    if isinstance(exc, KeyboardInterrupt):  # one the command did not handle: before its first finished point
+        from rotorgen.runtime.interrupts import reason
+
+        return f" ({reason(exc)}); only the files finished before it were written"
+    if isinstance(exc, OSError):
+        return f": {exc.filename}: {exc.strerror or exc}" if exc.filename is not None else f": {exc.strerror or exc}"
+    if status == INTERNAL:
+        first = (str(exc).strip().splitlines() or [""])[0]
+        return (f": {type(exc).__name__}: {first}. This is a bug: please report it with the command and the "
+                "--debug output.")
+    return f": {exc}"
+
+
+def _run(args):
+    """The command of ``args`` after its options' cross-check; every error as its exit status and one message,
+    every warning as one line (without the source line that Python shows, but with ``--debug``), SIGTERM taken as
+    Ctrl-C (:func:`rotorgen.runtime.interrupts.terminate_as_interrupt`: the long commands keep what they finished)."""
+    from rotorgen.runtime.interrupts import terminate_as_interrupt
+
+    try:
+        with warnings.catch_warnings(), terminate_as_interrupt():
+            if not args.debug:
+                warnings.showwarning = lambda message, *_, **__: print(f"rotorgen {args.command}: warning: {message}",
+                                                                       file=sys.stderr)
+            check = getattr(args, "check_options", None)
+            if check is not None:
+                check(args)
+            return args.func(args)
+    except (Exception, KeyboardInterrupt) as exc:
+        status, what = _status(exc)
+        if args.debug:
+            traceback.print_exception(exc, file=sys.stderr)
+        print(f"rotorgen {args.command}: {what}{_message(exc, status)}", file=sys.stderr)
+        return status
+
+
+def _derive(args):
+    from rotorgen.derive.command import run
+
+    return run(energies=args.energies, out=args.out, check=args.check)
+
+
+def _check_derive(args):
+    from rotorgen.runtime.errors import OptionError
+
+    if args.energies and not args.out:
+        raise OptionError("--energies needs --out DIR (generated/ holds only the built-in models)")
+
+
+def _verify(args):
+    from rotorgen.derive import verify_cli
+
+    return verify_cli.run(args)
+
+
+def build_parser():
+    parser = _Parser(
+        prog="rotorgen",
+        description="Rotor-bearing dynamics from energy expressions: derive element matrices, verify hand-derived ones.",
+        epilog="exit status:\n" + "\n".join(f"  {code:<4d} {what}" for code, what in EXIT_STATUSES.items())
+               + "\n\nEvery option is checked before any work; an error names the option, file or key, the value and "
+                 "what is allowed.\nrotorgen --debug COMMAND ... shows the traceback of an error as well.",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    try:
+        version = metadata.version("rotorgen")
+    except metadata.PackageNotFoundError:
+        version = "unknown"
+    parser.add_argument("--version", action="version", version=f"rotorgen {version}")
+    parser.add_argument("--debug", action="store_true", help="show the traceback of an error (for a bug report)")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    sub.required = True
+
+    p = sub.add_parser(
+        "derive",
+        help="derive the element matrices from the energies and write their code",
+        description=(
+            "Derive the element matrices from the energy expressions through Lagrange's equations and write "
+            "them as plain-arithmetic Python. Without options: the built-in Timoshenko shaft element and rigid "
+            "disc (paper Eqs. 1-4, gravity) into rotorgen's generated/ folder."
+        ),
+    )
+    p.add_argument("--check", action="store_true", help="write nothing; exit 1 and name each file that differs from what derive would write")
+    p.add_argument("--energies", metavar="FILE",
+                   help="a Python file defining models() -> list of EnergyModel (it is executed); each model is written into "
+                        "--out as <name>.py and as <name>.element, the data file a model names (read, never run)")
+    p.add_argument("--out", metavar="DIR", help="folder to write into (default: rotorgen's generated/ folder)")
+    p.set_defaults(func=_derive, check_options=_check_derive)
+
+    from rotorgen.derive import verify_cli
+
+    p = sub.add_parser(
+        "verify",
+        help="compare hand-derived element matrices with the derivation, entry by entry",
+        description=verify_cli.__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    verify_cli.add_arguments(p)
+    p.set_defaults(func=_verify)
+
+    for name, help_, add in (
+        ("run", "the main job: modes at rest and at speed, Campbell diagram, unbalance response, with plots and files", "add_run"),
+        ("modal", "complex modes at one speed: frequencies, damping ratios, log decrements, whirl, mode shapes", "add_modal"),
+        ("campbell", "Campbell diagram with tracked branches, critical speeds and stability thresholds", "add_campbell"),
+        ("unbalance", "steady-state unbalance response (Bode) and orbit ellipses over speed", "add_unbalance"),
+        ("transient", "nonlinear time integration (seals, ball bearings): histories, orbits, phase planes, spectrum", "add_transient"),
+        ("continue", "periodic orbits continued in speed by shooting, Floquet stability, folds and bifurcations", "add_continue"),
+        ("whirl", "seal-whirl limit cycles past the Hopf point, continued in speed by harmonic balance, with stability", "add_whirl"),
+        ("sweep", "transients over speeds or Monte Carlo draws, on local processes or a Dask cluster, resumable", "add_sweep"),
+    ):
+        p = sub.add_parser(name, help=help_, description=help_[0].upper() + help_[1:] + ". Without a model file: the bundled turbocharger (examples/turbocharger.toml).")
+        getattr(_commands(), add)(p)
+        p.set_defaults(func=lambda args, name=name: getattr(_commands(), f"{name}_command")(args))
+
+    from rotorgen.runtime.studies import bifurcation_diagram
+
+    p = sub.add_parser("bifurcation", help="bifurcation diagram: a speed sweep of transients, Poincaré samples against speed",
+                       description="Brute-force bifurcation diagram: transients over a speed range, Poincaré samples against speed.")
+    bifurcation_diagram.add_bifurcation(p)
+    p.set_defaults(func=bifurcation_diagram.bifurcation_command)
+    return parser
+
+
+def _commands():
+    from rotorgen.runtime.cli import commands
+
+    return commands
+
+
+def main(argv=None):
+    """Run ``rotorgen`` with the arguments ``argv`` (default: the command line); returns the exit status
+    (:data:`EXIT_STATUSES`; argparse exits with 2 itself for an option it refuses)."""
+    return _run(build_parser().parse_args(argv))
+
+
+if __name__ == "__main__":
+    sys.exit(main())
+
+
+def console():
+    sys.exit(main())

@@ -1,0 +1,142 @@
+"""Checks of the command-line options, made before any work is done.
+
+A single value is checked by one of the ``type=`` functions here, so that argparse itself refuses it by
+name and exits with status 2 (``argument --modes: invalid value '0': need a whole number >= 1``).  Options
+that must agree with each other (a step no longer than the run, LOW <= HIGH) are checked by each command's
+one check function, registered by its ``add_*`` function as the parser default ``check_options`` and run by
+:func:`rotorgen.runtime.cli.main.main` before the command; it raises :class:`OptionError` through the helpers
+:func:`ordered` and :func:`step_within`.
+"""
+
+import argparse
+import math
+
+import numpy as np
+
+from rotorgen.runtime.errors import OptionError
+
+#: The fastest speed an option accepts (rpm). The fastest rotors built turn at about 1e6 rpm, so a larger
+#: speed is a typing slip; far beyond it Ω² (in the stiffness and the unbalance force) overflows.
+MAX_RPM = 1e7
+#: The most points of a grid an option may ask for (speeds, draws, branch points): each costs at least an
+#: eigenvalue solve or a run, so more is a typing slip, and the grid's arrays are allocated at once.
+MAX_POINTS = 100_000
+
+
+def _refuse(text, need):
+    return argparse.ArgumentTypeError(f"invalid value {text!r}: need {need}")
+
+
+def real(need, ok):
+    """A ``type=`` function: the finite number of the text for which ``ok(x)`` holds, else argparse's error
+    saying that it needs ``need``."""
+
+    def check(text):
+        try:
+            x = float(text)
+        except ValueError:
+            raise _refuse(text, need) from None
+        if not (math.isfinite(x) and ok(x)):
+            raise _refuse(text, need)
+        return x
+
+    return check
+
+
+def whole(minimum, maximum=None):
+    """A ``type=`` function: a whole number from ``minimum`` to ``maximum`` (no upper limit if None)."""
+    need = f"a whole number >= {minimum}" + ("" if maximum is None else f" and <= {maximum:,}")
+
+    def check(text):
+        try:
+            n = int(text)
+        except ValueError:  # also a literal beyond Python's limit on digits
+            raise _refuse(text, need) from None
+        if n < minimum or (maximum is not None and n > maximum):
+            raise _refuse(text, need)
+        return n
+
+    return check
+
+
+def listed(item, what):
+    """A ``type=`` function: comma-separated values, each checked by the ``type=`` function ``item``; a tuple."""
+
+    def check(text):
+        parts = [p.strip() for p in text.split(",")]
+        if not all(parts):
+            raise _refuse(text, f"{what}, comma-separated")
+        return tuple(_part(item, p, text) for p in parts)
+
+    return check
+
+
+def _part(check, part, text):
+    """``check(part)``, its refusal naming the whole option value ``text`` as well."""
+    try:
+        return check(part)
+    except argparse.ArgumentTypeError as exc:
+        raise argparse.ArgumentTypeError(f"{exc} (in {text!r})") from None
+
+
+positive_int = whole(1)
+nonnegative_int = whole(0)
+points = whole(1, MAX_POINTS)
+positive_float = real("a finite number > 0", lambda x: x > 0)
+nonnegative_float = real("a finite number >= 0", lambda x: x >= 0)
+speed_rpm = real(f"a speed from 0 to {MAX_RPM:g} rpm", lambda x: 0 <= x <= MAX_RPM)
+positive_speed_rpm = real(f"a speed > 0 and <= {MAX_RPM:g} rpm", lambda x: 0 < x <= MAX_RPM)
+fraction = real("a fraction from 0 to below 1", lambda x: 0 <= x < 1)
+spread_percent = real("a spread from 0 to below 100 (%)", lambda x: 0 <= x < 100)
+newton_rtol = real("a relative tolerance between 0 and 1 (exclusive)", lambda x: 0 < x < 1)
+hht_alpha = real("HHT-alpha's range -1/3 <= alpha <= 0", lambda x: -1 / 3 <= x <= 0)
+orders = listed(positive_float, "excitation orders > 0")
+nodes = listed(nonnegative_int, "node numbers >= 0")
+
+
+def speeds_rpm(text):
+    """``--speeds-rpm``: LOW:HIGH:N (N evenly spaced speeds) or a comma-separated list of distinct speeds, each
+    in (0, MAX_RPM] rpm; an array (rpm)."""
+    if ":" in text:
+        parts = text.split(":")
+        if len(parts) != 3:
+            raise _refuse(text, "LOW:HIGH:N or a comma-separated list of speeds (rpm)")
+        low, high, n = (_part(check, p, text) for check, p in zip((positive_speed_rpm, positive_speed_rpm, points), parts))
+        if low > high or (n > 1 and low == high):
+            raise _refuse(text, "LOW < HIGH in LOW:HIGH:N (or LOW = HIGH with N = 1)")
+        return np.linspace(low, high, n)
+    speeds = listed(positive_speed_rpm, "speeds > 0 (rpm)")(text)
+    if len(set(speeds)) < len(speeds) or len(speeds) > MAX_POINTS:
+        raise _refuse(text, f"distinct speeds, at most {MAX_POINTS:,}")
+    return np.array(speeds)
+
+
+def flag(dest):
+    """The option of an argparse destination: ``t_end`` -> ``--t-end``."""
+    return "--" + dest.replace("_", "-")
+
+
+def ordered(args, low, high, strict=False):
+    """OptionError unless option ``low`` <= ``high`` (< with ``strict``); an option left at None is not checked."""
+    lo, hi = getattr(args, low), getattr(args, high)
+    if lo is not None and hi is not None and not (lo < hi if strict else lo <= hi):
+        raise OptionError(f"{flag(low)} {lo:g} and {flag(high)} {hi:g}: allowed is {flag(low)} "
+                          f"{'<' if strict else '<='} {flag(high)}")
+
+
+def step_within(args, step="step", length="t_end"):
+    """OptionError unless the time step ``step`` (s) is no longer than the run ``length`` (s)."""
+    h, t = getattr(args, step), getattr(args, length)
+    if h > t:
+        raise OptionError(f"{flag(step)} {h:g} s is longer than {flag(length)} {t:g} s; allowed: a step no "
+                          "longer than the run")
+
+
+def whole_steps(args, step="step", length="t_end"):
+    """OptionError unless the run ``length`` (s) is a whole number of steps ``step`` (s), to round-off: the
+    integrator takes round(length / step) steps, so another length would end the run early or late, unsaid."""
+    h, t = getattr(args, step), getattr(args, length)
+    steps = round(t / h)
+    if abs(t / h - steps) > 1e-6 * max(1, steps):
+        raise OptionError(f"{flag(length)} {t:g} s is {t / h:.6g} steps of {flag(step)} {h:g} s; allowed: a whole "
+                          f"number of steps (the run would end at {steps * h:g} s)")

@@ -1,0 +1,253 @@
+"""The Muszynska seal: paper Eqs. 11–13 and its Appendix, as CasADi functions with exact Jacobians.
+
+The force (paper Eq. 11, Muszynska 1986, J. Sound Vib. 110; Bently & Hatch 2002, *Fundamentals of
+Rotating Machinery Diagnostics*) is, in the complex form z = w + i v (the spin turns from w to v):
+
+    F_w + i F_v = −[K_g z + D_g (ż − i τ_g Ω z) + m_g (d/dt − i τ_g Ω)² z].
+
+Its real part is Eq. 11's first row (force on w), its imaginary part the second (force on v).  On
+the project's coordinates x = (v, w) the same force is ``F = −(K x + C ẋ + M ẍ)`` with (see
+:func:`muszynska_matrices`)
+
+    K = [[k, −k_c], [k_c, k]],   C = [[D_g, −c_c], [c_c, D_g]],   M = m_g I,
+    k = K_g − m_g τ_g² Ω²,   k_c = τ_g Ω D_g,   c_c = 2 τ_g Ω m_g.
+
+The coefficients depend on the relative eccentricity e = |x| / c_g (paper, after Eq. 11):
+
+    K_g = K0 (1 − e²)^(−n),   D_g = D0 (1 − e²)^(−n),   τ_g = τ0 (1 − e)^b,   m_g = μ2 μ3 T_g²,
+    K0 = μ3 μ0,   D0 = μ1 μ3 T_g                                             (Eq. 12)
+
+with μ0..μ3 of Eq. 13 and λ, σ, E_g, B, R_v, R_a of the Appendix.  Two closures (``Seal.closure``):
+
+``"paper"`` — exactly as printed: the axial velocity v_a = ω R_g with ω the rotor speed Ω,
+    E_g = (1 + ξ) / (2 (1 + ξ + 2σ)), and the printed ``T_f`` of m_g read as T_g (docs/paper-notes.md).  The
+    viscosity μ is used as a kinematic viscosity (m²/s), the only reading under which R_v and R_a
+    are dimensionless.  Since R_a = 2 R_v here, R_v/R_a = 1/2 at every speed.  v_a → 0 as Ω → 0:
+    D0 ∝ 1/Ω and m_g ∝ Ω^(−7/4) grow without bound, and at Ω = 0 the coefficients are undefined
+    (a numeric Ω ≤ 0 raises; a symbolic one gives inf/NaN).
+``"childs"`` — Childs 1983 (ASME J. Lubr. Technol. 105, 429–436) and Childs 1993
+    (*Turbomachinery Rotordynamics*, ch. 4): v_a is the mean axial velocity that the pressure drop
+    drives through the seal, Δp = (1 + ξ + 2σ) ρ v_a² / 2, solved together with σ(λ(R_a(v_a)))
+    (:func:`axial_velocity`); E_g = (1 + ξ) / (2 (1 + ξ + B σ)).  Everything else is as printed:
+    Childs' λ = n0 R_a^m0 (1 + (R_v/R_a)²)^((1+m0)/2) is the Blasius friction factor of the
+    resultant of the axial velocity and the mean swirl R_g ω / 2 (the paper's Appendix form; Childs
+    writes it with b = R_a / R_c, R_c = 2 R_v), and his B = 1 + (1 + m0)/(1 + (R_v/R_a)²) equals
+    the Appendix's B.  It needs the fluid's density ``Seal.fluid_density`` (default 1.2 kg/m³,
+    air) and is defined at Ω = 0.  It is an incompressible-flow model: for a gas it is only
+    meaningful well below sonic v_a (the baseline Δp = 0.6 MPa in air gives v_a ≈ 700 m/s).
+
+The singularity at e → 1
+------------------------
+K_g and D_g grow as (1 − e²)^(−n) and τ_g needs e ≤ 1: the force is smooth and finite for e < 1
+and blows up as e → 1 (the rotor touching the seal).  The force function therefore also returns
+``gap`` = 1 − e; the integrator (:mod:`rotorgen.runtime.transient.integrate`) treats ``gap`` ≤ 0 as an event
+and stops with "the rotor reached the seal clearance at node N: eccentricity e = ..." at time t,
+instead of producing NaN.  For e ≥ 1 the force itself is not defined (inf or NaN).
+
+Evaluation
+----------
+:func:`coefficients` is plain arithmetic: it evaluates on floats, NumPy arrays and CasADi SX/MX
+(through :func:`_ops`, the one place that picks NumPy or CasADi for sqrt).  Jacobians of the force
+come from CasADi's AD (``force_function(...).jacobian()``), never from finite differences.
+"""
+
+import math
+
+import casadi as ca
+import numpy as np
+
+from rotorgen.runtime.errors import ModelError
+
+CLOSURES = ("paper", "childs")
+
+# Fixed-point steps for Childs' axial velocity.  In u = log v_a the map
+# u ← ½ [log(2Δp/ρ) − log(1 + ξ + 2σ(u))] has slope −(σ/(1+ξ+2σ)) d(log σ)/du, and
+# d(log σ)/du = m0 − (1 + m0) r²/(1 + r²) (r = R_v/R_a) lies in [−1, m0]: for −1 ≤ m0 ≤ 0 and
+# ξ > −1 the map contracts by at least 1/2 per step, so 60 steps reduce any starting error below
+# 2^−60 of itself.  Numeric calls check the residual (_CHILDS_RTOL) and raise if it is not met.
+CHILDS_ITERATIONS = 60
+_CHILDS_RTOL = 1e-12
+
+
+def _is_symbolic(*values):
+    return any(isinstance(v, (ca.SX, ca.MX, ca.DM)) for v in values)
+
+
+def _ops(*values):
+    """The module providing ``sqrt`` for these values: casadi for SX/MX/DM, else NumPy."""
+    return ca if _is_symbolic(*values) else np
+
+
+def _power(x, a):
+    """x**a; where a is a multiple of 1/2 (up to ±8, as Childs' n = 2.5 and b = 0.5), through one √ and
+    products: a pow call costs as much as a dozen multiplications, and the seal's two powers (with
+    their derivatives) are evaluated at every Newton iteration of a transient.  Equal to x**a to a few
+    ulp, and, like it, NaN for x < 0 (where the seal's e > 1)."""
+    k = 2 * a
+    if k != round(k) or abs(k) > 16:
+        return x**a
+    k = int(round(k))
+    base = _ops(x).sqrt(x) if k % 2 else x
+    steps = abs(k) // 2 if k % 2 == 0 else abs(k)
+    out, square = None, base
+    while steps:  # base**steps by squaring
+        if steps & 1:
+            out = square if out is None else out * square
+        steps >>= 1
+        if steps:
+            square = square * square
+    if out is None:  # a = 0
+        return x * 0 + 1
+    return 1 / out if k < 0 else out
+
+
+def _check_closure(seal):
+    if seal.closure not in CLOSURES:
+        raise ModelError(f"seal at node {seal.node}: closure = {seal.closure!r}; allowed: one of {', '.join(map(repr, CLOSURES))}")
+
+
+def friction(seal, Omega, v_a):
+    """(λ, σ, B) of the Appendix at rotor speed ``Omega`` (rad/s) and axial velocity ``v_a`` (m/s).
+
+    R_v = R_g ω c_g / μ, R_a = 2 v_a c_g / μ (μ kinematic, m²/s), λ = n0 R_a^m0 (1 + (R_v/R_a)²)^((1+m0)/2),
+    σ = λ ℓ_g / c_g, B = 2 − ((R_v/R_a)² − m0) / ((R_v/R_a)² + 1).
+    """
+    R_v = seal.radius * Omega * seal.clearance / seal.viscosity
+    R_a = 2 * v_a * seal.clearance / seal.viscosity
+    r2 = (R_v / R_a) ** 2
+    lam = seal.n0 * R_a**seal.m0 * (1 + r2) ** ((1 + seal.m0) / 2)
+    sigma = lam * seal.length / seal.clearance
+    B = 2 - (r2 - seal.m0) / (r2 + 1)
+    return lam, sigma, B
+
+
+def axial_velocity(seal, Omega):
+    """Mean axial velocity v_a (m/s) of the fluid in the seal at rotor speed ``Omega`` (rad/s).
+
+    "paper": v_a = Ω R_g as printed.  "childs": the root of Δp = (1 + ξ + 2σ(v_a)) ρ v_a² / 2
+    (Childs 1993, ch. 4), by CHILDS_ITERATIONS steps of the contracting fixed point
+    v_a ← √(2Δp / (ρ (1 + ξ + 2σ(v_a)))) from σ = 0; numeric calls check the relative residual
+    (≤ 1e-12) and raise ModelError if it is not met.  Symbolic ``Omega`` gives the unrolled steps.
+    """
+    _check_closure(seal)
+    if seal.closure == "paper":
+        if not _is_symbolic(Omega) and np.any(np.asarray(Omega) <= 0):
+            raise ModelError(
+                f"seal at node {seal.node}, closure 'paper': speed Omega = {Omega} rad/s; allowed: > 0 "
+                "(the printed v_a = ω R_g vanishes at rest and the coefficients are undefined; use closure 'childs')"
+            )
+        return Omega * seal.radius
+    ops = _ops(Omega)
+    rho, dp = seal.fluid_density, seal.pressure_drop
+    if not dp > 0:
+        raise ModelError(f"seal at node {seal.node}, closure 'childs': pressure_drop = {dp} Pa; allowed: > 0 (it drives the axial flow)")
+    v_a = ops.sqrt(2 * dp / (rho * (1 + seal.xi))) + 0 * Omega
+    for _ in range(CHILDS_ITERATIONS):
+        sigma = friction(seal, Omega, v_a)[1]
+        v_a = ops.sqrt(2 * dp / (rho * (1 + seal.xi + 2 * sigma)))
+    if not _is_symbolic(Omega):
+        sigma = friction(seal, Omega, v_a)[1]
+        residual = np.max(np.abs((1 + seal.xi + 2 * sigma) * rho * v_a**2 / 2 - dp)) / dp
+        if not residual <= _CHILDS_RTOL:
+            raise ModelError(
+                f"seal at node {seal.node}, closure 'childs': the axial velocity did not converge at Omega = {Omega} rad/s "
+                f"(relative residual {residual:.2e} of Δp = (1 + ξ + 2σ) ρ v_a²/2); allowed: m0 in [-1, 0] and xi > -1, "
+                f"found m0 = {seal.m0}, xi = {seal.xi}"
+            )
+    return v_a
+
+
+def coefficients(seal, Omega, e):
+    """(K_g, D_g, tau_g, m_g) of the seal at speed ``Omega`` (rad/s) and relative eccentricity ``e``.
+
+    K_g (N/m), D_g (N·s/m), τ_g (1), m_g (kg): paper Eqs. 12–13 and the Appendix with the seal's
+    closure (module docstring).  Plain arithmetic: floats, NumPy arrays or CasADi SX/MX.
+    """
+    return eccentric_coefficients(seal, speed_coefficients(seal, Omega), e)
+
+
+def eccentric_coefficients(seal, speed_factors, e):
+    """(K_g, D_g, tau_g, m_g) from the speed's factors (K0, D0, m_g) (:func:`speed_coefficients`) and
+    the eccentricity: K_g = K0 (1 − e²)^(−n), D_g = D0 (1 − e²)^(−n), τ_g = τ0 (1 − e)^b (Eq. 12)."""
+    K0, D0, m_g = speed_factors
+    growth = _power(1 - e**2, -seal.n)
+    return K0 * growth, D0 * growth, seal.tau0 * _power(1 - e, seal.b), m_g
+
+
+def speed_coefficients(seal, Omega):
+    """(K0, D0, m_g): the factors of Eq. 12 that depend on the speed ``Omega`` (rad/s) alone, μ3 μ0,
+    μ1 μ3 T_g and μ2 μ3 T_g² (Eq. 13, the Appendix, the seal's closure).  A transient at constant
+    speed computes them once (for the "childs" closure they are CHILDS_ITERATIONS fixed-point steps)."""
+    v_a = axial_velocity(seal, Omega)
+    lam, sigma, B = friction(seal, Omega, v_a)
+    xi, m0 = seal.xi, seal.m0
+    a = 1 + xi + 2 * sigma
+    E_g = (1 + xi) / (2 * (1 + xi + (2 * sigma if seal.closure == "paper" else B * sigma)))
+    mu0 = 2 * sigma**2 / a * E_g * (1 - m0)
+    mu1 = 2 * sigma**2 / a * (E_g / sigma + B / 2 * (1 / 6 + E_g))
+    mu2 = sigma / a * (1 / 6 + E_g)
+    mu3 = math.pi * seal.radius * seal.pressure_drop / lam
+    T_g = seal.length / v_a
+    return mu3 * mu0, mu1 * mu3 * T_g, mu2 * mu3 * T_g**2
+
+
+def muszynska_matrices(K_g, D_g, tau_g, m_g, Omega):
+    """(K, C, M), each 2×2 on (v, w), of Eq. 11 with the given coefficients: F = −(K x + C ẋ + M ẍ).
+
+    Eq. 11 is written on (w, v); in (v, w) its off-diagonal terms change sides: K = [[k, −k_c],
+    [k_c, k]], C = [[D_g, −c_c], [c_c, D_g]], M = m_g I with k = K_g − m_g τ_g² Ω², k_c = τ_g Ω D_g,
+    c_c = 2 τ_g Ω m_g.  NumPy arrays for numbers, CasADi matrices for symbols.
+    """
+    k = K_g - m_g * tau_g**2 * Omega**2
+    kc = tau_g * Omega * D_g
+    cc = 2 * tau_g * Omega * m_g
+    rows = ([[k, -kc], [kc, k]], [[D_g, -cc], [cc, D_g]], [[m_g, 0], [0, m_g]])
+    values = (K_g, D_g, tau_g, m_g, Omega)
+    if _is_symbolic(*values):
+        kind = ca.MX if any(isinstance(v, ca.MX) for v in values) else ca.SX
+        return tuple(ca.blockcat([[kind(v) if isinstance(v, (int, float)) else v for v in r] for r in mat]) for mat in rows)
+    return tuple(np.array(mat, dtype=float) for mat in rows)
+
+
+def linearized(seal, Omega):
+    """(K, C, M), each a 2×2 NumPy array on (v, w), of the seal centred (e = 0) at speed ``Omega`` (rad/s).
+
+    Convention: force = −(K x + C ẋ + M ẍ).  At e = 0 the coefficients' dependence on e does not
+    enter to first order: (1 − e²)^(−n) has zero gradient there, and τ_g(e) Ω D_g x − τ0 Ω D0 x is
+    O(|x|²), so the linearisation of Eq. 11 is Eq. 11 with K0, D0, τ0 and m_g.
+    """
+    K_g, D_g, tau_g, m_g = coefficients(seal, float(Omega), 0.0)
+    return muszynska_matrices(K_g, D_g, tau_g, m_g, float(Omega))
+
+
+def force_function(seal, name):
+    """The seal's force, the named ``casadi.Function`` ``seal_<name>``.
+
+    Inputs: ``x`` (2: v, w; m), ``xd`` (2; m/s), ``xdd`` (2; m/s²), ``Omega`` (1; rad/s).
+    Outputs: ``F`` (2: force on v, on w; N) = −(K(e) x + C(e) ẋ + M ẍ) of Eq. 11, the inertia
+    −m_g ẍ included so that it can enter an implicit residual as a state-dependent mass;
+    ``e`` the relative eccentricity |x|/c_g; ``gap`` = 1 − e (the rotor touches the seal at 0).
+
+    e is written with a guarded square root (its argument replaced by 1 where |x| = 0), so the
+    AD Jacobian at the centre is finite and equals :func:`linearized`'s matrices.
+    """
+    Omega = ca.SX.sym("Omega")
+    given = given_force_function(seal, name)
+    x, xd, xdd = (ca.SX.sym(nm, 2) for nm in ("x", "xd", "xdd"))
+    F, e, gap = given(x, xd, xdd, Omega, ca.vertcat(*speed_coefficients(seal, Omega)))
+    return ca.Function(f"seal_{name}", [x, xd, xdd, Omega], [F, e, gap], ["x", "xd", "xdd", "Omega"], ["F", "e", "gap"])
+
+
+def given_force_function(seal, name):
+    """:func:`force_function` with the speed's factors (K0, D0, m_g) of :func:`speed_coefficients` as a
+    fourth input ``speed_factors`` (3), the named ``casadi.Function`` ``seal_given_<name>``: a transient at
+    constant speed passes them, computed once, instead of recomputing them at every evaluation."""
+    x, xd, xdd = ca.SX.sym("x", 2), ca.SX.sym("xd", 2), ca.SX.sym("xdd", 2)
+    Omega, factors = ca.SX.sym("Omega"), ca.SX.sym("speed_factors", 3)
+    r2 = x[0] ** 2 + x[1] ** 2
+    off_centre = r2 > 0
+    e = ca.if_else(off_centre, ca.sqrt(ca.if_else(off_centre, r2, 1)), 0) / seal.clearance
+    K, C, M = muszynska_matrices(*eccentric_coefficients(seal, (factors[0], factors[1], factors[2]), e), Omega)
+    F = -(ca.mtimes(K, x) + ca.mtimes(C, xd) + ca.mtimes(M, xdd))
+    return ca.Function(f"seal_given_{name}", [x, xd, xdd, Omega, factors], [F, e, 1 - e],
+                       ["x", "xd", "xdd", "Omega", "speed_factors"], ["F", "e", "gap"])

@@ -1,0 +1,1 @@
+"""Linear analyses about a speed: modes, Campbell diagrams, unbalance response."""

@@ -1,0 +1,1 @@
+"""The rotor model: its dataclasses, the TOML reader and writer, and the element code it names."""

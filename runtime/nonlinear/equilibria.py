@@ -1,0 +1,398 @@
+"""Equilibria of the autonomous rotor against speed, their linear stability, and the Hopf points of seal whirl.
+
+The autonomous rotor is the rotor without unbalance: gravity, shaft, linear bearings, seals and ball
+bearings, at constant speed Ω (Ω̇ = 0),
+
+    r(q, q̇, q̈; Ω) = M q̈ + (C + Ω G) q̇ + K q − F_g − F_seal(q, q̇, q̈; Ω) − F̄_ball(q, q̇) = 0.
+
+The Hertzian ball bearing (paper Eqs. 14–17) is not autonomous: its force depends on the ball angles
+θ_j = c φ + 2π (j − 1)/N_b, periodic in φ with the ball-pass period 2π/(N_b c) (the varying
+compliance).  For the autonomous analysis it is replaced by one of (``bearings``):
+
+``"averaged"`` (default) — the cage-averaged Hertz force F̄(x, ẋ) = (1/Q) Σ_k F(x, ẋ, φ_k),
+    φ_k = 2π k/(N_b c Q), k = 0..Q−1: the mean over one ball-pass period by the Q-point periodic
+    trapezoidal rule (``quadrature`` = Q).  It keeps the clearance and the Hertz law's hardening;
+    it is C¹ (max(δ, 0)^{3/2} exactly, no smoothing).  The equilibria and eigenvalues are those of
+    the averaged system: the varying compliance itself (a parametric excitation at N_b c Ω) is left
+    out, and with it the parametric resonances that the periodic analyses see.
+``"linear"`` — each ball bearing by its ``linear_stiffness`` k (K_b = k I, as the linear analyses),
+    plus its viscous damping: no clearance.
+
+An equilibrium q*(Ω) solves r(q, 0, 0; Ω) = 0 (Newton with the AD Jacobian ∂r/∂q, backtracking on
+‖r‖∞, continued in speed from the previous solution with a secant predictor).  Its linearisation
+M* δq̈ + C* δq̇ + K* δq = 0 has M* = ∂r/∂q̈, C* = ∂r/∂q̇, K* = ∂r/∂q at (q*, 0, 0; Ω), all by CasADi's
+AD; the seal's added mass m_g, its cross-coupled stiffness τ_g Ω D_g and the averaged bearings'
+tangent stiffness enter there.  The eigenvalues of the state matrix
+A = [[0, I], [−M*⁻¹ K*, −M*⁻¹ C*]] decide stability (time dependence e^{λt}).
+
+A Hopf point is a speed where a complex pair λ = σ ± iω crosses the imaginary axis: bracketed where
+a tracked eigenvalue's σ changes sign between grid speeds, then located by Brent's method on σ(Ω)
+(each evaluation re-solves the equilibrium).  Its whirl is that of the critical mode's orbits at the
+nodes that move (:func:`rotorgen.runtime.linear.modal.whirl_direction`; forward = in the sense of the spin,
+w → v).  Seal cross-coupling makes the forward mode go unstable at the speed where the fluid's
+average swirl τ Ω outruns the mode's frequency (Muszynska 1986, J. Sound Vib. 110; Bently & Hatch
+2002, ch. 11): the analytic check is in ``tests/runtime/nonlinear/test_equilibria.py``.
+"""
+
+from dataclasses import dataclass
+from typing import Callable
+
+import casadi as ca
+import numpy as np
+import scipy.linalg
+import scipy.optimize
+
+from rotorgen.runtime.errors import EquilibriumError, ModelError
+from rotorgen.runtime.model.rotor import DOFS_PER_NODE, BallBearing
+from rotorgen.runtime.linear.modal import orbits, whirl_direction
+from rotorgen.runtime.system.system import linear_guess
+
+BEARING_MODELS = ("averaged", "linear")
+#: Points of the periodic trapezoidal rule over one ball-pass period (the averaged bearing).  The force is
+#: C¹ (its stiffness has a √δ edge), so the rule converges slowly: on the bundled turbocharger the Hopf
+#: speed moves by 0.4 rpm from 64 to 128 points and by 0.15 rpm from 128 to 512 (of 5,592 rpm).
+DEFAULT_QUADRATURE = 128
+#: |Re λ| below NOISE · |λ| is round-off of an undamped mode: "marginal", not a sign.
+NOISE = 1e-9
+
+
+@dataclass(frozen=True)
+class NodeForce:
+    """A force on (v, w) of one node, added to the autonomous rotor (e.g. a seal with given coefficients).
+
+    ``node``; ``force(x, xd, xdd, Omega)`` returns the force on (v, w) (N) as a CasADi expression of
+    x = (v, w) (m), ẋ (m/s), ẍ (m/s²) and the speed Ω (rad/s), each an SX; ``name`` for messages.
+    """
+
+    node: int
+    force: Callable
+    name: str = ""
+
+
+@dataclass(frozen=True)
+class Autonomous:
+    """The autonomous rotor's equations (module docstring), built once.
+
+    Attributes
+    ----------
+    rotor : the model; n : number of coordinates
+    residual : casadi.Function ``residual(q, qd, qdd, Omega) -> r`` (N)
+    linearization : casadi.Function ``linearization(q, Omega) -> (K, C, M)``: ∂r/∂q, ∂r/∂q̇, ∂r/∂q̈ at
+        q̇ = q̈ = 0, each (n, n), by AD
+    bearings : "averaged" or "linear"; quadrature : Q of the averaged bearings (0 for "linear")
+    seal_nodes : nodes of the seals (their eccentricity must stay below 1)
+    note : what was done with the ball bearings, in words (carried into every result)
+    """
+
+    rotor: object
+    n: int
+    residual: ca.Function
+    linearization: ca.Function
+    bearings: str
+    quadrature: int
+    seal_nodes: tuple
+    note: str
+    force_scale: float
+
+
+def autonomous(system, bearings="averaged", quadrature=DEFAULT_QUADRATURE, extra_forces=()) -> Autonomous:
+    """The autonomous rotor of ``system`` (a :class:`~rotorgen.runtime.system.system.System`): no unbalance, Ω̇ = 0,
+    ball bearings ``"averaged"`` over a ball-pass period by ``quadrature`` points or ``"linear"``; plus
+    ``extra_forces`` (tuple of :class:`NodeForce`)."""
+    if bearings not in BEARING_MODELS:
+        raise ModelError(f"bearings = {bearings!r}; allowed: one of {', '.join(map(repr, BEARING_MODELS))}")
+    if bearings == "averaged" and not (isinstance(quadrature, int) and quadrature >= 1):
+        raise ModelError(f"quadrature = {quadrature!r}; allowed: an integer >= 1 (points per ball-pass period)")
+    n = system.n
+    q, qd, qdd, Omega = ca.SX.sym("q", n), ca.SX.sym("qd", n), ca.SX.sym("qdd", n), ca.SX.sym("Omega")
+    r = (ca.mtimes(ca.DM(system.M), qdd) + ca.mtimes(ca.DM(system.C) + Omega * ca.DM(system.G), qd)
+         + ca.mtimes(ca.DM(system.K), q) - ca.DM(system.F_gravity))
+    balls = iter(b for b in system.rotor.bearings if isinstance(b, BallBearing))
+    for e in system.elements:
+        i = list(e.dofs)
+        x, xd, xdd = q[i], qd[i], qdd[i]
+        if e.kind == "seal":
+            F = e.function(x=x, xd=xd, xdd=xdd, Omega=Omega)["F"]
+        else:
+            F = _ball_force(next(balls), e.function, x, xd, bearings, quadrature)
+        r[i] = r[i] - F
+    for f in extra_forces:
+        i = [DOFS_PER_NODE * f.node, DOFS_PER_NODE * f.node + 1]
+        r[i] = r[i] - f.force(q[i], qd[i], qdd[i], Omega)
+    residual = ca.Function("autonomous_residual", [q, qd, qdd, Omega], [r], ["q", "qd", "qdd", "Omega"], ["r"])
+    zero = ca.DM.zeros(n)
+    rz = residual(q, zero, zero, Omega)
+    jac = [ca.substitute(ca.jacobian(r, v), ca.vertcat(qd, qdd), ca.vertcat(zero, zero)) for v in (q, qd, qdd)]
+    linearization = ca.Function("autonomous_linearization", [q, Omega], [ca.jacobian(rz, q), jac[1], jac[2]],
+                                ["q", "Omega"], ["dr_dq", "dr_dqd", "dr_dqdd"])
+    n_balls = sum(isinstance(b, BallBearing) for b in system.rotor.bearings)
+    if not n_balls:
+        note = "no ball bearings"
+    elif bearings == "averaged":
+        note = (f"ball bearings: Hertz force averaged over one ball-pass period 2π/(N_b c) of the spin angle by the "
+                f"{quadrature}-point periodic trapezoidal rule (exact max(δ, 0)^1.5, no smoothing; the varying "
+                "compliance is left out)")
+    else:
+        note = "ball bearings: linear_stiffness k I and their viscous damping (no clearance, no Hertz law)"
+    if extra_forces:
+        note += "; extra forces at nodes " + ", ".join(f"{f.node}" + (f" ({f.name})" if f.name else "") for f in extra_forces)
+    scale = max(1.0, float(np.abs(system.F_gravity).max()))
+    return Autonomous(system.rotor, n, residual, linearization, bearings, quadrature if bearings == "averaged" else 0,
+                      tuple(s.node for s in system.rotor.seals), note, scale)
+
+
+def _ball_force(bearing, function, x, xd, bearings, quadrature):
+    if bearings == "linear":
+        if bearing.linear_stiffness is None:
+            raise ModelError(f"ball bearing at node {bearing.node}: bearings = 'linear' needs its linear_stiffness (N/m); "
+                             "give it in the model or use bearings = 'averaged'")
+        return -bearing.linear_stiffness * x - bearing.damping * xd
+    c = bearing.inner_race_radius / (bearing.inner_race_radius + bearing.outer_race_radius)
+    ball_pass = 2 * np.pi / (bearing.n_balls * c)  # of the spin angle φ
+    return sum(function(x=x, xd=xd, phi=k * ball_pass / quadrature)["F"] for k in range(quadrature)) / quadrature
+
+
+@dataclass(frozen=True)
+class HopfPoint:
+    """A complex pair crossing the imaginary axis.
+
+    ``speed`` Ω_H (rad/s); ``frequency`` ω = Im λ there (rad/s) and ``frequency_hz``; ``whirl`` of the
+    critical mode ("forward", "backward" or "mixed"); ``unstable_above``: the pair has Re λ > 0 above
+    Ω_H; ``node_whirl`` per node "forward" or "backward" (the sense of its elliptical orbit in the
+    critical mode, "still" where it does not move); ``q`` the equilibrium at Ω_H, shape (n,);
+    ``real_part`` Re λ at the located speed (1/s, the root's residual).
+    """
+
+    speed: float
+    frequency: float
+    frequency_hz: float
+    whirl: str
+    unstable_above: bool
+    node_whirl: tuple
+    q: np.ndarray
+    real_part: float
+
+
+@dataclass(frozen=True)
+class Equilibria:
+    """Equilibria of the autonomous rotor and their linear stability, against speed.
+
+    Attributes
+    ----------
+    speeds : Ω (rad/s), shape (n_s,)
+    q : equilibrium coordinates (m, rad), shape (n_s, n); NaN where Newton failed
+    residual : ‖r(q*, 0, 0)‖∞ (N), shape (n_s,)
+    converged : shape (n_s,) bool; messages : per speed, "" or why Newton failed
+    eigenvalues : λ of the linearisation (1/s), shape (n_s, 2n), sorted by Im λ
+    spectral_abscissa : max Re λ (1/s), shape (n_s,)
+    stability : per speed "stable" (every Re λ < −NOISE |λ|), "unstable" (some Re λ > NOISE |λ|),
+        "marginal" (the rest: undamped modes within round-off) or "failed"
+    hopf : tuple of HopfPoint, by speed
+    bearings, quadrature, note : what the ball bearings were replaced by (:class:`Autonomous`)
+    rotor : the model
+    """
+
+    speeds: np.ndarray
+    q: np.ndarray
+    residual: np.ndarray
+    converged: np.ndarray
+    messages: tuple
+    eigenvalues: np.ndarray
+    spectral_abscissa: np.ndarray
+    stability: tuple
+    hopf: tuple
+    bearings: str
+    quadrature: int
+    note: str
+    rotor: object
+
+
+def solve(auto: Autonomous, speed, q0, rtol=1e-10, max_iter=60):
+    """q with r(q, 0, 0; ``speed``) = 0 by Newton from ``q0``, and ‖r‖∞ (N).
+
+    Converged when ‖r‖∞ <= ``rtol`` × the force scale (the largest gravity load, at least 1 N).
+    Each step is halved until ‖r‖∞ decreases and stays finite (a seal's force is undefined at e >= 1).
+    Raises EquilibriumError if that fails.
+    """
+    zero = np.zeros(auto.n)
+    tol = rtol * auto.force_scale
+
+    def res(q):
+        return np.asarray(auto.residual(q, zero, zero, speed)).ravel()
+
+    q = np.asarray(q0, float).copy()
+    r = res(q)
+    norm = np.abs(r).max()
+    for _ in range(max_iter):
+        if norm <= tol:
+            return q, float(norm)
+        K = np.asarray(auto.linearization(q, speed)[0])
+        try:
+            dq = np.linalg.solve(K, -r)
+        except np.linalg.LinAlgError:
+            dq = np.linalg.lstsq(K, -r, rcond=None)[0]
+        step = 1.0
+        for _ in range(40):
+            trial = q + step * dq
+            rt = res(trial)
+            nt = np.abs(rt).max()
+            if np.isfinite(nt) and nt < norm:
+                break
+            step /= 2
+        else:
+            break
+        q, r, norm = trial, rt, nt
+    if norm <= tol:
+        return q, float(norm)
+    raise EquilibriumError(f"equilibrium at {speed:.6g} rad/s: Newton did not converge (residual {norm:.3e} N, "
+                           f"tolerance {tol:.3e} N)")
+
+
+def linearize(auto: Autonomous, q, speed):
+    """(eigenvalues, eigenvectors) of the state matrix at the equilibrium q, sorted by Im λ; vectors (2n, 2n), columns."""
+    K, C, M = (np.asarray(x) for x in auto.linearization(q, speed))
+    n = auto.n
+    MK, MC = np.linalg.solve(M, K), np.linalg.solve(M, C)
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-MK, -MC]])
+    lam, vec = scipy.linalg.eig(A)
+    order = np.lexsort((lam.real, lam.imag))
+    return lam[order], vec[:, order]
+
+
+def _stability(lam):
+    scale = NOISE * np.maximum(np.abs(lam), 1.0)
+    if np.any(lam.real > scale):
+        return "unstable"
+    if np.all(lam.real < -scale):
+        return "stable"
+    return "marginal"
+
+
+def equilibria(auto: Autonomous, speeds, q0, progress=None, rtol=1e-10) -> Equilibria:
+    """Equilibria, eigenvalues and Hopf points of ``auto`` over ``speeds`` (rad/s, increasing), Newton from
+    ``q0`` at the first speed and continued from speed to speed.  ``progress(k, n_speeds)`` after each speed.
+
+    A speed where Newton fails is recorded (NaN, ``converged`` False, its message) and the
+    continuation goes on from the last equilibrium found.
+    """
+    speeds = np.asarray(speeds, float)
+    if speeds.ndim != 1 or len(speeds) < 2 or np.any(np.diff(speeds) <= 0):
+        raise ValueError(f"speeds: need at least two increasing speeds (rad/s), got {speeds}")
+    n, ns = auto.n, len(speeds)
+    Q = np.full((ns, n), np.nan)
+    lam = np.full((ns, 2 * n), np.nan + 0j)
+    res = np.full(ns, np.nan)
+    ok = np.zeros(ns, bool)
+    messages = [""] * ns
+    previous = []  # (speed, q) of the last two equilibria found, for the secant predictor
+    for k, speed in enumerate(speeds):
+        guess = np.asarray(q0, float) if not previous else previous[-1][1]
+        if len(previous) == 2:
+            (s0, x0), (s1, x1) = previous
+            guess = x1 + (speed - s1) / (s1 - s0) * (x1 - x0)
+        try:
+            try:
+                q, res[k] = solve(auto, speed, guess, rtol)
+            except EquilibriumError:
+                if len(previous) < 2:
+                    raise
+                q, res[k] = solve(auto, speed, previous[-1][1], rtol)  # without the predictor
+        except EquilibriumError as exc:
+            messages[k] = str(exc)
+        else:
+            Q[k], ok[k] = q, True
+            lam[k] = linearize(auto, q, speed)[0]
+            previous = (previous + [(speed, q)])[-2:]
+        if progress:
+            progress(k + 1, ns)
+    stability = tuple(_stability(lam[k]) if ok[k] else "failed" for k in range(ns))
+    abscissa = np.where(ok, np.max(np.where(ok[:, None], lam.real, -np.inf), axis=1), np.nan)
+    hopf = tuple(_hopf_points(auto, speeds, Q, lam, ok, rtol))
+    return Equilibria(speeds, Q, res, ok, tuple(messages), lam, abscissa, stability, hopf, auto.bearings,
+                      auto.quadrature, auto.note, auto.rotor)
+
+
+def _upper(lam, noise=NOISE):
+    """Indices of the eigenvalues with Im λ > 0 (one of each complex pair)."""
+    return np.nonzero(lam.imag > noise * np.maximum(np.abs(lam), 1.0))[0]
+
+
+def _branches(lam, ok):
+    """The complex pairs (Im λ > 0) followed over the grid, each a list of (grid index, λ): from one
+    converged speed to the next by the nearest eigenvalues, assigned jointly (Hungarian algorithm)."""
+    good = np.nonzero(ok)[0]
+    branches, active = [], {}
+    for a, b in zip(good[:-1], good[1:]):
+        ia, ib = _upper(lam[a]), _upper(lam[b])
+        la, lb = lam[a, ia], lam[b, ib]
+        rows, cols = scipy.optimize.linear_sum_assignment(np.abs(la[:, None] - lb[None, :])) if len(la) and len(lb) else ((), ())
+        following = {}
+        for i, j in zip(rows, cols):
+            if i not in active:
+                active[i] = len(branches)
+                branches.append([(a, la[i])])
+            branches[active[i]].append((b, lb[j]))
+            following[j] = active[i]
+        active = following
+    return branches
+
+
+def _hopf_points(auto, speeds, Q, lam, ok, rtol):
+    """Sign changes of Re λ along each pair's branch, |Re λ| below NOISE |λ| counting as no sign (a grid
+    speed on the crossing itself, or an undamped mode's round-off), each located by :func:`_locate`."""
+    out = []
+    for branch in _branches(lam, ok):
+        signed = [(k, value) for k, value in branch if abs(value.real) > NOISE * abs(value)]
+        for (k0, l0), (k1, l1) in zip(signed[:-1], signed[1:]):
+            if np.sign(l0.real) != np.sign(l1.real):
+                out.append(_locate(auto, speeds[k0], speeds[k1], Q[k0], Q[k1], l0, l1, rtol))
+    return sorted(out, key=lambda h: h.speed)
+
+
+def _locate(auto, s_a, s_b, q_a, q_b, lam_a, lam_b, rtol):
+    """Brent's method on Re λ(Ω) of the pair that goes from lam_a at s_a to lam_b at s_b."""
+    cache = {}
+
+    def state(speed):
+        if speed not in cache:
+            u = (speed - s_a) / (s_b - s_a)
+            q, _ = solve(auto, speed, (1 - u) * q_a + u * q_b, rtol)
+            values, vectors = linearize(auto, q, speed)
+            target = (1 - u) * lam_a + u * lam_b
+            k = int(np.argmin(np.abs(values - target)))
+            cache[speed] = (q, values[k], vectors[:, k])
+        return cache[speed]
+
+    speed = scipy.optimize.brentq(lambda s: state(s)[1].real, s_a, s_b, xtol=1e-14 * s_b, rtol=4 * np.finfo(float).eps)
+    q, value, vector = state(speed)
+    nodes = vector[: auto.n].reshape(1, -1, DOFS_PER_NODE)
+    orbit = orbits(nodes[..., 0], nodes[..., 1])
+    whirl = whirl_direction(orbit)[0]
+    major, minor = orbit.major[0], orbit.minor[0]
+    node_whirl = tuple("still" if a <= 1e-6 * major.max() else ("forward" if b > 0 else "backward") for a, b in zip(major, minor))
+    return HopfPoint(float(speed), float(abs(value.imag)), float(abs(value.imag) / (2 * np.pi)), whirl,
+                     bool(lam_b.real > 0), node_whirl, q, float(value.real))
+
+
+def save_equilibria(result: Equilibria, path):
+    """The equilibria, eigenvalues, stability and Hopf points as netCDF (:func:`rotorgen.runtime.present.results.write_netcdf`)."""
+    from rotorgen.runtime.present.results import WHIRL_ATTRS, whirl_codes, write_netcdf
+
+    codes = {"stable": 1, "marginal": 0, "unstable": -1, "failed": -2}
+    ns, n = result.q.shape
+    h = result.hopf
+    variables = {
+        "speed": (("speed",), result.speeds, {"units": "rad/s"}),
+        "q": (("speed", "dof"), result.q, {"units": "m or rad", "long_name": "equilibrium coordinates (v, w, theta_y, theta_z per node)"}),
+        "residual": (("speed",), result.residual, {"units": "N"}),
+        "eigenvalue": (("speed", "state"), result.eigenvalues, {"units": "1/s", "long_name": "eigenvalues of the linearisation, e^(lambda t)"}),
+        "spectral_abscissa": (("speed",), result.spectral_abscissa, {"units": "1/s"}),
+        "stability": (("speed",), np.array([codes[s] for s in result.stability], np.int32),
+                      {"flag_values": np.array([-2, -1, 0, 1], np.int32), "flag_meanings": "failed unstable marginal stable"}),
+        "hopf_speed": (("hopf",), np.array([x.speed for x in h], float), {"units": "rad/s"}),
+        "hopf_frequency": (("hopf",), np.array([x.frequency for x in h], float), {"units": "rad/s"}),
+        "hopf_whirl": (("hopf",), whirl_codes([x.whirl for x in h]), WHIRL_ATTRS),
+        "hopf_unstable_above": (("hopf",), np.array([x.unstable_above for x in h], np.int32), {}),
+    }
+    write_netcdf(path, "equilibria", result.rotor, {"speed": ns, "dof": n, "state": 2 * n, "hopf": len(h)}, variables,
+                 {"bearings": result.bearings, "quadrature": result.quadrature, "note": result.note})

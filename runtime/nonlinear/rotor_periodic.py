@@ -1,0 +1,447 @@
+"""Periodic orbits of the forced rotor by shooting, their Floquet stability, and their continuation in speed.
+
+The rotor's residual r(q, q̇, q̈, t, p) = 0 (:mod:`rotorgen.runtime.system.system`, p = (Ω, Ω̇ = 0)) becomes the
+first-order system ż = f(z, t, p), z = (q, q̇) of 2n states, with q̈ from a solve of the mass.  The mass is
+q-dependent: the seal's inertia −m_g(e) ẍ (paper Eq. 11) adds S^T D(y) S, D = ∂f_nl/∂ÿ (m × m on the nonlinear
+coordinates y = S q), to the constant M.  The residual is affine in q̈, r = r₀(q, q̇, t) + (M + Sᵀ D S) q̈, and q̈
+comes from the Sherman–Morrison–Woodbury identity with M⁻¹ a constant and one symbolic ``ca.solve`` of the m × m
+matrix I + D W, W = S M⁻¹ Sᵀ (the same identity the integrators use; a symbolic solve of the full n × n mass
+would make every entry of f depend on the seal's m_g(e)).
+
+Common period.  The rotor is forced at the unbalance (once per revolution, φ = Ω t) and, through the varying
+compliance of each ball bearing, at its ball-pass ratio ν = N_b r_i/(r_i + R) per revolution (paper Eq. 17; the
+bearing force is periodic in φ with period 2π/ν).  Each ν is written as the fraction p/q nearest to it with
+q ≤ ``max_denominator`` (``fractions.Fraction.limit_denominator``), accepted when |ν − p/q| ≤ ``tol``·ν and
+refused otherwise (incommensurate ratios give a quasi-periodic response, which shooting cannot find).  With all
+ratios ν_k = n_k/Q over a common denominator Q (and n = Q for the unbalance), the forcing is periodic with
+L = Q/gcd(n_k) revolutions: the paper's bearing, ν = 8 · 0.031/0.080 = 31/10, with unbalance gives L = 10, and
+without unbalance L = 10/31, one ball pass.  The ForcedSystem's frequency parameter is then ω = Ω/L, the angular
+frequency of the common period (T = 2π/ω; the harmonic-balance base frequency of the same problem), and the
+rotor's speed is Ω = L ω.  :func:`continue_speed` returns its branch in Ω (rad/s).
+
+Non-smooth terms.  The Hertz contact C_b max(δ, 0)^{3/2} is C¹; the fixed-step Gauss–Legendre collocation of
+:class:`rotorgen.runtime.numerics.shooting.Shooting` integrates it exactly as written, without smoothing, so every result
+says "exact" in its ``nonsmooth`` note.  A fixed step keeps the shooting residual a smooth function of (z₀, Ω),
+but at a contact change the step is only as accurate as a C¹ right-hand side allows: the number of steps is
+checked by doubling (tests/runtime/nonlinear/test_rotor_periodic.py).
+
+Stability: the Floquet multipliers (eigenvalues of the monodromy matrix), stable when all |μ| < 1.  Without
+damping other than the seal's, modes that do not move the seal keep |μ| = 1 up to the integrator's accuracy: the
+largest modulus ``max |μ|`` is then the answer, and it is reported with Liouville's diagnostic beside it.
+"""
+
+import math
+from dataclasses import dataclass, replace
+from fractions import Fraction
+from typing import Optional
+
+import casadi as ca
+import numpy as np
+
+from rotorgen.runtime.nonlinear import equilibria
+from rotorgen.runtime.transient import integrate
+from rotorgen.runtime.numerics.continuation import Branch, SpecialPoint, ZeroProblem, continue_branch
+from rotorgen.runtime.errors import ModelError, ShootingError
+from rotorgen.runtime.model.rotor import BallBearing, Rotor
+from rotorgen.runtime.numerics.shooting import ForcedSystem, PeriodicOrbit, Shooting
+from rotorgen.runtime.system.system import System
+
+#: Largest denominator tried for a ball-pass ratio, and the relative tolerance of the fraction.
+MAX_DENOMINATOR = 100
+RATIO_TOL = 1e-9
+#: Default collocation steps per cycle of the fastest excitation (the ball pass, or the revolution).
+STEPS_PER_CYCLE = 32
+#: The one model parameter that may ride along in p: a factor on every unbalance (1 = the model's).
+PARAMETERS = ("unbalance_scale",)
+
+
+def _nonsmooth_note(rotor, n_steps):
+    if not any(isinstance(b, BallBearing) for b in rotor.bearings):
+        return "smooth (no ball bearings)" if not rotor.seals else "smooth for e < 1 (seals; no ball bearings)"
+    return (f"exact: the Hertz contact max(δ, 0)^1.5 integrated as written (C¹, no smoothing) by fixed-step "
+            f"Gauss-Legendre collocation, {n_steps} steps per period")
+
+
+@dataclass(frozen=True)
+class CommonPeriod:
+    """The common period of the rotor's excitations, in shaft revolutions.
+
+    Attributes
+    ----------
+    revolutions : L (Fraction), the period in revolutions: T = 2π L / Ω
+    excitations : tuple of (name, ratio) with ratio (Fraction) the excitation's cycles per revolution
+        ("unbalance" 1, "ball_pass <bearing>" N_b r_i/(r_i + R))
+    note : how the ratios were made rational, in words
+    """
+
+    revolutions: Fraction
+    excitations: tuple
+    note: str
+
+    def period(self, speed):
+        """T (s) at the speed Ω (rad/s)."""
+        return 2 * math.pi * float(self.revolutions) / speed
+
+    def omega(self, speed):
+        """ω = Ω / L (rad/s), the angular frequency of the common period."""
+        return speed / float(self.revolutions)
+
+    def speed(self, omega):
+        """Ω = L ω (rad/s)."""
+        return float(self.revolutions) * omega
+
+    @property
+    def cycles(self):
+        """Cycles of each excitation in one period, (name, integer) pairs."""
+        return tuple((name, int(ratio * self.revolutions)) for name, ratio in self.excitations)
+
+
+def common_period(rotor: Rotor, max_denominator: int = MAX_DENOMINATOR, tol: float = RATIO_TOL) -> CommonPeriod:
+    """The common period of the unbalance (if any) and the ball passes of the ball bearings (module docstring).
+
+    Raises ModelError for a rotor with neither (it is autonomous: see :mod:`rotorgen.runtime.nonlinear.equilibria`) and for
+    a ball-pass ratio that is not within ``tol`` (relative) of a fraction with denominator ≤ ``max_denominator``.
+    """
+    excitations, notes = [], []
+    if rotor.unbalances:
+        excitations.append(("unbalance", Fraction(1)))
+    for b in rotor.bearings:
+        if not isinstance(b, BallBearing):
+            continue
+        nu = b.n_balls * b.inner_race_radius / (b.inner_race_radius + b.outer_race_radius)
+        ratio = Fraction(nu).limit_denominator(max_denominator)
+        if abs(nu - float(ratio)) > tol * nu:
+            raise ModelError(
+                f"bearing at node {b.node}: ball-pass ratio N_b r_i/(r_i + R) = {nu:.15g} is not within {tol:g} "
+                f"(relative) of a fraction with denominator <= {max_denominator} (nearest {ratio}); the response is "
+                "quasi-periodic and has no common period: raise max_denominator or tol, or adjust the radii")
+        excitations.append((f"ball_pass {b.name or 'node ' + str(b.node)}", ratio))
+        notes.append(f"{nu:.15g} -> {ratio} (error {abs(nu - float(ratio)):.1e})")
+    if not excitations:
+        raise ModelError("common_period: the rotor has no unbalance and no ball bearing, so nothing forces it: "
+                         "its steady states are equilibria (rotorgen.runtime.nonlinear.equilibria)")
+    Q = math.lcm(*(r.denominator for _, r in excitations))
+    g = math.gcd(*(int(r * Q) for _, r in excitations))
+    L = Fraction(Q, g)
+    note = (f"common period {L} revolution(s); ball-pass ratios by Fraction.limit_denominator({max_denominator}), "
+            f"relative tolerance {tol:g}: " + ("; ".join(notes) if notes else "none"))
+    return CommonPeriod(L, tuple(excitations), note)
+
+
+@dataclass(frozen=True)
+class RotorForced:
+    """The rotor as a :class:`~rotorgen.runtime.numerics.shooting.ForcedSystem` and its shooting problem.
+
+    Attributes
+    ----------
+    system : the rotor's System (n coordinates)
+    common : CommonPeriod
+    forced : ForcedSystem ż = f(z, t, p), z = (q, q̇) (2n,), p = (ω, [unbalance_scale]), ω = Ω/L (rad/s)
+    shooting : the Shooting built on it (integrator settings in ``shooting.description``)
+    parameter : None or "unbalance_scale", the model parameter in p[1]
+    n_steps : collocation steps per period
+    """
+
+    system: System
+    common: CommonPeriod
+    forced: ForcedSystem
+    shooting: Shooting
+    parameter: Optional[str]
+    n_steps: int
+
+    @property
+    def rotor(self):
+        return self.system.rotor
+
+    def p(self, speed, value=None):
+        """The ForcedSystem's p at the speed Ω (rad/s) and parameter ``value`` (default: the model's, 1)."""
+        p = [self.common.omega(speed)]
+        if self.parameter:
+            p.append(1.0 if value is None else float(value))
+        return np.array(p)
+
+    def speed_of(self, orbit: PeriodicOrbit):
+        """Ω (rad/s) of an orbit of this problem."""
+        return self.common.speed(orbit.p[0])
+
+
+def _rhs(system: System, parameter, revolutions):
+    """f(z, t, p) of the rotor (module docstring) as a named casadi.Function, Ω = L ω."""
+    n, S, m = system.n, system.S.tolist(), system.m
+    z, t = ca.SX.sym("z", 2 * n), ca.SX.sym("t")
+    P = ca.SX.sym("p", 2 if parameter else 1)
+    q, qd = z[:n], z[n:]
+    sp = ca.vertcat(float(revolutions) * P[0], 0.0)  # the System's p = (Ω, Ω̇ = 0)
+    r0 = system.residual(q, qd, ca.SX.zeros(n), t, sp)
+    if parameter == "unbalance_scale":
+        unbalance = system.external(t, sp) - ca.DM(system.F_gravity)
+        r0 = r0 + (1 - P[1]) * unbalance
+    M_inv = np.linalg.inv(system.M)
+    u = -ca.mtimes(ca.DM(M_inv), r0)
+    if m:
+        y, yd, ydd = q[S], qd[S], ca.SX.sym("ydd", m)
+        D = ca.jacobian(system.nonlinear(y, yd, ydd, t, sp)[0], ydd)  # the seals' m_g(e) blocks
+        if D.nnz():
+            W = ca.DM(M_inv[np.ix_(S, S)])
+            u = u - ca.mtimes(ca.DM(M_inv[:, S]), ca.solve(ca.SX.eye(m) + ca.mtimes(D, W), ca.mtimes(D, u[S])))
+    return ca.Function("rotor_first_order", [z, t, P], [ca.vertcat(qd, u)], ["z", "t", "p"], ["zdot"])
+
+
+def forced_system(rotor, parameter: Optional[str] = None, n_steps: Optional[int] = None, n_segments: int = 1,
+                  steps_per_cycle: int = STEPS_PER_CYCLE, max_denominator: int = MAX_DENOMINATOR,
+                  tol: float = RATIO_TOL, degree: int = 4) -> RotorForced:
+    """The rotor (a Rotor or its System) as a ForcedSystem with the common period, and its Shooting.
+
+    ``n_steps`` collocation steps per period (default ``steps_per_cycle`` per cycle of the fastest excitation,
+    e.g. 32 × 31 ball passes for the paper's bearing with unbalance); ``parameter`` None or "unbalance_scale".
+    """
+    system = rotor if isinstance(rotor, System) else System(rotor)
+    if parameter not in (None,) + PARAMETERS:
+        raise ModelError(f"parameter = {parameter!r}; allowed: None or one of {', '.join(map(repr, PARAMETERS))}")
+    if parameter == "unbalance_scale" and not system.rotor.unbalances:
+        raise ModelError("parameter = 'unbalance_scale': the rotor has no unbalance to scale")
+    common = common_period(system.rotor, max_denominator, tol)
+    if n_steps is None:
+        n_steps = steps_per_cycle * max(c for _, c in common.cycles)
+    if int(n_steps) != n_steps or n_steps < 1:
+        raise ModelError(f"n_steps = {n_steps!r}; allowed: an integer >= 1 (collocation steps per period)")
+    f = _rhs(system, parameter, common.revolutions)
+    names = ("omega",) + ((parameter,) if parameter else ())
+    p0 = (1.0,) + ((1.0,) if parameter else ())
+    forced = ForcedSystem(f, p0, 0, 1, names, _nonsmooth_note(system.rotor, int(n_steps)))
+    shooting = Shooting(forced, n_segments=n_segments, n_steps=int(n_steps), degree=degree)
+    return RotorForced(system, common, forced, shooting, parameter, int(n_steps))
+
+
+def _as_forced(rotor, kw):
+    return rotor if isinstance(rotor, RotorForced) else forced_system(rotor, **kw)
+
+
+def transient_start(rf: RotorForced, speed, periods: int = 20, steps_per_period: Optional[int] = None, value=None,
+                    compile=False):
+    """z = (q, q̇) after ``periods`` common periods of a Newmark transient from the static equilibrium at ``speed``
+    (rad/s), sampled on a step (the step is T / ``steps_per_period``, default 16 per cycle of the fastest
+    excitation), from the cage-averaged equilibrium (:mod:`rotorgen.runtime.nonlinear.equilibria`): the start of shooting, and the independent reference of the tests.  Returns (z, Transient)."""
+    return settled_transient(rf.system, rf.common, speed, periods, steps_per_period, value, compile)
+
+
+def settled_transient(system: System, common: CommonPeriod, speed, periods: int = 20,
+                      steps_per_period: Optional[int] = None, value=None, compile=False):
+    """:func:`transient_start` for a System and its CommonPeriod (no shooting problem needed)."""
+    if value is not None and float(value) != 1.0:  # the transient runs the model with its unbalances scaled
+        rotor = system.rotor
+        system = System(replace(rotor, unbalances=tuple(replace(u, me=u.me * float(value)) for u in rotor.unbalances)))
+    T = common.period(speed)
+    steps_per_period = steps_per_period or 16 * max(c for _, c in common.cycles)
+    h = T / steps_per_period
+    auto = equilibria.autonomous(system, "averaged", quadrature=16)  # the cage-averaged equilibrium: a start
+    q0 = equilibria.solve(auto, speed, equilibria.linear_guess(system))[0]
+    tr = integrate.run(system, integrate.Scheme("newmark"), h=h, t_end=periods * steps_per_period * h, speed=speed,
+                       q0=q0, compile=compile)
+    if tr.status != "completed":
+        raise ShootingError(f"transient start at {speed:.6g} rad/s: {tr.status}: {tr.message}")
+    return np.concatenate([tr.q[-1], tr.qd[-1]]), tr
+
+
+def periodic_orbit(rotor, speed, method: str = "shooting", z0=None, value=None, transient_periods: int = 20,
+                   tol: float = 1e-10, max_iter: int = 30, n_samples: int = 201, **kw) -> PeriodicOrbit:
+    """The periodic orbit of the forced rotor at ``speed`` Ω (rad/s) over the common period, by shooting.
+
+    ``method`` "hb": by harmonic balance instead (:func:`rotorgen.runtime.nonlinear.rotor_hb.hb_orbit`, ``H`` harmonics and
+    optionally ``n_time`` samples in ``kw``; ``z0`` then a PeriodicOrbit, HBSolution or coefficient start), returning
+    an HBOrbit with Hill's stability.
+
+    ``rotor`` a Rotor, System or RotorForced (``kw`` go to :func:`forced_system` for the first two); ``z0`` the
+    start (2n,) or, by default, the end of a transient of ``transient_periods`` periods (:func:`transient_start`);
+    ``value`` the model parameter, if the problem has one.  The PeriodicOrbit's p is (ω, ...), ω = Ω/L; its
+    ``nonsmooth`` says what was done with the Hertz term.
+    """
+    if method not in ("shooting", "hb"):
+        raise ModelError(f"method = {method!r}; allowed: 'shooting' or 'hb'")
+    if not speed > 0:
+        raise ModelError(f"speed = {speed!r} rad/s; allowed: > 0")
+    if method == "hb":  # harmonic balance: kw H (required) and n_time go to rotor_hb.harmonic_balance
+        from rotorgen.runtime.nonlinear import rotor_hb
+
+        if "H" not in kw:
+            raise ModelError("method = 'hb': give H, the number of harmonics of the common period's frequency")
+        rhb = rotor_hb.harmonic_balance(rotor, kw.pop("H"), kw.pop("n_time", None))
+        return rotor_hb.hb_orbit(rhb, speed, start=z0, tol=tol, max_iter=max_iter)
+    rf = _as_forced(rotor, kw)
+    if z0 is None:
+        z0, _ = transient_start(rf, speed, transient_periods, value=value)
+    return rf.shooting.solve(z0, rf.p(speed, value), tol=tol, max_iter=max_iter, n_samples=n_samples)
+
+
+# -- continuation in speed ------------------------------------------------------------------------------------------
+
+
+def _scales(rf, orbit):
+    """Scale of each unknown for the continuation's arclength: the start orbit's largest |q| for the
+    coordinates and Ω times it for the velocities (so that a step h is about a relative change of the orbit,
+    measured against its largest displacement, or of the speed)."""
+    n = rf.system.n
+    q = max(np.max(np.abs(orbit.z[:, :n])), 1e-300)
+    s = np.concatenate([np.full(n, q), np.full(n, q * rf.speed_of(orbit))])
+    return np.tile(s, rf.shooting.n_segments)
+
+
+def _scaled(problem: ZeroProblem, su, sl, name):
+    """G_s(u_s, λ_s) = D⁻¹ G(D u_s, sl λ_s): the same branch in scaled unknowns; D⁻¹ G_u D keeps the spectrum of
+    the monodromy (a similarity), so stability and the PD/NS tests are unchanged."""
+    def evaluate(us, ls):
+        r, ru, rl = problem.evaluate(us * su, ls * sl)
+        return r / su, ru * su[None, :] / su[:, None], rl * sl / su
+
+    def monodromy(us, ls, Gu):
+        return problem.monodromy(us * su, ls * sl, Gu)
+
+    residual = None
+    if problem.residual is not None:  # the residual alone, for the continuation's Broyden corrector
+
+        def residual(us, ls):
+            return np.asarray(problem.residual(us * su, ls * sl)).ravel() / su
+
+    return ZeroProblem(evaluate=evaluate, n=problem.n, kind=problem.kind, monodromy=monodromy,
+                       parameter=name, nonsmooth=problem.nonsmooth, residual=residual)
+
+
+def _unscale(branch: Branch, su, sl, to_speed, parameter):
+    """The branch in physical unknowns, λ = Ω (rad/s) or the model parameter."""
+    scale = np.append(su, sl * to_speed)
+
+    def tangent(t):
+        t = np.asarray(t) * scale
+        return t / np.linalg.norm(t)
+
+    special = [SpecialPoint(s.kind, s.u * su, s.lam * sl * to_speed, s.after, s.test_value, s.spectrum,
+                            None if s.vector is None else s.vector * su / np.linalg.norm(s.vector * su),
+                            None if s.tangent is None else tangent(s.tangent)) for s in branch.special]
+    return replace(branch, u=branch.u * su, lam=branch.lam * sl * to_speed,
+                   tangent=np.array([tangent(t) for t in branch.tangent]), special=special, parameter=parameter)
+
+
+def continue_speed(rotor, speed_range, start=None, z0=None, value=None, h0: float = 0.02, h_max: float = 0.05,
+                   max_points: int = 200, progress=None, **kw) -> Branch:
+    """Continue the periodic orbit in speed over ``speed_range`` = (Ω_a, Ω_b) (rad/s), from Ω_a towards Ω_b.
+
+    Pseudo-arclength continuation (:func:`rotorgen.runtime.numerics.continuation.continue_branch`) of the shooting
+    residual, Floquet multipliers at every point, folds, period doublings and Neimark–Sacker points detected and
+    located.  Steps ``h0``, ``h_max`` are arclengths in unknowns scaled by the start orbit and speed scaled by Ω_a:
+    h ≈ the relative change of speed per step away from folds.  ``start`` a PeriodicOrbit at Ω_a (else computed by
+    :func:`periodic_orbit` from ``z0``); ``progress(i, speed, h)`` after each point; ``kw`` go to
+    :func:`forced_system` when ``rotor`` is not a RotorForced.
+
+    Returns the Branch with ``lam`` the speed Ω (rad/s), ``parameter`` "speed", ``u`` the shooting unknowns.
+    """
+    lo, hi = (float(s) for s in speed_range)
+    if not (lo > 0 and hi > 0 and lo != hi):
+        raise ModelError(f"speed_range = {speed_range!r} rad/s; allowed: two different speeds > 0")
+    rf = _as_forced(rotor, kw)
+    start = start or periodic_orbit(rf, lo, z0=z0, value=value)
+    su, sl = _scales(rf, start), start.p[0]
+    # the continuation's messages then speak of speed/speed_start, the scaled parameter it follows
+    problem = _scaled(rf.shooting.zero_problem("omega", start.p), su, sl, "speed/speed_start")
+    u0 = rf.shooting.segment_starts(start.z0, start.p) / su
+    L = float(rf.common.revolutions)
+    report = None if progress is None else (lambda i, lam, h: progress(i, lam * sl * L, h))
+    branch = continue_branch(problem, u0, 1.0, lam_range=(min(lo, hi) / L / sl, max(lo, hi) / L / sl), h0=h0,
+                             h_max=h_max, direction=1 if hi > lo else -1, max_points=max_points, progress=report)
+    return _unscale(branch, su, sl, L, "speed")
+
+
+def orbit_at(rf: RotorForced, branch: Branch, i: int, value=None, n_samples: int = 201) -> PeriodicOrbit:
+    """The PeriodicOrbit at point ``i`` of a speed branch (``i`` an index, or a SpecialPoint)."""
+    if isinstance(i, SpecialPoint):
+        u, speed = i.u, i.lam
+    else:
+        u, speed = branch.u[i], branch.lam[i]
+    return rf.shooting.orbit(u, rf.p(speed, value), n_samples)
+
+
+@dataclass(frozen=True)
+class BranchMeasure:
+    """An amplitude of the orbits along a branch, for plots and files.
+
+    ``values`` (N,) at the branch points and ``special`` at its special points, in metres; ``label`` in words
+    (e.g. "peak-to-peak v, node 2"); ``node``, ``dof``, ``kind`` ("peak_to_peak" or "max_abs").
+    """
+
+    values: np.ndarray
+    special: np.ndarray
+    label: str
+    node: int
+    dof: str
+    kind: str
+
+
+def measure(rf: RotorForced, branch: Branch, node: int, dof: str = "v", kind: str = "peak_to_peak", value=None,
+            n_samples: int = 101) -> BranchMeasure:
+    """Peak-to-peak (or largest |·|) of coordinate ``dof`` of ``node`` over each orbit of the branch."""
+    if kind not in ("peak_to_peak", "max_abs"):
+        raise ModelError(f"kind = {kind!r}; allowed: 'peak_to_peak', 'max_abs'")
+    rotor = rf.rotor
+    if not 0 <= node < rotor.n_nodes:
+        raise ModelError(f"node = {node!r}; allowed: 0 .. {rotor.n_nodes - 1}")
+    k = rotor.dof(node, dof)
+
+    def of(orbit):
+        x = orbit.z[:, k]
+        return float(np.ptp(x) if kind == "peak_to_peak" else np.max(np.abs(x)))
+
+    values = np.array([of(orbit_at(rf, branch, i, value, n_samples)) for i in range(len(branch.lam))])
+    special = np.array([of(orbit_at(rf, branch, s, value, n_samples)) for s in branch.special])
+    words = "peak-to-peak" if kind == "peak_to_peak" else "largest |·| of"
+    return BranchMeasure(values, special, f"{words} {dof}, node {node}", node, dof, kind)
+
+
+# -- files ----------------------------------------------------------------------------------------------------------
+
+_SPECIAL_CODES = {"fold": 1, "BP": 2, "PD": 3, "NS": 4, "Hopf": 5}
+
+
+def save_orbit(rf: RotorForced, orbit: PeriodicOrbit, path):
+    """A periodic orbit as netCDF (:func:`rotorgen.runtime.present.results.write_netcdf`): z over one period, z0,
+    multipliers, monodromy, and the period, speed, diagnostic and nonsmooth note as attributes."""
+    from rotorgen.runtime.present.results import write_netcdf
+
+    n2 = orbit.z.shape[1]
+    variables = {
+        "t": (("sample",), orbit.t, {"units": "s"}),
+        "z": (("sample", "state"), orbit.z, {"units": "m, rad, m/s, rad/s", "long_name": "(q, qdot) over one period"}),
+        "z0": (("state",), orbit.z0, {"units": "m, rad, m/s, rad/s"}),
+        "multiplier": (("state",), orbit.multipliers, {"long_name": "Floquet multipliers, by decreasing modulus"}),
+        "monodromy": (("state", "state2"), orbit.monodromy, {}),
+    }
+    attrs = {"method": orbit.method, "integrator": orbit.integrator, "nonsmooth": orbit.nonsmooth,
+             "period_s": float(orbit.period), "speed_rad_s": rf.speed_of(orbit), "revolutions": str(rf.common.revolutions),
+             "common_period": rf.common.note, "stable": int(orbit.stable), "max_multiplier_modulus": float(abs(orbit.multipliers[0])),
+             "diagnostic": float(orbit.diagnostic), "diagnostic_kind": orbit.diagnostic_kind, "residual": float(orbit.residual)}
+    write_netcdf(path, "periodic_orbit", rf.rotor, {"sample": len(orbit.t), "state": n2, "state2": n2}, variables, attrs)
+
+
+def save_branch(rf: RotorForced, branch: Branch, path, amplitude: Optional[BranchMeasure] = None):
+    """A speed branch as netCDF: speed, unknowns, multipliers, stability per point, special points, the amplitude;
+    the attribute ``interrupted`` 1 for the finished part of an interrupted continuation."""
+    from rotorgen.runtime.present.results import write_netcdf
+
+    N, nu = branch.u.shape
+    sp = branch.special
+    variables = {
+        "speed": (("point",), branch.lam, {"units": "rad/s"}),
+        "u": (("point", "unknown"), branch.u, {"units": "m, rad, m/s, rad/s", "long_name": "shooting unknowns (q, qdot) per segment"}),
+        "multiplier": (("point", "state"), branch.spectrum, {"long_name": "Floquet multipliers, by decreasing modulus"}),
+        "max_multiplier_modulus": (("point",), np.abs(branch.spectrum[:, 0]), {}),
+        "stable": (("point",), branch.stable.astype(np.int32), {"flag_values": np.array([0, 1], np.int32), "flag_meanings": "unstable stable"}),
+        "special_kind": (("special",), np.array([_SPECIAL_CODES[s.kind] for s in sp], np.int32),
+                         {"flag_values": np.array(list(_SPECIAL_CODES.values()), np.int32), "flag_meanings": " ".join(_SPECIAL_CODES)}),
+        "special_speed": (("special",), np.array([s.lam for s in sp], float), {"units": "rad/s"}),
+        "special_after": (("special",), np.array([s.after for s in sp], np.int32), {"long_name": "index of the point before"}),
+    }
+    if amplitude is not None:
+        variables["amplitude"] = (("point",), amplitude.values, {"units": "m", "long_name": amplitude.label})
+        variables["special_amplitude"] = (("special",), amplitude.special, {"units": "m", "long_name": amplitude.label})
+    attrs = {"parameter": branch.parameter, "status": branch.status, "message": branch.message,
+             "interrupted": int(branch.interrupted), "nonsmooth": branch.nonsmooth, "integrator": rf.shooting.description, "revolutions": str(rf.common.revolutions), "common_period": rf.common.note}
+    write_netcdf(path, "speed_continuation", rf.rotor,
+                 {"point": N, "unknown": nu, "state": branch.spectrum.shape[1], "special": len(sp)}, variables, attrs)

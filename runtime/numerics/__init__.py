@@ -1,0 +1,1 @@
+"""Rotor-free numerical methods: continuation, shooting, limit cycles, harmonic balance."""

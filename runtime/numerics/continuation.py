@@ -1,0 +1,563 @@
+"""Pseudo-arclength continuation of G(u, λ) = 0 with fold, period-doubling, Neimark–Sacker and Hopf detection.
+
+The branch x(s) = (u(s), λ(s)), u ∈ Rⁿ, is followed by Keller's pseudo-arclength method (Keller 1977; Doedel,
+*AUTO-07p manual*, ch. 3; Kuznetsov, *Elements of Applied Bifurcation Theory*, 3rd ed., ch. 10):
+
+- predictor along the unit tangent t, x̃ = x + h t, with t the null vector of J = [G_u G_λ] oriented by the previous
+  tangent, [J; t_prevᵀ] t = e_{n+1};
+- Newton corrector on the bordered system [G(x); tᵀ(x − x̃)] = 0, whose Jacobian [J; tᵀ] stays regular at folds.
+  Where the problem also gives a residual-only ``residual(u, λ)`` (a shooting residual costs a fifth to a half of
+  its Jacobian), the corrector is Broyden's method instead (the good update, preconditioned by the bordered matrix
+  of the previous point, factorised once; Kelley, *Iterative Methods for Linear and Nonlinear Equations*, 1995,
+  §7.3), with residual evaluations only, and the Jacobian is evaluated once, at the converged point, for the
+  tangent, the stability and the test functions.  A Broyden iteration that contracts by less than half per step
+  falls back to Newton from the predictor;
+- step control: grow by ``grow`` after an easy corrector (≤ ``easy_iterations`` Newton iterations, or twice as
+  many Broyden iterations), halve after a failure (no convergence, non-finite values, an inner solver that failed,
+  a singular bordered matrix or a tangent turned by more than ``max_turn_deg``), and
+  give up below ``h_min`` with a message saying where and why.
+
+Test functions, evaluated at every accepted point; a sign change between two points is localised by the Illinois
+secant method on the arclength along the previous tangent (each trial point re-corrected onto the branch):
+
+- fold: the λ-component of the tangent, t_λ (a simple zero at a fold);
+- branch point "BP": det [G_u G_λ; tᵀ];
+- periodic branches (a monodromy matrix Φ is known): period doubling "PD", det(Φ + I) (a real multiplier crossing
+  −1); Neimark–Sacker "NS", the bialternate product ∏_{i<j}(μ_i μ_j − 1) (a complex pair crossing |μ| = 1; a zero
+  from a real pair with μ_i μ_j = 1, the neutral saddle, is discarded);
+- equilibrium branches (u̇ = G): "Hopf", ∏_{i<j}(λ_i + λ_j) over the eigenvalues of G_u (neutral saddles discarded).
+
+Each test function is an analytic function of the point, so its zero is found to the corrector's accuracy, not to
+the square root of it.  A fold in two parameters is continued as the minimally extended system
+G = 0, G_u v = 0, cᵀv = 1 (Kuznetsov §10.2.1) with its Jacobian from CasADi's AD (:func:`fold_problem`).
+"""
+
+import math
+import warnings
+from dataclasses import dataclass, field
+from typing import Callable, Optional
+
+import casadi as ca
+import numpy as np
+import scipy.linalg
+
+from rotorgen.runtime.errors import ContinuationError, EvaluationFailure
+from rotorgen.runtime.interrupts import raise_pending, reason
+
+
+@dataclass
+class ZeroProblem:
+    """The zero problem G(u, λ) = 0 that :func:`continue_branch` follows.
+
+    Attributes
+    ----------
+    evaluate : ``evaluate(u, lam) -> (G, G_u, G_lam)``, shapes (n,), (n, n), (n,)
+    n : number of unknowns u
+    kind : "algebraic", "equilibrium" (G is the vector field, stability from the eigenvalues of G_u) or
+        "periodic" (stability from the monodromy matrix)
+    monodromy : for "periodic": ``monodromy(u, lam, G_u) -> Phi`` (n_z, n_z)
+    parameter : name of λ, for messages and results
+    nonsmooth : what the model does with non-smooth terms ("smooth", "exact", "smoothed, width ...", "guarded"),
+        filled by the caller and copied into every Branch
+    residual : optional ``residual(u, lam) -> G`` (n,), the residual alone; given where it is much cheaper than
+        ``evaluate``, it lets the corrector run Broyden iterations (module docstring)
+
+    ``evaluate`` and ``residual`` raise :class:`EvaluationFailure` where G cannot be evaluated (an inner solver
+    failed); the continuation then halves the step as after any failed corrector.
+    """
+
+    evaluate: Callable
+    n: int
+    kind: str = "algebraic"
+    monodromy: Optional[Callable] = None
+    parameter: str = "lambda"
+    nonsmooth: str = "smooth"
+    residual: Optional[Callable] = None
+
+    def __post_init__(self):
+        if self.kind not in ("algebraic", "equilibrium", "periodic"):
+            raise ContinuationError(f"ZeroProblem.kind = {self.kind!r}; allowed: 'algebraic', 'equilibrium', 'periodic'")
+        if self.kind == "periodic" and self.monodromy is None:
+            raise ContinuationError("ZeroProblem.kind = 'periodic' needs a monodromy(u, lam, G_u) callable")
+
+    @classmethod
+    def from_casadi(cls, G, p, index, **kw):
+        """A zero problem from a named ``casadi.Function`` ``G(u, p) -> r`` with λ = p[index].
+
+        The Jacobians come from CasADi's AD; ``p`` (array) holds the values of the other parameters.
+        """
+        if G.n_in() != 2 or G.n_out() != 1:
+            raise ContinuationError(f"G must be a casadi.Function G(u, p) -> r; got {G.n_in()} inputs, {G.n_out()} outputs")
+        p = np.array(p, dtype=float).ravel()
+        if not 0 <= index < p.size:
+            raise ContinuationError(f"parameter index {index} is outside p of size {p.size}")
+        u, pm = G.mx_in(0), G.mx_in(1)
+        r = G(u, pm)
+        J = ca.Function(f"{G.name()}_jac", [u, pm], [r, ca.jacobian(r, u), ca.jacobian(r, pm)], ["u", "p"], ["G", "G_u", "G_p"])
+
+        def evaluate(uu, lam):
+            pp = p.copy()
+            pp[index] = lam
+            r_, ru, rp = J(uu, pp)
+            return np.array(r_).ravel(), np.array(ru), np.array(rp)[:, index]
+
+        return cls(evaluate=evaluate, n=G.size1_in(0), **kw)
+
+
+@dataclass
+class SpecialPoint:
+    """A localised bifurcation or fold on a branch.
+
+    ``kind`` "fold", "BP", "PD", "NS" or "Hopf"; ``u``, ``lam`` its location; ``after`` the index of the branch
+    point it follows; ``test_value`` the test function there (should be ~0); ``spectrum`` the multipliers or
+    eigenvalues there; ``vector`` the critical eigenvector (Floquet eigenvector of −1 at PD, the null vector of G_u at
+    a fold), or None; ``tangent`` the branch tangent (u, λ) there.
+    """
+
+    kind: str
+    u: np.ndarray
+    lam: float
+    after: int
+    test_value: float
+    spectrum: Optional[np.ndarray] = None
+    vector: Optional[np.ndarray] = None
+    tangent: Optional[np.ndarray] = None
+
+
+@dataclass
+class Branch:
+    """A continued branch.
+
+    Attributes
+    ----------
+    u : (N, n) the points' unknowns;  lam : (N,) the parameter λ (named ``parameter``)
+    tangent : (N, n + 1) unit tangents (u, λ);  step : (N,) the step that reached each point (0 for the first)
+    spectrum : (N, m) complex Floquet multipliers ("periodic") or eigenvalues ("equilibrium"), sorted by
+        decreasing modulus / real part; empty for "algebraic"
+    stable : (N,) bool (all |μ| < 1, or all Re λ < 0), all False for "algebraic"
+    special : list of SpecialPoint in the order met
+    status : "completed" (left the λ range or reached max_points), "interrupted" (Ctrl-C or SIGTERM: the points
+        finished before it) or "gave up"
+    message : why it stopped (for an interruption: by what, after how many points, at which λ)
+    rejected : number of rejected steps (corrector failures recovered by halving)
+    kind, parameter, nonsmooth : copied from the ZeroProblem
+    interrupted_by : what interrupted it, "Ctrl-C" or "SIGTERM" ("" when it was not)
+    """
+
+    u: np.ndarray
+    lam: np.ndarray
+    tangent: np.ndarray
+    step: np.ndarray
+    spectrum: np.ndarray
+    stable: np.ndarray
+    special: list
+    status: str
+    message: str
+    rejected: int
+    kind: str
+    parameter: str
+    nonsmooth: str = "smooth"
+    interrupted_by: str = ""
+
+    def points_of(self, kind):
+        """The special points of one kind ("fold", "PD", ...)."""
+        return [s for s in self.special if s.kind == kind]
+
+    @property
+    def interrupted(self):
+        """Whether Ctrl-C or SIGTERM stopped the continuation (the branch holds the points finished before)."""
+        return self.status == "interrupted"
+
+
+@dataclass
+class _Point:
+    x: np.ndarray
+    J: np.ndarray
+    t: np.ndarray
+    spectrum: np.ndarray = None
+    stable: bool = False
+    tests: dict = field(default_factory=dict)
+    Phi: np.ndarray = None
+
+
+def _geometric(factors):
+    """sign(∏ f) · |∏ f|^(1/N) of N real or conjugate-closed factors (a real product): the product's sign and
+    zeros, without its overflow or underflow (a determinant of a few hundred rows overflows a double)."""
+    f = np.asarray(factors)
+    if f.size == 0:
+        return 1.0
+    if np.any(f == 0):
+        return 0.0
+    sign = 1.0 if np.cos(np.sum(np.angle(f))) > 0 else -1.0  # the real product's phase is 0 or π
+    return float(sign * np.exp(np.mean(np.log(np.abs(f)))))
+
+
+def split_trivial(mu):
+    """(trivial, others) of the Floquet multipliers ``mu`` of an autonomous orbit: the real one nearest to 1 (the
+    phase shift's; real, as the monodromy is: a complex one nearer to 1 would split its conjugate pair), or the
+    nearest of all if none is real, and the rest by decreasing modulus."""
+    mu = np.asarray(mu, complex)
+    real = np.abs(mu.imag) <= 1e-12 * np.maximum(1.0, np.abs(mu))
+    distance = np.abs(mu - 1)
+    k = int(np.argmin(np.where(real, distance, np.inf))) if np.any(real) else int(np.argmin(distance))
+    rest = np.delete(mu, k)
+    return mu[k], rest[np.argsort(-np.abs(rest), kind="stable")]
+
+
+def real_form(multipliers, what="Floquet multipliers"):
+    """A real block-diagonal matrix whose eigenvalues are the conjugate-closed ``multipliers``: the "monodromy"
+    a ZeroProblem hands over when its multipliers come from elsewhere (Hill's method, the nontrivial ones of a
+    limit cycle).  Real ones become 1×1 blocks, each pair z, z̄ the block [[Re z, Im z], [−Im z, Re z]]; a
+    complex value without its conjugate (within 1e-8 relative) raises ContinuationError."""
+    mu = np.asarray(multipliers, complex).ravel()
+    used = np.zeros(len(mu), bool)
+    blocks = []
+    for i, z in enumerate(mu):
+        if used[i]:
+            continue
+        used[i] = True
+        if abs(z.imag) <= 1e-12 * max(1.0, abs(z)):
+            blocks.append(np.array([[z.real]]))
+            continue
+        free = np.flatnonzero(~used)
+        j = free[np.argmin(np.abs(mu[free] - np.conj(z)))] if len(free) else None
+        if j is None or abs(mu[j] - np.conj(z)) > 1e-8 * max(1.0, abs(z)):
+            raise ContinuationError(f"{what} {np.round(mu, 6)} are not closed under conjugation "
+                                    f"({complex(z):.6g} has no conjugate)")
+        used[j] = True
+        blocks.append(np.array([[z.real, z.imag], [-z.imag, z.real]]))
+    return scipy.linalg.block_diag(*blocks)
+
+
+def _bialternate(values, combine):
+    """∏_{i<j} combine(v_i, v_j) (real for conjugate-closed sets), as its sign times its geometric mean."""
+    v = np.asarray(values)
+    i, j = np.triu_indices(v.size, 1)
+    return _geometric(combine(v[i], v[j])) if v.size > 1 else 1.0
+
+
+def _det(A):
+    """det A as its sign times |det A|^(1/n) (see :func:`_geometric`)."""
+    sign, logabs = np.linalg.slogdet(A)
+    return float(sign * np.exp(logabs / len(A))) if sign != 0 else 0.0
+
+
+class _Continuer:
+    def __init__(self, problem, tol, max_iter, easy_iterations, h_min, max_turn_deg, unit_tol):
+        self.pb, self.tol, self.max_iter, self.h_min = problem, tol, max_iter, h_min
+        self.easy_iterations = easy_iterations
+        self.cos_turn = math.cos(math.radians(max_turn_deg))
+        self.unit_tol = unit_tol
+        self.n = problem.n
+
+    def jac(self, x):
+        G, Gu, Gl = self.pb.evaluate(x[:-1], x[-1])
+        return np.asarray(G, float).ravel(), np.column_stack([Gu, Gl])
+
+    def converged(self, x, size):
+        return size <= self.tol * (1 + np.max(np.abs(x)))
+
+    def accept(self, x):
+        """(G, J) at a converged x, or None when its residual is not small (a converged step that is no solution)."""
+        G, J = self.jac(x)
+        if np.all(np.isfinite(G)) and np.max(np.abs(G), initial=0.0) <= 1e3 * self.tol * (1 + np.max(np.abs(x))):
+            return G, J
+        return None
+
+    def correct(self, x_pred, t, J0=None):
+        """The point on the branch nearest x_pred along t: Broyden iterations from J0 (n, n+1) where the problem has a
+        residual, else (or when Broyden stalls) Newton.  Returns (x, J, easy) or raises _Fail(reason); ``easy``
+        says the corrector converged fast enough to grow the step."""
+        if J0 is not None and self.pb.residual is not None:
+            try:
+                x, J, it = self.broyden(x_pred, t, J0)
+                return x, J, it <= 2 * self.easy_iterations
+            except _Fail:
+                pass
+        x, J, it = self.newton(x_pred, t)
+        return x, J, it <= self.easy_iterations
+
+    def broyden(self, x_pred, t, J0):
+        """Broyden's method on F(x) = [G(x); tᵀ(x − x̃)] = 0 from x̃, preconditioned by B₀ = [J0; tᵀ] factorised once:
+        Broyden's good update of B₀, applied through the stored steps (Kelley, *Iterative Methods for Linear and
+        Nonlinear Equations*, 1995, §7.3, algorithm brsol), with residual evaluations only.  Returns (x, J,
+        iterations)."""
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", scipy.linalg.LinAlgWarning)  # a singular matrix is refused just below
+            lu = scipy.linalg.lu_factor(np.vstack([J0, t]), check_finite=False)
+        if not np.all(np.isfinite(lu[0])) or np.min(np.abs(np.diag(lu[0]))) == 0.0:
+            raise _Fail("singular bordered Jacobian for Broyden's method")
+
+        def minus_b0_inv_F(x):
+            G = np.asarray(self.pb.residual(x[:-1], x[-1]), float).ravel()
+            if not np.all(np.isfinite(G)):
+                raise _Fail(f"non-finite residual at λ = {x[-1]:.12g}")
+            return scipy.linalg.lu_solve(lu, -np.concatenate([G, [t @ (x - x_pred)]]), check_finite=False)
+
+        x, last = x_pred.copy(), np.inf
+        steps = [minus_b0_inv_F(x)]
+        for it in range(1, 2 * self.max_iter + 1):
+            x = x + steps[-1]
+            size = np.max(np.abs(steps[-1]))
+            if self.converged(x, size):
+                done = self.accept(x)
+                if done is None:
+                    raise _Fail(f"Broyden converged to a residual above tolerance at λ = {x[-1]:.12g}")
+                return x, done[1], it
+            if size > 0.5 * last:
+                raise _Fail(f"Broyden contracting too slowly (|dx| {last:.2e} -> {size:.2e}) at λ = {x[-1]:.12g}")
+            last = size
+            z = minus_b0_inv_F(x)
+            for s_j, s_next in zip(steps[:-1], steps[1:]):
+                z = z + s_next * (s_j @ z) / (s_j @ s_j)
+            s_n = steps[-1]
+            denominator = 1.0 - (s_n @ z) / (s_n @ s_n)
+            if abs(denominator) < 1e-12:
+                raise _Fail(f"Broyden update breaks down at λ = {x[-1]:.12g}")
+            steps.append(z / denominator)
+        raise _Fail(f"no Broyden convergence in {2 * self.max_iter} iterations at λ = {x[-1]:.12g}")
+
+    def newton(self, x_pred, t):
+        """Newton on [G(x); tᵀ(x − x̃)] = 0. Returns (x, J, iterations) or raises _Fail(reason)."""
+        x = x_pred.copy()
+        last = np.inf
+        for it in range(1, self.max_iter + 1):
+            G, J = self.jac(x)
+            if not (np.all(np.isfinite(G)) and np.all(np.isfinite(J))):
+                raise _Fail(f"non-finite residual or Jacobian at λ = {x[-1]:.12g}")
+            A = np.vstack([J, t])
+            try:
+                dx = np.linalg.solve(A, -np.concatenate([G, [t @ (x - x_pred)]]))
+            except np.linalg.LinAlgError:
+                raise _Fail(f"singular bordered Jacobian at λ = {x[-1]:.12g}") from None
+            x = x + dx
+            size = np.max(np.abs(dx))
+            if self.converged(x, size):
+                # The last iterate's residual already small: the step's end has a smaller one still (Newton), and
+                # its J is that of a point within tol, as AUTO-07p keeps its last factorisation; else evaluate
+                # at x (a converged step that is no solution is refused there).
+                if np.max(np.abs(G), initial=0.0) <= 1e3 * self.tol * (1 + np.max(np.abs(x))):
+                    return x, J, it
+                done = self.accept(x)
+                if done is not None:
+                    return x, done[1], it
+            if it > 2 and size > last:
+                raise _Fail(f"Newton diverging (|dx| {last:.2e} -> {size:.2e}) at λ = {x[-1]:.12g}")
+            last = size
+        raise _Fail(f"no convergence in {self.max_iter} Newton iterations (last |dx| = {last:.2e}) at λ = {x[-1]:.12g}")
+
+    def tangent(self, J, t_prev):
+        t = np.linalg.solve(np.vstack([J, t_prev]), np.eye(J.shape[1])[-1])
+        return t / np.linalg.norm(t)
+
+    def point(self, x, J, t):
+        """Stability and test functions at a corrected point."""
+        p = _Point(x=x, J=J, t=t)
+        p.tests["fold"] = t[-1]
+        p.tests["BP"] = _det(np.vstack([J, t]))
+        kind = self.pb.kind
+        if kind == "periodic":
+            Phi = np.asarray(self.pb.monodromy(x[:-1], x[-1], J[:, :-1]))
+            mu = np.linalg.eigvals(Phi)
+            p.Phi = Phi
+            p.spectrum = mu[np.argsort(-np.abs(mu))]
+            p.stable = bool(np.max(np.abs(mu)) < 1.0)
+            p.tests["PD"] = _det(Phi + np.eye(len(Phi)))
+            p.tests["NS"] = _bialternate(mu, lambda a, b: a * b - 1.0)
+        elif kind == "equilibrium":
+            ev = np.linalg.eigvals(J[:, :-1])
+            p.spectrum = ev[np.argsort(-ev.real)]
+            p.stable = bool(np.max(ev.real) < 0.0)
+            p.tests["Hopf"] = _bialternate(ev, lambda a, b: a + b)
+        return p
+
+    def genuine(self, kind, p):
+        """Discard the neutral saddles that also zero the NS and Hopf test functions."""
+        s = p.spectrum
+        if kind == "NS":
+            return bool(np.any((np.abs(s.imag) > self.unit_tol) & (np.abs(np.abs(s) - 1) < math.sqrt(self.unit_tol))))
+        if kind == "Hopf":
+            return bool(np.any((np.abs(s.imag) > self.unit_tol) & (np.abs(s.real) < math.sqrt(self.unit_tol) * (1 + np.abs(s)))))
+        return True
+
+    def locate(self, kind, a, b, h, s_tol):
+        """Illinois secant on the arclength s ∈ (0, h) from point a along a.t for the zero of test `kind`."""
+        def at(s):
+            x, J, _ = self.correct(a.x + s * a.t, a.t, a.J)
+            return self.point(x, J, self.tangent(J, a.t))
+
+        s0, f0, s1, f1 = 0.0, a.tests[kind], h, b.tests[kind]
+        best, s_prev = b, h
+        for _ in range(60):
+            s = s1 - f1 * (s1 - s0) / (f1 - f0)
+            if not (min(s0, s1) < s < max(s0, s1)):
+                s = 0.5 * (s0 + s1)
+            best = at(s)
+            f = best.tests[kind]
+            if f == 0.0 or abs(s - s_prev) < s_tol:
+                break
+            if np.sign(f) != np.sign(f1):
+                s0, f0 = s1, f1
+            else:
+                f0 *= 0.5  # Illinois: halve the retained end's value
+            s1, f1, s_prev = s, f, s
+        return best
+
+    def special(self, kind, p, after):
+        vec = None
+        if kind == "fold":
+            vec = np.linalg.svd(p.J[:, :-1])[2][-1]
+        elif kind == "PD":
+            w, V = np.linalg.eig(p.Phi)
+            k = np.argmin(np.abs(w + 1))
+            vec = np.real(V[:, k])
+            vec = vec / np.linalg.norm(vec)
+        return SpecialPoint(kind, p.x[:-1].copy(), float(p.x[-1]), after, float(p.tests[kind]), p.spectrum, vec, p.t.copy())
+
+
+class _Fail(Exception):
+    pass
+
+
+def continue_branch(
+    problem: ZeroProblem,
+    u0,
+    lam0: float,
+    *,
+    lam_range=(-np.inf, np.inf),
+    h0: float = 0.01,
+    h_min: float = 1e-8,
+    h_max: float = 0.1,
+    direction: int = 1,
+    tangent=None,
+    max_points: int = 500,
+    tol: float = 1e-10,
+    max_iter: int = 8,
+    easy_iterations: int = 3,
+    grow: float = 1.5,
+    max_turn_deg: float = 30.0,
+    detect=("fold", "BP", "PD", "NS", "Hopf"),
+    locate_tol: float = 1e-13,
+    unit_tol: float = 1e-6,
+    progress: Callable = None,
+) -> Branch:
+    """Follow the branch of ``problem`` through (u0, lam0) by pseudo-arclength continuation.
+
+    ``u0`` is corrected at fixed λ = lam0 first (ContinuationError if that fails), unless ``tangent`` is given, in
+    which case (u0, lam0) is taken as a point on the branch (a branch point, for switching) and ``tangent`` (n + 1,)
+    as the first direction.  Otherwise the first direction is the null vector of [G_u G_λ] with sign(t_λ) =
+    ``direction``.  Steps h (arclength in (u, λ)) stay in [h_min, h_max]; continuation stops when λ leaves
+    ``lam_range`` or after ``max_points``.  ``progress(i, lam, h)`` is called after each accepted point; a
+    KeyboardInterrupt (Ctrl-C, or SIGTERM as :class:`rotorgen.runtime.interrupts.Terminated`; there or in the
+    computation) returns the points accepted so far with status "interrupted", and the special points between them.
+    """
+    c = _Continuer(problem, tol, max_iter, easy_iterations, h_min, max_turn_deg, unit_tol)
+    x = np.concatenate([np.asarray(u0, float).ravel(), [float(lam0)]])
+    if x.size != problem.n + 1:
+        raise ContinuationError(f"u0 has {x.size - 1} entries; the problem has n = {problem.n}")
+    lo, hi = lam_range
+    if tangent is None:
+        e = np.zeros_like(x)
+        e[-1] = 1.0
+        try:
+            x, J, _ = c.correct(x, e)
+        except (_Fail, EvaluationFailure) as f:
+            raise ContinuationError(f"start point at {problem.parameter} = {lam0:.12g} did not converge: {f}") from None
+        t = np.linalg.svd(J)[2][-1]
+        if t[-1] * direction < 0 or (t[-1] == 0 and direction < 0):
+            t = -t
+    else:
+        t = np.asarray(tangent, float).ravel()
+        t = t / np.linalg.norm(t)
+        J = c.jac(x)[1]
+    pts = [c.point(x, J, t)]
+    steps, special, rejected = [0.0], [], 0
+    h = min(max(h0, h_min), h_max)
+    status, message, interrupted_by = "completed", f"reached max_points = {max_points}", ""
+    try:
+        while len(pts) < max_points:
+            a = pts[-1]
+            try:
+                xn, Jn, easy = c.correct(a.x + h * a.t, a.t, a.J)
+                tn = c.tangent(Jn, a.t)
+                if tn @ a.t < c.cos_turn:
+                    raise _Fail(f"tangent turned by {math.degrees(math.acos(np.clip(tn @ a.t, -1, 1))):.1f}° > {max_turn_deg}° at λ = {xn[-1]:.12g}")
+            except (_Fail, EvaluationFailure, np.linalg.LinAlgError) as f:
+                raise_pending()  # an interruption an inner solver took for its own failure
+                rejected += 1
+                h *= 0.5
+                if h < h_min:
+                    status = "gave up"
+                    message = (f"gave up at {problem.parameter} = {a.x[-1]:.12g} (point {len(pts) - 1}, |u| = "
+                               f"{np.linalg.norm(a.x[:-1]):.6g}): step halved to {h:.3g} < h_min = {h_min:.3g}; last corrector failure: {f}")
+                    break
+                continue
+            b = c.point(xn, Jn, tn)
+            for kind in detect:
+                if kind in a.tests and kind in b.tests and np.sign(a.tests[kind]) * np.sign(b.tests[kind]) < 0:
+                    try:
+                        p = c.locate(kind, a, b, h, locate_tol * (1 + h))
+                    except (_Fail, EvaluationFailure):
+                        raise_pending()
+                        p = b
+                    if c.genuine(kind, p):
+                        special.append(c.special(kind, p, len(pts) - 1))
+            steps.append(h)  # before the point: an interruption between the two leaves a step to cut, not one missing
+            pts.append(b)
+            if progress is not None:
+                progress(len(pts) - 1, float(xn[-1]), h)
+            if not lo <= xn[-1] <= hi:
+                message = f"left {problem.parameter} range [{lo:.6g}, {hi:.6g}] at {xn[-1]:.12g}"
+                break
+            if easy:
+                h = min(h * grow, h_max)
+    except KeyboardInterrupt as exc:
+        status, interrupted_by = "interrupted", reason(exc)
+        message = f"interrupted ({interrupted_by}) after {len(pts)} points at {problem.parameter} = {pts[-1].x[-1]:.12g}"
+        # An interruption between a point's bookkeeping steps: keep only what belongs to the accepted points.
+        steps, special = steps[: len(pts)], [s for s in special if s.after + 1 < len(pts)]
+    m = 0 if pts[0].spectrum is None else pts[0].spectrum.size
+    return Branch(
+        u=np.array([p.x[:-1] for p in pts]),
+        lam=np.array([p.x[-1] for p in pts]),
+        tangent=np.array([p.t for p in pts]),
+        step=np.array(steps),
+        spectrum=np.array([p.spectrum for p in pts]) if m else np.zeros((len(pts), 0), complex),
+        stable=np.array([p.stable for p in pts]),
+        special=special,
+        status=status,
+        message=message,
+        rejected=rejected,
+        kind=problem.kind,
+        parameter=problem.parameter,
+        nonsmooth=problem.nonsmooth,
+        interrupted_by=interrupted_by,
+    )
+
+
+def fold_problem(G, p, lam_index: int, mu_index: int, fold: SpecialPoint, names=("lambda", "mu"), nonsmooth="smooth"):
+    """The minimally extended system of a fold, for continuation in a second parameter μ = p[mu_index].
+
+    Unknowns U = (u, v, λ), n + n + 1; equations G(u, p) = 0, G_u v = 0, cᵀv − 1 = 0 with c the null vector at the
+    detected fold (Kuznetsov, *Elements of Applied Bifurcation Theory*, §10.2.1).  ``G`` is the named
+    ``casadi.Function`` ``G(u, p) -> r``; Jacobians (second derivatives of G included) by CasADi's AD.
+    Returns (ZeroProblem, U0, mu0) to pass to :func:`continue_branch`; along the result, λ is ``branch.u[:, -1]``.
+    """
+    p = np.array(p, dtype=float).ravel()
+    n = G.size1_in(0)
+    u, v, lam, mu = ca.MX.sym("u", n), ca.MX.sym("v", n), ca.MX.sym("lam"), ca.MX.sym("mu")
+    c = np.asarray(fold.vector, float)
+    c = c / np.linalg.norm(c)
+    pp = ca.vertcat(*[lam if i == lam_index else mu if i == mu_index else p[i] for i in range(p.size)])
+    r = G(u, pp)
+    H = ca.vertcat(r, ca.jtimes(r, u, v), ca.dot(ca.DM(c), v) - 1)
+    U = ca.vertcat(u, v, lam)
+    F = ca.Function("fold_system", [U, mu], [H, ca.jacobian(H, U), ca.jacobian(H, mu)], ["U", "mu"], ["H", "H_U", "H_mu"])
+
+    def evaluate(UU, m):
+        h, hU, hm = F(UU, m)
+        return np.array(h).ravel(), np.array(hU), np.array(hm).ravel()
+
+    U0 = np.concatenate([fold.u, c, [fold.lam]])
+    problem = ZeroProblem(evaluate=evaluate, n=2 * n + 1, parameter=names[1], nonsmooth=nonsmooth)
+    return problem, U0, float(p[mu_index])

@@ -1,0 +1,256 @@
+"""Periodic orbits of autonomous systems (limit cycles): unknown period, phase condition, Floquet stability.
+
+An autonomous system ż = f(z, p) has no forcing to fix the period T or the phase of its periodic orbits.  Both
+become unknowns of the shooting problem of :mod:`rotorgen.runtime.numerics.shooting`: the system is written as the
+"forced" system f(z, t, (p, ω)) with a period T = 2π/ω that f ignores, and ω is solved for together with the
+start z₀ under the Poincaré phase condition
+
+    f(z_ref, p)ᵀ (z₀ − z_ref) = 0,
+
+z₀ on the hyperplane through a reference point z_ref orthogonal to the flow there (the start guess; Seydel,
+*Practical Bifurcation and Stability Analysis*, 3rd ed. 2010, §7.1).  Newton runs on (z₀, ω) with the shooting
+residual's exact sensitivities.
+
+Floquet multipliers come from the monodromy matrix.  One of them is exactly 1 (the flow direction: a shifted
+orbit is the same orbit); how far the computed one is from 1 is the accuracy diagnostic of an autonomous orbit
+(``trivial_error``), beside Liouville's.  Stability is decided by the other n − 1 (``multipliers``, the trivial
+one left out): stable when all are inside the unit circle.
+
+Continuation in a parameter μ = p[k] follows (z₀, ω) with the same fixed phase condition
+(:func:`rotorgen.runtime.numerics.continuation.continue_branch`), the trivial multiplier taken out of the spectrum that
+the fold, period-doubling and Neimark–Sacker tests see.  Hopf points start branches: :func:`from_hopf` builds the
+first guess z_eq + ε Re(v), T = 2π/ω_H from the critical eigenpair of a linearisation.
+"""
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from rotorgen.runtime.numerics.continuation import Branch, ZeroProblem, continue_branch, real_form, split_trivial
+from rotorgen.runtime.errors import ModelError, ShootingConvergenceError
+from rotorgen.runtime.numerics.shooting import ForcedSystem, PeriodicOrbit, Shooting
+
+
+@dataclass(frozen=True)
+class LimitCycle:
+    """A periodic orbit of an autonomous system.
+
+    Attributes
+    ----------
+    orbit : the PeriodicOrbit (z over one period, the full monodromy and all n multipliers, Liouville)
+    period : T (s);  p : the system's parameters (without ω)
+    multipliers : the n − 1 nontrivial Floquet multipliers, by decreasing modulus
+    trivial : the multiplier taken as the trivial one (nearest to 1); ``trivial_error`` = |trivial − 1|
+    stable : all nontrivial |μ| < 1
+    iterations : Newton iterations
+    """
+
+    orbit: PeriodicOrbit
+    period: float
+    p: np.ndarray
+    multipliers: np.ndarray
+    trivial: complex
+    trivial_error: float
+    stable: bool
+    iterations: int
+
+    @property
+    def z0(self):
+        return self.orbit.z0
+
+    @property
+    def amplitude(self):
+        """Half the peak-to-peak of each state over the orbit, (n,)."""
+        return np.ptp(self.orbit.z, axis=0) / 2
+
+
+class LimitCycles:
+    """Limit cycles of ż = f(z, p) by shooting with the period unknown.
+
+    ``f`` a named casadi.Function ``f(z, p) -> zdot`` (inputs named "z", "p"); ``p`` the default parameters;
+    ``parameter_names`` their names; ``n_steps`` Gauss–Legendre collocation steps per period of ``degree`` stages
+    (fixed step: the residual stays smooth in (z₀, T, p)); ``nonsmooth`` what f does with non-smooth terms.
+    """
+
+    def __init__(self, f: ca.Function, p, parameter_names=(), n_steps: int = 100, degree: int = 4, nonsmooth: str = "smooth"):
+        if not isinstance(f, ca.Function) or f.name_in() != ["z", "p"] or f.n_out() != 1:
+            raise ModelError("LimitCycles: f must be a casadi.Function f(z, p) -> zdot with inputs named 'z', 'p'")
+        p = np.atleast_1d(np.asarray(p, float))
+        if p.size != f.numel_in(1):
+            raise ModelError(f"LimitCycles: p has {p.size} entries; f takes p of size {f.numel_in(1)}")
+        names = tuple(parameter_names) or tuple(f"p{i}" for i in range(p.size))
+        if len(names) != p.size or "omega" in names:
+            raise ModelError(f"LimitCycles: parameter_names {names!r}: one per parameter, and not 'omega' (the period's)")
+        self.f, self.p, self.names, self.n = f, p, names, f.numel_in(0)
+        z, t, P = ca.SX.sym("z", self.n), ca.SX.sym("t"), ca.SX.sym("p", p.size + 1)
+        F = ca.Function("autonomous_as_forced", [z, t, P], [f(z, P[: p.size])], ["z", "t", "p"], ["zdot"])
+        self.forced = ForcedSystem(F, tuple(p) + (1.0,), omega_index=p.size, parameter_names=names + ("omega",),
+                                   nonsmooth=nonsmooth)
+        self.shooting = Shooting(self.forced, n_steps=n_steps, degree=degree)
+
+    def _p(self, p):
+        p = self.p if p is None else np.atleast_1d(np.asarray(p, float))
+        if p.size != self.p.size:
+            raise ModelError(f"p has {p.size} entries; the system has {self.p.size}")
+        return p
+
+    def _index(self, parameter):
+        if isinstance(parameter, str):
+            if parameter not in self.names:
+                raise ModelError(f"parameter {parameter!r}: allowed are {', '.join(map(repr, self.names))}")
+            return self.names.index(parameter)
+        if not 0 <= int(parameter) < self.p.size:
+            raise ModelError(f"parameter index {parameter}; allowed 0 .. {self.p.size - 1}")
+        return int(parameter)
+
+    def _residual(self, z0, omega, p, z_ref, f_ref):
+        """(G, G_x) of x = (z₀, ω): the shooting residual and the phase condition, and their Jacobian."""
+        problem = self.shooting.zero_problem("omega", np.append(p, omega))
+        r, r_u, r_w = problem.evaluate(z0, omega)
+        G = np.append(r, f_ref @ (z0 - z_ref))
+        J = np.block([[r_u, r_w[:, None]], [f_ref[None, :], np.zeros((1, 1))]])
+        return G, J
+
+    def cycle(self, z0, omega, p=None, iterations: int = 0) -> LimitCycle:
+        """The LimitCycle through ``z0`` with angular frequency ``omega`` (2π/T) at ``p`` (no solve)."""
+        p = self._p(p)
+        orbit = self.shooting.orbit(np.asarray(z0, float), np.append(p, omega))
+        trivial, rest = split_trivial(orbit.multipliers)
+        return LimitCycle(orbit, 2 * np.pi / omega, p, rest, complex(trivial), float(abs(trivial - 1)),
+                          bool(np.all(np.abs(rest) < 1)), iterations)
+
+    def solve(self, z0, period, p=None, tol: float = 1e-10, max_iter: int = 30) -> LimitCycle:
+        """Newton on (z₀, ω) from the guess ``z0`` (n,) and ``period`` T (s), phase condition through ``z0``."""
+        p = self._p(p)
+        z = np.asarray(z0, float).ravel().copy()
+        if z.size != self.n:
+            raise ModelError(f"z0 has {z.size} entries; the system has {self.n} states")
+        if not period > 0:
+            raise ModelError(f"period = {period!r} s; allowed: > 0")
+        z_ref = z.copy()
+        f_ref = np.asarray(self.f(z_ref, p)).ravel()
+        if not np.linalg.norm(f_ref) > 0:
+            raise ModelError("z0 is an equilibrium (f(z0) = 0): the phase condition needs a point where the flow moves")
+        f_ref = f_ref / np.linalg.norm(f_ref)
+        omega = 2 * np.pi / period
+        for it in range(1, max_iter + 1):
+            G, J = self._residual(z, omega, p, z_ref, f_ref)
+            dx = np.linalg.solve(J, -G)
+            z, omega = z + dx[:-1], omega + dx[-1]
+            if not (np.all(np.isfinite(z)) and omega > 0):
+                break
+            if np.linalg.norm(dx) <= tol * (1 + np.linalg.norm(z) + omega):
+                return self.cycle(z, omega, p, it)
+        raise ShootingConvergenceError(
+            f"limit cycle at p = {p.tolist()}: Newton on (z0, omega) did not converge in {max_iter} iterations "
+            f"(last step {np.linalg.norm(dx):.3e}, omega {omega:.6g} rad/s); give a closer z0 and period")
+
+    def zero_problem(self, start: LimitCycle, parameter) -> ZeroProblem:
+        """(z₀, ω) as a ZeroProblem in λ = p[parameter], the phase condition through ``start``'s z₀."""
+        k = self._index(parameter)
+        z_ref = start.z0.copy()
+        f_ref = np.asarray(self.f(z_ref, start.p)).ravel()
+        f_ref = f_ref / np.linalg.norm(f_ref)
+        n, base = self.n, start.p.copy()
+
+        def at(lam):
+            p = base.copy()
+            p[k] = lam
+            return p
+
+        def evaluate(x, lam):
+            z, omega = x[:n], x[n]
+            G, J = self._residual(z, omega, at(lam), z_ref, f_ref)
+            pw = np.append(at(lam), omega)
+            _, _, r_lam = self.shooting.zero_problem(self.names[k], pw).evaluate(z, lam)
+            return G, J, np.append(r_lam, 0.0)
+
+        def monodromy(x, lam, G_x):
+            Phi = G_x[:n, :n] + np.eye(n)
+            _, rest = split_trivial(np.linalg.eigvals(Phi))
+            return real_form(rest, "the nontrivial Floquet multipliers")
+
+        return ZeroProblem(evaluate, n + 1, "periodic", monodromy, self.names[k], self.forced.nonsmooth)
+
+    def continuation(self, start: LimitCycle, parameter, lam_range, h0=0.02, h_max=0.1, max_points=200, **kw) -> Branch:
+        """Continue ``start`` in p[parameter] over ``lam_range`` = (a, b) from its value towards b.
+
+        The Branch's ``u`` rows are (z₀, ω); its spectrum the nontrivial multipliers (real form), so stability,
+        folds, period doubling and Neimark–Sacker points are those of the orbit, not of the phase shift.
+        """
+        k = self._index(parameter)
+        a, b = (float(x) for x in lam_range)
+        lam0 = float(start.p[k])
+        problem = self.zero_problem(start, k)
+        x0 = np.append(start.z0, 2 * np.pi / start.period)
+        return continue_branch(problem, x0, lam0, lam_range=(min(a, b), max(a, b)), h0=h0, h_max=h_max,
+                               direction=1 if b > lam0 else -1, max_points=max_points, **kw)
+
+    def cycle_on(self, branch: Branch, i: int) -> LimitCycle:
+        """The LimitCycle at point ``i`` of a branch from :meth:`continuation`."""
+        x, lam = branch.u[i], branch.lam[i]
+        p = self.p.copy()
+        p[self.names.index(branch.parameter)] = lam
+        return self.cycle(x[: self.n], x[self.n], p)
+
+
+def from_hopf(A, z_eq, amplitude: float):
+    """First guess of the limit cycle born at a Hopf point: (z₀, T) with z₀ = z_eq + ε Re v, T = 2π/ω.
+
+    ``A`` the (n, n) Jacobian of f at the equilibrium ``z_eq`` at (or just past) the Hopf point; v its eigenvector
+    of the eigenvalue with the largest real part among those with Im λ > 0, scaled so max |v| = 1; ε =
+    ``amplitude`` in the unit of the states.
+    """
+    lam, vec = np.linalg.eig(np.asarray(A, float))
+    upper = np.flatnonzero(lam.imag > 1e-12 * np.abs(lam))
+    if not upper.size:
+        raise ModelError("from_hopf: the Jacobian has no complex eigenvalue pair; not a Hopf point")
+    k = upper[np.argmax(lam.real[upper])]
+    v = vec[:, k] / vec[np.argmax(np.abs(vec[:, k])), k]
+    return np.asarray(z_eq, float) + amplitude * v.real, 2 * np.pi / lam[k].imag
+
+
+# -- the autonomous rotor --------------------------------------------------------------------------------------------
+
+
+def rotor_first_order(auto, M):
+    """f(z, p) of the autonomous rotor (:func:`rotorgen.runtime.nonlinear.equilibria.autonomous`), z = (q, q̇), p = (Ω,).
+
+    Its residual r(q, q̇, q̈, Ω) is affine in q̈ with the mass M + D(q), D nonzero on the seals' coordinates only
+    (the added mass m_g(e)); q̈ = u − M⁻¹ Sᵀ (I + D_S W)⁻¹ D_S u[S], u = −M⁻¹ r(q, q̇, 0, Ω), W = S M⁻¹ Sᵀ (the
+    Sherman–Morrison–Woodbury identity, M⁻¹ a constant), so no symbolic solve of the full mass.
+    """
+    n = auto.n
+    q, qd, qdd, Om = ca.SX.sym("q", n), ca.SX.sym("qd", n), ca.SX.sym("qdd", n), ca.SX.sym("Omega")
+    r = auto.residual(q, qd, qdd, Om)
+    M = np.asarray(M, float)
+    D = ca.jacobian(r, qdd) - ca.DM(M)
+    S = sorted({i for i in range(n) for j in range(n) if not (D[i, j].is_constant() and float(D[i, j]) == 0.0)})
+    M_inv = np.linalg.inv(M)
+    r0 = ca.substitute(r, qdd, ca.DM.zeros(n))
+    u = -ca.mtimes(ca.DM(M_inv), r0)
+    if S:
+        D_S = D[S, S]
+        W = ca.DM(M_inv[np.ix_(S, S)])
+        u = u - ca.mtimes(ca.DM(M_inv[:, S]), ca.solve(ca.SX.eye(len(S)) + ca.mtimes(D_S, W), ca.mtimes(D_S, u[S])))
+    z, p = ca.SX.sym("z", 2 * n), ca.SX.sym("p", 1)
+    out = ca.substitute(ca.vertcat(qd, u), ca.vertcat(q, qd, Om), ca.vertcat(z[:n], z[n:], p[0]))
+    return ca.Function("autonomous_rotor", [z, p], [out], ["z", "p"], ["zdot"])
+
+
+def rotor_limit_cycles(system, bearings: str = "averaged", n_steps: int = 200, degree: int = 4, **kw) -> LimitCycles:
+    """Limit cycles of the autonomous rotor of ``system`` (no unbalance; ball bearings "averaged" or "linear", as
+    :func:`rotorgen.runtime.nonlinear.equilibria.autonomous`), in the speed p = (Ω,) rad/s.
+
+    Cost, measured on the bundled turbocharger (40 states, 100 steps): about 16 s per Newton iteration on a loaded
+    2-core machine, and from the Hopf guess of :func:`from_hopf` at 1.01 Ω_H (ε = 1e-6 m) Newton did not converge
+    in 40 iterations.  The condensed harmonic balance (:func:`rotorgen.runtime.nonlinear.rotor_hb.whirl_cycle`) finds the
+    seal-whirl cycle in about a second; started from it at 5,800 rpm, this shooting converges (200 steps, 160 s)
+    to the same period within 4e-8.
+    """
+    from rotorgen.runtime.nonlinear import equilibria
+
+    auto = equilibria.autonomous(system, bearings, **kw)
+    return LimitCycles(rotor_first_order(auto, system.M), [0.0], ("speed",), n_steps=n_steps, degree=degree,
+                       nonsmooth=auto.note)

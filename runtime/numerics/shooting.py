@@ -1,0 +1,379 @@
+"""Periodic solutions of forced systems by shooting, with the monodromy matrix from CasADi's sensitivities.
+
+A forced first-order system ż = f(z, t, p), with forcing of angular frequency ω = p[omega_index] (rad/s), has the
+period T = n_periods · 2π/ω (``n_periods`` > 1 for the common period of commensurate excitations, or for the
+period-doubled orbit).  Time is scaled to τ = t/T ∈ [0, 1], dz/dτ = T f(z, Tτ, p), so that ω, and hence the period,
+is an ordinary parameter that continuation may vary with exact sensitivities.
+
+Shooting with N segments solves for the states u_k at τ_k = k/N:  r_k = φ_k(u_k) − u_{k+1 mod N} = 0, with φ_k
+the flow over segment k (single shooting: r = φ(z0) − z0).  The monodromy matrix Φ = ∂z(T)/∂z(0) = Φ_{N−1}⋯Φ_0
+comes from the segments' Jacobians by CasADi's AD through the integrator; its eigenvalues are the Floquet
+multipliers.  Alongside the state the integrator carries the quadrature ∮ tr ∂f/∂z dt, and every orbit reports
+Liouville's check |log det Φ − ∮ tr ∂f/∂z dt| (Liouville's formula, e.g. Hartman, *Ordinary Differential
+Equations*, IV.1; the accuracy diagnostic of the issue).
+
+Integrator choice.  The default is CasADi's fixed-step ``collocation`` integrator with the Gauss–Legendre scheme
+(``degree`` 4: an implicit, A-stable Runge–Kutta method of order 8): a fixed step makes the shooting residual a
+smooth function of (u, p), which the Newton corrector and the secant localisation of bifurcations rely on to
+reach 1e-10, and it does not stall on the C¹ contact terms (the Hertz max(δ, 0)^{3/2}) that make adaptive error
+control cut its step at every contact change.  ``integrator="cvodes"`` (BDF, adaptive, abstol = reltol = ``tol``,
+sensitivities in the error test) is the alternative when the step must adapt; on the Duffing example it is about
+5× slower for the same accuracy.  Autonomous systems (unknown period, phase condition) are not covered here.
+
+Cost.  The residual and its Jacobian are CasADi functions; ``compile=True`` generates them to C, compiles them
+once (cached on disk by content hash, :mod:`rotorgen.runtime.compile`) and halves their cost, at a compile time
+of seconds (10 states) to a minute (40 states).  Compiled code cannot report a failed inner solve (CasADi's
+generated Newton returns its last iterate), so every Jacobian the continuation uses and every converged orbit is
+checked once by the interpreted residual.  The continuation corrects with the residual alone (Broyden
+iterations, :mod:`rotorgen.runtime.numerics.continuation`), a fifth to a half of the Jacobian's cost, and evaluates the
+Jacobian, and so the monodromy matrix, once per converged point.  ``benchmarks/RESULTS_continuation.md`` compares
+the cost per point with AUTO-07p.
+
+A failure of the integrator's inner Newton solver (a collocation step that does not converge, typically far from
+any orbit) raises :class:`ShootingConvergenceError` naming the parameters, the Newton iteration, the segment and
+CasADi's message; inside a continuation it counts as a failed corrector, and the step is halved.
+"""
+
+import time
+from dataclasses import dataclass, replace
+
+import casadi as ca
+import numpy as np
+
+from rotorgen.runtime.compile import compiled
+from rotorgen.runtime.numerics.continuation import Branch, SpecialPoint, ZeroProblem, continue_branch
+from rotorgen.runtime.errors import ShootingConvergenceError, ShootingError
+from rotorgen.runtime.interrupts import raise_pending
+
+
+@dataclass(frozen=True)
+class ForcedSystem:
+    """ż = f(z, t, p) forced with period T = n_periods · 2π / p[omega_index].
+
+    Attributes
+    ----------
+    f : named ``casadi.Function`` ``f(z, t, p) -> zdot``, z (n,), t scalar (s), p (n_p,)
+    p : (n_p,) default parameter values
+    omega_index : index in p of the forcing angular frequency ω (rad/s)
+    n_periods : number of forcing periods in the period sought (common period of commensurate excitations)
+    parameter_names : names of the entries of p (default p0, p1, ...)
+    nonsmooth : what f does with non-smooth terms ("smooth", "exact", "smoothed, width 1e-6 m", "guarded"),
+        copied into every result
+    """
+
+    f: ca.Function
+    p: tuple
+    omega_index: int = 0
+    n_periods: int = 1
+    parameter_names: tuple = ()
+    nonsmooth: str = "smooth"
+
+    def __post_init__(self):
+        f = self.f
+        if not isinstance(f, ca.Function) or f.n_in() != 3 or f.n_out() != 1:
+            raise ShootingError("ForcedSystem.f must be a casadi.Function f(z, t, p) -> zdot (3 inputs, 1 output)")
+        if f.name_in() != ["z", "t", "p"]:
+            raise ShootingError(f"ForcedSystem.f inputs are named {f.name_in()}; expected ['z', 't', 'p']")
+        p = np.array(self.p, dtype=float).ravel()
+        object.__setattr__(self, "p", tuple(p))
+        if p.size != f.numel_in(2):
+            raise ShootingError(f"ForcedSystem.p has {p.size} entries; f takes p of size {f.numel_in(2)}")
+        if f.numel_out(0) != f.numel_in(0) or f.numel_in(1) != 1:
+            raise ShootingError(f"f must map z ({f.numel_in(0)}) and scalar t to zdot of the size of z; got {f.numel_out(0)}")
+        if not 0 <= self.omega_index < p.size:
+            raise ShootingError(f"ForcedSystem.omega_index = {self.omega_index}; allowed 0 .. {p.size - 1}")
+        if int(self.n_periods) != self.n_periods or self.n_periods < 1:
+            raise ShootingError(f"ForcedSystem.n_periods = {self.n_periods}; allowed: an integer >= 1")
+        names = tuple(self.parameter_names) or tuple(f"p{i}" for i in range(p.size))
+        if len(names) != p.size:
+            raise ShootingError(f"ForcedSystem.parameter_names has {len(names)} names for {p.size} parameters")
+        object.__setattr__(self, "parameter_names", names)
+
+    @property
+    def n(self):
+        """Number of states."""
+        return self.f.numel_in(0)
+
+    def index(self, parameter):
+        """Index of a parameter given by name or index."""
+        if isinstance(parameter, str):
+            if parameter not in self.parameter_names:
+                raise ShootingError(f"parameter {parameter!r} unknown; allowed: {list(self.parameter_names)}")
+            return self.parameter_names.index(parameter)
+        if not 0 <= int(parameter) < len(self.p):
+            raise ShootingError(f"parameter index {parameter}; allowed 0 .. {len(self.p) - 1}")
+        return int(parameter)
+
+    def period(self, p=None):
+        """The period T (s) at parameters p."""
+        p = self.p if p is None else p
+        return self.n_periods * 2 * np.pi / p[self.omega_index]
+
+
+@dataclass
+class PeriodicOrbit:
+    """A periodic solution and its Floquet stability.
+
+    Attributes
+    ----------
+    z0 : (n,) state at t = 0;  period : T (s);  p : (n_p,) parameters;  parameter_names : their names
+    multipliers : (n,) complex Floquet multipliers, eigenvalues of the monodromy matrix, by decreasing modulus
+    monodromy : (n, n) Φ = ∂z(T)/∂z(0)
+    stable : all |μ| < 1
+    diagnostic : |log det Φ − ∮ tr ∂f/∂z dt| (Liouville's formula), diagnostic_kind "Liouville"
+    residual : max |z(T) − z(0)|
+    t : (n_samples,) times over one period (s);  z : (n_samples, n) the orbit sampled there
+    method : "shooting";  integrator : the integrator and its settings;  nonsmooth : as in the ForcedSystem
+    """
+
+    z0: np.ndarray
+    period: float
+    p: np.ndarray
+    parameter_names: tuple
+    multipliers: np.ndarray
+    monodromy: np.ndarray
+    stable: bool
+    diagnostic: float
+    diagnostic_kind: str
+    residual: float
+    t: np.ndarray
+    z: np.ndarray
+    method: str
+    integrator: str
+    nonsmooth: str
+
+
+class Shooting:
+    """Single (n_segments = 1) or multiple shooting for a ForcedSystem, built once.
+
+    ``integrator`` "collocation" (default; ``n_steps`` Gauss–Legendre steps of ``degree`` stages per forcing period)
+    or "cvodes" (adaptive, abstol = reltol = ``tol``); see the module docstring for the choice.  ``compile``
+    evaluates the residual and the Jacobian as compiled C (collocation only; CVODES is a library call already).
+
+    Attributes
+    ----------
+    system : the ForcedSystem;  n_segments : N;  n_unknowns : n·N, the size of u
+    residual : ``casadi.Function`` ``residual(u, p) -> r`` (n·N), the shooting residual
+    jacobian : ``casadi.Function`` ``jacobian(u, p) -> (r, r_u, r_p, trace_integral)``
+    evaluate_residual, evaluate_jacobian : the functions evaluated, ``residual`` and ``jacobian`` themselves or, with
+        ``compile``, their compiled C (``casadi.external``)
+    compile_seconds : wall time of generating, compiling and loading the C (a fraction of a second from the disk
+        cache; 0 without ``compile``)
+    """
+
+    def __init__(self, system: ForcedSystem, n_segments: int = 1, integrator: str = "collocation", n_steps: int = 100,
+                 degree: int = 4, tol: float = 1e-12, compile: bool = False):
+        if int(n_segments) != n_segments or n_segments < 1:
+            raise ShootingError(f"n_segments = {n_segments}; allowed: an integer >= 1")
+        if integrator not in ("collocation", "cvodes"):
+            raise ShootingError(f"integrator = {integrator!r}; allowed: 'collocation', 'cvodes'")
+        if compile and integrator != "collocation":
+            raise ShootingError(f"compile = True with integrator = {integrator!r}; allowed only with 'collocation'")
+        self.system, self.n_segments = system, int(n_segments)
+        self._settings = dict(integrator=integrator, n_steps=n_steps, degree=degree, tol=tol, compile=bool(compile))
+        n, N, n_p = system.n, self.n_segments, len(system.p)
+        self.n_unknowns = n * N
+        z, tau, P = ca.SX.sym("z", n), ca.SX.sym("tau"), ca.SX.sym("p", n_p + 1)  # P = (p, tau_0 of the segment)
+        T = system.n_periods * 2 * ca.pi / P[system.omega_index]
+        t = T * (P[n_p] + tau)
+        zdot = system.f(z, t, P[:n_p])
+        self._dae = {"x": z, "p": P, "t": tau, "ode": T * zdot, "quad": T * ca.trace(ca.jacobian(zdot, z))}
+        steps = max(1, int(np.ceil(n_steps * system.n_periods / N)))
+        self._segment = self._integrator("segment", 1.0 / N, steps)
+        self.description = (f"collocation (Gauss-Legendre, degree {degree}, {steps} steps per segment, {N} segment(s))"
+                            if integrator == "collocation" else f"cvodes (abstol = reltol = {tol:g}, {N} segment(s))")
+        u, pm = ca.MX.sym("u", n * N), ca.MX.sym("p", n_p)
+        r, quad = [], 0
+        for k in range(N):
+            out = self._segment(x0=u[k * n:(k + 1) * n], p=ca.vertcat(pm, k / N))
+            r.append(out["xf"] - u[((k + 1) % N) * n:((k + 1) % N + 1) * n])
+            quad += out["qf"]
+        r = ca.vertcat(*r)
+        self.residual = ca.Function("shooting_residual", [u, pm], [r], ["u", "p"], ["r"])
+        J = ca.jacobian(r, ca.vertcat(u, pm))  # one joint Jacobian: about 3x cheaper than r_u and r_p apart
+        self.jacobian = ca.Function("shooting_jacobian", [u, pm], [r, J[:, :n * N], J[:, n * N:], quad],
+                                    ["u", "p"], ["r", "r_u", "r_p", "trace_integral"])
+        start = time.perf_counter()
+        self.evaluate_residual, self.evaluate_jacobian = ((compiled(self.residual), compiled(self.jacobian)) if compile
+                                          else (self.residual, self.jacobian))
+        self.compile_seconds = time.perf_counter() - start if compile else 0.0
+
+    def _call(self, function, u, p, where):
+        """function(u, p) as NumPy arrays; a failure of the inner solver becomes a ShootingConvergenceError."""
+        try:
+            out = function(u, p)
+        except RuntimeError as e:
+            raise_pending()  # CasADi's text for a signal it saw: the interruption, not a failed solve
+            raise self._inner_failure(u, p, where, e) from None
+        return [np.array(a) for a in out] if isinstance(out, (tuple, list)) else np.array(out)
+
+    def _verify(self, u, p, where):
+        """Compiled code cannot report a failed inner solve (CasADi's generated Newton returns its last iterate), so
+        a result of the compiled functions that is used (a converged orbit, a Jacobian) is checked once by the
+        interpreted residual, which raises (at about half the cost of the compiled Jacobian)."""
+        if self._settings["compile"]:
+            self._call(self.residual, u, p, where)
+
+    def _inner_failure(self, u, p, where, error, segments=True):
+        n, N = self.system.n, self.n_segments
+        segment = "in the sensitivities of one of the segments" if segments else "integrating the whole period from z(0)"
+        for k in range(N if segments else 0):
+            try:
+                self._segment(x0=u[k * n:(k + 1) * n], p=np.append(p, k / N))
+            except RuntimeError:
+                segment = f"in segment {k} of {N} (numbered from 0, τ from {k / N:.4g} to {(k + 1) / N:.4g})"
+                break
+        values = ", ".join(f"{name} = {v:.12g}" for name, v in zip(self.system.parameter_names, p))
+        cause = [line.strip() for line in str(error).splitlines() if line.strip()][-1]
+        return ShootingConvergenceError(f"the integrator's inner solver failed at {values}, {where}, {segment}; "
+                                        f"integrator {self.description}; CasADi says: {cause}")
+
+    def _integrator(self, name, tf, steps, grid=None):
+        s = self._settings
+        if s["integrator"] == "collocation":
+            opts = {"number_of_finite_elements": steps, "interpolation_order": s["degree"],
+                    "collocation_scheme": "legendre", "simplify": True, "rootfinder": "fast_newton"}
+        else:
+            opts = {"abstol": s["tol"], "reltol": s["tol"], "fsens_err_con": True, "max_num_steps": 10**6}
+        return ca.integrator(name, s["integrator"], self._dae, 0.0, tf if grid is None else list(grid), opts)
+
+    def _p(self, p):
+        p = np.array(self.system.p if p is None else p, dtype=float).ravel()
+        if p.size != len(self.system.p):
+            raise ShootingError(f"p has {p.size} entries; the system has {len(self.system.p)}")
+        return p
+
+    def segment_starts(self, z0, p=None):
+        """u from z0 by integrating the segments once (the initial guess of multiple shooting)."""
+        p = self._p(p)
+        u = [np.asarray(z0, float).ravel()]
+        for k in range(self.n_segments - 1):
+            try:
+                u.append(np.array(self._segment(x0=u[-1], p=np.append(p, k / self.n_segments))["xf"]).ravel())
+            except RuntimeError as e:
+                raise_pending()
+                u_k = np.concatenate(u + [np.zeros((self.n_segments - k - 1) * self.system.n)])
+                raise self._inner_failure(u_k, p, "integrating the initial guess to the segment starts", e) from None
+        return np.concatenate(u)
+
+    def monodromy_from(self, r_u):
+        """Φ = Φ_{N−1}⋯Φ_0 and the segment matrices [Φ_k] from the residual's Jacobian r_u."""
+        n, N = self.system.n, self.n_segments
+        blocks = [np.array(r_u[k * n:(k + 1) * n, k * n:(k + 1) * n]) + (np.eye(n) if N == 1 else 0) for k in range(N)]
+        Phi = np.eye(n)
+        for B in blocks:
+            Phi = B @ Phi
+        return Phi, blocks
+
+    def solve(self, z0, p=None, tol: float = 1e-10, max_iter: int = 30, n_samples: int = 101) -> PeriodicOrbit:
+        """Newton on the shooting residual from the guess z0 (n,) or u (n·N,); returns the PeriodicOrbit."""
+        p = self._p(p)
+        u = np.asarray(z0, float).ravel()
+        if u.size == self.system.n and self.n_segments > 1:
+            u = self.segment_starts(u, p)
+        if u.size != self.n_unknowns:
+            raise ShootingError(f"z0 has {u.size} entries; allowed {self.system.n} (z0) or {self.n_unknowns} (u)")
+        for it in range(1, max_iter + 1):
+            r, r_u = self._call(self.evaluate_jacobian, u, p, f"shooting Newton iteration {it} of {max_iter}")[:2]
+            du = np.linalg.solve(r_u, -r.ravel())
+            u = u + du
+            if np.max(np.abs(du)) <= tol * (1 + np.max(np.abs(u))):
+                self._verify(u, p, f"verifying the orbit converged at shooting Newton iteration {it}")
+                return self.orbit(u, p, n_samples)
+        raise ShootingConvergenceError(f"shooting Newton did not converge in {max_iter} iterations at p = {p.tolist()}, "
+                                       f"last |du| = {np.max(np.abs(du)):.3e} (tol {tol:g})")
+
+    def orbit(self, u, p=None, n_samples: int = 101) -> PeriodicOrbit:
+        """The PeriodicOrbit at shooting unknowns u (n·N,) and parameters p, with its multipliers and diagnostic."""
+        p = self._p(p)
+        u = np.asarray(u, float).ravel()
+        r, r_u, _, quad = self._call(self.evaluate_jacobian, u, p, "evaluating the orbit")
+        Phi, blocks = self.monodromy_from(r_u)
+        logdet = sum(np.linalg.slogdet(B)[1] if np.linalg.det(B) > 0 else np.inf for B in blocks)
+        mu = np.linalg.eigvals(Phi)
+        mu = mu[np.argsort(-np.abs(mu))]
+        T = self.system.period(p)
+        s = self._settings
+        steps = max(1, int(np.ceil(s["n_steps"] * self.system.n_periods / (n_samples - 1))))
+        grid = np.linspace(0.0, 1.0, n_samples)
+        sampler = self._integrator("sample", None, steps, grid)
+        try:
+            zs = np.array(sampler(x0=u[:self.system.n], p=np.append(p, 0.0))["xf"]).T
+        except RuntimeError as e:
+            raise_pending()
+            raise self._inner_failure(u, p, f"sampling the orbit at {n_samples} times ({steps} steps between samples)",
+                                      e, segments=False) from None
+        return PeriodicOrbit(
+            z0=u[:self.system.n].copy(), period=T, p=p, parameter_names=self.system.parameter_names, multipliers=mu,
+            monodromy=Phi, stable=bool(np.abs(mu[0]) < 1), diagnostic=float(abs(logdet - quad.item())),
+            diagnostic_kind="Liouville", residual=float(np.max(np.abs(r))), t=grid * T, z=zs, method="shooting",
+            integrator=self.description, nonsmooth=self.system.nonsmooth)
+
+    def zero_problem(self, parameter, p=None) -> ZeroProblem:
+        """The shooting residual as a ZeroProblem G(u, λ) with λ = p[parameter] (name or index), for continuation."""
+        p, k = self._p(p), self.system.index(parameter)
+
+        def at(lam):
+            pp = p.copy()
+            pp[k] = lam
+            return pp
+
+        def evaluate(u, lam):
+            r, r_u, r_p, _ = self._call(self.evaluate_jacobian, u, at(lam), "in a continuation corrector")
+            self._verify(u, at(lam), "in a continuation corrector")
+            return r.ravel(), r_u, r_p[:, k]
+
+        def residual(u, lam):
+            return self._call(self.evaluate_residual, u, at(lam), "in a continuation corrector").ravel()
+
+        return ZeroProblem(evaluate=evaluate, n=self.n_unknowns, kind="periodic",
+                           monodromy=lambda u, lam, r_u: self.monodromy_from(r_u)[0],
+                           parameter=self.system.parameter_names[k], nonsmooth=self.system.nonsmooth,
+                           residual=residual)
+
+    def continuation(self, z0, parameter, p=None, **kw) -> Branch:
+        """Continue the periodic orbit through the guess z0 at p in ``parameter``; ``kw`` go to continue_branch."""
+        p, k = self._p(p), self.system.index(parameter)
+        start = self.solve(z0, p)
+        u0 = self.segment_starts(start.z0, p)
+        return continue_branch(self.zero_problem(k, p), u0, p[k], **kw)
+
+    def orbit_on(self, branch: Branch, i: int, p=None, n_samples: int = 101) -> PeriodicOrbit:
+        """The PeriodicOrbit at point i of a branch continued in this problem."""
+        p = self._p(p)
+        p[self.system.index(branch.parameter)] = branch.lam[i]
+        return self.orbit(branch.u[i], p, n_samples)
+
+    def period_doubled(self) -> "Shooting":
+        """The same problem on twice the period (2 n_periods, 2 N segments)."""
+        s = self._settings
+        return Shooting(replace(self.system, n_periods=2 * self.system.n_periods), 2 * self.n_segments,
+                        s["integrator"], s["n_steps"], s["degree"], s["tol"], s["compile"])
+
+    def switch_period_doubling(self, pd: SpecialPoint, parameter, p=None, h: float = 1e-2, direction: int = 1, **kw):
+        """Branch switching at a period doubling found in ``parameter``: continue the 2T orbit born there.
+
+        The period-doubled problem has the T-orbit as a solution and a branch point at the PD; the new branch leaves
+        it along the Floquet eigenvector v of the multiplier −1 (Kuznetsov §10.3.2), so the first predictor is
+        (u*, λ*) + h (v, 0), with v carried to the 2N segment starts by the segment matrices (and v → −v after one
+        period).  Returns (doubled Shooting, Branch); ``kw`` go to continue_branch.
+        """
+        if pd.kind != "PD" or pd.vector is None:
+            raise ShootingError(f"switch_period_doubling needs a 'PD' special point with its eigenvector; got {pd.kind!r}")
+        p, k = self._p(p), self.system.index(parameter)
+        p[k] = pd.lam
+        n, N = self.system.n, self.n_segments
+        r_u = self._call(self.evaluate_jacobian, pd.u, p, "at the period doubling")[1]
+        _, blocks = self.monodromy_from(r_u)
+        v = pd.vector[:n]
+        vs, us = [], []
+        for j in range(2 * N):
+            vs.append(v)
+            us.append(pd.u[(j % N) * n:(j % N + 1) * n])
+            v = blocks[j % N] @ v
+        u2, v2 = np.concatenate(us), np.concatenate(vs)
+        doubled = self.period_doubled()
+        tangent = np.append(direction * v2 / np.linalg.norm(v2), 0.0)
+        branch = continue_branch(doubled.zero_problem(k, p), u2, pd.lam, tangent=tangent, h0=h, **kw)
+        return doubled, branch
+

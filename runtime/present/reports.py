@@ -1,0 +1,182 @@
+"""Results of the linear analyses as files (netCDF) and as plain data (for ``--json`` and text)."""
+
+import numpy as np
+
+from rotorgen.runtime.model.rotor import DOF_NAMES
+from rotorgen.runtime.present.results import WHIRL_ATTRS, whirl_codes, write_netcdf
+from rotorgen.runtime.units import RPM_PER_RAD_S
+
+
+
+def _node_vars(rotor):
+    return {
+        "node_position": (("node",), rotor.node_positions, {"units": "m", "long_name": "axial position of the node"}),
+    }
+
+
+def _dims(rotor, **more):
+    return {"node": rotor.n_nodes, "dof": rotor.n_dofs, **more}
+
+
+def _dof_attrs():
+    return {"dof_order": "4 per node: " + ", ".join(DOF_NAMES), "index": "4 * node + k"}
+
+
+def save_modes(m, path):
+    """Write :class:`~rotorgen.runtime.linear.modal.Modes` to a netCDF file."""
+    rotor = m.assembly.rotor
+    variables = {
+        **_node_vars(rotor),
+        "eigenvalue": (("mode",), m.eigenvalues, {"units": "rad/s", "long_name": "eigenvalue lambda, time dependence exp(lambda t)"}),
+        "frequency": (("mode",), m.frequency_hz, {"units": "Hz", "long_name": "damped natural frequency"}),
+        "damping_ratio": (("mode",), m.damping_ratio, {"units": "1"}),
+        "log_decrement": (("mode",), m.log_decrement, {"units": "1"}),
+        "whirl": (("mode",), whirl_codes(m.whirl), WHIRL_ATTRS),
+        "shape": (("mode", "dof"), m.shapes, {"units": "1", "long_name": "mode shape, largest entry 1", **_dof_attrs()}),
+        "orbit_major": (("mode", "node"), m.orbit.major, {"units": "1"}),
+        "orbit_minor": (("mode", "node"), m.orbit.minor, {"units": "1", "long_name": "signed: > 0 forward"}),
+        "orbit_angle": (("mode", "node"), m.orbit.angle, {"units": "rad", "long_name": "major axis from w towards v"}),
+    }
+    write_netcdf(path, "modal", rotor, _dims(rotor, mode=len(m.eigenvalues)), variables,
+                 {"speed_rad_s": m.speed, "speed_rpm": m.speed * RPM_PER_RAD_S})
+
+
+def save_campbell(c, path):
+    """Write a :class:`~rotorgen.runtime.linear.campbell.Campbell` to a netCDF file."""
+    rotor = c.assembly.rotor
+    n_crit = len(c.critical_speeds)
+    variables = {
+        **_node_vars(rotor),
+        "speed": (("speed",), c.speeds, {"units": "rad/s"}),
+        "speed_rpm": (("speed",), c.speeds * RPM_PER_RAD_S, {"units": "rpm"}),
+        "frequency": (("speed", "branch"), c.frequency_hz, {"units": "Hz", "long_name": "damped natural frequency, tracked branch"}),
+        "damping_ratio": (("speed", "branch"), c.damping_ratio, {"units": "1"}),
+        "log_decrement": (("speed", "branch"), c.log_decrement, {"units": "1"}),
+        "whirl": (("speed", "branch"), whirl_codes(c.whirl), WHIRL_ATTRS),
+        "branch_whirl": (("branch",), whirl_codes(c.branch_whirl), WHIRL_ATTRS),
+    }
+    dims = _dims(rotor, speed=len(c.speeds), branch=c.frequency_hz.shape[1])
+    if n_crit:
+        dims["critical"] = n_crit
+        variables.update({
+            "critical_speed": (("critical",), [x.speed for x in c.critical_speeds], {"units": "rad/s"}),
+            "critical_speed_rpm": (("critical",), [x.speed * RPM_PER_RAD_S for x in c.critical_speeds], {"units": "rpm"}),
+            "critical_frequency": (("critical",), [x.frequency_hz for x in c.critical_speeds], {"units": "Hz"}),
+            "critical_order": (("critical",), [x.order for x in c.critical_speeds], {"units": "1", "long_name": "excitation order"}),
+            "critical_branch": (("critical",), np.array([x.branch for x in c.critical_speeds], np.int32), {}),
+            "critical_whirl": (("critical",), whirl_codes([x.whirl for x in c.critical_speeds]), WHIRL_ATTRS),
+        })
+    if c.thresholds:
+        dims["threshold"] = len(c.thresholds)
+        variables.update({
+            "threshold_speed": (("threshold",), [t.speed for t in c.thresholds], {"units": "rad/s"}),
+            "threshold_branch": (("threshold",), np.array([t.branch for t in c.thresholds], np.int32), {}),
+            "threshold_unstable_above": (("threshold",), np.array([t.unstable_above for t in c.thresholds], np.int32), {}),
+        })
+    write_netcdf(path, "campbell", rotor, dims, variables, {"orders": np.asarray(c.orders, float),
+                                                            "interrupted": int(c.interrupted), "message": c.message})
+
+
+def save_unbalance(u, path):
+    """Write an :class:`~rotorgen.runtime.linear.unbalance.UnbalanceResponse` to a netCDF file."""
+    rotor = u.assembly.rotor
+    variables = {
+        **_node_vars(rotor),
+        "speed": (("speed",), u.speeds, {"units": "rad/s"}),
+        "speed_rpm": (("speed",), u.speeds * RPM_PER_RAD_S, {"units": "rpm"}),
+        "Q": (("speed", "dof"), u.Q, {"units": "m or rad", "long_name": "complex amplitude, q = Re(Q exp(i Omega t))", **_dof_attrs()}),
+        "orbit_major": (("speed", "node"), u.orbit.major, {"units": "m"}),
+        "orbit_minor": (("speed", "node"), u.orbit.minor, {"units": "m", "long_name": "signed: > 0 forward"}),
+        "orbit_angle": (("speed", "node"), u.orbit.angle, {"units": "rad", "long_name": "major axis from w towards v"}),
+    }
+    write_netcdf(path, "unbalance", rotor, _dims(rotor, speed=len(u.speeds)), variables)
+
+
+def modes_summary(m):
+    """Per-mode table of a Modes result."""
+    return {
+        "speed_rad_s": m.speed,
+        "speed_rpm": m.speed * RPM_PER_RAD_S,
+        "modes": [
+            {
+                "mode": k + 1,
+                "frequency_hz": float(m.frequency_hz[k]),
+                "natural_frequency_hz": float(m.natural_frequency[k] / (2 * np.pi)),
+                "damping_ratio": float(m.damping_ratio[k]),
+                "log_decrement": float(m.log_decrement[k]),
+                "whirl": m.whirl[k],
+            }
+            for k in range(len(m.eigenvalues))
+        ],
+    }
+
+
+def campbell_summary(c):
+    return {
+        "speed_range_rpm": [float(c.speeds[0] * RPM_PER_RAD_S), float(c.speeds[-1] * RPM_PER_RAD_S)],
+        "n_speeds": len(c.speeds),
+        "branches": [
+            {"branch": j, "whirl": c.branch_whirl[j], "frequency_hz_at_first_speed": float(c.frequency_hz[0, j]),
+             "frequency_hz_at_last_speed": float(c.frequency_hz[-1, j])}
+            for j in range(c.frequency_hz.shape[1])
+        ],
+        "critical_speeds": [
+            {"branch": x.branch, "order": x.order, "speed_rpm": x.speed * RPM_PER_RAD_S, "frequency_hz": x.frequency_hz, "whirl": x.whirl}
+            for x in c.critical_speeds
+        ],
+        "stability_thresholds": [
+            {"branch": t.branch, "speed_rpm": t.speed * RPM_PER_RAD_S, "frequency_hz": t.frequency_hz, "unstable_above": t.unstable_above}
+            for t in c.thresholds
+        ],
+    }
+
+
+def unbalance_summary(u, nodes):
+    out = {"speed_range_rpm": [float(u.speeds[0] * RPM_PER_RAD_S), float(u.speeds[-1] * RPM_PER_RAD_S)], "n_speeds": len(u.speeds), "nodes": []}
+    for node in nodes:
+        k = int(np.argmax(u.orbit.major[:, node]))
+        out["nodes"].append({
+            "node": node,
+            "label": u.assembly.rotor.node_labels.get(node, ""),
+            "peak_major_semi_axis_m": float(u.orbit.major[k, node]),
+            "peak_speed_rpm": float(u.speeds[k] * RPM_PER_RAD_S),
+        })
+    return out
+
+
+def save_transient(tr, path):
+    """Write a :class:`~rotorgen.runtime.transient.integrate.Transient` to a netCDF file (status and message included)."""
+    rotor = tr.system.rotor
+    variables = {
+        **_node_vars(rotor),
+        "time": (("time",), tr.t, {"units": "s"}),
+        "speed": (("time",), tr.speed, {"units": "rad/s"}),
+        "q": (("time", "dof"), tr.q, {"units": "m or rad", **_dof_attrs()}),
+        "qd": (("time", "dof"), tr.qd, {"units": "m/s or rad/s", **_dof_attrs(),
+                                        "long_name": "velocity of the scheme that computed the step (houbolt's "
+                                                     "first two steps: newmark's)"}),
+    }
+    write_netcdf(path, "transient", rotor, _dims(rotor, time=len(tr.t)), variables, {
+        "scheme": tr.scheme.name, "alpha": tr.scheme.alpha, "step_s": tr.h, "status": tr.status,
+        "message": tr.message, "worst_residual_N": tr.worst_residual, "steps": tr.steps,
+        "speed_rpm": float(tr.p[0]) * RPM_PER_RAD_S, "acceleration_rad_s2": float(tr.p[1]),
+    })
+
+
+def transient_summary(tr, nodes, skip=0.5):
+    """Status, cost and the steady vibration (peak-to-peak over the last part) at ``nodes``."""
+    keep = tr.t >= tr.t[0] + skip * (tr.t[-1] - tr.t[0])
+    out = {
+        "status": tr.status, "message": tr.message, "scheme": tr.scheme.name, "step_s": tr.h,
+        "steps": tr.steps, "t_end_s": float(tr.t[-1]), "wall_time_s": tr.wall_time,
+        "worst_newton_residual_N": tr.worst_residual, "speed_rpm": float(tr.p[0]) * RPM_PER_RAD_S,
+        "end_speed_rpm": float(tr.speed[-1]) * RPM_PER_RAD_S, "acceleration_rad_s2": float(tr.p[1]), "nodes": [],
+    }
+    for node in nodes:
+        v, w = tr.dof(node, "v")[keep], tr.dof(node, "w")[keep]
+        out["nodes"].append({
+            "node": node, "label": tr.system.rotor.node_labels.get(node, ""),
+            "mean_v_m": float(v.mean()), "mean_w_m": float(w.mean()),
+            "peak_to_peak_v_m": float(np.ptp(v)), "peak_to_peak_w_m": float(np.ptp(w)),
+        })
+    return out

@@ -1,0 +1,127 @@
+"""Results files that other tools open: netCDF (classic, 64-bit offset) and JSON.
+
+netCDF files are written with SciPy (``scipy.io.netcdf_file``); xarray, pandas (through
+xarray), netCDF4-python, ncdump and MATLAB's ``ncread`` read them.  Complex arrays are stored
+as ``NAME_real`` and ``NAME_imag``; whirl directions as integer codes with CF ``flag_values``
+and ``flag_meanings``.  Every file carries the model it was computed on (its TOML) in the
+global attribute ``model_toml``, so a run can be reproduced from its output.  Text attributes
+(the model's name, its TOML, units) are UTF-8 bytes, as netCDF-3 stores text; :func:`read_netcdf`
+and xarray read them back as text.
+
+No results file is ever torn: every writer of the runtime writes through
+:func:`rotorgen.runtime.files.atomic_path`.  JSON is strict (RFC 8259): a number that is not finite (NaN, ±inf: a value not
+defined) is written as ``null`` (:func:`strict_json`).
+"""
+
+import json
+import math
+from importlib import metadata
+
+import numpy as np
+import scipy.io
+
+from rotorgen.runtime.files import atomic_path
+
+WHIRL_CODES = {"forward": 1, "backward": -1, "mixed": 0}
+WHIRL_ATTRS = {"flag_values": np.array([-1, 0, 1], np.int32), "flag_meanings": "backward mixed forward"}
+
+
+def whirl_codes(labels):
+    return np.vectorize(lambda w: WHIRL_CODES.get(w, 0), otypes=[np.int32])(np.asarray(labels, object))
+
+
+def _version():
+    try:
+        return metadata.version("rotorgen")
+    except metadata.PackageNotFoundError:
+        return "unknown"
+
+
+def model_text(rotor):
+    """The TOML of the model, as loaded, or written out from the Python objects."""
+    if rotor.source:
+        return rotor.source
+    from rotorgen.runtime.model.toml_io import to_toml
+
+    return to_toml(rotor)
+
+
+def _text(value):
+    """An attribute value as netCDF-3 stores it: text as UTF-8 bytes (names, units and comments may hold any
+    character; SciPy would encode str as ASCII), anything else as it is."""
+    return value.encode("utf-8") if isinstance(value, str) else value
+
+
+def write_netcdf(path, analysis, rotor, dims, variables, attrs=None):
+    """Write ``variables`` {name: (dims, array, {attr: value})} with ``dims`` {name: size} to ``path``
+    (through :func:`atomic_path`: complete or not at all)."""
+    with atomic_path(path) as partial, scipy.io.netcdf_file(str(partial), "w", version=2) as f:
+        header = {"title": f"rotorgen {analysis}", "analysis": analysis, "rotorgen_version": _version(),
+                  "model_name": rotor.name, "model_toml": model_text(rotor), **(attrs or {})}
+        _attrs(f, header)
+        for name, size in dims.items():
+            f.createDimension(name, size)
+        for name, (vdims, array, vattrs) in variables.items():
+            array = np.asarray(array)
+            if np.iscomplexobj(array):
+                for part, values in (("real", array.real), ("imag", array.imag)):
+                    var = f.createVariable(f"{name}_{part}", "d", vdims)
+                    var[:] = values
+                    _attrs(var, vattrs)
+                continue
+            kind = "i" if array.dtype.kind in "iub" else "d"
+            var = f.createVariable(name, kind, vdims)
+            var[:] = array.astype(np.int32 if kind == "i" else float)
+            _attrs(var, vattrs)
+
+
+def _attrs(target, attrs):
+    for k, v in attrs.items():
+        setattr(target, k, _text(v))
+
+
+def read_netcdf(path):
+    """{name: array} and {attr: value} of a results file (complex parts joined again)."""
+    with scipy.io.netcdf_file(str(path), "r", mmap=False) as f:
+        data = {name: np.array(var[:]) for name, var in f.variables.items()}
+        attrs = {k: (v.decode("utf-8") if isinstance(v, bytes) else v) for k, v in f._attributes.items()}
+    for name in [n[:-5] for n in data if n.endswith("_real")]:
+        if name + "_imag" in data:
+            data[name] = data.pop(name + "_real") + 1j * data.pop(name + "_imag")
+    return data, attrs
+
+
+def to_jsonable(value):
+    """NumPy arrays and complex numbers as JSON-friendly lists and {"re", "im"} pairs."""
+    if isinstance(value, dict):
+        return {k: to_jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [to_jsonable(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return to_jsonable(value.tolist())
+    if isinstance(value, complex):
+        return {"re": value.real, "im": value.imag}
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
+
+
+def strict_json(value):
+    """``value`` as :func:`to_jsonable` makes it, with every number that is not finite (NaN, ±inf) as None:
+    JSON has no such numbers, and a value that is not defined is not written as one."""
+    return _finite_or_none(to_jsonable(value))
+
+
+def _finite_or_none(value):
+    if isinstance(value, dict):
+        return {k: _finite_or_none(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_finite_or_none(v) for v in value]
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def dumps(value):
+    """``value`` as strict JSON text (:func:`strict_json`), indented."""
+    return json.dumps(strict_json(value), indent=2, allow_nan=False)

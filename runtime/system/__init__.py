@@ -1,0 +1,1 @@
+"""The rotor's equations: the assembled matrices and the CasADi residual with its Jacobians."""

@@ -1,0 +1,193 @@
+"""Global matrices and force vectors of a rotor from the generated element code.
+
+    M q̈ + (C + C_b(Ω) + Ω G) q̇ + (K + K_b(Ω) + Ω̇ K_Omega_dot) q = F_g + Re(Ω² F_u e^{iΩt}) + F_nl
+
+``M, G, K, K_Omega_dot`` come from the shaft elements and discs; ``C`` is the structural damping
+(Rayleigh α M + β K_shaft, or modal ratios); ``K_b, C_b`` are the linear bearings (and, in the
+linear analyses, the ball bearings' linear stiffness), possibly speed-dependent.  Each section's
+element matrices are evaluated once (all its elements are equal) and scattered.  The same code
+assembles NumPy arrays or, where the model holds CasADi symbols (a bearing stiffness, a disc
+mass), CasADi matrices that can be differentiated through.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from rotorgen.generated import rigid_disc
+
+from rotorgen.runtime.model.element_code import element_module, ordered, shaft_arguments
+from rotorgen.runtime.errors import ModelError
+from rotorgen.runtime.model.rotor import DOFS_PER_NODE, BallBearing, LinearBearing, Rotor
+
+
+def _is_symbolic(*values):
+    return any(type(v).__module__.split(".")[0] == "casadi" for v in values)
+
+
+class _Dense:
+    """Zero matrices and block addition, in NumPy or CasADi."""
+
+    def __init__(self, symbolic):
+        if symbolic:
+            import casadi
+
+            self.zeros = lambda *shape: casadi.SX.zeros(*shape)
+        else:
+            self.zeros = lambda *shape: np.zeros(shape)
+
+    @staticmethod
+    def add(target, start, block):
+        n = block.shape[0]
+        target[start : start + n, start : start + n] = target[start : start + n, start : start + n] + block
+        return target
+
+
+def _rotor_values(rotor):
+    values = [rotor.gravity[0], rotor.gravity[1]]
+    for s in rotor.sections:
+        values += [s.length, s.outer_diameter, s.inner_diameter, s.material.E, s.material.rho, *s.element_parameters.values()]
+    for d in rotor.discs:
+        values += [d.mass, d.J_d, d.J_p]
+    for b in rotor.bearings:
+        if isinstance(b, LinearBearing):
+            values += list(np.ravel(np.asarray(b.K, dtype=object))) + list(np.ravel(np.asarray(b.C, dtype=object)))
+    return values
+
+
+@dataclass(frozen=True)
+class Assembly:
+    """Global matrices of a rotor, shape (n_dofs, n_dofs), NumPy arrays or CasADi SX.
+
+    Attributes
+    ----------
+    rotor : the model
+    M : mass, the coefficients of q̈
+    C : structural damping (Rayleigh or modal), coefficients of q̇
+    G : gyroscopic, the coefficients of Ω q̇
+    K : stiffness of shaft (and anything speed-independent), the coefficients of q
+    K_Omega_dot : the coefficients of Ω̇ q
+    F_gravity : gravity force, shape (n_dofs,)
+    F_unbalance : complex unbalance force per unit Ω², shape (n_dofs,): the force is Re(Ω² F_u e^{iΩt})
+    """
+
+    rotor: Rotor
+    M: object
+    C: object
+    G: object
+    K: object
+    K_Omega_dot: object
+    F_gravity: object
+    F_unbalance: np.ndarray
+
+    def bearing_matrices(self, speed):
+        """(K_b, C_b) of the bearings at ``speed`` (rad/s), each (n_dofs, n_dofs) NumPy."""
+        return _bearings(self.rotor, speed, np.zeros((self.rotor.n_dofs,) * 2), np.zeros((self.rotor.n_dofs,) * 2))
+
+    def at(self, speed):
+        """(M, C_total, G, K_total) at constant ``speed`` (rad/s), NumPy: bearings added."""
+        Kb, Cb = self.bearing_matrices(speed)
+        return self.M, self.C + Cb, self.G, self.K + Kb
+
+    def sparse(self, speed=0.0):
+        """{"M", "C", "G", "K", "K_Omega_dot"} at ``speed`` (bearings added) as scipy.sparse CSR matrices."""
+        import scipy.sparse
+
+        M, C, G, K = self.at(speed)
+        return {name: scipy.sparse.csr_matrix(np.asarray(X, float))
+                for name, X in (("M", M), ("C", C), ("G", G), ("K", K), ("K_Omega_dot", self.K_Omega_dot))}
+
+
+def _bearings(rotor, speed, K, C):
+    for b in rotor.bearings:
+        i = DOFS_PER_NODE * b.node
+        if isinstance(b, LinearBearing):
+            kb, cb = b.coefficients(speed)
+        elif isinstance(b, BallBearing):
+            if b.linear_stiffness is None:
+                raise ModelError(
+                    f"ball bearing at node {b.node}: the linear analyses need its linear_stiffness (N/m); "
+                    "give it in the model (e.g. the tangent stiffness at static equilibrium)"
+                )
+            kb, cb = b.linear_stiffness * np.eye(2), b.damping * np.eye(2)
+        else:
+            raise ModelError(f"bearing at node {b.node}: unknown kind {type(b).__name__}")
+        K[i : i + 2, i : i + 2] += kb
+        C[i : i + 2, i : i + 2] += cb
+    return K, C
+
+
+def assemble(rotor: Rotor) -> Assembly:
+    """Global matrices and force vectors of ``rotor`` (CasADi where the model holds CasADi symbols)."""
+    symbolic = _is_symbolic(*_rotor_values(rotor))
+    dense = _Dense(symbolic)
+    n = rotor.n_dofs
+    M, G, K, Kd = (dense.zeros(n, n) for _ in range(4))
+    K_shaft = dense.zeros(n, n)
+    Fg = dense.zeros(n, 1) if symbolic else np.zeros(n)
+    node = 0
+    for index, sec in enumerate(rotor.sections):
+        module = element_module(sec.element)
+        args = ordered(module, shaft_arguments(sec, rotor.gravity), f"sections[{index}]")
+        blocks = {name: getattr(module, name)(*args) for name in ("M", "G", "K", "K_Omega_dot") if name in module.MATRICES}
+        extra = set(module.MATRICES) - {"M", "G", "K", "K_Omega_dot"}
+        if extra:
+            raise ModelError(f"sections[{index}]: element {module.NAME!r} has matrices {sorted(extra)} that the assembly does not place yet")
+        fe = module.F(*args, 0.0, 0.0, 0.0)
+        for _ in range(sec.n_elements):
+            start = DOFS_PER_NODE * node
+            for name, target in (("M", M), ("G", G), ("K", K_shaft), ("K_Omega_dot", Kd)):
+                if name in blocks:
+                    dense.add(target, start, blocks[name])
+            Fg[start : start + 2 * DOFS_PER_NODE] = Fg[start : start + 2 * DOFS_PER_NODE] + fe
+            node += 1
+    K = K + K_shaft
+
+    Fu = np.zeros(n, complex)
+    discs = {}
+    for d in rotor.discs:
+        args = (d.mass, d.J_d, d.J_p, 0.0, 0.0, rotor.gravity[0], rotor.gravity[1])
+        start = DOFS_PER_NODE * d.node
+        for name, target in (("M", M), ("G", G), ("K_Omega_dot", Kd)):
+            dense.add(target, start, getattr(rigid_disc, name)(*args))
+        Fg[start : start + DOFS_PER_NODE] = Fg[start : start + DOFS_PER_NODE] + rigid_disc.F(*args, 0.0, 0.0, 0.0)
+        discs[d.node] = d
+    for u in rotor.unbalances:
+        d = discs.get(u.node)
+        if d is None:
+            raise ModelError(f"unbalance at node {u.node}: there is no disc at that node (discs are at nodes {sorted(discs)})")
+        # F(φ) = Re(F̂ e^{iφ}) for the disc's unbalance force at Ω = 1, Ω̇ = 0, without gravity:
+        # F̂ = F(0) − i F(π/2), evaluated from the generated code.
+        args = (d.mass, d.J_d, d.J_p, u.me / d.mass, u.phase, 0.0, 0.0)
+        f0 = np.asarray(rigid_disc.F(*args, 0.0, 1.0, 0.0), float)
+        f1 = np.asarray(rigid_disc.F(*args, np.pi / 2, 1.0, 0.0), float)
+        start = DOFS_PER_NODE * d.node
+        Fu[start : start + DOFS_PER_NODE] += f0 - 1j * f1
+
+    C = _structural_damping(rotor, M, K_shaft, symbolic)
+    return Assembly(rotor, M, C, G, K, Kd, Fg, Fu)
+
+
+def linear_model_note(rotor):
+    """What the linear analyses leave out of ``rotor``, as a sentence, or None."""
+    if rotor.seals:
+        return (f"the seals at nodes {[s.node for s in rotor.seals]} are not part of the linear analyses "
+                "(the transient includes them)")
+    return None
+
+
+def _structural_damping(rotor, M, K_shaft, symbolic):
+    damping = rotor.damping
+    C = damping.alpha * M + damping.beta * K_shaft
+    if damping.modal_ratios:
+        if symbolic:
+            raise ModelError("damping.modal_ratios: modal damping needs numeric matrices; use Rayleigh alpha/beta with symbols")
+        import scipy.linalg
+
+        Kb, _ = _bearings(rotor, 0.0, np.zeros_like(M), np.zeros_like(M))
+        w2, phi = scipy.linalg.eigh(K_shaft + Kb, M)
+        k = len(damping.modal_ratios)
+        omega = np.sqrt(np.clip(w2[:k], 0.0, None))
+        MP = M @ phi[:, :k]
+        C = C + MP @ np.diag(2 * np.asarray(damping.modal_ratios) * omega) @ MP.T
+    return C

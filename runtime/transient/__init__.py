@@ -1,0 +1,1 @@
+"""Time integration of the nonlinear rotor and the post-processing of its histories."""

@@ -1,0 +1,186 @@
+"""The linear-analysis commands on the bundled turbocharger: files other tools open, JSON, clear errors."""
+
+import json
+
+import numpy as np
+import pytest
+import xarray
+
+from rotorgen.runtime.cli.main import main
+from rotorgen.runtime.cli.commands import bundled_example
+from rotorgen.runtime.present.results import read_netcdf
+
+
+@pytest.fixture(scope="module")
+def run_output(tmp_path_factory):
+    out = tmp_path_factory.mktemp("run")
+    assert main(["run", "--out", str(out), "--no-plots", "--t-end", "0.5"]) == 0
+    return out
+
+
+def test_run_writes_results_that_xarray_opens_with_the_model_embedded(run_output):
+    for name in ("modal_0rpm.nc", "modal_1000rpm.nc", "campbell.nc", "unbalance.nc", "transient.nc"):
+        ds = xarray.open_dataset(run_output / name, engine="scipy")
+        assert ds.attrs["model_name"] == "turbocharger"
+        text = ds.attrs["model_toml"]
+        text = text.decode() if isinstance(text, bytes) else text
+        assert text == bundled_example().read_text()
+        ds.close()
+    ds = xarray.open_dataset(run_output / "campbell.nc", engine="scipy")
+    assert ds["frequency"].dims == ("speed", "branch") and ds["frequency"].attrs["units"] == "Hz"
+    np.testing.assert_allclose(ds["speed_rpm"].values, ds["speed"].values * 30 / np.pi)
+    ds.close()
+
+
+def test_results_file_round_trips_complex_amplitudes(run_output):
+    data, attrs = read_netcdf(run_output / "unbalance.nc")
+    assert np.iscomplexobj(data["Q"]) and data["Q"].shape == (400, 20)
+    assert attrs["analysis"] == "unbalance"
+
+
+def test_summary_json_agrees_with_the_results_file(run_output):
+    summary = json.loads((run_output / "summary.json").read_text())
+    data, _ = read_netcdf(run_output / "campbell.nc")
+    rpm = [c["speed_rpm"] for c in summary["campbell"]["critical_speeds"]]
+    np.testing.assert_allclose(rpm, data["critical_speed_rpm"])
+    assert summary["modal_0rpm"]["modes"][0]["frequency_hz"] == pytest.approx(
+        read_netcdf(run_output / "modal_0rpm.nc")[0]["frequency"][0])
+
+
+def test_json_flag_prints_machine_readable_output(tmp_path, capsys):
+    assert main(["modal", "--speed-rpm", "3000", "--modes", "4", "--json", "--no-plots", "--out", str(tmp_path)]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["modal_3000rpm"]["speed_rpm"] == pytest.approx(3000, rel=1e-15)
+    assert len(out["modal_3000rpm"]["modes"]) == 4
+
+
+def test_a_bad_model_file_is_an_error_naming_the_key(tmp_path, capsys):
+    bad = tmp_path / "bad.toml"
+    bad.write_text(bundled_example().read_text().replace("outer_diameter = 0.024", "outer_diameter = -0.024"))
+    assert main(["modal", str(bad), "--no-plots", "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert "bad.toml" in err and "outer_diameter" in err and "-0.024" in err
+
+
+def test_bad_speed_range_is_an_error(tmp_path, capsys):
+    assert main(["campbell", "--min-rpm", "500", "--max-rpm", "100", "--no-plots", "--out", str(tmp_path)]) == 2
+    assert "--max-rpm" in capsys.readouterr().err
+
+
+def test_transient_results_carry_status_and_history(run_output):
+    ds = xarray.open_dataset(run_output / "transient.nc", engine="scipy")
+    assert ds.attrs["status"] in ("completed", b"completed")
+    assert ds["q"].dims == ("time", "dof") and ds["time"].values[-1] == pytest.approx(0.5)
+    ds.close()
+    summary = json.loads((run_output / "summary.json").read_text())
+    assert summary["transient"]["status"] == "completed" and summary["transient"]["steps"] == 5000
+
+
+def test_run_adds_the_stability_map_of_the_equilibrium(run_output):
+    summary = json.loads((run_output / "summary.json").read_text())
+    stability = summary["stability"]
+    assert "averaged" in stability["note"]
+    for h in stability["hopf_points"]:
+        assert h["whirl"] in ("forward", "backward", "mixed") and h["speed_rpm"] > 0
+    ds = xarray.open_dataset(run_output / "stability.nc", engine="scipy")
+    assert ds.sizes["speed"] == 300
+    ds.close()
+
+
+def test_stability_map_plot_marks_the_hopf_points(tmp_path):
+    from rotorgen.runtime.nonlinear import equilibria
+    from rotorgen.runtime.present import plots
+    from rotorgen.runtime.model.toml_io import load
+    from rotorgen.runtime.system.system import System
+
+    system = System(load(bundled_example()))
+    speeds = np.linspace(1000, 12000, 40) / (30 / np.pi)
+    eq = equilibria.equilibria(equilibria.autonomous(system), speeds, equilibria.linear_guess(system))
+    fig = plots.stability_map(eq, path=tmp_path / "stability.png")
+    texts = [t.get_text() for t in fig.axes[0].texts]
+    assert len(texts) == len(eq.hopf) and all(plots.rpm_text(h.speed) in t for h, t in zip(eq.hopf, texts))
+    assert (tmp_path / "stability.png").stat().st_size > 10_000
+
+
+def test_whirl_command_continues_the_seal_whirl_cycle_with_files(tmp_path, capsys, monkeypatch):
+    """`rotorgen whirl` on the bundled turbocharger: the Hopf point of the equilibrium, the whirl cycle past it and
+    the branch with stability; the netCDF (xarray) and the JSON agree, the trivial multiplier is within 1e-4 of 1
+    (the accuracy diagnostic), and the cycle at 5,800 rpm is stable with a seal amplitude of micrometres (as shooting
+    finds it: benchmarks/RESULTS_floquet.md).  Interrupted (Ctrl-C) at the report of the second cycle of a longer
+    branch, it exits 130 and keeps exactly these two cycles, marked interrupted."""
+    args = ["whirl", "--harmonics", "3", "--max-points", "2", "--min-rpm", "5800", "--max-rpm", "6500", "--json",
+            "--out", str(tmp_path)]
+    assert main(args) == 0
+    summary = json.loads(capsys.readouterr().out)["whirl"]
+    assert 5500 < summary["hopf_speed_rpm"] < 5700 and summary["whirl"] == "forward"
+    assert summary["start"]["trivial_multiplier_error"] < 1e-4
+    points = summary["points"]
+    assert len(points) == 2 and points[0]["speed_rpm"] == pytest.approx(5800) and points[0]["stable"]
+    assert 1e-6 < points[0]["amplitude_m"] < 1e-4
+    ds = xarray.open_dataset(tmp_path / "whirl.nc", engine="scipy")
+    assert np.allclose(ds["amplitude"].values, [p["amplitude_m"] for p in points], rtol=1e-12)
+    assert np.allclose(ds["whirl_frequency"].values / (2 * np.pi), [p["whirl_frequency_hz"] for p in points])
+    assert ds["stable"].values.tolist() == [1, 1]
+    ds.close()
+    assert (tmp_path / "whirl.png").stat().st_size > 10_000
+
+    from rotorgen.runtime.cli import commands
+
+    class Stop:
+        def __init__(self, what):
+            pass
+
+        def __call__(self, i, speed, h):
+            if i == 1:
+                raise KeyboardInterrupt
+
+    monkeypatch.setattr(commands, "_PointReport", Stop)
+    cut_args = [a for a in args if a != "--json"] + ["--no-plots", "--max-points", "4", "--out", str(tmp_path / "cut")]
+    assert main(cut_args) == 130
+    full, full_attrs = read_netcdf(tmp_path / "whirl.nc")
+    cut, attrs = read_netcdf(tmp_path / "cut" / "whirl.nc")
+    assert attrs["interrupted"] == 1 and full_attrs["interrupted"] == 0
+    for name in ("speed", "amplitude", "whirl_frequency", "stable"):
+        np.testing.assert_array_equal(cut[name], full[name])
+    summary = json.loads((tmp_path / "cut" / "summary.json").read_text())["whirl"]
+    assert summary["interrupted"] is True and len(summary["points"]) == 2
+    assert "rotorgen whirl: interrupted (Ctrl-C) at" in capsys.readouterr().err
+
+
+def test_whirl_command_refuses_a_start_below_the_hopf_point(tmp_path, capsys):
+    assert main(["whirl", "--min-rpm", "3000", "--no-plots", "--out", str(tmp_path)]) == 2
+    assert "must lie between the Hopf point" in capsys.readouterr().err
+
+
+def test_transient_run_up_tracks_the_1x_amplitude_against_speed(tmp_path, capsys):
+    """`rotorgen transient --ramp-to-rpm`: a run-up 1000 → 3000 rpm over 0.3 s.  The results file holds the
+    speed ramp; the summary's largest 1× amplitude at each node equals a second discretisation of the order
+    coefficient (1/π) ∫ x e^{−iφ} dφ over that revolution — the history resampled at 8192 equal steps of φ and
+    summed (run_up integrates the raw samples by the trapezoidal rule instead) — and lies inside the run's
+    speeds; run_up.png and the run-up's waterfall are drawn."""
+    args = ["transient", "--speed-rpm", "1000", "--ramp-to-rpm", "3000", "--t-end", "0.3", "--scheme", "newmark",
+            "--json", "--out", str(tmp_path)]
+    assert main(args) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["transient"]["status"] == "completed"
+    assert summary["transient"]["end_speed_rpm"] == pytest.approx(3000, rel=1e-12)
+    ds = xarray.open_dataset(tmp_path / "transient.nc", engine="scipy")
+    assert ds.attrs["acceleration_rad_s2"] == pytest.approx(2000 * np.pi / 30 / 0.3, rel=1e-12)
+    t, speed, q = ds["time"].values, ds["speed"].values, ds["q"].values
+    ds.close()
+    np.testing.assert_allclose(speed * 30 / np.pi, 1000 + 2000 * t / 0.3, rtol=1e-12)
+    omega0, omega_dot = 1000 * np.pi / 30, 2000 * np.pi / 30 / 0.3
+    phi = omega0 * t + 0.5 * omega_dot * t**2
+    assert len(summary["run_up"]) >= 4
+    for entry in summary["run_up"]:
+        for d, offset in (("v", 0), ("w", 1)):
+            rpm = entry[f"at_rpm_{d}"]
+            assert 1000 < rpm < 3000
+            # the revolution whose middle is at that speed: φ from 2πk to 2π(k + 1)
+            t_mid = (rpm * np.pi / 30 - omega0) / omega_dot
+            k = int(round((omega0 * t_mid + 0.5 * omega_dot * t_mid**2) / (2 * np.pi) - 0.5))
+            f = 2 * np.pi * (k + np.arange(8192) / 8192)
+            coefficient = 2 / 8192 * np.sum(np.interp(f, phi, q[:, 4 * entry["node"] + offset]) * np.exp(-1j * f))
+            assert entry[f"largest_1x_{d}_m"] == pytest.approx(abs(coefficient), rel=1e-3)
+    assert (tmp_path / "run_up.png").stat().st_size > 10_000 and not (tmp_path / "spectrum.png").exists()
+    assert (tmp_path / "waterfall.png").stat().st_size > 10_000  # short-time spectra against speed

@@ -1,0 +1,32 @@
+"""Small rotors shared by several test modules (importable from any folder below tests/runtime/, whose conftest.py
+puts this folder on the path)."""
+
+import numpy as np
+
+from rotorgen.runtime.model.rotor import BallBearing, Damping, Disc, Material, Rotor, ShaftSection
+
+RPM = 30 / np.pi  # rpm per rad/s
+STEEL = Material(E=2.1e11, rho=7800, G_shear=8.1e10)
+
+
+def paper_ball_bearing(node):
+    """The paper's ball bearing (8 balls, C_b = 13.34e9 N/m^1.5, 20 µm clearance, r_i = 31 mm, R = 49 mm) with
+    2000 N·s/m damping."""
+    return BallBearing(node, n_balls=8, contact_stiffness=13.34e9, clearance=20e-6, inner_race_radius=0.031,
+                       outer_race_radius=0.049, damping=2000.0)
+
+
+def short_rotor(unbalances=()):
+    """One 0.1 m × 30 mm Timoshenko element, a 2 kg disc and the paper's ball bearing at each end, gravity, light
+    Rayleigh damping (tests/runtime/nonlinear/test_rotor_periodic.py describes it)."""
+    return Rotor(sections=(ShaftSection(0.1, 0.03, STEEL, n_elements=1),),
+                 discs=(Disc(0, 2.0, 0.005, 0.01), Disc(1, 2.0, 0.005, 0.01)),
+                 bearings=(paper_ball_bearing(0), paper_ball_bearing(1)),
+                 unbalances=unbalances, gravity=(-9.81, 0.0), damping=Damping(beta=5e-6), name="short")
+
+
+def small_rotor(disc_mass=3.0):
+    """0.3 m × 30 mm shaft, disc at mid-span, the paper's ball bearing (with 2000 N·s/m damping) at each end."""
+    return Rotor(sections=(ShaftSection(0.3, 0.03, STEEL, n_elements=2),), discs=(Disc(1, disc_mass, 0.01, 0.02),),
+                 bearings=(paper_ball_bearing(0), paper_ball_bearing(2)), gravity=(-9.81, 0.0),
+                 damping=Damping(beta=2e-5), name="small")
