@@ -58,7 +58,7 @@ class _Printer(StrPrinter):
 
 
 class _DataPrinter(_Printer):
-    """The grammar of element data files (runtime/model/element_text.py): no backend, rationals as ``(p/q)`` (which the
+    """The grammar of element data files (runtime/model/element_text.py, element_trees.py): no backend, rationals as ``(p/q)`` (which the
     reader evaluates as ``b.rational(p, q)``), and the common subexpressions of one output renamed by ``rename``
     so that the lets of all outputs share one namespace.  The terms come in the order of :class:`_Printer`'s
     (the same symbols, printed under other names), so both forms evaluate in the same order."""

@@ -25,7 +25,8 @@ from dataclasses import dataclass
 
 from rotorgen.generated._backend import backend
 
-from rotorgen.runtime.model.element_text import Arithmetic, MatrixFileError, Names, parse_statements, read_text_file
+from rotorgen.runtime.model.element_text import MatrixFileError, parse_statements, read_text_file
+from rotorgen.runtime.model.element_trees import Arithmetic, Names
 
 DATA_SUFFIX = ".element"
 MATRIX_NAMES = ("M", "C", "G", "K", "K_Omega_dot", "K_Omega2")  # the coefficients of the equation of motion

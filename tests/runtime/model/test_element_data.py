@@ -20,7 +20,7 @@ from rotorgen.derive import emit
 from rotorgen.derive.emit import TIME_ARGS
 from rotorgen.generated import timoshenko_shaft
 from rotorgen.runtime.model import element_data
-from rotorgen.runtime.model import element_text
+from rotorgen.runtime.model import element_text, element_trees
 from rotorgen.runtime.model import toml_io as model_io
 from rotorgen.runtime.system.assembly import assemble
 from rotorgen.runtime.cli.main import main
@@ -251,7 +251,7 @@ def test_the_reader_imports_no_sympy_and_runs_nothing(example_element_files):
     code = (f"import sys\nfrom rotorgen.runtime.model.element_code import element_module\nm = element_module({str(path)!r})\n"
             "m.K(*[1.0] * len(m.PARAMETERS))\nprint('sympy' in sys.modules)")
     assert subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip() == "False"
-    for module in (element_text, element_data):
+    for module in (element_text, element_trees, element_data):
         tree = ast.parse(Path(module.__file__).read_text(encoding="utf-8"))
         called = {node.func.id for node in ast.walk(tree) if isinstance(node, ast.Call) and isinstance(node.func, ast.Name)}
         assert not called & {"eval", "exec", "compile", "__import__"}, module.__name__
