@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from rotorgen.runtime.cli import options
-from rotorgen.runtime.present import reports
+from rotorgen.runtime.present import files_linear, files_nonlinear, files_transient
 from rotorgen.runtime.system.assembly import assemble, linear_model_note
 from rotorgen.runtime.linear.campbell import campbell
 from rotorgen.runtime.errors import ModelError, OptionError
@@ -198,7 +198,7 @@ class Job:
         self.summary["files"].append(str(path))
         return path
 
-    def plot(self, name, function, *args, module="plots", **kwargs):
+    def plot(self, name, function, *args, module="plots_linear", **kwargs):
         """Draw ``<module>.<function>(*args, path=..., **kwargs)`` unless --no-plots (matplotlib loads only then)."""
         if not self.args.no_plots:
             import importlib
@@ -236,9 +236,9 @@ def _speeds(lo_rpm, hi_rpm, n, what):
 
 def _modal(job, speed_rpm, n_modes, tag):
     m = modes(job.assembly, speed_rpm / RPM_PER_RAD_S, n_modes)
-    reports.save_modes(m, job.file(f"modal_{tag}.nc"))
+    files_linear.save_modes(m, job.file(f"modal_{tag}.nc"))
     job.plot(f"mode_shapes_{tag}.png", "mode_shapes", m)
-    job.summary[f"modal_{tag}"] = reports.modes_summary(m)
+    job.summary[f"modal_{tag}"] = files_linear.modes_summary(m)
     lines = [f"modes at {speed_rpm:g} rpm:"] + [
         f"  {k + 1:2d}  {f:10.4f} Hz  zeta {_ratio(z)}  {w}" for k, (f, z, w) in enumerate(zip(m.frequency_hz, m.damping_ratio, m.whirl))
     ]
@@ -247,9 +247,9 @@ def _modal(job, speed_rpm, n_modes, tag):
 
 def _campbell(job, speeds, n_modes, orders):
     c = campbell(job.assembly, speeds, n_modes, orders=orders)
-    reports.save_campbell(c, job.file("campbell.nc"))
+    files_linear.save_campbell(c, job.file("campbell.nc"))
     job.plot("campbell.png", "campbell_diagram", c)
-    job.summary["campbell"] = {**reports.campbell_summary(c), "interrupted": c.interrupted, "message": c.message}
+    job.summary["campbell"] = {**files_linear.campbell_summary(c), "interrupted": c.interrupted, "message": c.message}
     lines = [f"Campbell diagram, {len(c.speeds)} speeds {c.speeds[0] * RPM_PER_RAD_S:g}-{c.speeds[-1] * RPM_PER_RAD_S:g} rpm; critical speeds:"]
     lines += [f"  {x.speed * RPM_PER_RAD_S:10.1f} rpm  {x.frequency_hz:9.3f} Hz  {x.order:g}x  {x.whirl}" for x in c.critical_speeds]
     lines += [f"  stability threshold {t.speed * RPM_PER_RAD_S:.1f} rpm (branch {t.branch})" for t in c.thresholds]
@@ -260,9 +260,9 @@ def _campbell(job, speeds, n_modes, orders):
 
 def _unbalance(job, speeds, nodes, c=None):
     u = unbalance_response(job.assembly, speeds)
-    reports.save_unbalance(u, job.file("unbalance.nc"))
+    files_linear.save_unbalance(u, job.file("unbalance.nc"))
     job.plot("bode.png", "bode", u, nodes, **({"campbell": c} if c is not None else {}))
-    job.summary["unbalance"] = reports.unbalance_summary(u, nodes)
+    job.summary["unbalance"] = files_linear.unbalance_summary(u, nodes)
     undamped = not np.any(job.assembly.at(float(speeds[-1]))[1])
     if undamped:
         job.summary["unbalance"]["note"] = "undamped linear model: peaks at critical speeds are unbounded, their values depend on the speed grid"
@@ -368,7 +368,7 @@ def history_fits(rotor, t_end, step, output_every=1):
 
 def _transient(job, args):
     from rotorgen.runtime.transient import integrate
-    from rotorgen.runtime.transient.post import spectrum
+    from rotorgen.runtime.transient.post import poincare, spectrum
 
     history_fits(job.rotor, args.t_end, args.step, args.output_every)
     system = job.system
@@ -379,16 +379,18 @@ def _transient(job, args):
     q0 = system.static_equilibrium(speed) if args.start == "equilibrium" else None
     tr = integrate.run(system, scheme, h=args.step, t_end=args.t_end, speed=speed, q0=q0, rtol=args.newton_rtol,
                        output_every=args.output_every, progress=_Progress("transient"), acceleration=acceleration)
-    reports.save_transient(tr, job.file("transient.nc"))
+    files_transient.save_transient(tr, job.file("transient.nc"))
     nodes = _default_nodes(job.rotor, None)
     disc = job.rotor.discs[-1].node if job.rotor.discs else nodes[0]  # the spectrum's and waterfall's node
-    job.summary["transient"] = reports.transient_summary(tr, nodes)
+    job.summary["transient"] = files_transient.transient_summary(tr, nodes)
     if len(tr.t) > 32:
         job.plot("time_histories.png", "time_histories", tr, module="plots_transient")
         job.plot("orbits.png", "orbits", tr, module="plots_transient")
-        job.plot("phase_planes.png", "phase_planes", tr, module="plots_transient")
+        bearings = sorted({b.node for b in job.rotor.bearings}) or range(job.rotor.n_nodes)  # the panels' nodes
+        sections = [poincare(tr, n) for n in bearings] if ramp is None and speed > 0 else []
+        job.plot("phase_planes.png", "phase_planes", tr, module="plots_transient", sections=sections)
         if ramp is None:
-            job.plot("spectrum.png", "spectrum_plot", spectrum(tr, disc, "v"), module="plots_transient")
+            job.plot("spectrum.png", "spectrum_plot", spectrum(tr, disc, "v"), module="plots_spectra")
     what = f"{args.speed_rpm:g} rpm" if ramp is None else f"{args.speed_rpm:g} → {ramp:g} rpm ({acceleration:.4g} rad/s²)"
     lines = [f"transient at {what}, {scheme.name}, h = {args.step:g} s: {tr.status} after "
              f"{tr.steps} steps ({tr.wall_time:.1f} s); worst Newton residual {tr.worst_residual:.2e} N"]
@@ -421,12 +423,12 @@ def _run_up(job, tr, nodes, disc):
         job.summary["run_up"].append(entry)
         lines.append(f"  node {r.node}: largest 1× amplitude v {entry['largest_1x_v_m'] * 1e6:.3f} um at "
                      f"{entry['at_rpm_v']:.0f} rpm, w {entry['largest_1x_w_m'] * 1e6:.3f} um at {entry['at_rpm_w']:.0f} rpm")
-    job.plot("run_up.png", "run_up_plot", tr, module="plots_transient")
+    job.plot("run_up.png", "run_up_plot", tr, tracks, module="plots_transient")
     try:
         spectra, speeds = run_up_spectra(tr, disc, "v")
     except ValueError as e:
         return lines + [f"  run-up waterfall left out: {e}"]
-    job.plot("waterfall.png", "waterfall", spectra, speeds, module="plots_transient", rotor_name=job.rotor.name)
+    job.plot("waterfall.png", "waterfall", spectra, speeds, module="plots_spectra", rotor_name=job.rotor.name)
     return lines
 
 
@@ -437,7 +439,7 @@ def _stability(job, speeds):
     system = job.system
     auto = equilibria.autonomous(system)
     eq = equilibria.equilibria(auto, speeds, equilibria.linear_guess(system))
-    equilibria.save_equilibria(eq, job.file("stability.nc"))
+    files_nonlinear.save_equilibria(eq, job.file("stability.nc"))
     job.plot("stability.png", "stability_map", eq)
     job.summary["stability"] = {
         "note": eq.note,
@@ -542,7 +544,7 @@ def _waterfall(job, result, nodes):
                                 float(f[1] - f[0]), f"v at node {nodes[0]}"))
         speeds.append(params["speed_rpm"])
     if len(spectra) >= 2:
-        job.plot("waterfall.png", "waterfall", spectra, speeds, module="plots_transient", rotor_name=job.rotor.name)
+        job.plot("waterfall.png", "waterfall", spectra, speeds, module="plots_spectra", rotor_name=job.rotor.name)
 
 
 def run_command(args):
@@ -675,8 +677,8 @@ def continue_command(args):
     branch = rp.continue_speed(rf, (lo, hi), start=start, h0=min(0.02, args.step), h_max=args.step,
                                max_points=args.max_points, progress=_PointReport("continue"))
     amp = rp.measure(rf, branch, node, args.dof)
-    rp.save_branch(rf, branch, job.file("continuation.nc"), amp)
-    rp.save_orbit(rf, start, job.file("orbit_start.nc"))
+    files_nonlinear.save_shooting_branch(rf, branch, job.file("continuation.nc"), amp)
+    files_nonlinear.save_orbit(rf, start, rf.speed_of(start), job.file("orbit_start.nc"))
     job.plot("branch.png", "branch_plot", branch, amp, module="plots_continuation")
     job.plot("floquet_start.png", "floquet_plot", start, module="plots_continuation",
              title=f"Floquet multipliers at {args.min_rpm:g} rpm, max |μ| = {abs(start.multipliers[0]):.6f}")
@@ -741,7 +743,7 @@ def whirl_command(args):
                                     progress=_PointReport("whirl"))
     amp = rh.measure_cycles(rc, branch, node)
     sp = branch.special
-    rh.save_cycles(rc, branch, job.file("whirl.nc"), amp, {"hopf_speed_rad_s": hopf[0].speed})
+    files_nonlinear.save_cycles(rc, branch, job.file("whirl.nc"), amp, {"hopf_speed_rad_s": hopf[0].speed})
     job.plot("whirl.png", "branch_plot", branch, amp, module="plots_continuation",
              title=f"seal-whirl limit cycles, H = {args.harmonics} (Hopf point {hopf[0].speed * RPM_PER_RAD_S:,.0f} rpm)")
     points = [{"speed_rpm": float(p * RPM_PER_RAD_S), "whirl_frequency_hz": float(u[-1] / (2 * np.pi)), "stable": bool(st),
@@ -792,7 +794,7 @@ def _continue_hb(args, job, rf, start, node, common):
     branch = rh.continue_speed_hb(rhb, (lo, hi), start=start, h0=min(0.02, args.step), h_max=args.step,
                                   max_points=args.max_points, confirm=rf, progress=_PointReport("continue (hb)"))
     amp = rh.measure(rhb, branch, node, args.dof)
-    rh.save_branch(rhb, branch, job.file("continuation_hb.nc"), amp)
+    files_nonlinear.save_hb_branch(rhb, branch, job.file("continuation_hb.nc"), amp)
     job.plot("branch_hb.png", "branch_plot", branch.branch, amp, module="plots_continuation",
              title=f"harmonic balance, H = {H}: periodic orbits against speed ({branch.status})")
     points = [{"speed_rpm": float(s * RPM_PER_RAD_S), "stable": bool(st), "max_multiplier_modulus": float(mu), "amplitude_m": float(a)}

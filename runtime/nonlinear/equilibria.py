@@ -373,26 +373,3 @@ def _locate(auto, s_a, s_b, q_a, q_b, lam_a, lam_b, rtol):
     return HopfPoint(float(speed), float(abs(value.imag)), float(abs(value.imag) / (2 * np.pi)), whirl,
                      bool(lam_b.real > 0), node_whirl, q, float(value.real))
 
-
-def save_equilibria(result: Equilibria, path):
-    """The equilibria, eigenvalues, stability and Hopf points as netCDF (:func:`rotorgen.runtime.present.results.write_netcdf`)."""
-    from rotorgen.runtime.present.results import WHIRL_ATTRS, whirl_codes, write_netcdf
-
-    codes = {"stable": 1, "marginal": 0, "unstable": -1, "failed": -2}
-    ns, n = result.q.shape
-    h = result.hopf
-    variables = {
-        "speed": (("speed",), result.speeds, {"units": "rad/s"}),
-        "q": (("speed", "dof"), result.q, {"units": "m or rad", "long_name": "equilibrium coordinates (v, w, theta_y, theta_z per node)"}),
-        "residual": (("speed",), result.residual, {"units": "N"}),
-        "eigenvalue": (("speed", "state"), result.eigenvalues, {"units": "1/s", "long_name": "eigenvalues of the linearisation, e^(lambda t)"}),
-        "spectral_abscissa": (("speed",), result.spectral_abscissa, {"units": "1/s"}),
-        "stability": (("speed",), np.array([codes[s] for s in result.stability], np.int32),
-                      {"flag_values": np.array([-2, -1, 0, 1], np.int32), "flag_meanings": "failed unstable marginal stable"}),
-        "hopf_speed": (("hopf",), np.array([x.speed for x in h], float), {"units": "rad/s"}),
-        "hopf_frequency": (("hopf",), np.array([x.frequency for x in h], float), {"units": "rad/s"}),
-        "hopf_whirl": (("hopf",), whirl_codes([x.whirl for x in h]), WHIRL_ATTRS),
-        "hopf_unstable_above": (("hopf",), np.array([x.unstable_above for x in h], np.int32), {}),
-    }
-    write_netcdf(path, "equilibria", result.rotor, {"speed": ns, "dof": n, "state": 2 * n, "hopf": len(h)}, variables,
-                 {"bearings": result.bearings, "quadrature": result.quadrature, "note": result.note})

@@ -392,7 +392,7 @@ def confirm_folds(rhb: RotorHB, rf: RotorForced, branch: "RotorHBBranch", fold_a
     return checks
 
 
-# -- measures and files ---------------------------------------------------------------------------------------------
+# -- measures ----------------------------------------------------------------------------------------------------------
 
 
 def measure(rhb: RotorHB, branch: RotorHBBranch, node: int, dof: str = "v", n_samples: int = 256) -> BranchMeasure:
@@ -413,48 +413,6 @@ def _dof_of(rotor, node, dof):
 def _ptp(solution: HBSolution, k: int, n_samples: int) -> float:
     """Peak-to-peak of coordinate ``k`` of a harmonic-balance solution over its period."""
     return float(np.ptp(solution.q(np.linspace(0, solution.period, n_samples, endpoint=False))[k]))
-
-
-def save_branch(rhb: RotorHB, branch: RotorHBBranch, path, amplitude: Optional[BranchMeasure] = None):
-    """A harmonic-balance speed branch as netCDF: speed, Fourier coefficients, Hill stability, special points and
-    the shooting verdict on each fold; the attribute ``interrupted`` 1 for the finished part of an interrupted one."""
-    from rotorgen.runtime.present.results import write_netcdf
-
-    br = branch.branch
-    N = len(branch.speed)
-    C = np.array([s.coefficients for s in branch.solutions])
-    sp = br.special
-    codes = {"fold": 1, "BP": 2, "PD": 3, "NS": 4, "Hopf": 5}
-    variables = {
-        "speed": (("point",), branch.speed, {"units": "rad/s"}),
-        "coefficients": (("point", "harmonic_row", "dof"), C,
-                         {"units": "m, rad", "long_name": "Fourier coefficients (a0, a1, b1, ..., aH, bH) of each coordinate"}),
-        "special_kind": (("special",), np.array([codes[x.kind] for x in sp], np.int32),
-                         {"flag_values": np.array(list(codes.values()), np.int32), "flag_meanings": " ".join(codes)}),
-        "special_speed": (("special",), np.array([x.lam for x in sp], float), {"units": "rad/s"}),
-        "fold_speed": (("fold",), np.array([c.hb_speed for c in branch.fold_checks], float), {"units": "rad/s"}),
-        "fold_shooting_speed": (("fold",), np.array([np.nan if c.shooting_speed is None else c.shooting_speed
-                                                      for c in branch.fold_checks], float),
-                                {"units": "rad/s", "long_name": "fold found by shooting (NaN: none found)"}),
-        "fold_confirmed": (("fold",), np.array([int(c.confirmed) for c in branch.fold_checks], np.int32), {}),
-    }
-    if branch.stable is not None:
-        variables["stable"] = (("point",), branch.stable.astype(np.int32),
-                               {"flag_values": np.array([0, 1], np.int32), "flag_meanings": "unstable stable"})
-        how = "monodromy along the orbit (Lawson RK4)" if rhb.condensed else "Hill's method"
-        variables["max_multiplier_modulus"] = (("point",), branch.max_multiplier, {"long_name": how})
-    if amplitude is not None:
-        variables["amplitude"] = (("point",), amplitude.values, {"units": "m", "long_name": amplitude.label})
-    method = "harmonic balance condensed onto the nonlinear coordinates" if rhb.condensed else "harmonic balance"
-    attrs = {"method": method, "H": rhb.H, "n_time": rhb.hb.n_time, "status": branch.status,
-             "message": branch.message, "interrupted": int(branch.interrupted), "nonsmooth": branch.nonsmooth, "revolutions": str(rhb.common.revolutions),
-             "common_period": rhb.common.note}
-    dims = {"point": N, "harmonic_row": C.shape[1], "dof": C.shape[2], "special": len(sp), "fold": len(branch.fold_checks)}
-    empty = {d for d, size in dims.items() if size == 0}  # netCDF-3 allows one zero-length (record) dimension only
-    attrs["empty_dimensions"] = " ".join(sorted(empty)) or "none"
-    variables = {k: v for k, v in variables.items() if not empty.intersection(v[0])}
-    write_netcdf(path, "speed_continuation_hb", rhb.rotor, {d: n for d, n in dims.items() if d not in empty},
-                 variables, attrs)
 
 
 # -- the autonomous rotor's limit cycles (seal whirl) ----------------------------------------------------------------
@@ -539,29 +497,3 @@ def measure_cycles(rc: RotorCycles, branch: Branch, node: int, dof: str = "v", n
                          np.array([ptp(x.u, x.lam) for x in branch.special]), f"peak-to-peak {dof}, node {node}",
                          node, dof, "peak_to_peak")
 
-
-def save_cycles(rc: RotorCycles, branch: Branch, path, amplitude: BranchMeasure, attrs=None):
-    """A branch of whirl cycles as netCDF: speed, whirl frequency, unknowns, nontrivial multipliers, stability, the
-    amplitude, the special points' speeds, ``interrupted`` (1 for the finished part of an interrupted branch);
-    ``attrs`` added to the file's."""
-    from rotorgen.runtime.present.results import write_netcdf
-
-    sp = branch.special
-    write_netcdf(path, "whirl_cycles", rc.system.rotor,
-                 {"point": len(branch.lam), "unknown": rc.cycles.N, "multiplier": branch.spectrum.shape[1],
-                  "special": len(sp)},
-                 {"speed": (("point",), branch.lam, {"units": "rad/s"}),
-                  "whirl_frequency": (("point",), branch.u[:, -1], {"units": "rad/s"}),
-                  "unknowns": (("point", "unknown"), branch.u,
-                               {"long_name": "Fourier coefficients of the nonlinear coordinates (harmonic-major), then the "
-                                             "whirl frequency (rad/s)"}),
-                  "multiplier": (("point", "multiplier"), branch.spectrum,
-                                 {"long_name": "nontrivial Floquet multipliers, by decreasing modulus"}),
-                  "stable": (("point",), branch.stable.astype(np.int32),
-                             {"flag_values": np.array([0, 1], np.int32), "flag_meanings": "unstable stable"}),
-                  "amplitude": (("point",), amplitude.values, {"units": "m", "long_name": amplitude.label}),
-                  "special_speed": (("special",), np.array([s.lam for s in sp], float), {"units": "rad/s"})},
-                 {"status": branch.status, "message": branch.message, "interrupted": int(branch.interrupted),
-                  "nonsmooth": branch.nonsmooth,
-                  "special_kinds": " ".join(s.kind for s in sp), "harmonics": rc.cycles.hb.H,
-                  "nl_dofs": " ".join(str(i) for i in rc.S), **(attrs or {})})

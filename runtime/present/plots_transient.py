@@ -1,17 +1,14 @@
-"""Figures of a transient run: time histories, orbits, phase planes, spectra, Poincaré sections, waterfall, run-up.
+"""Figures of a transient run: time histories, the run-up's order tracking, orbits and phase planes.
 
-The figures of the paper's nonlinear analysis (Bala Murugan, Behera & Parida): time histories of
-the discs (Fig. 2), the frequency spectrum (Fig. 3) and the phase planes of the bearings (Fig. 4).
-Plotting only reads results — a :class:`~rotorgen.runtime.transient.integrate.Transient`, or the
-:class:`~rotorgen.runtime.transient.post.Spectrum` and
-:class:`~rotorgen.runtime.transient.post.Poincare` that :mod:`~rotorgen.runtime.transient.post`
-computes from one — and draws in the style of :mod:`~rotorgen.runtime.present.plots`, whose helpers it
-uses: each function returns its Figure (Agg canvas, no ``pyplot``, no rcParams change) and, given
-``path``, saves it as PNG, PDF or SVG.  Displacements are shown in µm, velocities in mm/s, speeds
-in rpm, frequencies in Hz.
+The figures of the paper's nonlinear analysis (Bala Murugan, Behera & Parida): time histories of the discs
+(Fig. 2) and the phase planes of the bearings (Fig. 4); its spectrum (Fig. 3) is in
+:mod:`~rotorgen.runtime.present.plots_spectra`.  Plotting only reads results — a
+:class:`~rotorgen.runtime.transient.integrate.Transient`, and the order tracks and Poincaré samples that
+:mod:`~rotorgen.runtime.transient.post` computes from one (the caller computes them) — in the style of
+:mod:`~rotorgen.runtime.present.plots`.  Displacements are shown in µm, velocities in mm/s, speeds in rpm.
 
-The paper's y is the model's v and its z is w.  Orbits are drawn with w across and v up, so that
-forward whirl (the spin's sense w → v) turns counter-clockwise, as in :func:`plots.orbit_plot`.
+The paper's y is the model's v and its z is w.  Orbits are drawn with w across and v up, so that forward whirl
+(the spin's sense w → v) turns counter-clockwise, as in :func:`~rotorgen.runtime.present.plots_linear.orbit_plot`.
 """
 
 import textwrap
@@ -20,19 +17,11 @@ import numpy as np
 from matplotlib.lines import Line2D
 
 from rotorgen.runtime.model.rotor import DOF_NAMES, BallBearing
-from rotorgen.runtime.present.plots import LABEL_BOX, MICRO, NODE_COLORS, UNSTABLE_COLOR, WHIRL_STYLES, PlotError, check_nodes, dof_unit, micron_text, new_figure, node_name, orbit_sense, place_labels, plain, rpm_text, save_figure, style_axes, whirl_arrow
-from rotorgen.runtime.transient.post import poincare, run_up
+from rotorgen.runtime.present.plots import (MICRO, NODE_COLORS, UNSTABLE_COLOR, WHIRL_STYLES, PlotError, check_nodes,
+                                            dof_unit, micron_text, new_figure, node_name, orbit_sense, plain, rpm_text,
+                                            save_figure, style_axes, whirl_arrow, window_text)
 
 _MILLI = 1e3
-# Rotor lines of a spectrum by kind (the name before a bearing's " (node n)" tag): colour and dashes.
-_LINE_STYLES = {
-    "1×": {"color": "0.15", "linestyle": (0, (6, 2))},
-    "cage": {"color": NODE_COLORS[1], "linestyle": (0, (2, 1.5))},
-    "N_b·cage": {"color": NODE_COLORS[2], "linestyle": (0, (6, 2, 1.5, 2))},
-}
-_OTHER_LINE = {"color": NODE_COLORS[3], "linestyle": ":"}
-_DYNAMIC_RANGE = 1e-5  # a spectrum's log amplitude axis spans 5 decades below the largest peak: 100 dB
-_WATERFALL_DECADES = 3  # a waterfall's rows, 3 (60 dB): more would bury the peaks in the floor
 
 
 # -- what a run was: titles, defaults, the steady window -----------------------------------------------------------
@@ -80,10 +69,6 @@ def _steady(tr, skip):
     if not 0 <= skip < 1:
         raise PlotError(f"skip: {skip!r} is not a fraction of the run to discard; allowed: 0 <= skip < 1")
     return tr.t >= tr.t[0] + skip * (tr.t[-1] - tr.t[0])
-
-
-def _window_text(t):
-    return f"t = {t[0]:.3g} to {t[-1]:.3g} s"
 
 
 _NOTE_FONTSIZE = 8.5
@@ -172,14 +157,24 @@ def time_histories(tr, nodes=None, dofs=("w", "v"), path=None):
     return fig
 
 
-def run_up_plot(tr, nodes=None, path=None):
+def run_up_plot(tr, tracks, path=None):
     """Order tracking of a run-up or coast-down: the 1× amplitude (top) and the peak-to-peak (bottom) of v (solid)
-    and w (dashed) at each node, revolution by revolution, against the speed (rpm), from
-    :func:`~rotorgen.runtime.transient.post.run_up`.  ``nodes``: default the discs' and bearings'.
-    Returns the Figure."""
+    and w (dashed) at each node, revolution by revolution, against the speed (rpm).
+
+    Parameters
+    ----------
+    tr : :class:`~rotorgen.runtime.transient.integrate.Transient`, the run tracked
+    tracks : the order tracks to draw, one :class:`~rotorgen.runtime.transient.post.RunUp` per node
+        (:func:`~rotorgen.runtime.transient.post.run_up` of ``tr``)
+    path : where to save the figure, or None
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    if not tracks:
+        raise PlotError("tracks: the list is empty; give the order track of at least one node")
     rotor = tr.system.rotor
-    nodes = _nodes(tr, nodes, ("discs", "bearings"))
-    tracks = [run_up(tr, n) for n in nodes]
     fig = new_figure((8.0, 7.0))
     top, bottom = fig.subplots(2, 1, sharex=True)
     marker = "o" if max(len(r.t) for r in tracks) <= 60 else None  # few revolutions: each one marked
@@ -302,7 +297,7 @@ def orbits(tr, nodes=None, skip=0.5, path=None):
     handles.append(Line2D([], [], linestyle="none", marker="o", color="0.3", markersize=5, label="first steady point"))
     handles += [Line2D([], [], linewidth=1.1, label=name, **style) for name, style in circles.items()]
     _legend_below(fig, handles, [h.get_label() for h in handles], tr, ncols=min(len(handles), 4))
-    fig.suptitle(_run_title("Orbits", tr) + f"\nsteady part {_window_text(tr.t[keep])}; spin w → v counter-clockwise",
+    fig.suptitle(_run_title("Orbits", tr) + f"\nsteady part {window_text(tr.t[keep])}; spin w → v counter-clockwise",
                  fontsize=11)
     fig.draw_without_rendering()  # lay out, so that the arrows can be sized on screen
     for ax, w, v, sense in arrows:
@@ -314,28 +309,39 @@ def orbits(tr, nodes=None, skip=0.5, path=None):
 # -- phase planes (paper Fig. 4) -------------------------------------------------------------------------------------
 
 
-def phase_planes(tr, nodes=None, dof="v", skip=0.5, path=None):
+def phase_planes(tr, nodes=None, dof="v", skip=0.5, sections=(), path=None):
     """Phase planes of ``tr``: displacement ``dof`` (µm) against its velocity (mm/s), one panel per node.
 
-    ``nodes``: default the bearing nodes (paper Fig. 4).  ``dof``: "v" or "w".  ``skip``: the
-    fraction of the run discarded as start-up.  At constant speed the Poincaré samples (once per
-    revolution, :func:`~rotorgen.runtime.transient.post.poincare`) are overlaid as dots: one dot
-    for a periodic 1× response, a few for a subharmonic, a closed curve for a quasi-periodic one.
-    Returns the Figure.
+    Poincaré samples (once per revolution, at constant speed) overlaid as dots show the motion's kind: one dot for a
+    periodic 1× response, a few for a subharmonic, a closed curve for a quasi-periodic one.
+
+    Parameters
+    ----------
+    tr : :class:`~rotorgen.runtime.transient.integrate.Transient`
+    nodes : the nodes, one panel each (default the bearing nodes, paper Fig. 4)
+    dof : "v" or "w"
+    skip : the fraction of the run discarded as start-up
+    sections : :class:`~rotorgen.runtime.transient.post.Poincare` samples of the same steady part
+        (:func:`~rotorgen.runtime.transient.post.poincare` of ``tr`` with ``skip``), each drawn on its node's panel
+    path : where to save the figure, or None
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
     rotor = tr.system.rotor
     if dof not in ("v", "w"):
         raise PlotError(f"dof: {dof!r}; allowed: 'v', 'w' (the phase plane of a translation)")
     nodes = _nodes(tr, nodes, ("bearings",))
     keep = _steady(tr, skip)
-    at_constant_speed = tr.p[1] == 0 and tr.p[0] > 0
+    section = {p.node: p for p in sections}
     fig, axes = _panel_grid(len(nodes), 3, (4.2, 3.6))
     for i, (ax, n) in enumerate(zip(axes, nodes)):
         x, xd = tr.dof(n, dof)[keep] * MICRO, tr.qd[keep, rotor.dof(n, dof)] * MICRO / _MILLI
         finite = np.isfinite(xd)  # Houbolt's first velocities are not defined
         ax.plot(x[finite], xd[finite], color=NODE_COLORS[i % len(NODE_COLORS)], linewidth=0.5, label="trajectory")
-        if at_constant_speed:
-            p = poincare(tr, n, skip)
+        if n in section:
+            p = section[n]
             x_p, xd_p = (p.v, p.vd) if dof == "v" else (p.w, p.wd)
             ax.plot(x_p * MICRO, xd_p * MICRO / _MILLI, "o", color=UNSTABLE_COLOR, markersize=4.5,
                     markeredgecolor="white", markeredgewidth=0.6, zorder=5, label=f"Poincaré samples, once per revolution ({len(p.t)})")
@@ -345,207 +351,6 @@ def phase_planes(tr, nodes=None, dof="v", skip=0.5, path=None):
         style_axes(ax)
     handles, labels = axes[0].get_legend_handles_labels()
     _legend_below(fig, handles, labels, tr, ncols=len(handles))
-    fig.suptitle(_run_title(f"Phase planes of {dof}", tr) + f"\nsteady part {_window_text(tr.t[keep])}", fontsize=11)
-    save_figure(fig, path)
-    return fig
-
-
-# -- spectra (paper Fig. 3) ------------------------------------------------------------------------------------------
-
-
-def _line_style(name):
-    return _LINE_STYLES.get(name.split(" (")[0], _OTHER_LINE)
-
-
-def _line_groups(lines, tolerance_hz):
-    """[(frequency Hz, [names])]: the rotor lines, those closer than ``tolerance_hz`` merged (both bearings' cage lines)."""
-    groups = []
-    for name, f in sorted(lines.items(), key=lambda item: item[1]):
-        if groups and f - groups[-1][0] < tolerance_hz:
-            groups[-1][1].append(name)
-        else:
-            groups.append((f, [name]))
-    return groups
-
-
-def _group_text(names):
-    """One label for coinciding lines: "cage (node 1, node 3)" for one kind at several bearings."""
-    kinds = {name.split(" (")[0] for name in names}
-    if len(names) > 1 and len(kinds) == 1:
-        (kind,) = kinds
-        return f"{kind} ({', '.join(name[len(kind):].strip(' ()') for name in names)})"
-    return ", ".join(names)
-
-
-def _amplitude_unit(s):
-    # A Spectrum's label starts with the coordinate it analysed ("v at node 2"), which fixes its unit.
-    d = s.label.split(" ")[0]
-    return dof_unit(d if d in DOF_NAMES else "v")
-
-
-def _default_max_hz(s):
-    """3 × the highest rotor line, or up to where the amplitude last reaches 1 % of its peak if that is higher."""
-    peak = s.amplitude[1:].max()
-    significant = s.frequency_hz[1:][s.amplitude[1:] >= 1e-2 * peak]
-    top = max(3 * max(s.lines.values(), default=0.0), 1.05 * significant.max() if len(significant) else 0.0)
-    return min(top, s.frequency_hz[-1]) or s.frequency_hz[-1]
-
-
-def _check_max_hz(max_hz):
-    if max_hz is not None and not max_hz > 0:
-        raise PlotError(f"max_hz: {max_hz!r}; allowed: a positive frequency (Hz) or None")
-
-
-def spectrum_plot(spectrum, path=None, max_hz=None, *, rotor_name=None):
-    """Amplitude spectrum (paper Fig. 3): peak amplitude (µm, log scale) against frequency (Hz).
-
-    Each of ``spectrum.lines`` (1×, each ball bearing's cage and N_b·cage lines) is a vertical line
-    labelled with its name and frequency; lines that coincide within the resolution share one
-    label.  The subtitle gives the analysed window and the resolution Δf.  ``max_hz``: the
-    frequency axis' end (default: 3 × the highest line, or further to include every component
-    above 1 % of the peak).  The amplitude axis spans five decades below the peak.
-    ``rotor_name``: named in the title.  Returns the Figure.
-    """
-    _check_max_hz(max_hz)
-    s = spectrum
-    unit, factor = _amplitude_unit(s)
-    f_max = max_hz or _default_max_hz(s)
-    fig = new_figure()
-    ax = fig.add_subplot()
-    shown = (s.frequency_hz > 0) & (s.frequency_hz <= f_max)  # the mean is removed: no 0 Hz bin
-    amplitude = s.amplitude * factor
-    ax.semilogy(s.frequency_hz[shown], amplitude[shown], color=WHIRL_STYLES["forward"]["color"], linewidth=1.0,
-                label=f"{s.label} ({unit})", zorder=4)
-    peak = amplitude[shown].max()
-    # Five decades below the peak at most, and a decade and a half above it for the lines' labels.
-    ax.set_ylim(max(peak * _DYNAMIC_RANGE, 0.3 * amplitude[shown].min()), peak * 30)
-    ax.set_xlim(0, f_max)
-    labels = []
-    for f, names in _line_groups(s.lines, s.resolution_hz):
-        if f > f_max:
-            continue
-        style = _line_style(names[0])
-        for name in names:
-            ax.axvline(f, linewidth=1.0, zorder=3, label=name, **style)
-        labels.append(((f, peak * 6), f"{_group_text(names)}: {f:.3g} Hz", style["color"]))
-    ax.set_xlabel("frequency (Hz)")
-    ax.set_ylabel(f"amplitude ({unit})")
-    title = f"Amplitude spectrum of {s.label}" + (f" — {plain(rotor_name)}" if rotor_name else "")
-    ax.set_title(f"{title}\nwindow t = {s.t_start:.3g} to {s.t_end:.3g} s (Hann), resolution Δf = {s.resolution_hz:.3g} Hz",
-                 fontsize=10.5)
-    style_axes(ax, log=True)
-    place_labels(ax, labels, fontsize=7.5)
-    save_figure(fig, path)
-    return fig
-
-
-# -- Poincaré section ------------------------------------------------------------------------------------------------
-
-
-def poincare_plot(p, path=None, *, rotor_name=None):
-    """Poincaré section of ``p`` (:class:`~rotorgen.runtime.transient.post.Poincare`): v against w (µm), equal axes.
-
-    One dot per revolution, coloured by its time (s): a periodic 1× response is one point, a
-    subharmonic of order 1/k is k points, a quasi-periodic response fills a closed curve and a
-    chaotic one a scattered set.  ``rotor_name``: named in the title.  Returns the Figure.
-    """
-    if len(p.t) == 0:
-        raise PlotError(f"p: the Poincaré section of node {p.node} has no samples; run longer or skip less")
-    fig = new_figure((6.4, 5.6))
-    ax = fig.add_subplot()
-    dots = ax.scatter(p.w * MICRO, p.v * MICRO, c=p.t, cmap="viridis", s=22, edgecolors="0.2", linewidths=0.4,
-                      zorder=4, label=f"node {p.node}, once per revolution")
-    fig.colorbar(dots, ax=ax, label="time (s)", shrink=0.85)
-    ax.set_aspect("equal", adjustable="datalim")
-    ax.set_xlabel("w (µm)")
-    ax.set_ylabel("v (µm)")
-    title = f"Poincaré section of node {p.node}" + (f" — {plain(rotor_name)}" if rotor_name else "")
-    speed = f" at {rpm_text(2 * np.pi / (p.t[1] - p.t[0]))}" if len(p.t) > 1 else ""  # one sample a revolution
-    ax.set_title(f"{title}\n{len(p.t)} revolutions{speed}, {_window_text(p.t)}", fontsize=10.5)
-    style_axes(ax)
-    save_figure(fig, path)
-    return fig
-
-
-# -- waterfall -----------------------------------------------------------------------------------------------------
-
-
-def waterfall(spectra, speeds_rpm, path=None, max_hz=None, *, rotor_name=None):
-    """Waterfall (cascade) of amplitude spectra: frequency (Hz) across, speed (rpm) up, amplitude as height.
-
-    ``spectra``: a list of Spectrum, one per speed of ``speeds_rpm``.  Each spectrum is drawn on the
-    baseline of its speed, nearer (lower) speeds in front hiding those behind; its height is the
-    amplitude on a log scale over three decades below the largest peak of all, one decade per tick
-    of the ruler at the right.  The rotor lines of every spectrum (1×, cage, N_b·cage) are joined
-    across speeds: the order lines.  ``max_hz``: the frequency axis' end (default: 15 % beyond the
-    highest component shown, or the highest rotor line).  ``rotor_name``: named in the title.
-    Returns the Figure.
-    """
-    _check_max_hz(max_hz)
-    speeds = np.asarray(speeds_rpm, float).ravel()
-    if len(spectra) == 0 or len(spectra) != len(speeds):
-        raise PlotError(f"spectra, speeds_rpm: {len(spectra)} spectra and {len(speeds)} speeds; give one speed per spectrum")
-    order = np.argsort(speeds)
-    spectra, speeds = [spectra[i] for i in order], speeds[order]
-    unit, factor = _amplitude_unit(spectra[0])
-    decades = _WATERFALL_DECADES
-    in_range = [(s.frequency_hz > 0) & (s.frequency_hz <= (max_hz or np.inf)) for s in spectra]
-    peak = max(float(s.amplitude[k].max()) for s, k in zip(spectra, in_range)) * factor
-    if max_hz is None:
-        visible = [s.frequency_hz[k][s.amplitude[k] * factor >= peak * 10.0**-decades] for s, k in zip(spectra, in_range)]
-        top = max([f.max() for f in visible if len(f)] + [max(s.lines.values(), default=0.0) for s in spectra])
-        f_max = min(1.15 * top, max(s.frequency_hz[-1] for s in spectra))
-    else:
-        f_max = max_hz
-    # A row's full height (the largest peak) is 1.6 speed steps: peaks rise into the rows behind and hide there.
-    step = np.diff(speeds).min() if len(speeds) > 1 else max(speeds[0], 1.0) * 0.2
-    height = 1.6 * step
-
-    fig = new_figure((8.0, 6.5))
-    ax = fig.add_subplot()
-    for k, (s, base) in enumerate(zip(spectra, speeds)):
-        shown = (s.frequency_hz > 0) & (s.frequency_hz <= f_max)
-        f = s.frequency_hz[shown]
-        level = np.clip(np.log10(np.maximum(s.amplitude[shown] * factor, 1e-300) / peak) / decades + 1, 0, 1)
-        z = 10 + 2 * (len(spectra) - k)  # the lowest speed in front
-        ax.fill_between(f, base, base + height * level, color="white", zorder=z, linewidth=0)
-        ax.plot(f, base + height * level, color=WHIRL_STYLES["forward"]["color"], linewidth=0.8, zorder=z + 1,
-                label=f"{base:,.0f} rpm")
-    names = {name: None for s in spectra for name in s.lines}
-    drawn = set()
-    for name in names:
-        points = [(s.lines[name], base) for s, base in zip(spectra, speeds) if name in s.lines]
-        f, y = np.array(points).T
-        kind = name.split(" (")[0]
-        style = _line_style(name)
-        ax.plot(f, y, linewidth=0.9, alpha=0.85, zorder=60, marker="o", markersize=2.5, label=name, **style)
-        if (kind, round(f[-1], 6)) in drawn:
-            continue
-        drawn.add((kind, round(f[-1], 6)))
-        if f[-1] <= f_max:
-            ax.annotate(kind, (f[-1], y[-1]), xytext=(0, 4), textcoords="offset points", ha="center", va="bottom",
-                        fontsize=8, color=style["color"], fontweight="bold", bbox=LABEL_BOX, zorder=61)
-    # The amplitude ruler, beside the front row: one tick a decade.
-    ruler_f = 1.01 * f_max
-    ticks = speeds[0] + height * np.arange(decades + 1) / decades
-    ax.plot([ruler_f, ruler_f], [ticks[0], ticks[-1]], color="0.2", linewidth=1.0, clip_on=False)
-    for j, y in enumerate(ticks):
-        ax.plot([ruler_f, 1.02 * f_max], [y, y], color="0.2", linewidth=1.0, clip_on=False)
-        value = peak * 10.0 ** (j - decades)
-        ax.annotate(f"{value:,.0f}" if value >= 100 else f"{value:.2g}", (1.02 * f_max, y), xytext=(2, 0), textcoords="offset points",
-                    ha="left", va="center", fontsize=7, annotation_clip=False)
-    ax.annotate(f"amplitude\n({unit}, log)", (ruler_f, ticks[-1]), xytext=(0, 6), textcoords="offset points",
-                ha="left", va="bottom", fontsize=7.5, annotation_clip=False)
-    ax.set_xlim(0, f_max)
-    ax.set_ylim(speeds[0] - 0.3 * step, speeds[-1] + 1.2 * height)
-    ax.set_yticks(speeds)
-    ax.yaxis.set_major_formatter("{x:,.0f}")
-    ax.set_xlabel("frequency (Hz)")
-    ax.set_ylabel("speed (rpm)")
-    title = f"Waterfall of the spectra of {spectra[0].label}" + (f" — {plain(rotor_name)}" if rotor_name else "")
-    ax.set_title(f"{title}\nresolution Δf = {spectra[-1].resolution_hz:.3g} Hz; order lines joined across speeds",
-                 fontsize=10.5)
-    ax.grid(True, axis="x", color="0.88", linewidth=0.7)
-    ax.set_axisbelow(True)
+    fig.suptitle(_run_title(f"Phase planes of {dof}", tr) + f"\nsteady part {window_text(tr.t[keep])}", fontsize=11)
     save_figure(fig, path)
     return fig

@@ -21,12 +21,17 @@ import numpy as np
 import scipy.io
 
 from rotorgen.runtime.files import atomic_path
+from rotorgen.runtime.model.rotor import DOF_NAMES
+from rotorgen.runtime.model.toml_io import to_toml
 
 WHIRL_CODES = {"forward": 1, "backward": -1, "mixed": 0}
 WHIRL_ATTRS = {"flag_values": np.array([-1, 0, 1], np.int32), "flag_meanings": "backward mixed forward"}
+#: Attributes of a 0/1 stability flag per point.
+STABLE_ATTRS = {"flag_values": np.array([0, 1], np.int32), "flag_meanings": "unstable stable"}
 
 
 def whirl_codes(labels):
+    """The whirl labels ("forward", "backward", "mixed") as the integer codes of :data:`WHIRL_ATTRS`."""
     return np.vectorize(lambda w: WHIRL_CODES.get(w, 0), otypes=[np.int32])(np.asarray(labels, object))
 
 
@@ -39,11 +44,22 @@ def _version():
 
 def model_text(rotor):
     """The TOML of the model, as loaded, or written out from the Python objects."""
-    if rotor.source:
-        return rotor.source
-    from rotorgen.runtime.model.toml_io import to_toml
+    return rotor.source or to_toml(rotor)
 
-    return to_toml(rotor)
+
+def node_variables(rotor):
+    """The variable every rotor results file carries: the nodes' axial positions (m)."""
+    return {"node_position": (("node",), rotor.node_positions, {"units": "m", "long_name": "axial position of the node"})}
+
+
+def rotor_dims(rotor, **more):
+    """The dimensions ``node`` and ``dof`` of ``rotor``, and ``more``."""
+    return {"node": rotor.n_nodes, "dof": rotor.n_dofs, **more}
+
+
+def dof_attrs():
+    """The attributes of a variable along ``dof``: the order of the coordinates and the index rule."""
+    return {"dof_order": "4 per node: " + ", ".join(DOF_NAMES), "index": "4 * node + k"}
 
 
 def _text(value):

@@ -41,7 +41,6 @@ every point is a new function: ``compile="auto"`` compiles to C only for runs of
 turbocharger compiling costs about 4 s, the virtual machine about 90 µs per step).
 """
 
-import json
 import multiprocessing
 import sys
 import time
@@ -55,6 +54,7 @@ from rotorgen.runtime.transient import integrate
 from rotorgen.runtime.errors import ModelError, OptionError
 from rotorgen.runtime.interrupts import raise_pending, reason, say_kept
 from rotorgen.runtime.model.rotor import DOF_NAMES, BallBearing
+from rotorgen.runtime.present.files_transient import save_bifurcation
 from rotorgen.runtime.units import RPM_PER_RAD_S
 
 STATUSES = ("completed", "stopped", "failed", "interrupted", "not run")
@@ -385,68 +385,6 @@ def distinct_points(samples, tol):
     return int(len(x) and 1 + np.count_nonzero(np.diff(x) > tol))
 
 
-def save_bifurcation(result: BifurcationDiagram, path):
-    """The diagram as netCDF: samples padded with NaN to (point, sample), ``n_samples`` per point, status codes;
-    the attribute ``interrupted`` 1 for the finished part of an interrupted sweep."""
-    from rotorgen.runtime.present.results import write_netcdf
-
-    counts = np.array([len(s) for s in result.samples], np.int32)
-    width = int(counts.max(initial=0))
-    padded = np.full((len(result.values), width), np.nan)
-    for k, s in enumerate(result.samples):
-        padded[k, : len(s)] = s
-    unit = "rad" if result.dof.startswith("theta") else "m"
-    variables = {
-        "value": (("point",), result.values, {"units": result.unit, "long_name": result.parameter}),
-        "direction": (("point",), result.direction, {"long_name": "+1 upward sweep, -1 downward"}),
-        "speed": (("point",), result.speeds, {"units": "rad/s"}),
-        "samples": (("point", "sample"), padded, {"units": unit, "long_name": f"{result.dof} at node {result.node}, once per sampling period",
-                                                  "_FillValue": np.nan}),
-        "n_samples": (("point",), counts, {}),
-        "period": (("point",), result.periods, {"units": "s", "long_name": f"sampling period ({result.sampling})"}),
-        "status": (("point",), np.array([STATUSES.index(s) for s in result.status], np.int32),
-                   {"flag_values": np.arange(len(STATUSES), dtype=np.int32), "flag_meanings": " ".join(s.replace(" ", "_") for s in STATUSES)}),
-        "q_end": (("point", "dof"), result.q_end, {"units": "m or rad"}),
-        "qd_end": (("point", "dof"), result.qd_end, {"units": "m/s or rad/s"}),
-        "wall_time": (("point",), result.wall_time, {"units": "s"}),
-    }
-    attrs = {"parameter": result.parameter, "node": result.node, "dof": result.dof, "sampling": result.sampling,
-             "t_end": result.t_end, "h": result.h, "skip": result.skip, "scheme": result.scheme,
-             "continuation": int(result.continuation), "interrupted": int(result.interrupted), "messages": json.dumps(list(result.messages), ensure_ascii=False)}
-    write_netcdf(path, "bifurcation", result.rotor, {"point": len(result.values), "sample": width, "dof": result.q_end.shape[1]},
-                 variables, attrs)
-
-
-def bifurcation_plot(result: BifurcationDiagram, path=None):
-    """The samples against the parameter (speed in rpm), upward sweep dark, downward orange; points that did
-    not complete marked at the bottom.  Returns the Figure; saves it to ``path`` if given."""
-    from rotorgen.runtime.present.plots import new_figure, save_figure, style_axes
-
-    fig = new_figure()
-    ax = fig.add_subplot()
-    speed = result.parameter == "speed"
-    x_all = result.values * RPM_PER_RAD_S if speed else result.values
-    scale, label = (1.0, "rad") if result.dof.startswith("theta") else (1e6, "µm")
-    for sign, color, name in ((1, "#222222", "sweep up"), (-1, "#d9711c", "sweep down")):
-        xs = [np.full(len(s), x) for s, x, d in zip(result.samples, x_all, result.direction) if d == sign]
-        ys = [s for s, d in zip(result.samples, result.direction) if d == sign]
-        if xs:
-            ax.plot(np.concatenate(xs), np.concatenate(ys) * scale, ".", ms=2.5, color=color, label=name, rasterized=True)
-    bad = [x for x, s in zip(x_all, result.status) if s not in ("completed", "not run")]
-    if bad:
-        ax.plot(bad, np.full(len(bad), 0.0), "x", transform=ax.get_xaxis_transform(), color="#c62828", ms=7, clip_on=False,
-                label="stopped or failed")
-    ax.set_xlabel("speed (rpm)" if speed else f"{result.parameter}" + (f" ({result.unit})" if result.unit else ""))
-    ax.set_ylabel(f"{result.dof} at node {result.node} ({label})")
-    every = {"revolution": "once per revolution", "ball_pass": "once per ball pass"}.get(result.sampling, "once per period")
-    ax.set_title(f"{result.rotor.name}: bifurcation diagram, samples {every}")
-    style_axes(ax, rpm_axis=speed)
-    if len(set(result.direction)) > 1 or bad:
-        ax.legend(loc="best", fontsize="small")
-    save_figure(fig, path)
-    return fig
-
-
 # -- command line -----------------------------------------------------------------------------------------------
 
 
@@ -509,8 +447,8 @@ def bifurcation_command(args):
     result = speed_sweep(job.rotor, speeds, node, args.dof, t_end=args.t_end, h=args.step, skip=args.skip,
                          sampling=args.sampling, scheme=integrate.Scheme(args.scheme), continuation=not args.independent,
                          down=args.down, workers=args.workers, progress=_PointProgress())
-    save_bifurcation(result, job.file("bifurcation.nc"))
-    job.plot("bifurcation.png", "bifurcation_plot", result, module="rotorgen.runtime.studies.bifurcation_diagram")
+    save_bifurcation(result, job.file("bifurcation.nc"), STATUSES)
+    job.plot("bifurcation.png", "bifurcation_plot", result, module="plots_bifurcation")
     summary = [{"speed_rpm": float(s * RPM_PER_RAD_S), "direction": int(d), "status": st, "n_samples": len(x),
                 "spread_m": float(np.ptp(x)) if len(x) else None, "message": m}
                for s, d, st, x, m in zip(result.speeds, result.direction, result.status, result.samples, result.messages)]

@@ -617,7 +617,7 @@ class TransientPoint:
         from rotorgen.runtime.transient import integrate
         from rotorgen.runtime.studies.bifurcation_diagram import COMPILE_MIN_STEPS
         from rotorgen.runtime.model.toml_io import loads
-        from rotorgen.runtime.present.reports import transient_summary
+        from rotorgen.runtime.present.files_transient import transient_summary
 
         base = cache.get(("rotor", hashlib.sha256(self.model_toml.encode()).hexdigest()),
                          lambda: loads(self.model_toml, allow_python_elements=self.allow_python_elements))

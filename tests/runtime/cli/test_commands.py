@@ -89,14 +89,14 @@ def test_run_adds_the_stability_map_of_the_equilibrium(run_output):
 
 def test_stability_map_plot_marks_the_hopf_points(tmp_path):
     from rotorgen.runtime.nonlinear import equilibria
-    from rotorgen.runtime.present import plots
+    from rotorgen.runtime.present import plots, plots_linear
     from rotorgen.runtime.model.toml_io import load
     from rotorgen.runtime.system.system import System
 
     system = System(load(bundled_example()))
     speeds = np.linspace(1000, 12000, 40) / (30 / np.pi)
     eq = equilibria.equilibria(equilibria.autonomous(system), speeds, equilibria.linear_guess(system))
-    fig = plots.stability_map(eq, path=tmp_path / "stability.png")
+    fig = plots_linear.stability_map(eq, path=tmp_path / "stability.png")
     texts = [t.get_text() for t in fig.axes[0].texts]
     assert len(texts) == len(eq.hopf) and all(plots.rpm_text(h.speed) in t for h, t in zip(eq.hopf, texts))
     assert (tmp_path / "stability.png").stat().st_size > 10_000

@@ -160,10 +160,11 @@ def test_turbocharger_hopf_point_is_a_located_crossing(turbocharger):
 
 
 def test_results_file(turbocharger, tmp_path):
+    from rotorgen.runtime.present.files_nonlinear import save_equilibria
     from rotorgen.runtime.present.results import read_netcdf
 
     _, result = turbocharger
-    eq.save_equilibria(result, tmp_path / "eq.nc")
+    save_equilibria(result, tmp_path / "eq.nc")
     data, attrs = read_netcdf(tmp_path / "eq.nc")
     np.testing.assert_allclose(data["hopf_speed"], [h.speed for h in result.hopf])
     np.testing.assert_allclose(data["eigenvalue"], result.eigenvalues)

@@ -21,6 +21,7 @@ import pytest
 from rotorgen.runtime.nonlinear import rotor_periodic as rp
 from rotorgen.runtime.errors import ModelError
 from rotorgen.runtime.model.rotor import Rotor, Unbalance
+from rotorgen.runtime.present.files_nonlinear import save_orbit, save_shooting_branch
 from rotorgen.runtime.present.results import read_netcdf
 from rotors import RPM, short_rotor
 
@@ -110,11 +111,11 @@ def test_speed_continuation_with_stability_per_point(short_rotor_shooting, tmp_p
         np.testing.assert_allclose(np.sort(np.abs(o.multipliers)), np.sort(np.abs(branch.spectrum[i])), atol=1e-9)
     amp = rp.measure(rf, branch, 1, "v")
     assert amp.values.shape == branch.lam.shape and np.all(amp.values > 0)
-    rp.save_branch(rf, branch, tmp_path / "branch.nc", amp)
+    save_shooting_branch(rf, branch, tmp_path / "branch.nc", amp)
     data, attrs = read_netcdf(tmp_path / "branch.nc")
     np.testing.assert_allclose(data["speed"], branch.lam)
     assert attrs["nonsmooth"].startswith("exact") and attrs["revolutions"] == "10/31"
-    rp.save_orbit(rf, orbit, tmp_path / "orbit.nc")
+    save_orbit(rf, orbit, rf.speed_of(orbit), tmp_path / "orbit.nc")
     data, attrs = read_netcdf(tmp_path / "orbit.nc")
     np.testing.assert_allclose(data["multiplier"], orbit.multipliers)
     assert attrs["speed_rad_s"] == pytest.approx(SPEED)

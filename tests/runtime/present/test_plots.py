@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 from matplotlib.figure import Figure
 
-from rotorgen.runtime.present import plots
+from rotorgen.runtime.present import plots, plots_linear
 from rotorgen.runtime.system.assembly import assemble
 from rotorgen.runtime.linear.campbell import campbell
 from rotorgen.runtime.linear.modal import modes
@@ -74,7 +74,7 @@ def lines_named(ax, word):
 
 def test_campbell_marks_every_critical_speed_with_its_rpm(diagram):
     assert diagram.critical_speeds and diagram.thresholds  # the example is meant to have both
-    fig = plots.campbell_diagram(diagram)
+    fig = plots_linear.campbell_diagram(diagram)
     assert isinstance(fig, Figure) and len(fig.axes) == 1
     ax = fig.axes[0]
     written = [n for t in ax.texts for n in numbers_rpm(t.get_text())]
@@ -86,7 +86,7 @@ def test_campbell_marks_every_critical_speed_with_its_rpm(diagram):
 
 
 def test_campbell_draws_the_excitation_lines_and_the_thresholds(diagram):
-    ax = plots.campbell_diagram(diagram).axes[0]
+    ax = plots_linear.campbell_diagram(diagram).axes[0]
     for order in (1, 2):
         (line,) = [line for line in ax.get_lines() if line.get_label() == f"{order}×"]
         speed = np.asarray(line.get_xdata()) * np.pi / 30
@@ -109,17 +109,17 @@ def test_campbell_styles_whirl_forward_solid_backward_dashed_mixed_dotted(diagra
     anisotropic = assemble(rotor(np.diag([4e7, 1e7]), np.diag([1e8, 3e7]), "anisotropic"))
     mixed = campbell(anisotropic, np.linspace(0.0, 3000.0, 40), 8)
     for c in (diagram, mixed):
-        ax = plots.campbell_diagram(c).axes[0]
+        ax = plots_linear.campbell_diagram(c).axes[0]
         for whirl, style in (("forward", "-"), ("backward", "--"), ("mixed", ":")):
             drawn = [line for line in ax.get_lines() if line.get_label().endswith(f", {whirl}")]
             assert drawn or whirl not in c.whirl, whirl
             assert all(line.get_linestyle() == style for line in drawn), whirl
             assert all(line.get_color() == plots.WHIRL_STYLES[whirl]["color"] for line in drawn), whirl
-    assert lines_named(plots.campbell_diagram(mixed).axes[0], ", mixed")
+    assert lines_named(plots_linear.campbell_diagram(mixed).axes[0], ", mixed")
 
 
 def test_campbell_damping_panel_shades_the_unstable_range(diagram):
-    fig = plots.campbell_diagram(diagram, show_damping=True)
+    fig = plots_linear.campbell_diagram(diagram, show_damping=True)
     assert len(fig.axes) == 2
     damping = fig.axes[1]
     assert damping.get_ylabel().startswith("damping ratio")
@@ -128,13 +128,13 @@ def test_campbell_damping_panel_shades_the_unstable_range(diagram):
     first = min(t.speed for t in diagram.thresholds if t.unstable_above)
     spans = [p for p in damping.patches if p.get_facecolor()[0] > 0.7]
     assert any(p.get_x() == pytest.approx(rpm(first)) for p in spans)
-    log_dec = plots.campbell_diagram(diagram, show_damping=True, damping="log_decrement").axes[1]
+    log_dec = plots_linear.campbell_diagram(diagram, show_damping=True, damping="log_decrement").axes[1]
     assert log_dec.get_ylabel().startswith("log decrement")
 
 
 def test_mode_shapes_one_panel_per_mode_with_frequency_damping_and_whirl(cross_coupled):
     m = modes(cross_coupled, 1000.0, 6)
-    fig = plots.mode_shapes(m)
+    fig = plots_linear.mode_shapes(m)
     panels = [ax for ax in fig.axes if ax.get_visible()]
     assert len(panels) == 6
     for k, ax in enumerate(panels):
@@ -146,11 +146,11 @@ def test_mode_shapes_one_panel_per_mode_with_frequency_damping_and_whirl(cross_c
         (bearings,) = lines_named(ax, "bearing")
         np.testing.assert_allclose(bearings.get_xdata(), cross_coupled.rotor.node_positions[[1, 3]])
         assert lines_named(ax, "disc")
-    assert len([ax for ax in plots.mode_shapes(m, modes=[0, 3]).axes if ax.get_visible()]) == 2
+    assert len([ax for ax in plots_linear.mode_shapes(m, modes=[0, 3]).axes if ax.get_visible()]) == 2
 
 
 def test_bode_amplitude_log_in_micrometres_and_phase_in_degrees(response, diagram):
-    fig = plots.bode(response, [2, 4], campbell=diagram)
+    fig = plots_linear.bode(response, [2, 4], campbell=diagram)
     amplitude, phase = fig.axes
     assert amplitude.get_yscale() == "log" and "µm" in amplitude.get_ylabel() and "deg" in phase.get_ylabel()
     assert phase.get_xlabel() == "speed (rpm)"
@@ -163,7 +163,7 @@ def test_bode_amplitude_log_in_micrometres_and_phase_in_degrees(response, diagra
     in_range = [cs for cs in diagram.critical_speeds if cs.order == 1 and response.speeds[0] <= cs.speed <= response.speeds[-1]]
     marked = [n for t in amplitude.texts for n in numbers_rpm(t.get_text())]
     assert in_range and all(any(abs(n - rpm(cs.speed)) <= 0.5 for n in marked) for cs in in_range)
-    assert len(plots.bode(response, 4, "w").axes) == 2
+    assert len(plots_linear.bode(response, 4, "w").axes) == 2
 
 
 def signed_area(x, y):
@@ -172,7 +172,7 @@ def signed_area(x, y):
 
 
 def test_orbits_of_the_unbalance_response_turn_forward_counter_clockwise(response):
-    fig = plots.orbit_plot(response, 1500.0, nodes=[2, 4])
+    fig = plots_linear.orbit_plot(response, 1500.0, nodes=[2, 4])
     (ax,) = fig.axes
     assert ax.get_xlabel() == "w (µm)" and ax.get_ylabel() == "v (µm)" and ax.get_aspect() == 1.0
     k = int(np.argmin(abs(response.speeds - 1500.0)))
@@ -187,15 +187,15 @@ def test_orbits_of_the_unbalance_response_turn_forward_counter_clockwise(respons
         assert "forward" in orbit.get_label()
     arrows = [t for t in ax.texts if getattr(t, "arrow_patch", None) is not None]
     assert len(arrows) == 2
-    assert len(plots.orbit_plot(response, speed_index=-1).axes) == 1
+    assert len(plots_linear.orbit_plot(response, speed_index=-1).axes) == 1
 
 
 def test_figures_are_written_as_png(tmp_path, diagram, response):
     m = modes(diagram.assembly, 1000.0, 4)
-    for name, draw in (("campbell", lambda p: plots.campbell_diagram(diagram, path=p, show_damping=True)),
-                       ("modes", lambda p: plots.mode_shapes(m, path=p)),
-                       ("bode", lambda p: plots.bode(response, 2, campbell=diagram, path=p)),
-                       ("orbits", lambda p: plots.orbit_plot(response, speed_index=100, path=p))):
+    for name, draw in (("campbell", lambda p: plots_linear.campbell_diagram(diagram, path=p, show_damping=True)),
+                       ("modes", lambda p: plots_linear.mode_shapes(m, path=p)),
+                       ("bode", lambda p: plots_linear.bode(response, 2, campbell=diagram, path=p)),
+                       ("orbits", lambda p: plots_linear.orbit_plot(response, speed_index=100, path=p))):
         path = tmp_path / f"{name}.png"
         assert isinstance(draw(path), Figure)
         assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and path.stat().st_size > 10_000
@@ -204,7 +204,7 @@ def test_figures_are_written_as_png(tmp_path, diagram, response):
 @pytest.mark.parametrize("suffix, magic", [(".pdf", b"%PDF"), (".svg", b"<?xml")])
 def test_other_formats_follow_the_extension(tmp_path, response, suffix, magic):
     path = tmp_path / f"orbits{suffix.upper()}"
-    plots.orbit_plot(response, speed_index=100, path=path)
+    plots_linear.orbit_plot(response, speed_index=100, path=path)
     assert path.read_bytes().startswith(magic)
 
 
@@ -213,8 +213,8 @@ def test_plotting_leaves_matplotlib_as_it_found_it(diagram, response, tmp_path):
 
     before = dict(matplotlib.rcParams)
     figures = plt.get_fignums()
-    plots.campbell_diagram(diagram, path=tmp_path / "c.png")
-    plots.orbit_plot(response, 1000.0, path=tmp_path / "o.png")
+    plots_linear.campbell_diagram(diagram, path=tmp_path / "c.png")
+    plots_linear.orbit_plot(response, 1000.0, path=tmp_path / "o.png")
     assert dict(matplotlib.rcParams) == before
     assert plt.get_fignums() == figures  # no pyplot figure is opened (nothing to show or to close)
 
@@ -222,21 +222,21 @@ def test_plotting_leaves_matplotlib_as_it_found_it(diagram, response, tmp_path):
 def test_draws_into_given_axes(diagram, response):
     fig = Figure()
     ax = fig.add_subplot()
-    assert plots.campbell_diagram(diagram, ax=ax) is fig
+    assert plots_linear.campbell_diagram(diagram, ax=ax) is fig
     fig = Figure()
-    assert plots.bode(response, 2, ax=fig.subplots(2, 1)) is fig
+    assert plots_linear.bode(response, 2, ax=fig.subplots(2, 1)) is fig
 
 
 def test_bad_requests_name_the_argument_and_what_is_allowed(diagram, response, tmp_path):
     cases = [
-        (lambda: plots.campbell_diagram(diagram, path=tmp_path / "c.jpeg"), "path: .*'.jpeg'.*allowed: .png, .pdf, .svg"),
-        (lambda: plots.campbell_diagram(diagram, damping="q"), "damping: 'q'.*allowed"),
-        (lambda: plots.campbell_diagram(diagram, orders=(-1,)), "orders: .*positive"),
-        (lambda: plots.bode(response, 7), "node: 7 .*allowed: 0 to 4"),
-        (lambda: plots.bode(response, 2, dof="x"), "dof: 'x'.*allowed: 'v', 'w', 'theta_y', 'theta_z'"),
-        (lambda: plots.orbit_plot(response, 5000.0), "speed: 5000.0 rad/s .* outside"),
-        (lambda: plots.orbit_plot(response), "exactly one of speed"),
-        (lambda: plots.mode_shapes(modes(diagram.assembly, 0.0, 2), modes=[2]), "modes: 2 .*allowed: 0 to 1"),
+        (lambda: plots_linear.campbell_diagram(diagram, path=tmp_path / "c.jpeg"), "path: .*'.jpeg'.*allowed: .png, .pdf, .svg"),
+        (lambda: plots_linear.campbell_diagram(diagram, damping="q"), "damping: 'q'.*allowed"),
+        (lambda: plots_linear.campbell_diagram(diagram, orders=(-1,)), "orders: .*positive"),
+        (lambda: plots_linear.bode(response, 7), "node: 7 .*allowed: 0 to 4"),
+        (lambda: plots_linear.bode(response, 2, dof="x"), "dof: 'x'.*allowed: 'v', 'w', 'theta_y', 'theta_z'"),
+        (lambda: plots_linear.orbit_plot(response, 5000.0), "speed: 5000.0 rad/s .* outside"),
+        (lambda: plots_linear.orbit_plot(response), "exactly one of speed"),
+        (lambda: plots_linear.mode_shapes(modes(diagram.assembly, 0.0, 2), modes=[2]), "modes: 2 .*allowed: 0 to 1"),
     ]
     for call, message in cases:
         with pytest.raises(plots.PlotError, match=message):
@@ -250,10 +250,10 @@ def test_names_with_dollar_signs_are_shown_as_written(tmp_path):
 
     name, label = r"a$\frac$b", "$x$"
     a = assemble(replace(rotor(4e7 * np.eye(2), 1e8 * np.eye(2), name), node_labels={2: label, 4: "turbine"}))
-    fig = plots.mode_shapes(modes(a, 0.0, 4), path=tmp_path / "shapes.png")
+    fig = plots_linear.mode_shapes(modes(a, 0.0, 4), path=tmp_path / "shapes.png")
     title = fig._suptitle.get_text()
     assert not cbook.is_math_text(title) and title.replace(r"\$", "$").startswith(f"Mode shapes — {name} at")
-    fig = plots.bode(unbalance_response(a, np.linspace(10.0, 3000.0, 20)), 2, path=tmp_path / "bode.png")
+    fig = plots_linear.bode(unbalance_response(a, np.linspace(10.0, 3000.0, 20)), 2, path=tmp_path / "bode.png")
     texts = [t.get_text() for ax in fig.axes for t in [ax.title, *(ax.get_legend().get_texts() if ax.get_legend() else [])]]
     assert any(t.replace(r"\$", "$") == f"Unbalance response — {name}" for t in texts)
     assert not any(cbook.is_math_text(t) for t in texts)

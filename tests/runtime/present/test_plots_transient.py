@@ -17,7 +17,7 @@ from matplotlib.figure import Figure
 from matplotlib.text import Text
 
 from rotorgen.runtime.transient import integrate
-from rotorgen.runtime.present import plots_transient
+from rotorgen.runtime.present import plots_spectra, plots_transient
 from rotorgen.runtime.model.rotor import BallBearing
 from rotorgen.runtime.model.toml_io import load
 from rotorgen.runtime.present.plots import UNSTABLE_COLOR, PlotError
@@ -121,7 +121,7 @@ def test_orbits_draw_w_across_v_up_with_the_clearances_and_the_whirl_sense(run):
 
 
 def test_phase_planes_of_the_bearings_with_the_poincare_samples(run):
-    fig = plots_transient.phase_planes(run)
+    fig = plots_transient.phase_planes(run, sections=[poincare(run, n, 0.5) for n in (1, 3)])
     assert len([ax for ax in fig.axes if ax.get_visible()]) == 2  # bearings at nodes 1 and 3 (paper Fig. 4)
     for ax, node in zip(fig.axes, (1, 3)):
         assert ax.get_xlabel() == "v (µm)" and ax.get_ylabel() == "dv/dt (mm/s)"
@@ -135,7 +135,7 @@ def test_phase_planes_of_the_bearings_with_the_poincare_samples(run):
 
 def test_spectrum_lines_are_drawn_at_their_frequencies_and_labelled(run):
     s = spectrum(run, 2, "v")
-    fig = plots_transient.spectrum_plot(s, rotor_name="turbocharger")
+    fig = plots_spectra.spectrum_plot(s, rotor_name="turbocharger")
     (ax,) = fig.axes
     assert ax.get_yscale() == "log" and ax.get_xlabel() == "frequency (Hz)" and ax.get_ylabel() == "amplitude (µm)"
     assert s.lines["1×"] == pytest.approx(1000 / 60)  # 1× = Ω/2π = rpm/60
@@ -149,7 +149,7 @@ def test_spectrum_lines_are_drawn_at_their_frequencies_and_labelled(run):
     (curve,) = [line for line in ax.get_lines() if line.get_label().startswith(s.label)]
     shown = s.frequency_hz <= ax.get_xlim()[1]
     np.testing.assert_allclose(curve.get_ydata(), s.amplitude[shown][1:] * 1e6)
-    assert plots_transient.spectrum_plot(s, max_hz=40.0).axes[0].get_xlim()[1] == 40.0
+    assert plots_spectra.spectrum_plot(s, max_hz=40.0).axes[0].get_xlim()[1] == 40.0
 
 
 def test_run_up_plot_draws_the_order_tracking_in_micrometres(run):
@@ -157,7 +157,7 @@ def test_run_up_plot_draws_the_order_tracking_in_micrometres(run):
     transient_post.run_up, against its speeds, on log axes (here the constant-speed run: every revolution at 1000 rpm)."""
     from rotorgen.runtime.transient.post import run_up
 
-    fig = plots_transient.run_up_plot(run, nodes=[1, 4])
+    fig = plots_transient.run_up_plot(run, [run_up(run, n) for n in (1, 4)])
     top, bottom = fig.axes[:2]
     assert top.get_yscale() == bottom.get_yscale() == "log"
     for n in (1, 4):
@@ -173,7 +173,7 @@ def test_run_up_plot_draws_the_order_tracking_in_micrometres(run):
 
 def test_poincare_plot_shows_v_against_w(run):
     p = poincare(run, 1, 0.2)
-    fig = plots_transient.poincare_plot(p)
+    fig = plots_spectra.poincare_plot(p)
     assert len(fig.axes) == 2  # the section and its time colour bar
     ax = fig.axes[0]
     np.testing.assert_allclose(ax.collections[0].get_offsets(), np.column_stack([p.w, p.v]) * 1e6)
@@ -191,7 +191,7 @@ def synthetic_spectrum(rotor, speed_rpm):
 def test_waterfall_joins_the_order_lines_across_speeds(run):
     rotor = run.system.rotor
     speeds = [2000.0, 600.0, 1000.0, 1500.0]  # any order
-    fig = plots_transient.waterfall([synthetic_spectrum(rotor, n) for n in speeds], speeds, rotor_name="turbocharger")
+    fig = plots_spectra.waterfall([synthetic_spectrum(rotor, n) for n in speeds], speeds, rotor_name="turbocharger")
     (ax,) = fig.axes
     assert ax.get_xlabel() == "frequency (Hz)" and ax.get_ylabel() == "speed (rpm)"
     (one,) = lines_named(ax, "1×")
@@ -202,7 +202,7 @@ def test_waterfall_joins_the_order_lines_across_speeds(run):
         assert len(line.get_xdata()) == len(speeds)
     assert {f"{n:,.0f} rpm" for n in speeds} <= {line.get_label() for line in ax.get_lines()}
     with pytest.raises(PlotError, match="one speed per spectrum"):
-        plots_transient.waterfall([synthetic_spectrum(rotor, 600.0)], [600.0, 800.0])
+        plots_spectra.waterfall([synthetic_spectrum(rotor, 600.0)], [600.0, 800.0])
 
 
 def test_every_figure_is_written_in_each_format(tmp_path, run):
@@ -210,10 +210,10 @@ def test_every_figure_is_written_in_each_format(tmp_path, run):
     draws = {  # each format twice, by the extension of the path
         "time_histories.png": lambda path: plots_transient.time_histories(run, path=path),
         "orbits.svg": lambda path: plots_transient.orbits(run, path=path),
-        "phase_planes.pdf": lambda path: plots_transient.phase_planes(run, path=path),
-        "spectrum.svg": lambda path: plots_transient.spectrum_plot(s, path=path),
-        "poincare.pdf": lambda path: plots_transient.poincare_plot(p, path=path),
-        "waterfall.png": lambda path: plots_transient.waterfall([s, s], [1000.0, 1200.0], path=path),
+        "phase_planes.pdf": lambda path: plots_transient.phase_planes(run, sections=[p], path=path),
+        "spectrum.svg": lambda path: plots_spectra.spectrum_plot(s, path=path),
+        "poincare.pdf": lambda path: plots_spectra.poincare_plot(p, path=path),
+        "waterfall.png": lambda path: plots_spectra.waterfall([s, s], [1000.0, 1200.0], path=path),
     }
     magic = {".png": b"\x89PNG", ".pdf": b"%PDF", ".svg": b"<?xm"}
     for name, draw in draws.items():

@@ -15,6 +15,8 @@ import pytest
 
 from rotorgen.runtime.studies import bifurcation_diagram as bd
 from rotorgen.runtime.transient import integrate
+from rotorgen.runtime.present.files_transient import save_bifurcation
+from rotorgen.runtime.present.plots_bifurcation import bifurcation_plot
 from rotorgen.runtime.present.results import read_netcdf
 from rotorgen.runtime.transient.post import poincare
 from rotors import RPM, small_rotor
@@ -91,14 +93,19 @@ def test_interruption_keeps_the_finished_points(tmp_path):
     assert seen == [(1, "completed")]
     assert result.status == ("completed", "not run", "not run")
     assert len(result.samples[0]) > 0
-    bd.save_bifurcation(result, tmp_path / "b.nc")
+    save_bifurcation(result, tmp_path / "b.nc", bd.STATUSES)
     data, attrs = read_netcdf(tmp_path / "b.nc")
     np.testing.assert_array_equal(data["status"], [0, 4, 4])
     np.testing.assert_allclose(data["samples"][0, : data["n_samples"][0]], result.samples[0])
     assert attrs["parameter"] == "speed" and "interrupted" in attrs["messages"]
     assert attrs["model_name"] == "small"
-    bd.bifurcation_plot(result, tmp_path / "b.png")
-    assert (tmp_path / "b.png").stat().st_size > 1000
+    # the figure draws the finished point's samples (µm) at its speed (rpm), and marks no point as failed
+    ax = bifurcation_plot(result).axes[0]
+    (up,) = ax.get_lines()
+    assert up.get_label() == "sweep up"
+    np.testing.assert_allclose(up.get_xdata(), np.full(len(result.samples[0]), 2500.0))
+    np.testing.assert_allclose(up.get_ydata(), result.samples[0] * 1e6)
+    assert ax.get_xlabel() == "speed (rpm)" and ax.get_ylabel() == "v at node 1 (µm)"
 
 
 def test_independent_points_on_two_processes_equal_the_sequential_ones():

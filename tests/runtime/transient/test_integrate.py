@@ -262,7 +262,7 @@ def test_houbolts_first_rows_hold_the_velocity_of_the_newmark_steps_that_compute
 
 def test_the_houbolt_results_file_holds_a_number_only_where_one_is_defined(system, tmp_path):
     """transient.nc of a Houbolt run: every q and q̇ finite, rows 1–2 included (save_transient writes what run kept)."""
-    from rotorgen.runtime.present.reports import save_transient
+    from rotorgen.runtime.present.files_transient import save_transient
     from rotorgen.runtime.present.results import read_netcdf
 
     tr = integrate.run(system, integrate.Scheme("houbolt"), h=1e-4, t_end=2e-3, speed=800.0, block_size=10, compile=False)

@@ -1,43 +1,29 @@
-"""Results of the linear analyses as files (netCDF) and as plain data (for ``--json`` and text)."""
+"""Results of the linear analyses (modes, Campbell diagram, unbalance response) as netCDF files and as plain
+data (for ``--json`` and the text summary)."""
 
 import numpy as np
 
-from rotorgen.runtime.model.rotor import DOF_NAMES
-from rotorgen.runtime.present.results import WHIRL_ATTRS, whirl_codes, write_netcdf
+from rotorgen.runtime.present.results import (WHIRL_ATTRS, dof_attrs, node_variables, rotor_dims, whirl_codes,
+                                              write_netcdf)
 from rotorgen.runtime.units import RPM_PER_RAD_S
-
-
-
-def _node_vars(rotor):
-    return {
-        "node_position": (("node",), rotor.node_positions, {"units": "m", "long_name": "axial position of the node"}),
-    }
-
-
-def _dims(rotor, **more):
-    return {"node": rotor.n_nodes, "dof": rotor.n_dofs, **more}
-
-
-def _dof_attrs():
-    return {"dof_order": "4 per node: " + ", ".join(DOF_NAMES), "index": "4 * node + k"}
 
 
 def save_modes(m, path):
     """Write :class:`~rotorgen.runtime.linear.modal.Modes` to a netCDF file."""
     rotor = m.assembly.rotor
     variables = {
-        **_node_vars(rotor),
+        **node_variables(rotor),
         "eigenvalue": (("mode",), m.eigenvalues, {"units": "rad/s", "long_name": "eigenvalue lambda, time dependence exp(lambda t)"}),
         "frequency": (("mode",), m.frequency_hz, {"units": "Hz", "long_name": "damped natural frequency"}),
         "damping_ratio": (("mode",), m.damping_ratio, {"units": "1"}),
         "log_decrement": (("mode",), m.log_decrement, {"units": "1"}),
         "whirl": (("mode",), whirl_codes(m.whirl), WHIRL_ATTRS),
-        "shape": (("mode", "dof"), m.shapes, {"units": "1", "long_name": "mode shape, largest entry 1", **_dof_attrs()}),
+        "shape": (("mode", "dof"), m.shapes, {"units": "1", "long_name": "mode shape, largest entry 1", **dof_attrs()}),
         "orbit_major": (("mode", "node"), m.orbit.major, {"units": "1"}),
         "orbit_minor": (("mode", "node"), m.orbit.minor, {"units": "1", "long_name": "signed: > 0 forward"}),
         "orbit_angle": (("mode", "node"), m.orbit.angle, {"units": "rad", "long_name": "major axis from w towards v"}),
     }
-    write_netcdf(path, "modal", rotor, _dims(rotor, mode=len(m.eigenvalues)), variables,
+    write_netcdf(path, "modal", rotor, rotor_dims(rotor, mode=len(m.eigenvalues)), variables,
                  {"speed_rad_s": m.speed, "speed_rpm": m.speed * RPM_PER_RAD_S})
 
 
@@ -46,7 +32,7 @@ def save_campbell(c, path):
     rotor = c.assembly.rotor
     n_crit = len(c.critical_speeds)
     variables = {
-        **_node_vars(rotor),
+        **node_variables(rotor),
         "speed": (("speed",), c.speeds, {"units": "rad/s"}),
         "speed_rpm": (("speed",), c.speeds * RPM_PER_RAD_S, {"units": "rpm"}),
         "frequency": (("speed", "branch"), c.frequency_hz, {"units": "Hz", "long_name": "damped natural frequency, tracked branch"}),
@@ -55,7 +41,7 @@ def save_campbell(c, path):
         "whirl": (("speed", "branch"), whirl_codes(c.whirl), WHIRL_ATTRS),
         "branch_whirl": (("branch",), whirl_codes(c.branch_whirl), WHIRL_ATTRS),
     }
-    dims = _dims(rotor, speed=len(c.speeds), branch=c.frequency_hz.shape[1])
+    dims = rotor_dims(rotor, speed=len(c.speeds), branch=c.frequency_hz.shape[1])
     if n_crit:
         dims["critical"] = n_crit
         variables.update({
@@ -81,15 +67,15 @@ def save_unbalance(u, path):
     """Write an :class:`~rotorgen.runtime.linear.unbalance.UnbalanceResponse` to a netCDF file."""
     rotor = u.assembly.rotor
     variables = {
-        **_node_vars(rotor),
+        **node_variables(rotor),
         "speed": (("speed",), u.speeds, {"units": "rad/s"}),
         "speed_rpm": (("speed",), u.speeds * RPM_PER_RAD_S, {"units": "rpm"}),
-        "Q": (("speed", "dof"), u.Q, {"units": "m or rad", "long_name": "complex amplitude, q = Re(Q exp(i Omega t))", **_dof_attrs()}),
+        "Q": (("speed", "dof"), u.Q, {"units": "m or rad", "long_name": "complex amplitude, q = Re(Q exp(i Omega t))", **dof_attrs()}),
         "orbit_major": (("speed", "node"), u.orbit.major, {"units": "m"}),
         "orbit_minor": (("speed", "node"), u.orbit.minor, {"units": "m", "long_name": "signed: > 0 forward"}),
         "orbit_angle": (("speed", "node"), u.orbit.angle, {"units": "rad", "long_name": "major axis from w towards v"}),
     }
-    write_netcdf(path, "unbalance", rotor, _dims(rotor, speed=len(u.speeds)), variables)
+    write_netcdf(path, "unbalance", rotor, rotor_dims(rotor, speed=len(u.speeds)), variables)
 
 
 def modes_summary(m):
@@ -140,43 +126,5 @@ def unbalance_summary(u, nodes):
             "label": u.assembly.rotor.node_labels.get(node, ""),
             "peak_major_semi_axis_m": float(u.orbit.major[k, node]),
             "peak_speed_rpm": float(u.speeds[k] * RPM_PER_RAD_S),
-        })
-    return out
-
-
-def save_transient(tr, path):
-    """Write a :class:`~rotorgen.runtime.transient.integrate.Transient` to a netCDF file (status and message included)."""
-    rotor = tr.system.rotor
-    variables = {
-        **_node_vars(rotor),
-        "time": (("time",), tr.t, {"units": "s"}),
-        "speed": (("time",), tr.speed, {"units": "rad/s"}),
-        "q": (("time", "dof"), tr.q, {"units": "m or rad", **_dof_attrs()}),
-        "qd": (("time", "dof"), tr.qd, {"units": "m/s or rad/s", **_dof_attrs(),
-                                        "long_name": "velocity of the scheme that computed the step (houbolt's "
-                                                     "first two steps: newmark's)"}),
-    }
-    write_netcdf(path, "transient", rotor, _dims(rotor, time=len(tr.t)), variables, {
-        "scheme": tr.scheme.name, "alpha": tr.scheme.alpha, "step_s": tr.h, "status": tr.status,
-        "message": tr.message, "worst_residual_N": tr.worst_residual, "steps": tr.steps,
-        "speed_rpm": float(tr.p[0]) * RPM_PER_RAD_S, "acceleration_rad_s2": float(tr.p[1]),
-    })
-
-
-def transient_summary(tr, nodes, skip=0.5):
-    """Status, cost and the steady vibration (peak-to-peak over the last part) at ``nodes``."""
-    keep = tr.t >= tr.t[0] + skip * (tr.t[-1] - tr.t[0])
-    out = {
-        "status": tr.status, "message": tr.message, "scheme": tr.scheme.name, "step_s": tr.h,
-        "steps": tr.steps, "t_end_s": float(tr.t[-1]), "wall_time_s": tr.wall_time,
-        "worst_newton_residual_N": tr.worst_residual, "speed_rpm": float(tr.p[0]) * RPM_PER_RAD_S,
-        "end_speed_rpm": float(tr.speed[-1]) * RPM_PER_RAD_S, "acceleration_rad_s2": float(tr.p[1]), "nodes": [],
-    }
-    for node in nodes:
-        v, w = tr.dof(node, "v")[keep], tr.dof(node, "w")[keep]
-        out["nodes"].append({
-            "node": node, "label": tr.system.rotor.node_labels.get(node, ""),
-            "mean_v_m": float(v.mean()), "mean_w_m": float(w.mean()),
-            "peak_to_peak_v_m": float(np.ptp(v)), "peak_to_peak_w_m": float(np.ptp(w)),
         })
     return out
