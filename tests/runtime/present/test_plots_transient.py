@@ -1,4 +1,5 @@
-"""The transient figures: what each shows, from which numbers, and that it is written.
+"""The transient figures (plots_transient) and the spectra's (plots_spectra, on the same run): what each shows,
+from which numbers, and that it is written.
 
 One short run of the paper's turbocharger (examples/turbocharger.toml) at 1000 rpm, Houbolt,
 h = 0.1 ms, 1 s from the static equilibrium, is shared by the tests; the expected values are read
@@ -20,7 +21,8 @@ from rotorgen.runtime.transient import integrate
 from rotorgen.runtime.present import plots_spectra, plots_transient
 from rotorgen.runtime.model.rotor import BallBearing
 from rotorgen.runtime.model.toml_io import load
-from rotorgen.runtime.present.plots import UNSTABLE_COLOR, PlotError
+from figure_files import size_inches
+from rotorgen.runtime.present.plots import DPI, UNSTABLE_COLOR, PlotError
 from rotorgen.runtime.system.system import System
 from rotorgen.runtime.transient.post import Spectrum, poincare, rotor_lines, spectrum
 
@@ -205,7 +207,7 @@ def test_waterfall_joins_the_order_lines_across_speeds(run):
         plots_spectra.waterfall([synthetic_spectrum(rotor, 600.0)], [600.0, 800.0])
 
 
-def test_every_figure_is_written_in_each_format(tmp_path, run):
+def test_every_figure_is_written_in_each_format_at_its_size(tmp_path, run):
     s, p = spectrum(run, 1, "v"), poincare(run, 1, 0.5)
     draws = {  # each format twice, by the extension of the path
         "time_histories.png": lambda path: plots_transient.time_histories(run, path=path),
@@ -218,8 +220,10 @@ def test_every_figure_is_written_in_each_format(tmp_path, run):
     magic = {".png": b"\x89PNG", ".pdf": b"%PDF", ".svg": b"<?xm"}
     for name, draw in draws.items():
         path = tmp_path / name
-        assert isinstance(draw(path), Figure)
-        assert path.stat().st_size > 1000 and path.read_bytes()[:4] == magic[path.suffix], name
+        fig = draw(path)
+        assert isinstance(fig, Figure) and path.read_bytes()[:4] == magic[path.suffix], name
+        # the file holds this figure: its header's size is the figure's (pixels at plots.DPI, or points)
+        assert size_inches(path, DPI) == pytest.approx(tuple(fig.get_size_inches()), abs=1 / DPI), name
 
 
 def test_bad_requests_name_the_argument(run):

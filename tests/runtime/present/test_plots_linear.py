@@ -1,4 +1,4 @@
-"""The figures: what each shows, in which style, and that it is written; nothing global changes.
+"""The figures of the linear analyses: what each shows, in which style, and that it is written; nothing global changes.
 
 The rotor is the paper's turbocharger geometry (examples/turbocharger.toml, Table 1) on linear
 bearings, with a cross-coupled stiffness k_wv = −k_vw at the second bearing so that a stability
@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 from matplotlib.figure import Figure
 
+from figure_files import PNG_MAGIC, size_inches
 from rotorgen.runtime.present import plots, plots_linear
 from rotorgen.runtime.system.assembly import assemble
 from rotorgen.runtime.linear.campbell import campbell
@@ -190,15 +191,17 @@ def test_orbits_of_the_unbalance_response_turn_forward_counter_clockwise(respons
     assert len(plots_linear.orbit_plot(response, speed_index=-1).axes) == 1
 
 
-def test_figures_are_written_as_png(tmp_path, diagram, response):
+def test_figures_are_written_as_png_of_their_own_size(tmp_path, diagram, response):
+    """Each figure's PNG holds that figure: its pixels are the figure's size (inches) × plots.DPI."""
     m = modes(diagram.assembly, 1000.0, 4)
     for name, draw in (("campbell", lambda p: plots_linear.campbell_diagram(diagram, path=p, show_damping=True)),
                        ("modes", lambda p: plots_linear.mode_shapes(m, path=p)),
                        ("bode", lambda p: plots_linear.bode(response, 2, campbell=diagram, path=p)),
                        ("orbits", lambda p: plots_linear.orbit_plot(response, speed_index=100, path=p))):
         path = tmp_path / f"{name}.png"
-        assert isinstance(draw(path), Figure)
-        assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and path.stat().st_size > 10_000
+        fig = draw(path)
+        assert isinstance(fig, Figure) and path.read_bytes().startswith(PNG_MAGIC)
+        assert size_inches(path, plots.DPI) == pytest.approx(tuple(fig.get_size_inches()), abs=1 / plots.DPI), name
 
 
 @pytest.mark.parametrize("suffix, magic", [(".pdf", b"%PDF"), (".svg", b"<?xml")])
@@ -258,3 +261,26 @@ def test_names_with_dollar_signs_are_shown_as_written(tmp_path):
     assert any(t.replace(r"\$", "$") == f"Unbalance response — {name}" for t in texts)
     assert not any(cbook.is_math_text(t) for t in texts)
     assert (tmp_path / "shapes.png").stat().st_size > 0 and (tmp_path / "bode.png").stat().st_size > 0
+
+
+def test_stability_map_draws_the_largest_real_part_against_speed_and_marks_the_hopf_points():
+    """A hand-made Equilibria: max Re λ rising through 0 between 2,000 and 3,000 rpm, one Hopf point there."""
+    from types import SimpleNamespace
+
+    speeds = np.array([1000.0, 2000.0, 3000.0, 4000.0]) * np.pi / 30
+    hopf = SimpleNamespace(speed=2500 * np.pi / 30, frequency_hz=41.3, whirl="forward")
+    eq = SimpleNamespace(speeds=speeds, spectral_abscissa=np.array([-3.0, -1.0, 1.0, 2.5]), hopf=[hopf],
+                         stability=["stable", "stable", "unstable", "unstable"], rotor=SimpleNamespace(name="test rotor"),
+                         note="ball bearings averaged over a ball pass")
+    fig = plots_linear.stability_map(eq)
+    ax = fig.axes[0]
+    (curve,) = lines_named(ax, "max Re λ")
+    np.testing.assert_allclose(curve.get_xdata(), [1000.0, 2000.0, 3000.0, 4000.0])
+    np.testing.assert_allclose(curve.get_ydata(), eq.spectral_abscissa)
+    (marker,) = [line for line in ax.get_lines() if line.get_marker() == "o"]
+    assert (marker.get_xdata()[0], marker.get_ydata()[0]) == pytest.approx((2500.0, 0.0))
+    (text,) = [t.get_text() for t in ax.texts]
+    assert text == "Hopf 2,500 rpm\n41.3 Hz, forward"
+    assert ax.get_xlabel() == "speed (rpm)" and ax.get_ylabel() == "max Re λ (1/s)"
+    assert "test rotor" in fig.get_suptitle() and ax.get_title() == eq.note
+    assert [t.get_text() for t in ax.get_legend().get_texts()] == ["max Re λ of the equilibrium", "unstable"]

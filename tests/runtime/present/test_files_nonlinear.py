@@ -1,0 +1,109 @@
+"""The branch files: one writer behind the shooting, harmonic-balance and whirl-cycle branches.
+
+The branches are small hand-made objects with the attributes the writers read; each file read back (xarray, as a
+user reads it) must hold exactly what was given — the speeds, unknowns, multipliers, stability and amplitude — and
+the special points' kinds decoded through the file's own flag_values/flag_meanings (CF conventions §3.5).
+"""
+
+from fractions import Fraction
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+import xarray
+
+from rotorgen.runtime.present.files_nonlinear import save_cycles, save_hb_branch, save_shooting_branch
+from rotorgen.runtime.present.results import read_netcdf
+
+ROTOR = SimpleNamespace(name="test rotor", source="# the model's TOML\n")
+SPEEDS = np.array([300.0, 310.0, 320.0])  # rad/s
+COMMON = SimpleNamespace(revolutions=Fraction(10, 31), note="common period 10/31 revolution(s)")
+AMPLITUDE = SimpleNamespace(values=np.array([1e-5, 2e-5, 3e-5]), special=np.array([2.5e-5]), label="peak-to-peak v, node 2")
+
+
+def point(kind, lam, after):
+    return SimpleNamespace(kind=kind, lam=lam, after=after)
+
+
+def status(**more):
+    return dict(status="interrupted", message="interrupted (Ctrl-C) after 3 points", interrupted=True,
+                nonsmooth="exact Hertz contact", **more)
+
+
+def kinds(ds):
+    """The special points' kinds, decoded by the file's own flags."""
+    var = ds["special_kind"]
+    names = dict(zip(var.attrs["flag_values"].tolist(), var.attrs["flag_meanings"].split()))
+    return [names[int(code)] for code in var.values]
+
+
+def test_a_shooting_branch_file_holds_the_branch(tmp_path):
+    spectrum = np.array([[0.9 + 0.1j, 0.5], [0.95 + 0.2j, 0.4], [-1.1, 0.3]])
+    branch = SimpleNamespace(lam=SPEEDS, u=np.arange(12.0).reshape(3, 4), spectrum=spectrum,
+                             stable=np.array([True, True, False]), special=[point("PD", 315.0, 1)], parameter="speed",
+                             **status())
+    rf = SimpleNamespace(rotor=ROTOR, common=COMMON, shooting=SimpleNamespace(description="RK4, 128 steps"))
+    save_shooting_branch(rf, branch, tmp_path / "b.nc", AMPLITUDE)
+    with xarray.open_dataset(tmp_path / "b.nc", engine="scipy") as ds:
+        np.testing.assert_array_equal(ds["speed"], SPEEDS)
+        np.testing.assert_array_equal(ds["u"], branch.u)
+        np.testing.assert_array_equal(ds["multiplier_real"] + 1j * ds["multiplier_imag"], spectrum)
+        np.testing.assert_array_equal(ds["stable"], [1, 1, 0])
+        np.testing.assert_allclose(ds["max_multiplier_modulus"], [np.hypot(0.9, 0.1), np.hypot(0.95, 0.2), 1.1], rtol=1e-15)
+        assert kinds(ds) == ["PD"] and ds["special_speed"].values.tolist() == [315.0] and ds["special_after"].values.tolist() == [1]
+        np.testing.assert_array_equal(ds["amplitude"], AMPLITUDE.values)
+        np.testing.assert_array_equal(ds["special_amplitude"], AMPLITUDE.special)
+        assert ds["amplitude"].attrs == {"units": "m", "long_name": "peak-to-peak v, node 2"}
+    _, attrs = read_netcdf(tmp_path / "b.nc")
+    assert attrs["analysis"] == "speed_continuation" and attrs["model_toml"] == ROTOR.source
+    assert attrs["status"] == "interrupted" and attrs["interrupted"] == 1 and attrs["nonsmooth"] == "exact Hertz contact"
+    assert attrs["revolutions"] == "10/31" and attrs["integrator"] == "RK4, 128 steps" and attrs["empty_dimensions"] == "none"
+
+
+def test_a_harmonic_balance_branch_without_special_points_or_stability_leaves_those_out(tmp_path):
+    """netCDF-3 allows one zero-length dimension: no special point and no fold are named, not written; continued
+    without stability, the file has no stability variables."""
+    coefficients = [np.full((5, 8), k) for k in (1.0, 2.0, 3.0)]  # 2H + 1 = 5 rows (H = 2), 8 coordinates
+    branch = SimpleNamespace(speed=SPEEDS, solutions=[SimpleNamespace(coefficients=c) for c in coefficients], stable=None,
+                             max_multiplier=None, fold_checks=[], branch=SimpleNamespace(special=[]), **status())
+    rhb = SimpleNamespace(rotor=ROTOR, common=COMMON, condensed=False, H=2, hb=SimpleNamespace(n_time=64))
+    save_hb_branch(rhb, branch, tmp_path / "hb.nc")
+    data, attrs = read_netcdf(tmp_path / "hb.nc")
+    assert set(data) == {"speed", "coefficients"}
+    np.testing.assert_array_equal(data["coefficients"], np.array(coefficients))
+    assert attrs["empty_dimensions"] == "fold special" and attrs["H"] == 2 and attrs["n_time"] == 64
+    assert attrs["method"] == "harmonic balance" and attrs["analysis"] == "speed_continuation_hb"
+
+
+def test_a_harmonic_balance_branch_file_holds_the_fold_verdicts(tmp_path):
+    checks = [SimpleNamespace(hb_speed=312.0, shooting_speed=312.5, confirmed=True),
+              SimpleNamespace(hb_speed=318.0, shooting_speed=None, confirmed=False)]
+    branch = SimpleNamespace(speed=SPEEDS, solutions=[SimpleNamespace(coefficients=np.zeros((3, 4)))] * 3,
+                             stable=np.array([True, False, True]), max_multiplier=np.array([0.9, 1.2, 0.8]),
+                             fold_checks=checks, branch=SimpleNamespace(special=[point("fold", 312.0, 0), point("fold", 318.0, 1)]),
+                             **status())
+    rhb = SimpleNamespace(rotor=ROTOR, common=COMMON, condensed=True, H=1, hb=SimpleNamespace(n_time=16))
+    save_hb_branch(rhb, branch, tmp_path / "hb.nc", AMPLITUDE)
+    with xarray.open_dataset(tmp_path / "hb.nc", engine="scipy") as ds:
+        np.testing.assert_array_equal(ds["fold_speed"], [312.0, 318.0])
+        np.testing.assert_array_equal(ds["fold_shooting_speed"], [312.5, np.nan])  # NaN: no fold found by shooting
+        np.testing.assert_array_equal(ds["fold_confirmed"], [1, 0])
+        assert kinds(ds) == ["fold", "fold"]
+        np.testing.assert_array_equal(ds["stable"], [1, 0, 1])
+        np.testing.assert_array_equal(ds["max_multiplier_modulus"], [0.9, 1.2, 0.8])
+        assert ds["max_multiplier_modulus"].attrs["long_name"] == "monodromy along the orbit (Lawson RK4)"
+
+
+def test_a_whirl_cycle_file_holds_the_whirl_frequency_and_the_extra_attributes(tmp_path):
+    u = np.array([[1.0, 2.0, 200.0], [1.5, 2.5, 201.0], [2.0, 3.0, 202.0]])  # (Y, ω): ω the last column, rad/s
+    branch = SimpleNamespace(lam=SPEEDS, u=u, spectrum=np.array([[0.5], [0.7], [0.99]]), stable=np.array([True] * 3),
+                             special=[point("NS", 305.0, 0)], **status())
+    rc = SimpleNamespace(system=SimpleNamespace(rotor=ROTOR), cycles=SimpleNamespace(N=3, hb=SimpleNamespace(H=4)), S=[4, 5])
+    save_cycles(rc, branch, tmp_path / "w.nc", AMPLITUDE, {"hopf_speed_rad_s": 290.0})
+    data, attrs = read_netcdf(tmp_path / "w.nc")
+    np.testing.assert_array_equal(data["whirl_frequency"], [200.0, 201.0, 202.0])
+    np.testing.assert_array_equal(data["unknowns"], u)
+    np.testing.assert_array_equal(data["max_multiplier_modulus"], [0.5, 0.7, 0.99])
+    np.testing.assert_array_equal(data["amplitude"], AMPLITUDE.values)
+    assert attrs["harmonics"] == 4 and attrs["nl_dofs"] == "4 5" and attrs["hopf_speed_rad_s"] == pytest.approx(290.0)
+    assert attrs["analysis"] == "whirl_cycles"
