@@ -9,7 +9,13 @@ from rotorgen.runtime.units import RPM_PER_RAD_S
 
 
 def save_modes(m, path):
-    """Write :class:`~rotorgen.runtime.linear.modal.Modes` to a netCDF file."""
+    """Write the modes at one speed to a netCDF file: eigenvalues, frequencies, damping, whirl, shapes and orbits.
+
+    Parameters
+    ----------
+    m : :class:`~rotorgen.runtime.linear.modal.Modes`
+    path : path of the file
+    """
     rotor = m.assembly.rotor
     variables = {
         **node_variables(rotor),
@@ -28,7 +34,14 @@ def save_modes(m, path):
 
 
 def save_campbell(c, path):
-    """Write a :class:`~rotorgen.runtime.linear.campbell.Campbell` to a netCDF file."""
+    """Write a Campbell diagram to a netCDF file: the tracked branches against speed, the critical speeds and the
+    stability thresholds; the attribute ``interrupted`` 1 for the finished part of an interrupted one.
+
+    Parameters
+    ----------
+    c : :class:`~rotorgen.runtime.linear.campbell.Campbell`
+    path : path of the file
+    """
     rotor = c.assembly.rotor
     n_crit = len(c.critical_speeds)
     variables = {
@@ -64,7 +77,13 @@ def save_campbell(c, path):
 
 
 def save_unbalance(u, path):
-    """Write an :class:`~rotorgen.runtime.linear.unbalance.UnbalanceResponse` to a netCDF file."""
+    """Write the unbalance response to a netCDF file: the complex amplitudes Q and the orbits against speed.
+
+    Parameters
+    ----------
+    u : :class:`~rotorgen.runtime.linear.unbalance.UnbalanceResponse`
+    path : path of the file
+    """
     rotor = u.assembly.rotor
     variables = {
         **node_variables(rotor),
@@ -79,7 +98,16 @@ def save_unbalance(u, path):
 
 
 def modes_summary(m):
-    """Per-mode table of a Modes result."""
+    """The modes as plain data: per mode its frequency (Hz), natural frequency, damping and whirl.
+
+    Parameters
+    ----------
+    m : :class:`~rotorgen.runtime.linear.modal.Modes`
+
+    Returns
+    -------
+    dict, JSON-ready
+    """
     return {
         "speed_rad_s": m.speed,
         "speed_rpm": m.speed * RPM_PER_RAD_S,
@@ -98,6 +126,17 @@ def modes_summary(m):
 
 
 def campbell_summary(c):
+    """The Campbell diagram as plain data: each branch's whirl and end frequencies, the critical speeds, the
+    stability thresholds (speeds in rpm).
+
+    Parameters
+    ----------
+    c : :class:`~rotorgen.runtime.linear.campbell.Campbell`
+
+    Returns
+    -------
+    dict, JSON-ready
+    """
     return {
         "speed_range_rpm": [float(c.speeds[0] * RPM_PER_RAD_S), float(c.speeds[-1] * RPM_PER_RAD_S)],
         "n_speeds": len(c.speeds),
@@ -118,6 +157,17 @@ def campbell_summary(c):
 
 
 def unbalance_summary(u, nodes):
+    """The unbalance response as plain data: at each of ``nodes`` the largest major semi-axis and its speed.
+
+    Parameters
+    ----------
+    u : :class:`~rotorgen.runtime.linear.unbalance.UnbalanceResponse`
+    nodes : the nodes to report
+
+    Returns
+    -------
+    dict, JSON-ready
+    """
     out = {"speed_range_rpm": [float(u.speeds[0] * RPM_PER_RAD_S), float(u.speeds[-1] * RPM_PER_RAD_S)], "n_speeds": len(u.speeds), "nodes": []}
     for node in nodes:
         k = int(np.argmax(u.orbit.major[:, node]))

@@ -10,7 +10,13 @@ from rotorgen.runtime.units import RPM_PER_RAD_S
 
 
 def save_transient(tr, path):
-    """Write a :class:`~rotorgen.runtime.transient.integrate.Transient` to a netCDF file (status and message included)."""
+    """Write a transient run to a netCDF file: q and q̇ against time, the speed, the scheme, status and message.
+
+    Parameters
+    ----------
+    tr : :class:`~rotorgen.runtime.transient.integrate.Transient`
+    path : path of the file
+    """
     rotor = tr.system.rotor
     variables = {
         **node_variables(rotor),
@@ -29,7 +35,18 @@ def save_transient(tr, path):
 
 
 def transient_summary(tr, nodes, skip=0.5):
-    """Status, cost and the steady vibration (peak-to-peak over the last part) at ``nodes``."""
+    """A transient run as plain data: status, cost and the steady vibration at ``nodes``.
+
+    Parameters
+    ----------
+    tr : :class:`~rotorgen.runtime.transient.integrate.Transient`
+    nodes : the nodes to report (mean and peak-to-peak of v and w)
+    skip : the fraction of the run discarded as start-up
+
+    Returns
+    -------
+    dict, JSON-ready
+    """
     keep = tr.t >= tr.t[0] + skip * (tr.t[-1] - tr.t[0])
     out = {
         "status": tr.status, "message": tr.message, "scheme": tr.scheme.name, "step_s": tr.h,
