@@ -67,7 +67,7 @@ def _window_spectrum(tr, node, dof, keep, speed):
 def run_up_spectra(tr, node, dof="v", windows=None):
     """Short-time spectra of a run-up or coast-down for a waterfall: the run cut into ``windows`` equal,
     non-overlapping time windows (default: one per 8 revolutions, 4 to 30), each spectrum with the rotor
-    lines at its window's mean speed.  Returns (spectra, speeds in rpm), as plots_transient.waterfall takes."""
+    lines at its window's mean speed.  Returns (spectra, speeds in rpm), as plots_spectra.waterfall takes."""
     from rotorgen.runtime.system.system import System
 
     t = tr.t
