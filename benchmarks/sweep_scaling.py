@@ -21,7 +21,8 @@ from pathlib import Path
 import distributed
 
 from rotorgen.runtime.studies import sweep as sw
-from rotorgen.runtime.cli.commands import bundled_example
+from rotorgen.runtime.studies.tasks import TransientPoint, speed_tasks
+from rotorgen.runtime.cli.common import bundled_example
 
 
 def empty(params, cache):
@@ -56,8 +57,8 @@ def main():
     parser.add_argument("--t-end", type=float, default=1.0)
     parser.add_argument("--empty", type=int, default=200, help="number of empty tasks for the overhead")
     args = parser.parse_args()
-    runner = CpuTimed(sw.TransientPoint(bundled_example().read_text(), args.t_end, 1e-4, "newmark", compile=False))
-    tasks = sw.speed_tasks([1000.0 + 7000.0 * k / max(args.tasks - 1, 1) for k in range(args.tasks)])
+    runner = CpuTimed(TransientPoint(bundled_example().read_text(), args.t_end, 1e-4, "newmark", compile=False))
+    tasks = speed_tasks([1000.0 + 7000.0 * k / max(args.tasks - 1, 1) for k in range(args.tasks)])
     print(f"machine: {os.cpu_count()} cores, load average {os.getloadavg()[0]:.2f} (shared with other jobs)")
     print(f"{args.tasks} transients of the turbocharger, {args.t_end:g} s each ({int(round(args.t_end / 1e-4))} Newmark steps, VM)")
 

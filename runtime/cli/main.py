@@ -167,33 +167,33 @@ def build_parser():
     verify_cli.add_arguments(p)
     p.set_defaults(func=_verify)
 
-    for name, help_, add in (
-        ("run", "the main job: modes at rest and at speed, Campbell diagram, unbalance response, with plots and files", "add_run"),
-        ("modal", "complex modes at one speed: frequencies, damping ratios, log decrements, whirl, mode shapes", "add_modal"),
-        ("campbell", "Campbell diagram with tracked branches, critical speeds and stability thresholds", "add_campbell"),
-        ("unbalance", "steady-state unbalance response (Bode) and orbit ellipses over speed", "add_unbalance"),
-        ("transient", "nonlinear time integration (seals, ball bearings): histories, orbits, phase planes, spectrum", "add_transient"),
-        ("continue", "periodic orbits continued in speed by shooting, Floquet stability, folds and bifurcations", "add_continue"),
-        ("whirl", "seal-whirl limit cycles past the Hopf point, continued in speed by harmonic balance, with stability", "add_whirl"),
-        ("sweep", "transients over speeds or Monte Carlo draws, on local processes or a Dask cluster, resumable", "add_sweep"),
+    # The command modules import the analyses (NumPy, SciPy, CasADi): loaded here, when the parser is built.
+    from rotorgen.runtime.cli import linear, nonlinear, run, studies, transient
+
+    for name, help_, add, command in (
+        ("run", "the main job: modes at rest and at speed, Campbell diagram, unbalance response, with plots and files",
+         run.add_run, run.run_command),
+        ("modal", "complex modes at one speed: frequencies, damping ratios, log decrements, whirl, mode shapes",
+         linear.add_modal, linear.modal_command),
+        ("campbell", "Campbell diagram with tracked branches, critical speeds and stability thresholds",
+         linear.add_campbell, linear.campbell_command),
+        ("unbalance", "steady-state unbalance response (Bode) and orbit ellipses over speed",
+         linear.add_unbalance, linear.unbalance_command),
+        ("transient", "nonlinear time integration (seals, ball bearings): histories, orbits, phase planes, spectrum",
+         transient.add_transient, transient.transient_command),
+        ("continue", "periodic orbits continued in speed by shooting, Floquet stability, folds and bifurcations",
+         nonlinear.add_continue, nonlinear.continue_command),
+        ("whirl", "seal-whirl limit cycles past the Hopf point, continued in speed by harmonic balance, with stability",
+         nonlinear.add_whirl, nonlinear.whirl_command),
+        ("sweep", "transients over speeds or Monte Carlo draws, on local processes or a Dask cluster, resumable",
+         studies.add_sweep, studies.sweep_command),
+        ("bifurcation", "bifurcation diagram: a speed sweep of transients, Poincaré samples against speed",
+         studies.add_bifurcation, studies.bifurcation_command),
     ):
         p = sub.add_parser(name, help=help_, description=help_[0].upper() + help_[1:] + ". Without a model file: the bundled turbocharger (examples/turbocharger.toml).")
-        getattr(_commands(), add)(p)
-        p.set_defaults(func=lambda args, name=name: getattr(_commands(), f"{name}_command")(args))
-
-    from rotorgen.runtime.studies import bifurcation_diagram
-
-    p = sub.add_parser("bifurcation", help="bifurcation diagram: a speed sweep of transients, Poincaré samples against speed",
-                       description="Brute-force bifurcation diagram: transients over a speed range, Poincaré samples against speed.")
-    bifurcation_diagram.add_bifurcation(p)
-    p.set_defaults(func=bifurcation_diagram.bifurcation_command)
+        add(p)
+        p.set_defaults(func=command)
     return parser
-
-
-def _commands():
-    from rotorgen.runtime.cli import commands
-
-    return commands
 
 
 def main(argv=None):

@@ -5,9 +5,8 @@ the rotor is integrated (:func:`rotorgen.runtime.transient.integrate.run`) for `
 fraction of the run is discarded as the start-up, and one coordinate of one node is sampled once per
 sampling period T: once per revolution (T = 2π/Ω, the Poincaré section of the unbalance-forced rotor,
 as :func:`rotorgen.runtime.transient.post.poincare`), once per ball pass (T = 2π/(N_b c Ω), the
-period of the varying compliance), or any T(Ω).  The samples are the coordinate at t = kT by cubic
-Hermite interpolation of (q, q̇) between steps (fourth order in h, where linear interpolation's
-O(h²) error would smear a single periodic point into a short line).  A motion of period T gives one
+period of the varying compliance), or any T(Ω) (the run and its sampling: :mod:`rotorgen.runtime.studies.strobe`).
+A motion of period T gives one
 point per parameter value, period 2T two, a quasi-periodic or chaotic motion a cloud: the classic
 figure of the ball-bearing rotor papers (e.g. Harsha 2005, Chaos Solitons Fractals 26; Tiwari,
 Gupta & Prakash 2000, J. Sound Vib. 238).
@@ -25,7 +24,7 @@ or rest): the points are independent and run on ``workers`` local processes
 then be long enough to settle from the start state, and where attractors coexist the diagram shows
 whichever the start state falls to.  With ``results_path`` (a folder) or ``scheduler`` (a Dask
 scheduler's address or ``distributed.Client``) the independent points of a speed sweep run through
-:func:`rotorgen.runtime.studies.sweep.sweep` instead, one :class:`rotorgen.runtime.studies.sweep.PoincarePoint` per
+:func:`rotorgen.runtime.studies.sweep.sweep` instead, one :class:`rotorgen.runtime.studies.tasks.PoincarePoint` per
 speed: on ``workers`` local processes or the cluster, streamed into the folder and resumed from it
 (a second call computes only the points it lacks).  A diagram against a model parameter runs through
 the sweep by giving ``PoincarePoint`` tasks with a parameter path (``grid_tasks``) directly.
@@ -34,33 +33,27 @@ Every point has a status: "completed"; "stopped" (an event of the integrator, e.
 a seal's clearance: ``messages`` says when and where; the samples before it are kept); "failed" (an
 exception: its message is kept); "interrupted" (Ctrl-C or SIGTERM during the run) or "not run" (after an
 interruption).  An interruption keeps every finished point, and the diagram says so (``interrupted_by``).
-
-The time step's compiled code depends on the speed (its linear factorisation is a constant of it), so
-every point is a new function: ``compile="auto"`` compiles to C only for runs of more than
-:data:`COMPILE_MIN_STEPS` steps and otherwise uses CasADi's virtual machine (on the bundled
-turbocharger compiling costs about 4 s, the virtual machine about 90 µs per step).
 """
 
 import json
 import multiprocessing
-import sys
-import time
+import tempfile
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.interpolate import CubicHermiteSpline
 
+from rotorgen.runtime.interrupts import raise_pending, reason
+from rotorgen.runtime.model.rotor import DOF_NAMES
+from rotorgen.runtime.model.toml_io import to_toml
+from rotorgen.runtime.studies.strobe import SAMPLINGS, Options, run_point
+from rotorgen.runtime.studies.sweep import sweep as run_sweep
+from rotorgen.runtime.studies.tasks import PoincarePoint
+from rotorgen.runtime.system.system import System
 from rotorgen.runtime.transient import integrate
-from rotorgen.runtime.errors import ModelError, OptionError
-from rotorgen.runtime.interrupts import raise_pending, reason, say_kept
-from rotorgen.runtime.model.rotor import DOF_NAMES, BallBearing
 from rotorgen.runtime.units import RPM_PER_RAD_S
 
 STATUSES = ("completed", "stopped", "failed", "interrupted", "not run")
-SAMPLINGS = ("revolution", "ball_pass")
-#: Runs of more steps than this are compiled to C (see the module docstring).
-COMPILE_MIN_STEPS = 50_000
 
 
 @dataclass(frozen=True)
@@ -115,93 +108,6 @@ class BifurcationDiagram:
     def finished(self):
         """Indices of the points that ran to their end (completed, stopped or failed)."""
         return [k for k, s in enumerate(self.status) if s not in ("interrupted", "not run")]
-
-
-@dataclass(frozen=True)
-class Options:
-    """The settings of one strobed run of :func:`run_point`: sampled ``node`` and ``dof``, length ``t_end`` (s),
-    step ``h`` (s), start-up fraction ``skip``, ``sampling``, integration ``scheme``, ``start`` state and
-    ``compile``."""
-
-    node: int
-    dof: str
-    t_end: float
-    h: float
-    skip: float
-    sampling: object
-    scheme: integrate.Scheme
-    start: str
-    compile: object
-
-
-def sampling_period(rotor, speed, sampling):
-    """T (s) at ``speed`` (rad/s): "revolution" 2π/Ω, "ball_pass" 2π/(N_b c Ω) of the first ball bearing, or
-    ``sampling(speed)`` for a callable."""
-    if callable(sampling):
-        return float(sampling(speed))
-    if sampling == "revolution":
-        return 2 * np.pi / speed
-    if sampling == "ball_pass":
-        balls = [b for b in rotor.bearings if isinstance(b, BallBearing)]
-        if not balls:
-            raise ModelError("sampling = 'ball_pass': the rotor has no ball bearing; allowed: 'revolution' or a function of the speed")
-        b = balls[0]
-        return 2 * np.pi / (b.n_balls * b.inner_race_radius / (b.inner_race_radius + b.outer_race_radius) * speed)
-    raise ModelError(f"sampling = {sampling!r}; allowed: {', '.join(map(repr, SAMPLINGS))} or a function speed -> period (s)")
-
-
-def strobe(tr, node, dof, period, skip):
-    """(times, values): coordinate ``dof`` of ``node`` at t = kT after the first ``skip`` fraction of ``tr``,
-    by cubic Hermite interpolation of its displacement and velocity."""
-    i = tr.system.rotor.dof(node, dof)
-    start = tr.t[0] + skip * (tr.t[-1] - tr.t[0])
-    times = np.arange(np.ceil(start / period - 1e-9), np.floor(tr.t[-1] / period + 1e-9) + 1) * period
-    slack = 1e-9 * period  # a sample on the last step is kept despite round-off in k T
-    times = times[(times >= start - slack) & (times <= tr.t[-1] + slack)]
-    keep = (tr.t >= start - 2 * tr.h) & np.isfinite(tr.qd[:, i])
-    if len(times) == 0 or keep.sum() < 2:
-        return times, np.full(len(times), np.nan)
-    spline = CubicHermiteSpline(tr.t[keep], tr.q[keep, i], tr.qd[keep, i])
-    return times, spline(times)
-
-
-def _start_state(system, speed, start):
-    n = system.n
-    if start == "rest":
-        return np.zeros(n), np.zeros(n)
-    from rotorgen.runtime.nonlinear import equilibria
-
-    # The averaged-bearing equilibrium without unbalance (16 points suffice for a start).
-    auto = equilibria.autonomous(system, "averaged", quadrature=16)
-    return equilibria.solve(auto, speed, equilibria.linear_guess(system))[0], np.zeros(n)
-
-
-def run_point(system_or_rotor, speed, state, opts):
-    """One strobed transient run of ``system_or_rotor`` (a System or a Rotor) at ``speed`` (rad/s) from ``state``
-    ((q, qd), or None for ``opts.start``) with the :class:`Options` ``opts``: returns (samples, period, status,
-    message, q_end, qd_end, wall time); never raises but on Ctrl-C."""
-    from rotorgen.runtime.system.system import System
-
-    clock = time.perf_counter()
-    try:
-        system = system_or_rotor if isinstance(system_or_rotor, System) else System(system_or_rotor)
-        period = sampling_period(system.rotor, speed, opts.sampling)
-        if not (speed > 0 and period > 0):
-            raise ModelError(f"speed = {speed} rad/s, sampling period = {period} s: both must be positive")
-        t_run = np.ceil(opts.t_end / period - 1e-9) * period
-        q0, v0 = state if state is not None else _start_state(system, speed, opts.start)
-        steps = int(round(t_run / opts.h))
-        compile = steps > COMPILE_MIN_STEPS if opts.compile == "auto" else bool(opts.compile)
-        tr = integrate.run(system, opts.scheme, h=opts.h, t_end=steps * opts.h, speed=speed, q0=q0, v0=v0, compile=compile)
-        _, samples = strobe(tr, opts.node, opts.dof, period, opts.skip)
-        status = tr.status
-        ok = tr.status == "completed"
-        return (samples, period, status, tr.message, tr.q[-1] if ok else None, tr.qd[-1] if ok else None,
-                time.perf_counter() - clock)
-    except KeyboardInterrupt:
-        raise
-    except Exception as exc:  # recorded per point, not dropped: the sweep goes on
-        return (np.zeros(0), np.nan, "failed", f"{type(exc).__name__}: {exc}", None, None, time.perf_counter() - clock)
 
 
 def _run_in_worker(rotor, speed, opts):
@@ -290,8 +196,6 @@ def _rotor_or_failure(model, value):
 
 
 def _sequential(model, values, speeds, order, opts, continuation, out, progress):
-    from rotorgen.runtime.system.system import System
-
     systems = {}  # id(rotor) -> System: a speed sweep builds its one System once
     state = None
     for k, j in enumerate(order):
@@ -341,11 +245,6 @@ def _parallel(model, values, speeds, order, opts, workers, out, progress):
 
 def _through_sweep(model, values, speeds, order, opts, workers, out, progress, results_path, scheduler):
     """The independent points as PoincarePoint tasks of :func:`rotorgen.runtime.studies.sweep.sweep` (one model only)."""
-    import tempfile
-
-    from rotorgen.runtime.studies import sweep as sw
-    from rotorgen.runtime.model.toml_io import to_toml
-
     if callable(opts.sampling):
         raise ValueError("results_path/scheduler: the sampling must be 'revolution' or 'ball_pass' (a function cannot "
                          "be named in the results folder)")
@@ -353,7 +252,7 @@ def _through_sweep(model, values, speeds, order, opts, workers, out, progress, r
     if len(texts) != 1:
         raise ValueError("results_path/scheduler: only a speed sweep (one model) runs through rotorgen.runtime.studies.sweep "
                          "here; for a model parameter, sweep PoincarePoint tasks with a parameter path (sweep.grid_tasks)")
-    runner = sw.PoincarePoint(texts.pop(), opts.node, opts.dof, opts.t_end, opts.h, opts.skip, opts.sampling,
+    runner = PoincarePoint(texts.pop(), opts.node, opts.dof, opts.t_end, opts.h, opts.skip, opts.sampling,
                               opts.scheme.name, opts.scheme.alpha, opts.start, opts.compile)
     unique = sorted({float(speeds[j]) for j in order})  # one task per distinct speed (a sweep down repeats them)
     tasks = [{"speed_rad_s": s} for s in unique]
@@ -363,7 +262,7 @@ def _through_sweep(model, values, speeds, order, opts, workers, out, progress, r
             progress(p.done + p.failed, p.total, p.last["params"]["speed_rad_s"], p.last["status"])
 
     folder = results_path if results_path is not None else tempfile.mkdtemp(prefix="rotorgen-bifurcation-")
-    result = sw.sweep(tasks, runner, folder, scheduler=scheduler, workers=max(1, workers), progress=report)
+    result = run_sweep(tasks, runner, folder, scheduler=scheduler, workers=max(1, workers), progress=report)
     for k, j in enumerate(order):
         i = unique.index(float(speeds[j]))
         r = result.records[i]
@@ -445,86 +344,3 @@ def bifurcation_plot(result: BifurcationDiagram, path=None):
         ax.legend(loc="best", fontsize="small")
     save_figure(fig, path)
     return fig
-
-
-# -- command line -----------------------------------------------------------------------------------------------
-
-
-def add_bifurcation(parser):
-    """Options of ``rotorgen bifurcation``."""
-    from rotorgen.runtime.cli import options
-    from rotorgen.runtime.cli.commands import add_common
-
-    add_common(parser)
-    parser.add_argument("--min-rpm", type=options.positive_speed_rpm, default=1000.0, help="lowest speed (rpm), default 1000")
-    parser.add_argument("--max-rpm", type=options.positive_speed_rpm, default=30000.0, help="highest speed (rpm), default 30000")
-    parser.add_argument("--points", type=options.points, default=30, help="number of speeds (default 30)")
-    parser.add_argument("--t-end", type=options.positive_float, default=1.0, help="simulated time per speed (s), default 1")
-    parser.add_argument("--step", type=options.positive_float, default=1e-4, help="time step h (s), default 1e-4")
-    parser.add_argument("--skip", type=options.fraction, default=0.5,
-                        help="fraction of each run discarded as start-up (0 to below 1, default 0.5)")
-    parser.add_argument("--node", type=options.nonnegative_int, default=None, help="sampled node (default: the last disc's)")
-    parser.add_argument("--dof", choices=DOF_NAMES, default="v", help="sampled coordinate (default v)")
-    parser.add_argument("--sampling", choices=SAMPLINGS, default="revolution", help="sample once per revolution (default) or per ball pass")
-    parser.add_argument("--scheme", choices=integrate.SCHEMES, default="newmark", help="integrator (default newmark)")
-    parser.add_argument("--down", action="store_true", help="sweep back down as well (hysteresis)")
-    parser.add_argument("--independent", action="store_true",
-                        help="start every speed from the equilibrium instead of the previous end state, on --workers processes")
-    parser.add_argument("--workers", type=options.positive_int, default=2, help="processes for --independent (default 2)")
-    parser.set_defaults(check_options=check_bifurcation)
-
-
-def check_bifurcation(args):
-    """bifurcation: --min-rpm <= --max-rpm, one speed where they are equal, a step within each run."""
-    from rotorgen.runtime.cli import options
-
-    options.ordered(args, "min_rpm", "max_rpm")
-    if args.min_rpm == args.max_rpm and args.points > 1:
-        raise OptionError(f"--points {args.points} between equal --min-rpm and --max-rpm {args.min_rpm:g}: allowed --points 1")
-    options.step_within(args)
-
-
-class _PointProgress:
-    """Progress on stderr: points done, the last one's status, elapsed and estimated remaining time."""
-
-    def __init__(self):
-        self.start = time.perf_counter()
-
-    def __call__(self, done, total, value, status):
-        now = time.perf_counter() - self.start
-        print(f"bifurcation: point {done} of {total} ({value * RPM_PER_RAD_S:.0f} rpm) {status}, {now:.1f} s elapsed, "
-              f"about {now / done * (total - done):.1f} s left", file=sys.stderr, flush=True)
-
-
-def bifurcation_command(args):
-    """``rotorgen bifurcation``: the speed sweep of the model, results file, plot and summary."""
-    from rotorgen.runtime.cli.commands import Job, history_fits, node_option
-
-    job = Job(args)
-    history_fits(job.rotor, args.t_end, args.step)
-    node = node_option(job.rotor, args.node, job.rotor.discs[-1].node if job.rotor.discs else 0)
-    if args.sampling == "ball_pass":
-        sampling_period(job.rotor, 1.0, args.sampling)  # a rotor without ball bearings fails here, not at every point
-    speeds = np.linspace(args.min_rpm, args.max_rpm, args.points) / RPM_PER_RAD_S
-    result = speed_sweep(job.rotor, speeds, node, args.dof, t_end=args.t_end, h=args.step, skip=args.skip,
-                         sampling=args.sampling, scheme=integrate.Scheme(args.scheme), continuation=not args.independent,
-                         down=args.down, workers=args.workers, progress=_PointProgress())
-    save_bifurcation(result, job.file("bifurcation.nc"))
-    job.plot("bifurcation.png", "bifurcation_plot", result, module="rotorgen.runtime.studies.bifurcation_diagram")
-    summary = [{"speed_rpm": float(s * RPM_PER_RAD_S), "direction": int(d), "status": st, "n_samples": len(x),
-                "spread_m": float(np.ptp(x)) if len(x) else None, "message": m}
-               for s, d, st, x, m in zip(result.speeds, result.direction, result.status, result.samples, result.messages)]
-    job.summary["bifurcation"] = {"node": node, "dof": args.dof, "sampling": args.sampling,
-                                  "interrupted": result.interrupted, "points": summary}
-    lines = [f"bifurcation diagram, {args.dof} at node {node}, {len(result.values)} runs of {args.t_end:g} s "
-             f"({'continued' if result.continuation else 'independent'}), samples {args.sampling}:"]
-    lines += [f"  {p['speed_rpm']:9.0f} rpm {'up  ' if p['direction'] > 0 else 'down'} {p['status']:10s} "
-              f"{p['n_samples']:4d} samples" + (f", spread {p['spread_m'] * 1e6:.3f} um" if p["spread_m"] is not None else "")
-              + (f"  {p['message']}" if p["message"] else "") for p in summary]
-    job.finish(lines)
-    if result.interrupted:
-        done = result.finished()
-        where = f" at {result.speeds[done[-1]] * RPM_PER_RAD_S:,.0f} rpm" if done else ""
-        return say_kept(args.command, f"interrupted ({result.interrupted_by}){where} after {len(done)} of "
-                                      f"{len(result.values)} points", job.summary["files"])
-    return 0 if all(s == "completed" for s in result.status) else 1

@@ -16,10 +16,11 @@ import pytest
 from rotors import short_rotor, small_rotor
 
 from rotorgen.runtime.linear import campbell as cb
-from rotorgen.runtime.cli import commands
+from rotorgen.runtime.cli import nonlinear as nonlinear_commands
+from rotorgen.runtime.cli import studies as study_commands
 from rotorgen.runtime.system.assembly import assemble
 from rotorgen.runtime.cli.main import main
-from rotorgen.runtime.cli.commands import bundled_example
+from rotorgen.runtime.cli.common import bundled_example
 from rotorgen.runtime.interrupts import EXIT_INTERRUPTED, Terminated, terminate_as_interrupt
 from rotorgen.runtime.model.toml_io import load, to_toml
 from rotorgen.runtime.present.results import read_netcdf
@@ -41,7 +42,7 @@ def test_an_interruption_before_anything_is_kept_exits_130_and_says_so(capsys, m
     def command(args):
         os.kill(os.getpid(), signal.SIGTERM)  # SIGTERM, as `kill` sends it, while the command runs
 
-    monkeypatch.setattr(commands, "whirl_command", command)
+    monkeypatch.setattr(nonlinear_commands, "whirl_command", command)
     assert main(["whirl"]) == EXIT_INTERRUPTED
     assert "rotorgen whirl: interrupted (SIGTERM); only the files finished before it were written" in capsys.readouterr().err
 
@@ -105,20 +106,18 @@ def test_campbell_command_interrupted_while_locating_keeps_the_diagram_and_the_c
 
 
 def test_bifurcation_command_interrupted_after_a_point_keeps_it(tmp_path, capsys, monkeypatch):
-    from rotorgen.runtime.studies import bifurcation_diagram as bd
-
     model = tmp_path / "small.toml"
     model.write_text(to_toml(small_rotor()))
     args = ["bifurcation", str(model), "--min-rpm", "2500", "--t-end", "0.05", "--node", "1", "--no-plots"]
     assert main(args + ["--max-rpm", "2500", "--points", "1", "--out", str(tmp_path / "one")]) == 0
     one, _ = read_netcdf(tmp_path / "one" / "bifurcation.nc")
 
-    class Stop(bd._PointProgress):
+    class Stop(study_commands._PointProgress):
         def __call__(self, done, total, value, status):
             if done == 1:
                 raise KeyboardInterrupt
 
-    monkeypatch.setattr(bd, "_PointProgress", Stop)
+    monkeypatch.setattr(study_commands, "_PointProgress", Stop)
     capsys.readouterr()
     assert main(args + ["--max-rpm", "3500", "--points", "3", "--out", str(tmp_path / "cut")]) == EXIT_INTERRUPTED
     cut, attrs = read_netcdf(tmp_path / "cut" / "bifurcation.nc")
@@ -151,7 +150,7 @@ def test_continue_command_interrupted_after_point_2_keeps_the_first_3_points(sho
     args = ["continue", str(short_model), "--min-rpm", "3000", "--max-rpm", "3200", "--no-plots", *method]
     assert main(args + ["--max-points", "3", "--out", str(tmp_path / "full")]) == 0
     full, _ = read_netcdf(tmp_path / "full" / name)
-    monkeypatch.setattr(commands, "_PointReport", stop_at(2))
+    monkeypatch.setattr(nonlinear_commands, "_PointReport", stop_at(2))
     capsys.readouterr()
     assert main(args + ["--max-points", "8", "--out", str(tmp_path / "cut")]) == EXIT_INTERRUPTED
     cut, attrs = read_netcdf(tmp_path / "cut" / name)

@@ -94,7 +94,7 @@ def test_progress_estimates_the_time_left_from_the_rate_after_the_first_block(ca
     """The first block also compiles: the time left comes from the rate since the first report (here 1 s
     simulated per wall second after a 10 s first block, so the 7.5 s still to simulate take 7.5 s), not from
     10 s for the first 5 % (which would say 36 s)."""
-    from rotorgen.runtime.cli.commands import _Progress
+    from rotorgen.runtime.cli.transient import _Progress
 
     clock = iter([0.0, 10.0, 12.0])
     progress = _Progress("transient")
@@ -162,12 +162,12 @@ def test_a_negative_scientific_value_is_refused_as_a_value(capsys):
 
 
 def _failing(monkeypatch, exc):
-    from rotorgen.runtime.cli import commands
+    from rotorgen.runtime.cli import linear
 
     def fail(args):
         raise exc
 
-    monkeypatch.setattr(commands, "modal_command", fail)
+    monkeypatch.setattr(linear, "modal_command", fail)
 
 
 @pytest.mark.parametrize("exc, status, text", [
@@ -208,14 +208,14 @@ def test_debug_shows_the_traceback_and_keeps_the_exit_status(monkeypatch, capsys
 def test_warnings_are_one_line_naming_the_command(monkeypatch, capsys):
     import warnings
 
-    from rotorgen.runtime.cli import commands
+    from rotorgen.runtime.cli import linear
     from rotorgen.runtime.errors import PlausibilityWarning
 
     def warn(args):
         warnings.warn("E = 210000 is outside the plausible range", PlausibilityWarning)
         return 0
 
-    monkeypatch.setattr(commands, "modal_command", warn)
+    monkeypatch.setattr(linear, "modal_command", warn)
     assert main(["modal"]) == 0
     assert capsys.readouterr().err == "rotorgen modal: warning: E = 210000 is outside the plausible range\n"
 

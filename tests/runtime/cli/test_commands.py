@@ -7,7 +7,7 @@ import pytest
 import xarray
 
 from rotorgen.runtime.cli.main import main
-from rotorgen.runtime.cli.commands import bundled_example
+from rotorgen.runtime.cli.common import bundled_example
 from rotorgen.runtime.present.results import read_netcdf
 
 
@@ -124,7 +124,7 @@ def test_whirl_command_continues_the_seal_whirl_cycle_with_files(tmp_path, capsy
     ds.close()
     assert (tmp_path / "whirl.png").stat().st_size > 10_000
 
-    from rotorgen.runtime.cli import commands
+    from rotorgen.runtime.cli import nonlinear
 
     class Stop:
         def __init__(self, what):
@@ -134,7 +134,7 @@ def test_whirl_command_continues_the_seal_whirl_cycle_with_files(tmp_path, capsy
             if i == 1:
                 raise KeyboardInterrupt
 
-    monkeypatch.setattr(commands, "_PointReport", Stop)
+    monkeypatch.setattr(nonlinear, "_PointReport", Stop)
     cut_args = [a for a in args if a != "--json"] + ["--no-plots", "--max-points", "4", "--out", str(tmp_path / "cut")]
     assert main(cut_args) == 130
     full, full_attrs = read_netcdf(tmp_path / "whirl.nc")

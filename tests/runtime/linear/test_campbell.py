@@ -9,7 +9,7 @@ from rotorgen.runtime.linear import modal
 from rotorgen.runtime.system.assembly import assemble
 from rotorgen.runtime.linear.campbell import Threshold, _mac, campbell
 from rotorgen.runtime.linear.modal import StateSpace, Sweep, _modes_from
-from rotorgen.runtime.cli.commands import bundled_example
+from rotorgen.runtime.cli.common import bundled_example
 from rotorgen.runtime.model.rotor import Damping, Disc, LinearBearing, Material, Rotor, ShaftSection
 from rotorgen.runtime.model.toml_io import load
 

@@ -23,7 +23,7 @@ import pytest
 import scipy.integrate
 
 from rotorgen.runtime.nonlinear import equilibria as eq
-from rotorgen.runtime.cli.commands import bundled_example
+from rotorgen.runtime.cli.common import bundled_example
 from rotorgen.runtime.model.rotor import Damping, Disc, LinearBearing, Material, Rotor, ShaftSection
 from rotorgen.runtime.model.toml_io import load
 from rotorgen.runtime.forces.seal import muszynska_matrices

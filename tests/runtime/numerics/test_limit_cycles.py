@@ -108,7 +108,7 @@ def test_rotor_first_order_form_satisfies_the_autonomous_residual():
     from dataclasses import replace
 
     from rotorgen.runtime.nonlinear import equilibria
-    from rotorgen.runtime.cli.commands import bundled_example
+    from rotorgen.runtime.cli.common import bundled_example
     from rotorgen.runtime.numerics.limit_cycles import rotor_first_order
     from rotorgen.runtime.model.toml_io import load
     from rotorgen.runtime.system.system import System

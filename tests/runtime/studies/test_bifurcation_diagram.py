@@ -8,15 +8,11 @@ N_b r_i/(r_i + R) = 8 × 0.031/0.080 = 3.1 = 31/10 (NOTES.md: "N_b ω_cage = 3.1
 meets the ball-pass cycle at phase 0.1 k modulo 1, so at 10 distinct points.
 """
 
-import argparse
-
 import numpy as np
 import pytest
 
 from rotorgen.runtime.studies import bifurcation_diagram as bd
-from rotorgen.runtime.transient import integrate
 from rotorgen.runtime.present.results import read_netcdf
-from rotorgen.runtime.transient.post import poincare
 from rotors import RPM, small_rotor
 
 SPEED = 3000 / RPM
@@ -33,20 +29,6 @@ def test_period_one_is_one_point_per_ball_pass_and_ten_per_revolution():
     assert len(per_pass.samples[0]) == 47 and bd.distinct_points(per_pass.samples[0], 1e-3 * swing) == 1
     assert bd.distinct_points(per_rev.samples[0], 1e-3 * swing) == 10
     assert per_pass.periods[0] == pytest.approx(2 * np.pi / (3.1 * SPEED), rel=1e-12)
-
-
-def test_strobe_samples_the_steps_exactly_and_at_poincares_times():
-    """With T a whole number of steps the samples fall on steps, where the Hermite interpolant is the stored q;
-    once per revolution they fall at the times of transient_post.poincare."""
-    from rotorgen.runtime.system.system import System
-
-    h = 1e-4
-    speed = 2 * np.pi / (200 * h)  # T = 200 steps
-    tr = integrate.run(System(small_rotor()), h=h, t_end=0.1, speed=speed, compile=False)
-    times, values = bd.strobe(tr, 1, "v", 2 * np.pi / speed, 0.5)
-    steps = np.rint(times / h).astype(int)
-    np.testing.assert_allclose(values, tr.q[steps, 4], rtol=1e-12, atol=1e-18)
-    np.testing.assert_allclose(times, poincare(tr, 1, skip=0.5).t, rtol=1e-12)
 
 
 def test_continued_sweep_up_and_down():
@@ -109,18 +91,6 @@ def test_independent_points_on_two_processes_equal_the_sequential_ones():
     assert parallel.status == serial.status == ("completed", "completed")
     for a, b in zip(parallel.samples, serial.samples):
         np.testing.assert_array_equal(a, b)
-
-
-def test_command(tmp_path):
-    parser = argparse.ArgumentParser()
-    bd.add_bifurcation(parser)
-    parser.set_defaults(command="bifurcation")
-    args = parser.parse_args(["--min-rpm", "1000", "--max-rpm", "1500", "--points", "2", "--t-end", "0.03",
-                              "--node", "4", "--out", str(tmp_path), "--json"])
-    assert bd.bifurcation_command(args) == 0
-    data, _ = read_netcdf(tmp_path / "bifurcation.nc")
-    np.testing.assert_allclose(data["speed"] * RPM, [1000, 1500])
-    assert (tmp_path / "bifurcation.png").exists()
 
 
 def test_bad_inputs():

@@ -19,6 +19,9 @@ import numpy as np
 import pytest
 
 from rotorgen.runtime.studies import sweep as sw
+from rotorgen.runtime.studies.folder import read_index, task_key
+from rotorgen.runtime.studies.tasks import (CampbellPoint, PoincarePoint, TransientPoint, apply_changes, grid_tasks,
+                                            monte_carlo_tasks, perturbed, speed_tasks)
 from rotorgen.runtime.cli.main import main
 from rotorgen.runtime.model.rotor import BallBearing, Damping, Disc, LinearBearing, Material, Rotor, ShaftSection, Unbalance
 from rotorgen.runtime.model.toml_io import to_toml
@@ -87,7 +90,7 @@ def client():
 
 
 def runner(t_end=0.05):
-    return sw.TransientPoint(to_toml(TINY), t_end, 1e-4, "newmark", start="rest", compile=False)
+    return TransientPoint(to_toml(TINY), t_end, 1e-4, "newmark", start="rest", compile=False)
 
 
 def same_points(a, b):
@@ -102,7 +105,7 @@ def same_points(a, b):
 
 def test_two_local_workers_give_the_serial_results(tmp_path):
     """A LocalCluster of 2 worker processes (made by the sweep) gives the serial run's results, bit for bit."""
-    tasks = sw.speed_tasks([900.0, 1800.0, 2700.0, 3600.0])
+    tasks = speed_tasks([900.0, 1800.0, 2700.0, 3600.0])
     serial = sw.sweep(tasks, runner(), tmp_path / "serial", workers=1)
     parallel = sw.sweep(tasks, runner(), tmp_path / "parallel", workers=2)
     assert serial.status == ("done",) * 4 and not parallel.interrupted
@@ -166,8 +169,9 @@ def test_a_sweep_killed_with_sigkill_resumes_to_the_same_final_results(tmp_path)
     speeds = [700.0 * k for k in range(1, 9)]
     script = textwrap.dedent(f"""
         from rotorgen.runtime.studies import sweep as sw
-        runner = sw.TransientPoint({to_toml(TINY)!r}, 0.4, 1e-4, "newmark", start="rest", compile=False)
-        sw.sweep(sw.speed_tasks({speeds!r}), runner, {str(out)!r}, workers=1)
+        from rotorgen.runtime.studies.tasks import TransientPoint, speed_tasks
+        runner = TransientPoint({to_toml(TINY)!r}, 0.4, 1e-4, "newmark", start="rest", compile=False)
+        sw.sweep(speed_tasks({speeds!r}), runner, {str(out)!r}, workers=1)
     """)
     child = subprocess.Popen([sys.executable, "-c", script])
     index = out / "index.jsonl"
@@ -176,12 +180,12 @@ def test_a_sweep_killed_with_sigkill_resumes_to_the_same_final_results(tmp_path)
         time.sleep(0.02)
     child.send_signal(signal.SIGKILL)
     child.wait()
-    n_before = len(sw.read_index(out))
+    n_before = len(read_index(out))
     assert 3 <= n_before < len(speeds)
-    resumed = sw.sweep(sw.speed_tasks(speeds), runner(0.4), out, workers=1)
+    resumed = sw.sweep(speed_tasks(speeds), runner(0.4), out, workers=1)
     lines = [line for line in index.read_text().splitlines() if line.endswith("}")]
     assert len({json.loads(line)["key"] for line in lines}) == len(lines) == len(speeds)  # nothing computed twice
-    same_points(resumed, sw.sweep(sw.speed_tasks(speeds), runner(0.4), tmp_path / "reference", workers=1))
+    same_points(resumed, sw.sweep(speed_tasks(speeds), runner(0.4), tmp_path / "reference", workers=1))
 
 
 def test_a_torn_last_line_is_ignored(tmp_path):
@@ -189,7 +193,7 @@ def test_a_torn_last_line_is_ignored(tmp_path):
     with open(tmp_path / "index.jsonl", "a") as f:
         f.write('{"key": "abc", "par')
     with pytest.warns(UserWarning, match="index.jsonl line 2: not a JSON record"):
-        assert list(sw.read_index(tmp_path)) == [sw.task_key({"x": 1.0})]
+        assert list(read_index(tmp_path)) == [task_key({"x": 1.0})]
     with pytest.warns(UserWarning, match="index.jsonl line 2: cut short .* removed"):
         assert sw.sweep([{"x": 1.0}, {"x": 2.0}], square, tmp_path, workers=1).values("y").tolist() == [1.0, 4.0]
     lines = (tmp_path / "index.jsonl").read_text().splitlines()
@@ -278,7 +282,7 @@ def test_cli_sweep_keeps_the_finished_points_on_ctrl_c_and_says_how_to_resume(tm
     out = tmp_path / "out"
     args = ["sweep", str(model), "--speeds-rpm", "1000:4000:4", "--t-end", "0.01", "--start", "rest",
             "--workers", "1", "--out", str(out), "--no-plots"]
-    point = sw.TransientPoint.__call__
+    point = TransientPoint.__call__
     computed = []
 
     def interrupted_at_the_third(self, params, cache):
@@ -287,7 +291,7 @@ def test_cli_sweep_keeps_the_finished_points_on_ctrl_c_and_says_how_to_resume(tm
         computed.append(params["speed_rpm"])
         return point(self, params, cache)
 
-    monkeypatch.setattr(sw.TransientPoint, "__call__", interrupted_at_the_third)
+    monkeypatch.setattr(TransientPoint, "__call__", interrupted_at_the_third)
     assert main(args) == 130
     assert "interrupted: run the same command again to resume" in capsys.readouterr().out
     lines = (out / "sweep" / "index.jsonl").read_text().splitlines()
@@ -295,7 +299,7 @@ def test_cli_sweep_keeps_the_finished_points_on_ctrl_c_and_says_how_to_resume(tm
     summary = _strict((out / "summary.json").read_text())["sweep"]
     assert summary["interrupted"] and [p["status"] for p in summary["points"]] == ["done", "done", "not run", "not run"]
     assert not [p.name for p in out.rglob(".*.tmp")]
-    monkeypatch.setattr(sw.TransientPoint, "__call__", lambda self, params, cache: computed.append(params["speed_rpm"])
+    monkeypatch.setattr(TransientPoint, "__call__", lambda self, params, cache: computed.append(params["speed_rpm"])
                         or point(self, params, cache))
     assert main(args) == 0 and computed == [1000.0, 2000.0, 3000.0, 4000.0]
 
@@ -307,22 +311,22 @@ def test_bad_sweeps_say_what_is_wrong(tmp_path):
         sw.sweep([{"x": object()}], square, tmp_path / "b", workers=1)
     with pytest.raises(sw.SweepError, match="workers = 0"):
         sw.sweep([{"x": 1.0}], square, tmp_path / "c", workers=0)
-    sw.sweep(sw.speed_tasks([1000.0]), runner(0.01), tmp_path / "d", workers=1)
+    sw.sweep(speed_tasks([1000.0]), runner(0.01), tmp_path / "d", workers=1)
     with pytest.raises(sw.SweepError, match="t_end 0.01 there, 0.02 now"):
-        sw.sweep(sw.speed_tasks([1000.0]), runner(0.02), tmp_path / "d", workers=1)
+        sw.sweep(speed_tasks([1000.0]), runner(0.02), tmp_path / "d", workers=1)
 
 
 def test_monte_carlo_draws_are_seeded_and_scale_the_model():
-    a = sw.monte_carlo_tasks([1000.0, 2000.0], 4, seed=7, unbalance_spread=0.1, clearance_spread=0.2)
-    assert a == sw.monte_carlo_tasks([1000.0, 2000.0], 4, seed=7, unbalance_spread=0.1, clearance_spread=0.2)
+    a = monte_carlo_tasks([1000.0, 2000.0], 4, seed=7, unbalance_spread=0.1, clearance_spread=0.2)
+    assert a == monte_carlo_tasks([1000.0, 2000.0], 4, seed=7, unbalance_spread=0.1, clearance_spread=0.2)
     assert len(a) == 8 and [t["me_scale"] for t in a[:4]] == [t["me_scale"] for t in a[4:]]
     assert all(0.9 <= t["me_scale"] <= 1.1 and 0.8 <= t["clearance_scale"] <= 1.2 for t in a)
     ball = BallBearing(2, 8, 13.34e9, 20e-6, 0.031, 0.049)
-    rotor = sw.perturbed(Rotor(TINY.sections, TINY.discs, TINY.unbalances, (TINY.bearings[0], ball)), 1.1, 0.5)
+    rotor = perturbed(Rotor(TINY.sections, TINY.discs, TINY.unbalances, (TINY.bearings[0], ball)), 1.1, 0.5)
     assert rotor.unbalances[0].me == pytest.approx(1.1e-4) and rotor.bearings[1].clearance == pytest.approx(10e-6)
     assert rotor.bearings[0] == TINY.bearings[0] and rotor.source == ""
     with pytest.raises(sw.SweepError, match="no ball bearing"):
-        sw.perturbed(TINY, 1.0, 1.1)
+        perturbed(TINY, 1.0, 1.1)
 
 
 def test_cli_sweep_writes_the_index_and_a_summary_per_point(tmp_path, capsys):
@@ -350,8 +354,6 @@ def test_cli_sweep_draws_the_waterfall_from_spectra_kept_per_point(tmp_path):
     """Each finished point keeps the spectrum of v at its nodes; the waterfall is drawn from them.  The rotor is
     linear and unbalanced, so at each speed its steady response is at 1× only: the largest line lies within one
     bin of Ω/2π (the unbalance forcing frequency)."""
-    from rotorgen.runtime.studies.sweep import read_index
-
     model = tmp_path / "tiny.toml"
     model.write_text(to_toml(TINY))
     out = tmp_path / "out"
@@ -381,9 +383,9 @@ def test_a_campbell_grid_equals_direct_campbell_calls(tmp_path):
     from rotorgen.runtime.system.assembly import assemble
     from rotorgen.runtime.linear.campbell import campbell
 
-    tasks = sw.grid_tasks({"bearing.0.kvv": [1e7, 4e7], "disc.1.mass": [3.0, 8.0]})
+    tasks = grid_tasks({"bearing.0.kvv": [1e7, 4e7], "disc.1.mass": [3.0, 8.0]})
     assert tasks == [{"bearing.0.kvv": k, "disc.1.mass": m} for k in (1e7, 4e7) for m in (3.0, 8.0)]
-    runner = sw.CampbellPoint(to_toml(TINY), CAMPBELL_RPM, 4, (1.0,))
+    runner = CampbellPoint(to_toml(TINY), CAMPBELL_RPM, 4, (1.0,))
     result = sw.sweep(tasks, runner, tmp_path, workers=1)
     assert result.status == ("done",) * 4
     for k, t in enumerate(tasks):
@@ -407,29 +409,29 @@ def test_a_campbell_grid_equals_direct_campbell_calls(tmp_path):
 
 def test_a_bad_parameter_path_is_refused_naming_it(tmp_path):
     toml = to_toml(TINY)
-    runner = sw.CampbellPoint(toml, CAMPBELL_RPM, 4)
+    runner = CampbellPoint(toml, CAMPBELL_RPM, 4)
     with pytest.raises(sw.SweepError, match=r"'bearing\.0\.kxx'.*has no 'kxx'; allowed: .*kvv"):
         sw.sweep([{"bearing.0.kxx": 1e7}], runner, tmp_path / "a", workers=1)
     assert not (tmp_path / "a").exists()  # refused before the folder is made or any point runs
     with pytest.raises(sw.SweepError, match=r"'bearing\.7\.kvv'.*2 entries.*0\.\.1"):
-        sw.apply_changes(toml, {"bearing.7.kvv": 1e7})
+        apply_changes(toml, {"bearing.7.kvv": 1e7})
     with pytest.raises(sw.SweepError, match=r"'disc\.0\.mass' = 'heavy'.*a number"):
-        sw.apply_changes(toml, {"disc.0.mass": "heavy"})
+        apply_changes(toml, {"disc.0.mass": "heavy"})
     with pytest.raises(sw.SweepError, match=r"'disc\.1' names a table"):
-        sw.apply_changes(toml, {"disc.1": 3.0})
+        apply_changes(toml, {"disc.1": 3.0})
     with pytest.raises(sw.SweepError, match="non-empty list"):
-        sw.grid_tasks({"disc.1.mass": []})
+        grid_tasks({"disc.1.mass": []})
 
 
 def poincare_runner():
-    return sw.PoincarePoint(to_toml(TINY), node=3, dof="v", t_end=0.06, h=1e-4, skip=0.5, start="equilibrium", compile=False)
+    return PoincarePoint(to_toml(TINY), node=3, dof="v", t_end=0.06, h=1e-4, skip=0.5, start="equilibrium", compile=False)
 
 
 def test_a_poincare_sweep_equals_the_direct_diagram_and_resumes(tmp_path):
     from rotorgen.runtime.studies import bifurcation_diagram as bd
 
     rpm = [1500.0, 3000.0, 4500.0]
-    result = sw.sweep(sw.speed_tasks(rpm), poincare_runner(), tmp_path / "sweep", workers=1)
+    result = sw.sweep(speed_tasks(rpm), poincare_runner(), tmp_path / "sweep", workers=1)
     direct = bd.speed_sweep(TINY, np.asarray(rpm) / RPM_PER_RAD_S, 3, "v", t_end=0.06, h=1e-4, skip=0.5, continuation=False,
                             workers=1, compile=False)
     assert result.status == ("done",) * 3 and direct.status == ("completed",) * 3
@@ -437,7 +439,7 @@ def test_a_poincare_sweep_equals_the_direct_diagram_and_resumes(tmp_path):
         arrays = result.arrays(k)
         assert len(arrays["samples"]) >= 1 and np.array_equal(arrays["samples"], direct.samples[k])
         assert np.array_equal(arrays["q_end"], direct.q_end[k]) and result.records[k]["values"]["period_s"] == direct.periods[k]
-    again = sw.sweep(sw.speed_tasks(rpm), poincare_runner(), tmp_path / "sweep", workers=1,
+    again = sw.sweep(speed_tasks(rpm), poincare_runner(), tmp_path / "sweep", workers=1,
                      progress=lambda p: pytest.fail("a point ran again"))
     assert again.status == result.status
     # the diagram's independent mode through the sweep: the same samples, resumable from its folder
@@ -458,11 +460,11 @@ def test_a_poincare_sweep_equals_the_direct_diagram_and_resumes(tmp_path):
 
 
 def test_poincare_and_campbell_points_on_a_dask_cluster_equal_the_serial_run(client, tmp_path):
-    tasks = sw.speed_tasks([1500.0, 3000.0, 4500.0])
+    tasks = speed_tasks([1500.0, 3000.0, 4500.0])
     same_points(sw.sweep(tasks, poincare_runner(), tmp_path / "p1", workers=1),
                 sw.sweep(tasks, poincare_runner(), tmp_path / "p2", scheduler=client))
-    grid = sw.grid_tasks({"bearing.1.kww": [2e7, 5e7]})
-    campbell = sw.CampbellPoint(to_toml(TINY), CAMPBELL_RPM, 4, changes={"damping.beta": 1e-5})
+    grid = grid_tasks({"bearing.1.kww": [2e7, 5e7]})
+    campbell = CampbellPoint(to_toml(TINY), CAMPBELL_RPM, 4, changes={"damping.beta": 1e-5})
     same_points(sw.sweep(grid, campbell, tmp_path / "c1", workers=1), sw.sweep(grid, campbell, tmp_path / "c2", scheduler=client))
 
 

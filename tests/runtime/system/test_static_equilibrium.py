@@ -9,7 +9,7 @@ import pytest
 
 from rotorgen.runtime.forces import ball_bearing
 from rotorgen.runtime.forces import seal
-from rotorgen.runtime.cli.commands import bundled_example
+from rotorgen.runtime.cli.common import bundled_example
 from rotorgen.runtime.errors import EquilibriumError
 from rotorgen.runtime.model.toml_io import loads
 from rotorgen.runtime.system.system import System

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from rotorgen.runtime.cli.commands import bundled_example
+from rotorgen.runtime.cli.common import bundled_example
 from rotorgen.runtime.model.toml_io import load
 from rotorgen.runtime.transient.post import run_up, run_up_spectra
 

@@ -7,7 +7,7 @@ import pytest
 import scipy.integrate
 
 from rotorgen.runtime.transient import integrate
-from rotorgen.runtime.cli.commands import bundled_example
+from rotorgen.runtime.cli.common import bundled_example
 from rotorgen.runtime.model.toml_io import load
 from rotorgen.runtime.system.system import System
 from rotorgen.runtime.transient.post import poincare, spectrum
@@ -372,12 +372,12 @@ def test_the_steps_force_with_speed_factors_from_its_data_is_the_systems(rotor, 
 
 
 def test_the_command_lines_memory_check_counts_only_the_kept_rows(monkeypatch):
-    """The refusal before the run (commands.history_fits) is the integrator's own estimate, so --output-every makes
+    """The refusal before the run (cli.common.history_fits) is the integrator's own estimate, so --output-every makes
     a long run fit. By hand, for the turbocharger's 20 coordinates, 1e9 steps, 20 GB available (10 GB for a run):
     every step kept, (1e9 + 501) rows × 60 × 8 bytes = 480 GB plus the 1e9 steps' iteration counts (4 bytes each),
     4 GB: 484 GB, refused; every 1e5-th kept, 10,501 rows × 480 bytes + 4 GB = 4.0 GB, accepted."""
     from rotorgen.runtime.transient import integrate
-    from rotorgen.runtime.cli.commands import bundled_example, history_fits
+    from rotorgen.runtime.cli.common import bundled_example, history_fits
     from rotorgen.runtime.errors import OptionError
     from rotorgen.runtime.model.toml_io import load
 

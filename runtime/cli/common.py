@@ -1,0 +1,146 @@
+"""What the commands share: the bundled model, the common options, the :class:`Job` (model, output folder, files,
+summary) and the checks of options against the model."""
+
+import os
+import sys
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+from rotorgen.runtime.cli import options
+from rotorgen.runtime.errors import IntegrationError, ModelError, OptionError
+from rotorgen.runtime.files import write_text
+from rotorgen.runtime.model.rotor import path_component
+from rotorgen.runtime.model.toml_io import load
+from rotorgen.runtime.present.results import dumps
+from rotorgen.runtime.system.assembly import assemble, linear_model_note
+from rotorgen.runtime.system.system import System
+from rotorgen.runtime.transient.integrate import BLOCK_SIZE, check_memory
+from rotorgen.runtime.units import RPM_PER_RAD_S
+
+
+def bundled_example():
+    """Path of the bundled turbocharger model (examples/turbocharger.toml)."""
+    return Path(str(resources.files("rotorgen.examples") / "turbocharger.toml"))
+
+
+def add_common(parser):
+    """The model file and the output options of every command but derive and verify."""
+    parser.add_argument("model", nargs="?", help="rotor model (TOML); default: the bundled turbocharger")
+    parser.add_argument("--out", metavar="DIR", help="output folder (default: rotorgen-output/<model name>)")
+    parser.add_argument("--json", action="store_true", help="print the summary as JSON")
+    parser.add_argument("--no-plots", action="store_true", help="write no plots")
+    parser.add_argument("--allow-python-elements", action="store_true",
+                        help="let the model name .py element modules; they are executed and can run any code (default: refused; "
+                             "name the .element data file that `rotorgen derive --out` writes)")
+
+
+def add_integration(p, scheme):
+    """--step, --scheme (default ``scheme``), --alpha, --start: the transient's options, shared by its commands."""
+    p.add_argument("--step", type=options.positive_float, default=1e-4, help="time step h (s), default 1e-4")
+    p.add_argument("--scheme", choices=("houbolt", "newmark", "hht", "sdirk"), default=scheme,
+                   help=f"integrator (default {scheme}; sdirk: 5-stage SDIRK of order 4, fewer steps at equal accuracy)")
+    p.add_argument("--alpha", type=options.hht_alpha, default=-0.05, help="HHT-alpha's alpha (-1/3..0), default -0.05")
+    p.add_argument("--start", choices=("equilibrium", "rest"), default="equilibrium",
+                   help="initial state: static equilibrium under gravity (default) or q = 0")
+
+
+class Job:
+    """Model, output folder and reporting shared by the commands."""
+
+    def __init__(self, args):
+        self.args = args
+        self.path = Path(args.model) if args.model else bundled_example()
+        self.rotor = load(self.path, allow_python_elements=args.allow_python_elements)
+        self.out = Path(args.out) if args.out else Path("rotorgen-output") / path_component(self.rotor.name)
+        output_folder(self.out, "--out" if args.out else "the output folder")
+        self.assembly = assemble(self.rotor)
+        note = linear_model_note(self.rotor)
+        if note and args.command not in ("transient", "bifurcation", "sweep"):
+            print(f"rotorgen {args.command}: note: {note}", file=sys.stderr)
+        self.summary = {"model": str(self.path), "output": str(self.out), "files": []}
+        self._system = None
+
+    @property
+    def system(self):
+        """The model's CasADi System, built once per command (the stability map and the transient share it)."""
+        if self._system is None:
+            self._system = System(self.rotor, self.assembly)
+        return self._system
+
+    def file(self, name):
+        """The path of the output file ``name``, listed in the summary's files."""
+        path = self.out / name
+        self.summary["files"].append(str(path))
+        return path
+
+    @property
+    def plots(self):
+        """Whether to draw plots (no --no-plots): a command imports its plot functions only then, since they load
+        matplotlib."""
+        return not self.args.no_plots
+
+    def plot(self, name, draw, *args, **kwargs):
+        """``draw(*args, path=<output folder>/<name>, **kwargs)``, the file listed in the summary; called where
+        :attr:`plots`."""
+        draw(*args, path=self.file(name), **kwargs)
+
+    def finish(self, text_lines):
+        """Write summary.json and print the summary (JSON with --json, else ``text_lines`` and the files); returns 0."""
+        write_text(self.file("summary.json"), dumps(self.summary) + "\n")
+        if self.args.json:
+            print(dumps(self.summary))
+        else:
+            print("\n".join(text_lines + [f"results in {self.out}/: " + ", ".join(Path(f).name for f in self.summary["files"])]))
+        return 0
+
+
+def output_folder(path, what):
+    """Make the folder ``path`` (and its parents) for results; OptionError naming ``what`` and ``path`` where it
+    cannot be made or written (a file in the way, no permission), before any work."""
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        in_the_way = " (a file is in the way)" if isinstance(exc, (FileExistsError, NotADirectoryError)) else ""
+        raise OptionError(f"{what} {path}: cannot be made: {exc.strerror}{in_the_way}") from None
+    if not os.access(path, os.W_OK | os.X_OK):
+        raise OptionError(f"{what} {path}: cannot be written (no permission)")
+    return path
+
+
+def speed_grid(lo_rpm, hi_rpm, n, what):
+    """``n`` speeds (rad/s) evenly spaced from ``lo_rpm`` to ``hi_rpm``; ModelError naming ``what`` for a bad range."""
+    if not (n >= 2 and hi_rpm > lo_rpm >= 0):
+        raise ModelError(f"{what}: need 0 <= --min-rpm < --max-rpm and --speeds >= 2, got {lo_rpm}, {hi_rpm}, {n}")
+    return np.linspace(lo_rpm, hi_rpm, n) / RPM_PER_RAD_S
+
+
+def default_nodes(rotor, nodes):
+    """--nodes (a tuple, or None for the disc and bearing nodes), checked against the model's nodes."""
+    if nodes:
+        bad = [n for n in nodes if n >= rotor.n_nodes]
+        if bad:
+            raise OptionError(f"--nodes {','.join(map(str, nodes))}: nodes {bad} do not exist; allowed 0..{rotor.n_nodes - 1}")
+        return list(nodes)
+    return sorted({d.node for d in rotor.discs} | {b.node for b in rotor.bearings})
+
+
+def node_option(rotor, node, default):
+    """--node (None: ``default``), checked against the model's nodes."""
+    if node is None:
+        return default
+    if node >= rotor.n_nodes:
+        raise OptionError(f"--node {node}: no such node in {rotor.name!r}; allowed 0..{rotor.n_nodes - 1}")
+    return node
+
+
+def history_fits(rotor, t_end, step, output_every=1):
+    """OptionError where a transient's kept history would not fit in memory (the integrator's own estimate,
+    :func:`rotorgen.runtime.transient.integrate.check_memory`), with the figures: refused before the equilibrium and any
+    compilation rather than at the run's start."""
+    try:
+        check_memory(rotor.n_dofs, round(t_end / step), output_every, BLOCK_SIZE, step)
+    except IntegrationError as exc:
+        raise OptionError(f"--t-end {t_end:g} s at --step {step:g} s and --output-every {output_every}: not enough "
+                          f"memory: {exc}") from None

@@ -1,0 +1,146 @@
+"""The linear-analysis commands: ``modal``, ``campbell`` and ``unbalance``.
+
+Each loads the model (the bundled turbocharger when no file is given), runs its analysis, writes a netCDF
+results file (with the model embedded) and a plot into the output folder, and prints a summary (or JSON with
+``--json``).  Their parts (:func:`modal_part`, ...) make the linear half of ``rotorgen run`` as well.
+"""
+
+import numpy as np
+
+from rotorgen.runtime.cli import options
+from rotorgen.runtime.cli.common import Job, add_common, default_nodes, speed_grid
+from rotorgen.runtime.errors import ModelError, OptionError
+from rotorgen.runtime.interrupts import say_kept
+from rotorgen.runtime.linear.campbell import campbell
+from rotorgen.runtime.linear.modal import modes
+from rotorgen.runtime.linear.unbalance import unbalance_response
+from rotorgen.runtime.present import reports
+from rotorgen.runtime.units import RPM_PER_RAD_S
+
+
+def add_modal(p):
+    """Options of ``rotorgen modal``."""
+    add_common(p)
+    p.add_argument("--speed-rpm", type=options.speed_rpm, default=0.0, help="rotor speed (rpm), default 0")
+    p.add_argument("--modes", type=options.positive_int, default=8, help="number of modes (default 8)")
+
+
+def add_campbell(p):
+    """Options of ``rotorgen campbell``."""
+    add_common(p)
+    p.add_argument("--min-rpm", type=options.speed_rpm, default=0.0, help="lowest speed (rpm), default 0")
+    p.add_argument("--max-rpm", type=options.speed_rpm, default=30000.0, help="highest speed (rpm), default 30000")
+    p.add_argument("--speeds", type=options.whole(2, options.MAX_POINTS), default=200, help="number of speeds (default 200)")
+    p.add_argument("--modes", type=options.positive_int, default=8, help="number of branches (default 8)")
+    p.add_argument("--orders", type=options.orders, default=(1.0,),
+                   help="excitation orders (> 0) for critical speeds, comma-separated (default 1)")
+    p.set_defaults(check_options=check_speed_range)
+
+
+def add_unbalance(p):
+    """Options of ``rotorgen unbalance``."""
+    add_common(p)
+    p.add_argument("--min-rpm", type=options.speed_rpm, default=100.0, help="lowest speed (rpm), default 100")
+    p.add_argument("--max-rpm", type=options.speed_rpm, default=30000.0, help="highest speed (rpm), default 30000")
+    p.add_argument("--speeds", type=options.whole(2, options.MAX_POINTS), default=400, help="number of speeds (default 400)")
+    p.add_argument("--nodes", type=options.nodes, default=None,
+                   help="nodes to report, comma-separated (default: disc and bearing nodes)")
+    p.set_defaults(check_options=check_speed_range)
+
+
+def check_speed_range(args):
+    """campbell, unbalance: --min-rpm < --max-rpm."""
+    options.ordered(args, "min_rpm", "max_rpm", strict=True)
+
+
+def _modes_option(rotor, n_modes):
+    """--modes, at most one mode per coordinate of the model."""
+    if n_modes > rotor.n_dofs:
+        raise OptionError(f"--modes {n_modes}: {rotor.name!r} has {rotor.n_dofs} coordinates, so at most "
+                          f"{rotor.n_dofs} modes; allowed 1..{rotor.n_dofs}")
+    return n_modes
+
+
+def modal_command(args):
+    """``rotorgen modal``: the complex modes at one speed."""
+    job = Job(args)
+    return job.finish(modal_part(job, args.speed_rpm, _modes_option(job.rotor, args.modes), f"{args.speed_rpm:g}rpm"))
+
+
+def campbell_command(args):
+    """``rotorgen campbell``: the Campbell diagram, its critical speeds and stability thresholds."""
+    job = Job(args)
+    speeds = speed_grid(args.min_rpm, args.max_rpm, args.speeds, "campbell")
+    lines, c = campbell_part(job, speeds, _modes_option(job.rotor, args.modes), args.orders)
+    job.finish(lines)
+    if c.interrupted:
+        return say_kept(args.command, c.message, job.summary["files"])
+    return 0
+
+
+def unbalance_command(args):
+    """``rotorgen unbalance``: the steady-state unbalance response over speed."""
+    job = Job(args)
+    if not np.any(job.assembly.F_unbalance):
+        raise ModelError(f"{job.path}: the model has no unbalance, so no unbalance response; add [[unbalance]] entries")
+    nodes = default_nodes(job.rotor, args.nodes)
+    return job.finish(unbalance_part(job, speed_grid(args.min_rpm, args.max_rpm, args.speeds, "unbalance"), nodes))
+
+
+def modal_part(job, speed_rpm, n_modes, tag):
+    """The modes at ``speed_rpm``: modal_<tag>.nc, their plot, the summary's "modal_<tag>"; returns the lines."""
+    m = modes(job.assembly, speed_rpm / RPM_PER_RAD_S, n_modes)
+    reports.save_modes(m, job.file(f"modal_{tag}.nc"))
+    if job.plots:
+        from rotorgen.runtime.present.plots import mode_shapes
+
+        job.plot(f"mode_shapes_{tag}.png", mode_shapes, m)
+    job.summary[f"modal_{tag}"] = reports.modes_summary(m)
+    lines = [f"modes at {speed_rpm:g} rpm:"] + [
+        f"  {k + 1:2d}  {f:10.4f} Hz  zeta {_ratio(z)}  {w}" for k, (f, z, w) in enumerate(zip(m.frequency_hz, m.damping_ratio, m.whirl))
+    ]
+    return lines
+
+
+def campbell_part(job, speeds, n_modes, orders):
+    """The Campbell diagram over ``speeds`` (rad/s): campbell.nc, its plot, the summary's "campbell"; returns the
+    lines and the diagram."""
+    c = campbell(job.assembly, speeds, n_modes, orders=orders)
+    reports.save_campbell(c, job.file("campbell.nc"))
+    if job.plots:
+        from rotorgen.runtime.present.plots import campbell_diagram
+
+        job.plot("campbell.png", campbell_diagram, c)
+    job.summary["campbell"] = {**reports.campbell_summary(c), "interrupted": c.interrupted, "message": c.message}
+    lines = [f"Campbell diagram, {len(c.speeds)} speeds {c.speeds[0] * RPM_PER_RAD_S:g}-{c.speeds[-1] * RPM_PER_RAD_S:g} rpm; critical speeds:"]
+    lines += [f"  {x.speed * RPM_PER_RAD_S:10.1f} rpm  {x.frequency_hz:9.3f} Hz  {x.order:g}x  {x.whirl}" for x in c.critical_speeds]
+    lines += [f"  stability threshold {t.speed * RPM_PER_RAD_S:.1f} rpm (branch {t.branch})" for t in c.thresholds]
+    if c.interrupted:
+        lines.append("  " + c.message)
+    return lines, c
+
+
+def unbalance_part(job, speeds, nodes, c=None):
+    """The unbalance response over ``speeds`` (rad/s) at ``nodes``: unbalance.nc, the Bode plot (with the critical
+    speeds of the Campbell diagram ``c``, if given), the summary's "unbalance"; returns the lines."""
+    u = unbalance_response(job.assembly, speeds)
+    reports.save_unbalance(u, job.file("unbalance.nc"))
+    if job.plots:
+        from rotorgen.runtime.present.plots import bode
+
+        job.plot("bode.png", bode, u, nodes, **({"campbell": c} if c is not None else {}))
+    job.summary["unbalance"] = reports.unbalance_summary(u, nodes)
+    undamped = not np.any(job.assembly.at(float(speeds[-1]))[1])
+    if undamped:
+        job.summary["unbalance"]["note"] = "undamped linear model: peaks at critical speeds are unbounded, their values depend on the speed grid"
+    lines = ["unbalance response, peak orbit semi-axis" + (" (undamped linear model: peaks at critical speeds are "
+             "unbounded and depend on the speed grid):" if undamped else ":")] + [
+        f"  node {n['node']} {n['label']}: {n['peak_major_semi_axis_m'] * 1e6:.3f} um at {n['peak_speed_rpm']:.0f} rpm"
+        for n in job.summary["unbalance"]["nodes"]
+    ]
+    return lines
+
+
+def _ratio(z, noise=1e-10):
+    """A damping ratio for people: round-off of an undamped rotor shown as 0."""
+    return f"{z:+.3e}" if abs(z) > noise else " 0        "

@@ -1,0 +1,202 @@
+"""The study commands: ``sweep`` (transients over speeds or Monte Carlo draws, on local processes or a Dask
+cluster, resumable) and ``bifurcation`` (a brute-force bifurcation diagram against speed)."""
+
+import sys
+import time
+
+import numpy as np
+
+from rotorgen.runtime.cli import options
+from rotorgen.runtime.cli.common import Job, add_common, add_integration, history_fits, node_option
+from rotorgen.runtime.errors import OptionError
+from rotorgen.runtime.interrupts import EXIT_INTERRUPTED, say_kept
+from rotorgen.runtime.model.rotor import DOF_NAMES
+from rotorgen.runtime.model.toml_io import to_toml
+from rotorgen.runtime.studies.bifurcation_diagram import bifurcation_plot, save_bifurcation, speed_sweep
+from rotorgen.runtime.studies.strobe import SAMPLINGS, sampling_period
+from rotorgen.runtime.studies.sweep import sweep
+from rotorgen.runtime.studies.tasks import TransientPoint, monte_carlo_tasks, perturbed, speed_tasks
+from rotorgen.runtime.transient import integrate
+from rotorgen.runtime.transient.post import Spectrum, rotor_lines
+from rotorgen.runtime.units import RPM_PER_RAD_S
+
+
+def add_sweep(p):
+    """Options of ``rotorgen sweep``."""
+    add_common(p)
+    p.add_argument("--speeds-rpm", type=options.speeds_rpm, default="1000:15000:8",
+                   help="speeds (rpm): LOW:HIGH:N (N evenly spaced) or a comma-separated list; default 1000:15000:8")
+    p.add_argument("--t-end", type=options.positive_float, default=0.5, help="simulated time per point (s), default 0.5")
+    add_integration(p, "newmark")
+    p.add_argument("--monte-carlo", type=options.whole(0, options.MAX_POINTS), default=0, metavar="N",
+                   help="N random draws of unbalance and ball-bearing clearance at each speed (default 0: none)")
+    p.add_argument("--seed", type=options.nonnegative_int, default=0, help="seed of the Monte Carlo draws (default 0)")
+    p.add_argument("--unbalance-spread", type=options.spread_percent, default=10.0,
+                   help="Monte Carlo: unbalance me within +-this %% (0 to below 100, default 10)")
+    p.add_argument("--clearance-spread", type=options.spread_percent, default=10.0,
+                   help="Monte Carlo: ball-bearing clearance within +-this %% (default 10; 0 for a rotor without ball bearings)")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="address of a running Dask scheduler (tcp://host:8786); default: local")
+    p.add_argument("--workers", type=options.positive_int, default=2,
+                   help="local worker processes without --scheduler (default 2; 1: this process)")
+    p.add_argument("--retry-failed", action="store_true", help="run again the points an earlier run of this sweep recorded as failed")
+    p.set_defaults(check_options=check_sweep)
+
+
+def check_sweep(args):
+    """sweep: a step within each run and a whole number of them, at most MAX_POINTS points in all."""
+    options.step_within(args)
+    options.whole_steps(args)
+    total = len(args.speeds_rpm) * max(1, args.monte_carlo)
+    if total > options.MAX_POINTS:
+        raise OptionError(f"--speeds-rpm and --monte-carlo {args.monte_carlo}: {total:,} points; allowed at most "
+                          f"{options.MAX_POINTS:,}")
+
+
+def sweep_command(args):
+    """Transients over speeds (and Monte Carlo draws), on local processes or a Dask cluster, resumable in --out."""
+    job = Job(args)
+    history_fits(job.rotor, args.t_end, args.step)
+    speeds = args.speeds_rpm
+    if args.monte_carlo:
+        tasks = monte_carlo_tasks(speeds, args.monte_carlo, args.seed, args.unbalance_spread / 100, args.clearance_spread / 100)
+        perturbed(job.rotor, 1.0, 1.0 + args.clearance_spread / 100)  # a clearance spread needs a ball bearing: fail early
+    else:
+        tasks = speed_tasks(speeds)
+    nodes = tuple(sorted(d.node for d in job.rotor.discs)) or (0,)
+    # to_toml: the element paths absolute (the workers' folder is not the model file's), the opt-in passed on
+    runner = TransientPoint(to_toml(job.rotor), args.t_end, args.step, args.scheme,
+                            args.alpha if args.scheme == "hht" else 0.0, args.start, nodes=nodes,
+                            allow_python_elements=args.allow_python_elements)
+    result = sweep(tasks, runner, job.out / "sweep", scheduler=args.scheduler, workers=args.workers,
+                   progress=_SweepProgress(), retry_failed=args.retry_failed)
+    job.summary["files"].append(str(result.path / "index.jsonl"))
+    points = []
+    for params, status, record in zip(result.tasks, result.status, result.records):
+        point = {**params, "status": status}
+        if status == "done":
+            values = record["values"]
+            point.update({"transient": values["status"], "message": values["message"], "nodes": values["nodes"],
+                          "peak_to_peak_v_m": values["peak_to_peak_v_m"], "peak_to_peak_w_m": values["peak_to_peak_w_m"]})
+        elif status == "failed":
+            point["error"] = record["error"]
+        points.append(point)
+    job.summary["sweep"] = {"results": str(result.path), "interrupted": result.interrupted, "points": points}
+    if not args.monte_carlo and job.plots:
+        _waterfall(job, result, nodes)
+    lines = [f"sweep of {len(tasks)} transients of {args.t_end:g} s, {args.scheme}, h = {args.step:g} s; "
+             f"peak-to-peak (v, w) at nodes {', '.join(map(str, nodes))}:"]
+    for p in points:
+        where = f"  {p['speed_rpm']:9.0f} rpm" + (f" draw {p['draw']:3d}" if "draw" in p else "")
+        if p["status"] == "done":
+            ptp = "; ".join(f"{v * 1e6:.3f}, {w * 1e6:.3f} um" for v, w in zip(p["peak_to_peak_v_m"], p["peak_to_peak_w_m"]))
+            lines.append(f"{where} {p['transient']:>9s} {ptp}" + (f"  {p['message']}" if p["message"] else ""))
+        else:
+            lines.append(f"{where} {p['status']:>9s} " + p.get("error", ""))
+    if result.interrupted:
+        lines.append("interrupted: run the same command again to resume (finished points are not recomputed)")
+    job.finish(lines)
+    if result.interrupted:
+        return EXIT_INTERRUPTED
+    return 0 if all(p.get("transient") == "completed" for p in points) else 1
+
+
+def _waterfall(job, result, nodes):
+    """waterfall.png of the first reported node's v from the sweep's finished points (those with spectra)."""
+    from rotorgen.runtime.present.plots_transient import waterfall
+
+    spectra, speeds = [], []
+    for k, params in enumerate(result.tasks):
+        arrays = result.arrays(k)
+        if "spectrum_hz" not in arrays:
+            continue
+        speed = params["speed_rpm"] / RPM_PER_RAD_S
+        f = arrays["spectrum_hz"]
+        spectra.append(Spectrum(f, arrays["spectrum_v_m"][0], rotor_lines(job.rotor, speed), float("nan"), float("nan"),
+                                float(f[1] - f[0]), f"v at node {nodes[0]}"))
+        speeds.append(params["speed_rpm"])
+    if len(spectra) >= 2:
+        job.plot("waterfall.png", waterfall, spectra, speeds, rotor_name=job.rotor.name)
+
+
+class _SweepProgress:
+    """Progress of a sweep on stderr: points done, failed and remaining, elapsed and estimated remaining time."""
+
+    def __call__(self, p):
+        last = ", ".join(f"{k} {v:.6g}" if isinstance(v, float) else f"{k} {v}" for k, v in p.last["params"].items())
+        earlier = f", {p.skipped} of them from an earlier run" if p.skipped else ""
+        print(f"sweep: {p.done} done, {p.failed} failed, {p.remaining} remaining of {p.total}{earlier} ({p.last['status']}: {last}); "
+              f"{p.elapsed_s:.1f} s elapsed, about {p.eta_s:.0f} s left", file=sys.stderr, flush=True)
+
+
+def add_bifurcation(parser):
+    """Options of ``rotorgen bifurcation``."""
+    add_common(parser)
+    parser.add_argument("--min-rpm", type=options.positive_speed_rpm, default=1000.0, help="lowest speed (rpm), default 1000")
+    parser.add_argument("--max-rpm", type=options.positive_speed_rpm, default=30000.0, help="highest speed (rpm), default 30000")
+    parser.add_argument("--points", type=options.points, default=30, help="number of speeds (default 30)")
+    parser.add_argument("--t-end", type=options.positive_float, default=1.0, help="simulated time per speed (s), default 1")
+    parser.add_argument("--step", type=options.positive_float, default=1e-4, help="time step h (s), default 1e-4")
+    parser.add_argument("--skip", type=options.fraction, default=0.5,
+                        help="fraction of each run discarded as start-up (0 to below 1, default 0.5)")
+    parser.add_argument("--node", type=options.nonnegative_int, default=None, help="sampled node (default: the last disc's)")
+    parser.add_argument("--dof", choices=DOF_NAMES, default="v", help="sampled coordinate (default v)")
+    parser.add_argument("--sampling", choices=SAMPLINGS, default="revolution", help="sample once per revolution (default) or per ball pass")
+    parser.add_argument("--scheme", choices=integrate.SCHEMES, default="newmark", help="integrator (default newmark)")
+    parser.add_argument("--down", action="store_true", help="sweep back down as well (hysteresis)")
+    parser.add_argument("--independent", action="store_true",
+                        help="start every speed from the equilibrium instead of the previous end state, on --workers processes")
+    parser.add_argument("--workers", type=options.positive_int, default=2, help="processes for --independent (default 2)")
+    parser.set_defaults(check_options=check_bifurcation)
+
+
+def check_bifurcation(args):
+    """bifurcation: --min-rpm <= --max-rpm, one speed where they are equal, a step within each run."""
+    options.ordered(args, "min_rpm", "max_rpm")
+    if args.min_rpm == args.max_rpm and args.points > 1:
+        raise OptionError(f"--points {args.points} between equal --min-rpm and --max-rpm {args.min_rpm:g}: allowed --points 1")
+    options.step_within(args)
+
+
+class _PointProgress:
+    """Progress of a bifurcation diagram on stderr: points done, the last one's status, elapsed and estimated remaining time."""
+
+    def __init__(self):
+        self.start = time.perf_counter()
+
+    def __call__(self, done, total, value, status):
+        now = time.perf_counter() - self.start
+        print(f"bifurcation: point {done} of {total} ({value * RPM_PER_RAD_S:.0f} rpm) {status}, {now:.1f} s elapsed, "
+              f"about {now / done * (total - done):.1f} s left", file=sys.stderr, flush=True)
+
+
+def bifurcation_command(args):
+    """``rotorgen bifurcation``: the speed sweep of the model, results file, plot and summary."""
+    job = Job(args)
+    history_fits(job.rotor, args.t_end, args.step)
+    node = node_option(job.rotor, args.node, job.rotor.discs[-1].node if job.rotor.discs else 0)
+    if args.sampling == "ball_pass":
+        sampling_period(job.rotor, 1.0, args.sampling)  # a rotor without ball bearings fails here, not at every point
+    speeds = np.linspace(args.min_rpm, args.max_rpm, args.points) / RPM_PER_RAD_S
+    result = speed_sweep(job.rotor, speeds, node, args.dof, t_end=args.t_end, h=args.step, skip=args.skip,
+                         sampling=args.sampling, scheme=integrate.Scheme(args.scheme), continuation=not args.independent,
+                         down=args.down, workers=args.workers, progress=_PointProgress())
+    save_bifurcation(result, job.file("bifurcation.nc"))
+    if job.plots:
+        job.plot("bifurcation.png", bifurcation_plot, result)
+    summary = [{"speed_rpm": float(s * RPM_PER_RAD_S), "direction": int(d), "status": st, "n_samples": len(x),
+                "spread_m": float(np.ptp(x)) if len(x) else None, "message": m}
+               for s, d, st, x, m in zip(result.speeds, result.direction, result.status, result.samples, result.messages)]
+    job.summary["bifurcation"] = {"node": node, "dof": args.dof, "sampling": args.sampling,
+                                  "interrupted": result.interrupted, "points": summary}
+    lines = [f"bifurcation diagram, {args.dof} at node {node}, {len(result.values)} runs of {args.t_end:g} s "
+             f"({'continued' if result.continuation else 'independent'}), samples {args.sampling}:"]
+    lines += [f"  {p['speed_rpm']:9.0f} rpm {'up  ' if p['direction'] > 0 else 'down'} {p['status']:10s} "
+              f"{p['n_samples']:4d} samples" + (f", spread {p['spread_m'] * 1e6:.3f} um" if p["spread_m"] is not None else "")
+              + (f"  {p['message']}" if p["message"] else "") for p in summary]
+    job.finish(lines)
+    if result.interrupted:
+        done = result.finished()
+        where = f" at {result.speeds[done[-1]] * RPM_PER_RAD_S:,.0f} rpm" if done else ""
+        return say_kept(args.command, f"interrupted ({result.interrupted_by}){where} after {len(done)} of "
+                                      f"{len(result.values)} points", job.summary["files"])
+    return 0 if all(s == "completed" for s in result.status) else 1

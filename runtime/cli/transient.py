@@ -1,0 +1,158 @@
+"""The ``transient`` command: the nonlinear time integration at constant speed or over a run-up, with its
+histories, orbits, phase planes and spectrum (order tracking and waterfall for a run-up)."""
+
+import sys
+import time
+
+import numpy as np
+
+from rotorgen.runtime.cli import options
+from rotorgen.runtime.cli.common import Job, add_common, add_integration, default_nodes, history_fits
+from rotorgen.runtime.errors import OptionError
+from rotorgen.runtime.interrupts import say_kept
+from rotorgen.runtime.present import reports
+from rotorgen.runtime.transient import integrate
+from rotorgen.runtime.transient.post import run_up, run_up_spectra, spectrum
+from rotorgen.runtime.units import RPM_PER_RAD_S
+
+
+def add_transient(p):
+    """Options of ``rotorgen transient``."""
+    add_common(p)
+    p.add_argument("--speed-rpm", type=options.speed_rpm, default=1000.0,
+                   help="constant rotor speed (rpm), default 1000 (the paper's)")
+    p.add_argument("--t-end", type=options.positive_float, default=10.0, help="simulated time (s), default 10 (the paper's)")
+    add_integration(p, "houbolt")  # as in the paper
+    p.add_argument("--ramp-to-rpm", type=options.positive_speed_rpm, default=None,
+                   help="run-up (or coast-down) at constant acceleration from --speed-rpm to this speed over --t-end, with "
+                        "the Ω̇ terms; adds the order tracking run_up.png (1× amplitude and peak-to-peak against speed) and waterfall.png")
+    p.add_argument("--newton-rtol", type=options.newton_rtol, default=1e-8,
+                   help="Newton tolerance of each step (of an SDIRK stage), relative to the force scale (default 1e-8; "
+                        "for sdirk at its long steps 1e-5 gives the same trajectory to ~1e-6 of the swing, 10-25 %% faster)")
+    p.add_argument("--output-every", type=options.positive_int, default=1,
+                   help="record every N-th step (default 1; at most the run's number of steps)")
+    p.set_defaults(check_options=check_transient)
+
+
+def check_transient(args):
+    """transient: a step within the run and a whole number of them, --output-every within its steps, a ramp from a
+    speed > 0."""
+    options.step_within(args)
+    options.whole_steps(args)
+    steps = round(args.t_end / args.step)
+    if args.output_every > steps:
+        raise OptionError(f"--output-every {args.output_every}: the run has {steps} steps (--t-end {args.t_end:g} s, "
+                          f"--step {args.step:g} s); allowed: 1..{steps}")
+    if args.ramp_to_rpm is not None and not args.speed_rpm > 0:
+        raise OptionError(f"--ramp-to-rpm {args.ramp_to_rpm:g} from --speed-rpm {args.speed_rpm:g}: the start speed must "
+                          "be > 0 (the order tracking follows the spin angle; the paper's seal closure is undefined at rest)")
+
+
+def transient_command(args):
+    """``rotorgen transient``: the time integration, its results file, plots and summary."""
+    job = Job(args)
+    lines, tr = transient_part(job, args)
+    job.finish(lines)
+    if tr.status == "interrupted":
+        return transient_kept(job, tr)
+    return 0 if tr.status == "completed" else 1
+
+
+def transient_part(job, args):
+    """The transient of ``args`` (speed, ramp, length, step, scheme, start): transient.nc, its plots, the summary's
+    "transient" (and "run_up"); returns the lines and the Transient."""
+    history_fits(job.rotor, args.t_end, args.step, args.output_every)
+    system = job.system
+    speed = args.speed_rpm / RPM_PER_RAD_S
+    ramp = args.ramp_to_rpm
+    acceleration = 0.0 if ramp is None else (ramp - args.speed_rpm) / RPM_PER_RAD_S / args.t_end  # rad/s²
+    scheme = integrate.Scheme(args.scheme, args.alpha if args.scheme == "hht" else 0.0)
+    q0 = system.static_equilibrium(speed) if args.start == "equilibrium" else None
+    tr = integrate.run(system, scheme, h=args.step, t_end=args.t_end, speed=speed, q0=q0, rtol=args.newton_rtol,
+                       output_every=args.output_every, progress=_Progress("transient"), acceleration=acceleration)
+    reports.save_transient(tr, job.file("transient.nc"))
+    nodes = default_nodes(job.rotor, None)
+    disc = job.rotor.discs[-1].node if job.rotor.discs else nodes[0]  # the spectrum's and waterfall's node
+    job.summary["transient"] = reports.transient_summary(tr, nodes)
+    if len(tr.t) > 32 and job.plots:
+        from rotorgen.runtime.present import plots_transient as pt
+
+        job.plot("time_histories.png", pt.time_histories, tr)
+        job.plot("orbits.png", pt.orbits, tr)
+        job.plot("phase_planes.png", pt.phase_planes, tr)
+        if ramp is None:
+            job.plot("spectrum.png", pt.spectrum_plot, spectrum(tr, disc, "v"))
+    what = f"{args.speed_rpm:g} rpm" if ramp is None else f"{args.speed_rpm:g} → {ramp:g} rpm ({acceleration:.4g} rad/s²)"
+    lines = [f"transient at {what}, {scheme.name}, h = {args.step:g} s: {tr.status} after "
+             f"{tr.steps} steps ({tr.wall_time:.1f} s); worst Newton residual {tr.worst_residual:.2e} N"]
+    if tr.message:
+        lines.append("  " + tr.message)
+    lines += [f"  node {n['node']} {n['label']}: peak-to-peak v {n['peak_to_peak_v_m'] * 1e6:.3f} um, "
+              f"w {n['peak_to_peak_w_m'] * 1e6:.3f} um" for n in job.summary["transient"]["nodes"]]
+    if ramp is not None:
+        lines += _run_up(job, tr, nodes, disc)
+    return lines, tr
+
+
+def _run_up(job, tr, nodes, disc):
+    """The run-up's order tracking: run_up.png, the summary's "run_up" (per node the largest 1× amplitude of
+    v and w and the speed where), its lines, and the waterfall of short-time spectra of the last disc's v."""
+    try:
+        tracks = [run_up(tr, n) for n in nodes]
+    except ValueError as e:  # too short a run, or too coarse an output: said, not fatal
+        return [f"  run-up tracking left out: {e}"]
+    job.summary["run_up"] = []
+    lines = []
+    for r in tracks:
+        entry = {"node": r.node}
+        for d in ("v", "w"):
+            a = getattr(r, f"amplitude_{d}")
+            k = int(np.argmax(a))
+            entry[f"largest_1x_{d}_m"], entry[f"at_rpm_{d}"] = float(a[k]), float(r.speed_rpm[k])
+        job.summary["run_up"].append(entry)
+        lines.append(f"  node {r.node}: largest 1× amplitude v {entry['largest_1x_v_m'] * 1e6:.3f} um at "
+                     f"{entry['at_rpm_v']:.0f} rpm, w {entry['largest_1x_w_m'] * 1e6:.3f} um at {entry['at_rpm_w']:.0f} rpm")
+    if job.plots:
+        from rotorgen.runtime.present.plots_transient import run_up_plot
+
+        job.plot("run_up.png", run_up_plot, tr)
+    try:
+        spectra, speeds = run_up_spectra(tr, disc, "v")
+    except ValueError as e:
+        return lines + [f"  run-up waterfall left out: {e}"]
+    if job.plots:
+        from rotorgen.runtime.present.plots_transient import waterfall
+
+        job.plot("waterfall.png", waterfall, spectra, speeds, rotor_name=job.rotor.name)
+    return lines
+
+
+def transient_kept(job, tr):
+    """Say on stderr how far an interrupted transient ran and which files keep it; the exit status."""
+    return say_kept(job.args.command, f"interrupted at t = {tr.t[-1]:.6g} s after {tr.steps} steps", job.summary["files"])
+
+
+class _Progress:
+    """Progress of a long run on stderr: simulated time, share done, elapsed and estimated remaining time.
+
+    The estimate is the rate since the first report (the first block also compiles the step, seconds that
+    the rest of the run does not repeat), and is left out until there is such a rate."""
+
+    def __init__(self, what):
+        self.what, self.start, self.clock, self.last = what, time.perf_counter(), time.perf_counter, -1.0
+        self.first = None  # (simulated, wall) time of the first report
+
+    def __call__(self, t, t_end):
+        now = self.clock() - self.start
+        if self.first is None:
+            self.first = (t, now)
+        share = t / t_end
+        if share - self.last < 0.1 - 1e-9 and share < 1:  # a report every 10 % (and at the end)
+            return
+        self.last = share
+        t0, w0 = self.first
+        left = ""
+        if t > t0:
+            left = f", about {(now - w0) / (t - t0) * (t_end - t):.1f} s left"
+        print(f"{self.what}: t = {t:.4g} of {t_end:.4g} s ({100 * share:.0f} %), {now:.1f} s elapsed{left}",
+              file=sys.stderr, flush=True)
