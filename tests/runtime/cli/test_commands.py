@@ -1,14 +1,19 @@
-"""The linear-analysis commands on the bundled turbocharger: files other tools open, JSON, clear errors."""
+"""The commands on the bundled turbocharger: files other tools open, JSON, clear errors."""
 
 import json
+from dataclasses import replace
 
 import numpy as np
 import pytest
+import scipy.linalg
 import xarray
 
 from rotorgen.runtime.cli.main import main
 from rotorgen.runtime.cli.common import bundled_example
+from rotorgen.runtime.model.toml_io import load
+from rotorgen.runtime.nonlinear import equilibria
 from rotorgen.runtime.present.results import read_netcdf
+from rotorgen.runtime.system.system import System
 
 
 @pytest.fixture(scope="module")
@@ -102,9 +107,45 @@ def test_stability_map_plot_marks_the_hopf_points(tmp_path):
     assert (tmp_path / "stability.png").stat().st_size > 10_000
 
 
+def hopf_speed_by_bisection(lo_rpm=1000.0, hi_rpm=8000.0, grid_step_rpm=500.0, tol_rpm=1e-4):
+    """The lowest speed (rpm) at which the balanced turbocharger's equilibrium loses stability, by a second method:
+    the spectral abscissa max Re λ of the linearisation about the equilibrium (Hopf's condition, a pair of eigenvalues
+    crossing the imaginary axis: Kuznetsov, Elements of Applied Bifurcation Theory, 3rd ed. 2004, §3.4),
+    scanned on a grid from ``lo_rpm`` for its first sign change and bisected there to ``tol_rpm``.  λ are the finite
+    eigenvalues of the generalised problem [[0, I], [−K, −C]] x = λ [[I, 0], [0, M]] x of M ẍ + C ẋ + K x = 0 (no
+    inverse of M), K, C, M the autonomous residual's Jacobians at the equilibrium.  The command instead follows each
+    eigenvalue pair over its speed grid and finds Re λ = 0 of the one that crosses by Brent's method."""
+    system = System(replace(load(bundled_example()), unbalances=()))  # the whirl command's rotor
+    auto = equilibria.autonomous(system)
+    n = system.n
+    identity, zero = np.eye(n), np.zeros((n, n))
+
+    def abscissa(speed_rpm, q_guess):
+        q, _ = equilibria.solve(auto, speed_rpm * np.pi / 30, q_guess)
+        K, C, M = (np.asarray(x) for x in auto.linearization(q, speed_rpm * np.pi / 30))
+        lam = scipy.linalg.eigvals(np.block([[zero, identity], [-K, -C]]), np.block([[identity, zero], [zero, M]]))
+        return lam[np.isfinite(lam)].real.max(), q
+
+    q = equilibria.linear_guess(system)
+    grid = np.arange(lo_rpm, hi_rpm + grid_step_rpm / 2, grid_step_rpm)
+    for k, speed in enumerate(grid):  # each equilibrium from the one before
+        value, q_next = abscissa(speed, q)
+        if value > 0:
+            break
+        q = q_next
+    assert k > 0 and value > 0, f"need a stable equilibrium at {lo_rpm:g} rpm and an unstable one by {hi_rpm:g} rpm"
+    lo, hi = grid[k - 1], grid[k]  # stable at lo (q its equilibrium), unstable at hi
+    while hi - lo > tol_rpm:
+        mid = 0.5 * (lo + hi)
+        value, q_mid = abscissa(mid, q)
+        lo, hi, q = (mid, hi, q_mid) if value < 0 else (lo, mid, q)
+    return 0.5 * (lo + hi)
+
+
 def test_whirl_command_continues_the_seal_whirl_cycle_with_files(tmp_path, capsys, monkeypatch):
     """`rotorgen whirl` on the bundled turbocharger: the Hopf point of the equilibrium, the whirl cycle past it and
-    the branch with stability; the netCDF (xarray) and the JSON agree, the trivial multiplier is within 1e-4 of 1
+    the branch with stability; the Hopf speed is where a second method (:func:`hopf_speed_by_bisection`) finds the
+    equilibrium losing stability, the netCDF (xarray) and the JSON agree, the trivial multiplier is within 1e-4 of 1
     (the accuracy diagnostic), and the cycle at 5,800 rpm is stable with a seal amplitude of micrometres (as shooting
     finds it: benchmarks/RESULTS_floquet.md).  Interrupted (Ctrl-C) at the report of the second cycle of a longer
     branch, it exits 130 and keeps exactly these two cycles, marked interrupted."""
@@ -112,7 +153,9 @@ def test_whirl_command_continues_the_seal_whirl_cycle_with_files(tmp_path, capsy
             "--out", str(tmp_path)]
     assert main(args) == 0
     summary = json.loads(capsys.readouterr().out)["whirl"]
-    assert 5500 < summary["hopf_speed_rpm"] < 5700 and summary["whirl"] == "forward"
+    # both solve the equilibrium to 1e-10 of the force scale; 1e-3 rpm is ten bisection brackets
+    assert summary["hopf_speed_rpm"] == pytest.approx(hopf_speed_by_bisection(), abs=1e-3)
+    assert summary["whirl"] == "forward"
     assert summary["start"]["trivial_multiplier_error"] < 1e-4
     points = summary["points"]
     assert len(points) == 2 and points[0]["speed_rpm"] == pytest.approx(5800) and points[0]["stable"]
