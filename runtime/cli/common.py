@@ -21,7 +21,13 @@ from rotorgen.runtime.units import RPM_PER_RAD_S
 
 
 def bundled_example():
-    """Path of the bundled turbocharger model (examples/turbocharger.toml)."""
+    """The bundled turbocharger model, the commands' default.
+
+    Returns
+    -------
+    Path
+        examples/turbocharger.toml in the installed package.
+    """
     return Path(str(resources.files("rotorgen.examples") / "turbocharger.toml"))
 
 
@@ -98,7 +104,20 @@ class Job:
 
 def output_folder(path, what):
     """Make the folder ``path`` (and its parents) for results; OptionError naming ``what`` and ``path`` where it
-    cannot be made or written (a file in the way, no permission), before any work."""
+    cannot be made or written (a file in the way, no permission), before any work.
+
+    Parameters
+    ----------
+    path : Path
+        the folder.
+    what : str
+        how the message names it ("--out").
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     try:
         path.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
@@ -110,14 +129,42 @@ def output_folder(path, what):
 
 
 def speed_grid(lo_rpm, hi_rpm, n, what):
-    """``n`` speeds (rad/s) evenly spaced from ``lo_rpm`` to ``hi_rpm``; ModelError naming ``what`` for a bad range."""
+    """``n`` speeds evenly spaced from ``lo_rpm`` to ``hi_rpm``; ModelError naming ``what`` for a bad range.
+
+    Parameters
+    ----------
+    lo_rpm, hi_rpm : float
+        the ends (rpm), 0 <= lo_rpm < hi_rpm.
+    n : int
+        number of speeds, >= 2.
+    what : str
+        the command, for the message.
+
+    Returns
+    -------
+    ndarray
+        the speeds (rad/s), shape (n,).
+    """
     if not (n >= 2 and hi_rpm > lo_rpm >= 0):
         raise ModelError(f"{what}: need 0 <= --min-rpm < --max-rpm and --speeds >= 2, got {lo_rpm}, {hi_rpm}, {n}")
     return np.linspace(lo_rpm, hi_rpm, n) / RPM_PER_RAD_S
 
 
 def default_nodes(rotor, nodes):
-    """--nodes (a tuple, or None for the disc and bearing nodes), checked against the model's nodes."""
+    """--nodes, checked against the model's nodes (OptionError naming the missing ones).
+
+    Parameters
+    ----------
+    rotor : Rotor
+        the model.
+    nodes : tuple of int or None
+        the option's value; None for the disc and bearing nodes.
+
+    Returns
+    -------
+    list of int
+        the nodes to report.
+    """
     if nodes:
         bad = [n for n in nodes if n >= rotor.n_nodes]
         if bad:
@@ -127,7 +174,22 @@ def default_nodes(rotor, nodes):
 
 
 def node_option(rotor, node, default):
-    """--node (None: ``default``), checked against the model's nodes."""
+    """--node, checked against the model's nodes (OptionError for one it lacks).
+
+    Parameters
+    ----------
+    rotor : Rotor
+        the model.
+    node : int or None
+        the option's value.
+    default : int
+        the node where the option is not given.
+
+    Returns
+    -------
+    int
+        the node.
+    """
     if node is None:
         return default
     if node >= rotor.n_nodes:
@@ -138,7 +200,17 @@ def node_option(rotor, node, default):
 def history_fits(rotor, t_end, step, output_every=1):
     """OptionError where a transient's kept history would not fit in memory (the integrator's own estimate,
     :func:`rotorgen.runtime.transient.integrate.check_memory`), with the figures: refused before the equilibrium and any
-    compilation rather than at the run's start."""
+    compilation rather than at the run's start.
+
+    Parameters
+    ----------
+    rotor : Rotor
+        the model (its number of coordinates).
+    t_end, step : float
+        the run's length and time step (s).
+    output_every : int
+        every how many steps a row is kept.
+    """
     try:
         check_memory(rotor.n_dofs, round(t_end / step), output_every, BLOCK_SIZE, step)
     except IntegrationError as exc:

@@ -88,7 +88,24 @@ def unbalance_command(args):
 
 
 def modal_part(job, speed_rpm, n_modes, tag):
-    """The modes at ``speed_rpm``: modal_<tag>.nc, their plot, the summary's "modal_<tag>"; returns the lines."""
+    """The modes at one speed: modal_<tag>.nc, their plot, the summary's "modal_<tag>".
+
+    Parameters
+    ----------
+    job : Job
+        the command's model, folder and summary.
+    speed_rpm : float
+        the speed (rpm).
+    n_modes : int
+        number of modes.
+    tag : str
+        the files' and the summary entry's suffix ("0rpm").
+
+    Returns
+    -------
+    list of str
+        the summary's lines.
+    """
     m = modes(job.assembly, speed_rpm / RPM_PER_RAD_S, n_modes)
     reports.save_modes(m, job.file(f"modal_{tag}.nc"))
     if job.plots:
@@ -103,8 +120,26 @@ def modal_part(job, speed_rpm, n_modes, tag):
 
 
 def campbell_part(job, speeds, n_modes, orders):
-    """The Campbell diagram over ``speeds`` (rad/s): campbell.nc, its plot, the summary's "campbell"; returns the
-    lines and the diagram."""
+    """The Campbell diagram: campbell.nc, its plot, the summary's "campbell".
+
+    Parameters
+    ----------
+    job : Job
+        the command's model, folder and summary.
+    speeds : ndarray
+        the speed grid (rad/s).
+    n_modes : int
+        number of branches.
+    orders : tuple of float
+        excitation orders of the critical speeds.
+
+    Returns
+    -------
+    lines : list of str
+        the summary's lines.
+    c : Campbell
+        the diagram (its critical speeds mark the Bode plot of ``rotorgen run``).
+    """
     c = campbell(job.assembly, speeds, n_modes, orders=orders)
     reports.save_campbell(c, job.file("campbell.nc"))
     if job.plots:
@@ -121,8 +156,24 @@ def campbell_part(job, speeds, n_modes, orders):
 
 
 def unbalance_part(job, speeds, nodes, c=None):
-    """The unbalance response over ``speeds`` (rad/s) at ``nodes``: unbalance.nc, the Bode plot (with the critical
-    speeds of the Campbell diagram ``c``, if given), the summary's "unbalance"; returns the lines."""
+    """The unbalance response: unbalance.nc, the Bode plot, the summary's "unbalance".
+
+    Parameters
+    ----------
+    job : Job
+        the command's model, folder and summary.
+    speeds : ndarray
+        the speed grid (rad/s).
+    nodes : list of int
+        the reported nodes.
+    c : Campbell, optional
+        a Campbell diagram whose critical speeds the Bode plot marks.
+
+    Returns
+    -------
+    list of str
+        the summary's lines.
+    """
     u = unbalance_response(job.assembly, speeds)
     reports.save_unbalance(u, job.file("unbalance.nc"))
     if job.plots:

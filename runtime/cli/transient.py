@@ -59,8 +59,22 @@ def transient_command(args):
 
 
 def transient_part(job, args):
-    """The transient of ``args`` (speed, ramp, length, step, scheme, start): transient.nc, its plots, the summary's
-    "transient" (and "run_up"); returns the lines and the Transient."""
+    """The transient: transient.nc, its plots, the summary's "transient" (and "run_up" for a ramp).
+
+    Parameters
+    ----------
+    job : Job
+        the command's model, folder and summary.
+    args : argparse.Namespace
+        speed_rpm, ramp_to_rpm, t_end, step, scheme, alpha, start, newton_rtol, output_every.
+
+    Returns
+    -------
+    lines : list of str
+        the summary's lines.
+    tr : Transient
+        the run.
+    """
     history_fits(job.rotor, args.t_end, args.step, args.output_every)
     system = job.system
     speed = args.speed_rpm / RPM_PER_RAD_S
@@ -128,7 +142,20 @@ def _run_up(job, tr, nodes, disc):
 
 
 def transient_kept(job, tr):
-    """Say on stderr how far an interrupted transient ran and which files keep it; the exit status."""
+    """Say on stderr how far an interrupted transient ran and which files keep it.
+
+    Parameters
+    ----------
+    job : Job
+        the command's job (its files).
+    tr : Transient
+        the interrupted run.
+
+    Returns
+    -------
+    int
+        the exit status of an interruption.
+    """
     return say_kept(job.args.command, f"interrupted at t = {tr.t[-1]:.6g} s after {tr.steps} steps", job.summary["files"])
 
 

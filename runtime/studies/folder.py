@@ -41,7 +41,18 @@ FORMAT = "rotorgen-sweep 1"
 
 
 def task_key(params):
-    """The SHA-256 (first 20 hex digits) of ``params`` as canonical JSON: the point's name in the folder."""
+    """The SHA-256 (first 20 hex digits) of ``params`` as canonical JSON: the point's name in the folder.
+
+    Parameters
+    ----------
+    params : dict
+        one task's parameters (JSON values).
+
+    Returns
+    -------
+    str
+        20 hex digits.
+    """
     return hashlib.sha256(json.dumps(params, sort_keys=True, separators=(",", ":")).encode()).hexdigest()[:20]
 
 
@@ -50,10 +61,21 @@ RECORD_FIELDS = {"key": str, "params": dict, "status": str, "values": dict, "err
 
 
 def read_index(path):
-    """{key: record} of the finished points in the folder ``path``: the last valid line of a key wins.
+    """The finished points recorded in a results folder: the last valid line of a key wins.
 
     A line that is not a record (module docstring) and a record whose point file is missing or does not load
-    are left out with a warning naming the line or the file; their points count as not run."""
+    are left out with a warning naming the line or the file; their points count as not run.
+
+    Parameters
+    ----------
+    path : str or Path
+        the results folder.
+
+    Returns
+    -------
+    dict
+        {key: record}, each record the JSON object of its index line.
+    """
     index = Path(path) / "index.jsonl"
     records = {}
     if not index.exists():

@@ -48,8 +48,23 @@ class Options:
 
 
 def sampling_period(rotor, speed, sampling):
-    """T (s) at ``speed`` (rad/s): "revolution" 2π/Ω, "ball_pass" 2π/(N_b c Ω) of the first ball bearing, or
-    ``sampling(speed)`` for a callable."""
+    """The sampling period: "revolution" 2π/Ω, "ball_pass" 2π/(N_b c Ω) of the first ball bearing (c its cage
+    ratio r_i/(r_i + r_o)), or ``sampling(speed)`` for a callable.
+
+    Parameters
+    ----------
+    rotor : Rotor
+        the model (its first ball bearing for "ball_pass"; ModelError if it has none).
+    speed : float
+        rotor speed Ω (rad/s).
+    sampling : str or callable
+        one of SAMPLINGS, or a function speed (rad/s) -> period (s).
+
+    Returns
+    -------
+    float
+        T (s).
+    """
     if callable(sampling):
         return float(sampling(speed))
     if sampling == "revolution":
@@ -64,8 +79,28 @@ def sampling_period(rotor, speed, sampling):
 
 
 def strobe(tr, node, dof, period, skip):
-    """(times, values): coordinate ``dof`` of ``node`` at t = kT after the first ``skip`` fraction of ``tr``,
-    by cubic Hermite interpolation of its displacement and velocity."""
+    """Coordinate ``dof`` of ``node`` at t = kT after the first ``skip`` fraction of ``tr``, by cubic Hermite
+    interpolation of its displacement and velocity.
+
+    Parameters
+    ----------
+    tr : Transient
+        the run (:func:`rotorgen.runtime.transient.integrate.run`).
+    node : int
+        the sampled node.
+    dof : str
+        one of DOF_NAMES.
+    period : float
+        T (s).
+    skip : float
+        the fraction of the run left out, from 0 to below 1.
+
+    Returns
+    -------
+    times, values : ndarray
+        t = kT (s) within the kept part and the coordinate there (m or rad); NaN where fewer than two finite
+        steps are kept.
+    """
     i = tr.system.rotor.dof(node, dof)
     start = tr.t[0] + skip * (tr.t[-1] - tr.t[0])
     times = np.arange(np.ceil(start / period - 1e-9), np.floor(tr.t[-1] / period + 1e-9) + 1) * period
@@ -88,9 +123,25 @@ def _start_state(system, speed, start):
 
 
 def run_point(system_or_rotor, speed, state, opts):
-    """One strobed transient run of ``system_or_rotor`` (a System or a Rotor) at ``speed`` (rad/s) from ``state``
-    ((q, qd), or None for ``opts.start``) with the :class:`Options` ``opts``: returns (samples, period, status,
-    message, q_end, qd_end, wall time); never raises but on Ctrl-C."""
+    """One strobed transient run; never raises but on Ctrl-C (a failure is a point with status "failed").
+
+    Parameters
+    ----------
+    system_or_rotor : System or Rotor
+        the model (a Rotor gets its System built here).
+    speed : float
+        rotor speed Ω (rad/s), > 0.
+    state : tuple or None
+        the start (q, q̇), or None for ``opts.start``.
+    opts : Options
+        the run's settings.
+
+    Returns
+    -------
+    tuple
+        (samples, period (s), status, message, q_end, qd_end, wall time (s)); q_end and qd_end None unless the
+        run completed.
+    """
     clock = time.perf_counter()
     try:
         system = system_or_rotor if isinstance(system_or_rotor, System) else System(system_or_rotor)

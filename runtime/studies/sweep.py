@@ -230,16 +230,33 @@ def _canonical(tasks):
 def sweep(tasks, run_one, results_path, scheduler=None, workers=2, progress=None, retry_failed=False) -> SweepResult:
     """Run ``run_one(params, cache) -> dict`` for each dict of ``tasks``, streaming into ``results_path``.
 
-    ``tasks``: list of parameter dicts (JSON values; distinct).  ``run_one``: a picklable callable of
-    (params, :class:`WorkerCache`) returning {name: value}; NumPy arrays go to the point's ``.npz``,
-    everything else to its index line; an optional ``run_one.describe()`` identifies it in the folder, and
-    an optional ``run_one.check(tasks)`` refuses bad tasks (raising :class:`SweepError`) before any runs.
-    ``results_path``: the results folder (module docstring); points it has as done are not run again,
-    nor failed ones unless ``retry_failed``.  ``scheduler``: address of an existing Dask scheduler
-    ("tcp://host:8786") or a ``distributed.Client``; without one, ``workers`` local processes (a
-    LocalCluster) or, for ``workers=1``, this process.  ``progress(SweepProgress)`` after each point.
-
     Ctrl-C stops the sweep, keeps every finished point and returns (``interrupted=True``).
+
+    Parameters
+    ----------
+    tasks : list of dict
+        parameter dicts (JSON values), distinct.
+    run_one : callable
+        picklable, ``(params, WorkerCache) -> {name: value}``; NumPy arrays go to the point's ``.npz``, everything
+        else to its index line.  An optional ``run_one.describe()`` identifies it in the folder, an optional
+        ``run_one.check(tasks)`` refuses bad tasks (raising :class:`SweepError`) before any runs.
+    results_path : str or Path
+        the results folder (:mod:`rotorgen.runtime.studies.folder`); points it has as done are not run again, nor
+        failed ones unless ``retry_failed``.
+    scheduler : str or distributed.Client, optional
+        an existing Dask scheduler ("tcp://host:8786"); without one, ``workers`` local processes (a LocalCluster)
+        or, for ``workers=1``, this process.
+    workers : int
+        local worker processes without ``scheduler``.
+    progress : callable, optional
+        ``progress(SweepProgress)`` after each point.
+    retry_failed : bool
+        run again the points the folder has as failed.
+
+    Returns
+    -------
+    SweepResult
+        every task's status and record, in task order.
     """
     start = time.perf_counter()
     tasks, keys = _canonical(tasks)

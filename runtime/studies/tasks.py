@@ -45,7 +45,18 @@ except ModuleNotFoundError:  # Python 3.10
 
 
 def speed_tasks(speeds_rpm):
-    """One task per speed: ``[{"speed_rpm": s}, ...]``."""
+    """One task per speed.
+
+    Parameters
+    ----------
+    speeds_rpm : iterable of float
+        rotor speeds (rpm).
+
+    Returns
+    -------
+    list of dict
+        ``[{"speed_rpm": s}, ...]``.
+    """
     return [{"speed_rpm": float(s)} for s in speeds_rpm]
 
 
@@ -54,6 +65,22 @@ def monte_carlo_tasks(speeds_rpm, n, seed, unbalance_spread=0.1, clearance_sprea
     u = ``unbalance_spread``, c = ``clearance_spread`` (fractions), from ``numpy.random.default_rng(seed)``.
 
     The same draws are used at every speed (common random numbers: speeds differ by speed alone).
+
+    Parameters
+    ----------
+    speeds_rpm : iterable of float
+        rotor speeds (rpm).
+    n : int
+        draws per speed, >= 1.
+    seed : int
+        the generator's seed.
+    unbalance_spread, clearance_spread : float
+        half-widths of the uniform factors, fractions from 0 to below 1 (0.1 is ±10 %).
+
+    Returns
+    -------
+    list of dict
+        per speed and draw ``{"speed_rpm", "draw", "seed", "me_scale", "clearance_scale"}``, speeds outermost.
     """
     if not (isinstance(n, int) and n >= 1):
         raise SweepError(f"monte carlo: n = {n!r}; need a whole number of draws >= 1")
@@ -69,7 +96,21 @@ def monte_carlo_tasks(speeds_rpm, n, seed, unbalance_spread=0.1, clearance_sprea
 
 def perturbed(rotor, me_scale=1.0, clearance_scale=1.0):
     """``rotor`` with every unbalance's me times ``me_scale`` and every ball bearing's clearance times
-    ``clearance_scale`` (its TOML source dropped: it no longer describes the model)."""
+    ``clearance_scale`` (its TOML source dropped: it no longer describes the model).
+
+    Parameters
+    ----------
+    rotor : Rotor
+        the model.
+    me_scale, clearance_scale : float
+        factors on the unbalances' me and the ball bearings' clearance; a clearance factor other than 1 needs a
+        ball bearing (else SweepError).
+
+    Returns
+    -------
+    Rotor
+        the changed model.
+    """
     if clearance_scale != 1.0 and not any(isinstance(b, BallBearing) for b in rotor.bearings):
         raise SweepError(f"clearance_scale = {clearance_scale}: rotor {rotor.name!r} has no ball bearing whose clearance "
                          "could vary; set the clearance spread to 0")
@@ -207,7 +248,17 @@ def _kind(value):
 
 
 def check_paths(model_toml, paths, allow_python_elements=False):
-    """Raise SweepError for the first of ``paths`` that names no value of the model (see ``apply_changes``)."""
+    """Raise SweepError for the first of ``paths`` that names no value of the model (see ``apply_changes``).
+
+    Parameters
+    ----------
+    model_toml : str
+        the model's TOML text.
+    paths : iterable of str
+        parameter paths (the comment on parameter paths above :func:`_canonical_document`).
+    allow_python_elements : bool
+        as :func:`rotorgen.runtime.model.toml_io.loads`.
+    """
     doc = _canonical_document(model_toml, allow_python_elements)
     for path in paths:
         _locate_path(doc, path)
@@ -219,7 +270,20 @@ def apply_changes(model_toml, changes, allow_python_elements=False):
     Paths are over the model's canonical TOML document (see the comment above :func:`check_paths`); a path
     that names no value, or a value of another kind, raises :class:`SweepError` naming the path and what is
     allowed; a value the model loader refuses raises its :class:`rotorgen.runtime.errors.ModelError`.
-    ``allow_python_elements``: as :func:`rotorgen.runtime.model.toml_io.loads` (a Python element module is run only then).
+
+    Parameters
+    ----------
+    model_toml : str
+        the model's TOML text.
+    changes : dict
+        {parameter path: new value}, each value of the kind the model holds there.
+    allow_python_elements : bool
+        as :func:`rotorgen.runtime.model.toml_io.loads` (a Python element module is run only then).
+
+    Returns
+    -------
+    Rotor
+        the changed model, without TOML source.
     """
     doc = _canonical_document(model_toml, allow_python_elements)
     for path, value in changes.items():
@@ -234,9 +298,19 @@ def apply_changes(model_toml, changes, allow_python_elements=False):
 
 
 def grid_tasks(axes):
-    """The full factorial grid of ``axes`` ({parameter path or name: [values]}): one task per combination,
-    the last axis varying fastest, e.g. ``grid_tasks({"bearing.0.kvv": [1e7, 2e7], "disc.1.mass": [3.0, 8.0]})``
-    gives 4 tasks."""
+    """The full factorial grid of ``axes``: one task per combination, the last axis varying fastest, e.g.
+    ``grid_tasks({"bearing.0.kvv": [1e7, 2e7], "disc.1.mass": [3.0, 8.0]})`` gives 4 tasks.
+
+    Parameters
+    ----------
+    axes : dict
+        {parameter path or name: non-empty list of values}.
+
+    Returns
+    -------
+    list of dict
+        one {name: value} per combination.
+    """
     if not isinstance(axes, dict) or not axes:
         raise SweepError(f"grid_tasks: need a dict of parameter -> list of values, got {axes!r}")
     for name, values in axes.items():
