@@ -16,7 +16,7 @@ from rotorgen.runtime.model.toml_io import load
 from rotorgen.runtime.present.results import dumps
 from rotorgen.runtime.system.assembly import assemble, linear_model_note
 from rotorgen.runtime.system.system import System
-from rotorgen.runtime.transient.integrate import BLOCK_SIZE, check_memory
+from rotorgen.runtime.transient.integrate import BLOCK_SIZE, SCHEMES, check_memory
 from rotorgen.runtime.units import RPM_PER_RAD_S
 
 
@@ -45,7 +45,7 @@ def add_common(parser):
 def add_integration(p, scheme):
     """--step, --scheme (default ``scheme``), --alpha, --start: the transient's options, shared by its commands."""
     p.add_argument("--step", type=options.positive_float, default=1e-4, help="time step h (s), default 1e-4")
-    p.add_argument("--scheme", choices=("houbolt", "newmark", "hht", "sdirk"), default=scheme,
+    p.add_argument("--scheme", choices=SCHEMES, default=scheme,
                    help=f"integrator (default {scheme}; sdirk: 5-stage SDIRK of order 4, fewer steps at equal accuracy)")
     p.add_argument("--alpha", type=options.hht_alpha, default=-0.05, help="HHT-alpha's alpha (-1/3..0), default -0.05")
     p.add_argument("--start", choices=("equilibrium", "rest"), default="equilibrium",

@@ -1,7 +1,7 @@
 """The ``rotorgen`` command.
 
-Subcommands load their stage lazily, so that ``rotorgen --help`` is quick and the runtime
-never imports SymPy unless a derivation is asked for.  :func:`main` is the one place where an
+The command modules (cli/linear.py, ...), and the analyses they import, load when the parser is built, not
+when this module is imported; matplotlib loads only when a plot is drawn, and SymPy only for a derivation.  :func:`main` is the one place where an
 error becomes an exit status and a message (:data:`EXIT_STATUSES`): no traceback reaches the
 user but with ``rotorgen --debug``.
 """

@@ -35,8 +35,7 @@ def test_help_names_the_subcommands(capsys):
 
 @pytest.mark.parametrize("command", ["transient", "sweep"])
 def test_scheme_choices_are_the_integrators_schemes(command):
-    """The CLI lists the schemes by hand (it imports the integrator lazily, to start light): they must stay
-    runtime/transient/integrate.py's SCHEMES."""
+    """The transient commands offer exactly runtime/transient/integrate.py's SCHEMES."""
     from rotorgen.runtime.transient.integrate import SCHEMES
 
     parser = build_parser()
