@@ -251,9 +251,9 @@ def _through_sweep(model, values, speeds, order, opts, workers, out, progress, r
     texts = {to_toml(model(v)) for v in values}
     if len(texts) != 1:
         raise ValueError("results_path/scheduler: only a speed sweep (one model) runs through rotorgen.runtime.studies.sweep "
-                         "here; for a model parameter, sweep PoincarePoint tasks with a parameter path (sweep.grid_tasks)")
+                         "here; for a model parameter, sweep PoincarePoint tasks with a parameter path (tasks.grid_tasks)")
     runner = PoincarePoint(texts.pop(), opts.node, opts.dof, opts.t_end, opts.h, opts.skip, opts.sampling,
-                              opts.scheme.name, opts.scheme.alpha, opts.start, opts.compile)
+                           opts.scheme.name, opts.scheme.alpha, opts.start, opts.compile)
     unique = sorted({float(speeds[j]) for j in order})  # one task per distinct speed (a sweep down repeats them)
     tasks = [{"speed_rad_s": s} for s in unique]
 
