@@ -13,6 +13,9 @@ import traceback
 import warnings
 from importlib import metadata
 
+from rotorgen.runtime import errors
+from rotorgen.runtime.interrupts import EXIT_INTERRUPTED, reason, terminate_as_interrupt
+
 #: Exit statuses of every command, as the epilog of ``rotorgen --help`` lists them.
 EXIT_STATUSES = {
     0: "done",
@@ -20,10 +23,9 @@ EXIT_STATUSES = {
        "       that stopped early, a branch not completed); verify: the matrices differ; derive --check: a stale file",
     2: "bad input: an option, a model file, a matrix file or a folder, named in the message with what is allowed",
     3: "internal error: a bug of rotorgen (please report it with the command and the --debug output)",
-    130: "interrupted (Ctrl-C or SIGTERM); a long command keeps the points it finished",
+    EXIT_INTERRUPTED: "interrupted (Ctrl-C or SIGTERM); a long command keeps the points it finished",
 }
 FAILED, INPUT, INTERNAL = 1, 2, 3
-INTERRUPTED = 130  # rotorgen.runtime.interrupts.EXIT_INTERRUPTED: 128 + SIGINT, as shells report it
 
 
 class _Parser(argparse.ArgumentParser):
@@ -45,8 +47,6 @@ def _loaded(module, name):
 
 def _status(exc):
     """(exit status, what it is) of an exception that ended a command."""
-    from rotorgen.runtime import errors
-
     numerical = (errors.ConvergenceError, errors.EquilibriumError, errors.ContinuationError, errors.EvaluationFailure,
                  errors.IntegrationError, errors.SingularSystemError)
     derive = [_loaded(f"rotorgen.derive.{m}", n) for m, n in
@@ -58,7 +58,7 @@ def _status(exc):
     if isinstance(exc, bad_input):
         return INPUT, "error"
     if isinstance(exc, KeyboardInterrupt):
-        return INTERRUPTED, "interrupted"
+        return EXIT_INTERRUPTED, "interrupted"
     if isinstance(exc, MemoryError):
         return FAILED, "failed: out of memory"
     if isinstance(exc, OSError):  # a file or folder that cannot be read or written: named, without "[Errno n]"
@@ -68,8 +68,6 @@ def _status(exc):
 
 def _message(exc, status):
     if isinstance(exc, KeyboardInterrupt):  # one the command did not handle: before its first finished point
-        from rotorgen.runtime.interrupts import reason
-
         return f" ({reason(exc)}); only the files finished before it were written"
     if isinstance(exc, OSError):
         return f": {exc.filename}: {exc.strerror or exc}" if exc.filename is not None else f": {exc.strerror or exc}"
@@ -84,8 +82,6 @@ def _run(args):
     """The command of ``args`` after its options' cross-check; every error as its exit status and one message,
     every warning as one line (without the source line that Python shows, but with ``--debug``), SIGTERM taken as
     Ctrl-C (:func:`rotorgen.runtime.interrupts.terminate_as_interrupt`: the long commands keep what they finished)."""
-    from rotorgen.runtime.interrupts import terminate_as_interrupt
-
     try:
         with warnings.catch_warnings(), terminate_as_interrupt():
             if not args.debug:
@@ -110,10 +106,8 @@ def _derive(args):
 
 
 def _check_derive(args):
-    from rotorgen.runtime.errors import OptionError
-
     if args.energies and not args.out:
-        raise OptionError("--energies needs --out DIR (generated/ holds only the built-in models)")
+        raise errors.OptionError("--energies needs --out DIR (generated/ holds only the built-in models)")
 
 
 def _verify(args):
