@@ -1,7 +1,7 @@
 """The ``rotorgen`` command.
 
-Subcommands load their stage lazily, so that ``rotorgen --help`` is quick and the runtime
-never imports SymPy unless a derivation is asked for.  :func:`main` is the one place where an
+The command modules (cli/linear.py, ...), and the analyses they import, load when the parser is built, not
+when this module is imported; matplotlib loads only when a plot is drawn, and SymPy only for a derivation.  :func:`main` is the one place where an
 error becomes an exit status and a message (:data:`EXIT_STATUSES`): no traceback reaches the
 user but with ``rotorgen --debug``.
 """
@@ -13,6 +13,9 @@ import traceback
 import warnings
 from importlib import metadata
 
+from rotorgen.runtime import errors
+from rotorgen.runtime.interrupts import EXIT_INTERRUPTED, reason, terminate_as_interrupt
+
 #: Exit statuses of every command, as the epilog of ``rotorgen --help`` lists them.
 EXIT_STATUSES = {
     0: "done",
@@ -20,10 +23,9 @@ EXIT_STATUSES = {
        "       that stopped early, a branch not completed); verify: the matrices differ; derive --check: a stale file",
     2: "bad input: an option, a model file, a matrix file or a folder, named in the message with what is allowed",
     3: "internal error: a bug of rotorgen (please report it with the command and the --debug output)",
-    130: "interrupted (Ctrl-C or SIGTERM); a long command keeps the points it finished",
+    EXIT_INTERRUPTED: "interrupted (Ctrl-C or SIGTERM); a long command keeps the points it finished",
 }
 FAILED, INPUT, INTERNAL = 1, 2, 3
-INTERRUPTED = 130  # rotorgen.runtime.interrupts.EXIT_INTERRUPTED: 128 + SIGINT, as shells report it
 
 
 class _Parser(argparse.ArgumentParser):
@@ -45,8 +47,6 @@ def _loaded(module, name):
 
 def _status(exc):
     """(exit status, what it is) of an exception that ended a command."""
-    from rotorgen.runtime import errors
-
     numerical = (errors.ConvergenceError, errors.EquilibriumError, errors.ContinuationError, errors.EvaluationFailure,
                  errors.IntegrationError, errors.SingularSystemError)
     derive = [_loaded(f"rotorgen.derive.{m}", n) for m, n in
@@ -58,7 +58,7 @@ def _status(exc):
     if isinstance(exc, bad_input):
         return INPUT, "error"
     if isinstance(exc, KeyboardInterrupt):
-        return INTERRUPTED, "interrupted"
+        return EXIT_INTERRUPTED, "interrupted"
     if isinstance(exc, MemoryError):
         return FAILED, "failed: out of memory"
     if isinstance(exc, OSError):  # a file or folder that cannot be read or written: named, without "[Errno n]"
@@ -68,8 +68,6 @@ def _status(exc):
 
 def _message(exc, status):
     if isinstance(exc, KeyboardInterrupt):  # one the command did not handle: before its first finished point
-        from rotorgen.runtime.interrupts import reason
-
         return f" ({reason(exc)}); only the files finished before it were written"
     if isinstance(exc, OSError):
         return f": {exc.filename}: {exc.strerror or exc}" if exc.filename is not None else f": {exc.strerror or exc}"
@@ -84,8 +82,6 @@ def _run(args):
     """The command of ``args`` after its options' cross-check; every error as its exit status and one message,
     every warning as one line (without the source line that Python shows, but with ``--debug``), SIGTERM taken as
     Ctrl-C (:func:`rotorgen.runtime.interrupts.terminate_as_interrupt`: the long commands keep what they finished)."""
-    from rotorgen.runtime.interrupts import terminate_as_interrupt
-
     try:
         with warnings.catch_warnings(), terminate_as_interrupt():
             if not args.debug:
@@ -110,10 +106,8 @@ def _derive(args):
 
 
 def _check_derive(args):
-    from rotorgen.runtime.errors import OptionError
-
     if args.energies and not args.out:
-        raise OptionError("--energies needs --out DIR (generated/ holds only the built-in models)")
+        raise errors.OptionError("--energies needs --out DIR (generated/ holds only the built-in models)")
 
 
 def _verify(args):
@@ -167,33 +161,33 @@ def build_parser():
     verify_cli.add_arguments(p)
     p.set_defaults(func=_verify)
 
-    for name, help_, add in (
-        ("run", "the main job: modes at rest and at speed, Campbell diagram, unbalance response, with plots and files", "add_run"),
-        ("modal", "complex modes at one speed: frequencies, damping ratios, log decrements, whirl, mode shapes", "add_modal"),
-        ("campbell", "Campbell diagram with tracked branches, critical speeds and stability thresholds", "add_campbell"),
-        ("unbalance", "steady-state unbalance response (Bode) and orbit ellipses over speed", "add_unbalance"),
-        ("transient", "nonlinear time integration (seals, ball bearings): histories, orbits, phase planes, spectrum", "add_transient"),
-        ("continue", "periodic orbits continued in speed by shooting, Floquet stability, folds and bifurcations", "add_continue"),
-        ("whirl", "seal-whirl limit cycles past the Hopf point, continued in speed by harmonic balance, with stability", "add_whirl"),
-        ("sweep", "transients over speeds or Monte Carlo draws, on local processes or a Dask cluster, resumable", "add_sweep"),
+    # The command modules import the analyses (NumPy, SciPy, CasADi): loaded here, when the parser is built.
+    from rotorgen.runtime.cli import linear, nonlinear, run, studies, transient
+
+    for name, help_, add, command in (
+        ("run", "the main job: modes at rest and at speed, Campbell diagram, unbalance response, with plots and files",
+         run.add_run, run.run_command),
+        ("modal", "complex modes at one speed: frequencies, damping ratios, log decrements, whirl, mode shapes",
+         linear.add_modal, linear.modal_command),
+        ("campbell", "Campbell diagram with tracked branches, critical speeds and stability thresholds",
+         linear.add_campbell, linear.campbell_command),
+        ("unbalance", "steady-state unbalance response (Bode) and orbit ellipses over speed",
+         linear.add_unbalance, linear.unbalance_command),
+        ("transient", "nonlinear time integration (seals, ball bearings): histories, orbits, phase planes, spectrum",
+         transient.add_transient, transient.transient_command),
+        ("continue", "periodic orbits continued in speed by shooting, Floquet stability, folds and bifurcations",
+         nonlinear.add_continue, nonlinear.continue_command),
+        ("whirl", "seal-whirl limit cycles past the Hopf point, continued in speed by harmonic balance, with stability",
+         nonlinear.add_whirl, nonlinear.whirl_command),
+        ("sweep", "transients over speeds or Monte Carlo draws, on local processes or a Dask cluster, resumable",
+         studies.add_sweep, studies.sweep_command),
+        ("bifurcation", "bifurcation diagram: a speed sweep of transients, Poincaré samples against speed",
+         studies.add_bifurcation, studies.bifurcation_command),
     ):
         p = sub.add_parser(name, help=help_, description=help_[0].upper() + help_[1:] + ". Without a model file: the bundled turbocharger (examples/turbocharger.toml).")
-        getattr(_commands(), add)(p)
-        p.set_defaults(func=lambda args, name=name: getattr(_commands(), f"{name}_command")(args))
-
-    from rotorgen.runtime.studies import bifurcation_diagram
-
-    p = sub.add_parser("bifurcation", help="bifurcation diagram: a speed sweep of transients, Poincaré samples against speed",
-                       description="Brute-force bifurcation diagram: transients over a speed range, Poincaré samples against speed.")
-    bifurcation_diagram.add_bifurcation(p)
-    p.set_defaults(func=bifurcation_diagram.bifurcation_command)
+        add(p)
+        p.set_defaults(func=command)
     return parser
-
-
-def _commands():
-    from rotorgen.runtime.cli import commands
-
-    return commands
 
 
 def main(argv=None):
