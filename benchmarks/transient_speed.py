@@ -76,6 +76,8 @@ import numpy as np  # noqa: E402
 import scipy.integrate  # noqa: E402
 
 from rotorgen.runtime.transient import integrate
+from rotorgen.runtime.transient.schemes import SDIRK_A  # noqa: E402
+from rotorgen.runtime.transient.stepper import Stepper  # noqa: E402
 from rotorgen.runtime.forces import seal as seal_model
 from rotorgen.runtime.forces.ball_bearing import cage_ratio  # noqa: E402
 from rotorgen.runtime.cli.commands import bundled_example  # noqa: E402
@@ -282,7 +284,7 @@ def run_radau(model, q0, rtol, scale, t_end=T_END, t_eval=None):
 
 
 def run_numpy_newmark(model, h, q0, tol, first_check=None, most=4, block_size=500, t_end=T_END):
-    """Newmark (β = 1/4, γ = 1/2) with Newton on q_{n+1}, one Python iteration per step: integrate.Stepper's
+    """Newmark (β = 1/4, γ = 1/2) with Newton on q_{n+1}, one Python iteration per step: Stepper's
     algorithm in all n coordinates.  Predictor: the step with the forces F replaced by their linearisation
     at the last step (F there, ∂F/∂q and ∂F/∂q̇ of its last Newton iteration).  Then Newton iterations:
     ``first_check`` of them, and more, up to ``most``, while the residual is above ``tol`` (N, N/m; a step
@@ -366,11 +368,11 @@ def step_operations(system, h, iterations, scheme="newmark"):
             out[next((kind for kind, ops in kinds.items() if op in ops), "other")] += 1
         return out
 
-    stages_per_step = len(integrate.SDIRK_A) if scheme == "sdirk" else 1
+    stages_per_step = len(SDIRK_A) if scheme == "sdirk" else 1
     per_stage = np.asarray(iterations) / stages_per_step
     mean = float(np.mean(per_stage))
     first = 2 if np.mean(per_stage >= 2) > 0.5 else 1
-    stepper = integrate.Stepper(system, integrate.Scheme(scheme), h, [100.0, 0.0], block_size=1, compile=False,
+    stepper = Stepper(system, integrate.Scheme(scheme), h, [100.0, 0.0], block_size=1, compile=False,
                                 first_check=first)
     stages = stepper.stages[scheme]
     start, newton = count(stages["start"]), count(stages["newton"])
@@ -381,14 +383,14 @@ def step_operations(system, h, iterations, scheme="newmark"):
 
 
 def profile_blocks(system, h, speed, q0, configs):
-    """µs per step of integrate.Stepper's compiled block alone for (newton_iterations, first_check, block_size),
+    """µs per step of Stepper's compiled block alone for (newton_iterations, first_check, block_size),
     and the fixed cost of a run() call with the cache warm: a one-block run less its block's time."""
     p = np.array([speed, 0.0])
     tr = integrate.run(system, integrate.Scheme("newmark"), h=h, t_end=0.01, speed=speed, q0=q0)
     X0 = np.concatenate([tr.q[-1], tr.qd[-1], tr.qdd[-1]])
     out = {}
     for k, first, b in configs:
-        stepper = integrate.Stepper(system, integrate.Scheme("newmark"), h, p, newton_iterations=k, block_size=b,
+        stepper = Stepper(system, integrate.Scheme("newmark"), h, p, newton_iterations=k, block_size=b,
                                     first_check=first)
         A0 = stepper.initial_linearization(stepper.scheme, tr.q[-1], tr.qd[-1], tr.qdd[-1], tr.t[-1], np.zeros((1, 1)))
         row = (np.arange(b) * h + tr.t[-1]).reshape(1, -1)
@@ -402,7 +404,7 @@ def profile_blocks(system, h, speed, q0, configs):
             best = min(best, (time.perf_counter() - t0) / (reps * b) * 1e6)
         out[(k, first, b)] = best
     # Fixed cost: a one-block run less its block, measured in pairs (the median of the differences).
-    stepper = integrate.Stepper(system, integrate.Scheme("newmark"), h, p, block_size=500)
+    stepper = Stepper(system, integrate.Scheme("newmark"), h, p, block_size=500)
     A0 = stepper.initial_linearization(stepper.scheme, q0, np.zeros(system.n), tr.qdd[0], 0.0, np.zeros((1, 1)))
     X0, row = np.concatenate([q0, np.zeros(system.n), tr.qdd[0]]), (np.arange(500) * h).reshape(1, -1)
     differences = []

@@ -354,10 +354,10 @@ class _Progress:
 
 def history_fits(rotor, t_end, step, output_every=1):
     """OptionError where a transient's kept history would not fit in memory (the integrator's own estimate,
-    :func:`rotorgen.runtime.transient.integrate.check_memory`), with the figures: refused before the equilibrium and any
+    :func:`rotorgen.runtime.transient.history.check_memory`), with the figures: refused before the equilibrium and any
     compilation rather than at the run's start."""
     from rotorgen.runtime.errors import IntegrationError
-    from rotorgen.runtime.transient.integrate import BLOCK_SIZE, check_memory
+    from rotorgen.runtime.transient.history import BLOCK_SIZE, check_memory
 
     try:
         check_memory(rotor.n_dofs, round(t_end / step), output_every, BLOCK_SIZE, step)

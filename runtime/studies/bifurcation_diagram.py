@@ -52,6 +52,7 @@ import numpy as np
 from scipy.interpolate import CubicHermiteSpline
 
 from rotorgen.runtime.transient import integrate
+from rotorgen.runtime.transient.schemes import SCHEMES
 from rotorgen.runtime.errors import ModelError, OptionError
 from rotorgen.runtime.interrupts import raise_pending, reason, say_kept
 from rotorgen.runtime.model.rotor import DOF_NAMES, BallBearing
@@ -466,7 +467,7 @@ def add_bifurcation(parser):
     parser.add_argument("--node", type=options.nonnegative_int, default=None, help="sampled node (default: the last disc's)")
     parser.add_argument("--dof", choices=DOF_NAMES, default="v", help="sampled coordinate (default v)")
     parser.add_argument("--sampling", choices=SAMPLINGS, default="revolution", help="sample once per revolution (default) or per ball pass")
-    parser.add_argument("--scheme", choices=integrate.SCHEMES, default="newmark", help="integrator (default newmark)")
+    parser.add_argument("--scheme", choices=SCHEMES, default="newmark", help="integrator (default newmark)")
     parser.add_argument("--down", action="store_true", help="sweep back down as well (hysteresis)")
     parser.add_argument("--independent", action="store_true",
                         help="start every speed from the equilibrium instead of the previous end state, on --workers processes")

@@ -36,8 +36,8 @@ def test_help_names_the_subcommands(capsys):
 @pytest.mark.parametrize("command", ["transient", "sweep"])
 def test_scheme_choices_are_the_integrators_schemes(command):
     """The CLI lists the schemes by hand (it imports the integrator lazily, to start light): they must stay
-    runtime/transient/integrate.py's SCHEMES."""
-    from rotorgen.runtime.transient.integrate import SCHEMES
+    runtime/transient/schemes.py's SCHEMES."""
+    from rotorgen.runtime.transient.schemes import SCHEMES
 
     parser = build_parser()
     sub = next(a for a in parser._actions if a.dest == "command").choices[command]

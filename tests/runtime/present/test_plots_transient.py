@@ -236,12 +236,12 @@ def test_bad_requests_name_the_argument(run):
 
 
 def test_every_scheme_has_a_title():
-    """Each integrator of integrate.SCHEMES is named in the plots' titles (an SDIRK transient once raised KeyError)."""
+    """Each integrator of schemes.SCHEMES is named in the plots' titles (an SDIRK transient once raised KeyError)."""
     from types import SimpleNamespace
 
-    from rotorgen.runtime.transient import integrate
+    from rotorgen.runtime.transient import schemes
     from rotorgen.runtime.present import plots_transient
 
-    for name in integrate.SCHEMES:
-        scheme = integrate.Scheme(name, -0.1 if name == "hht" else 0.0)
+    for name in schemes.SCHEMES:
+        scheme = schemes.Scheme(name, -0.1 if name == "hht" else 0.0)
         assert "h = 0.0001 s" in plots_transient._scheme_text(SimpleNamespace(scheme=scheme, h=1e-4))

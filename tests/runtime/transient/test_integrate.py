@@ -6,10 +6,13 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-from rotorgen.runtime.transient import integrate
 from rotorgen.runtime.compile import compiled
+from rotorgen.runtime.errors import IntegrationError
 from rotorgen.runtime.model.rotor import Damping, Disc, LinearBearing, Material, Rotor, ShaftSection, Unbalance
 from rotorgen.runtime.system.system import System
+from rotorgen.runtime.transient import banded, history, integrate
+from rotorgen.runtime.transient.schemes import SDIRK_A, SDIRK_C
+from rotorgen.runtime.transient.stepper import Stepper
 
 STEEL = Material(E=2.1e11, rho=7800.0, nu=0.3)
 
@@ -96,7 +99,7 @@ def test_sdirk_stages_satisfy_the_equations_at_their_nodes(system):
     Q_i = q_n + h Σ_j a_ij V_j, V_i = v_n + h Σ_j a_ij A_j (all i, j; a lower triangular), a linear system
     of 10 n unknowns solved here densely, and the step's end is the last stage."""
     h, speed = 2e-4, 800.0
-    n, A_rk, c = system.n, integrate.SDIRK_A, integrate.SDIRK_C
+    n, A_rk, c = system.n, SDIRK_A, SDIRK_C
     s = len(c)
     assert np.allclose(A_rk[-1].sum(), 1) and np.allclose(np.tril(A_rk), A_rk) and np.all(np.diag(A_rk) == 0.25)
     rng = np.random.default_rng(4)
@@ -151,19 +154,19 @@ def test_interruption_keeps_what_was_computed(system):
 def test_compiled_code_equals_the_casadi_function_and_builds_without_warnings(system, tmp_path, monkeypatch, name):
     """CasADi's generated C, compiled with -Wall -Werror and loaded with external, to many digits."""
     monkeypatch.setenv("ROTORGEN_CACHE", str(tmp_path))
-    stepper = integrate.Stepper(system, integrate.Scheme(name), 1e-4, [700.0, 0.0], block_size=20, compile=False)
+    stepper = Stepper(system, integrate.Scheme(name), 1e-4, [700.0, 0.0], block_size=20, compile=False)
     fast = compiled(stepper.block, flags=("-O2", "-Wall", "-Werror"))
     assert fast is not stepper.block and list(tmp_path.glob("*.so"))
     X = np.random.default_rng(1).normal(size=3 * system.n) * 1e-5
     t = np.arange(20).reshape(1, -1) * 1e-4
-    A = np.zeros(stepper.A_layout.size)  # no nonlinear element: nothing to linearise
+    A = np.zeros(stepper.newton.A_layout.size)  # no nonlinear element: nothing to linearise
     tol = np.array([1e-6, 1e-9])
     a, b = (stepper.advance(f, X, A, t, tol)[0] for f in (stepper.block, fast))
     np.testing.assert_allclose(b, a, rtol=1e-13, atol=1e-13 * np.abs(a).max())
     again = compiled(stepper.block, flags=("-O2", "-Wall", "-Werror"))  # from the cache, by content hash
     assert len(list(tmp_path.glob("*.so"))) == 1 and np.allclose(stepper.advance(again, X, A, t, tol)[0], a)
     # One compiled function serves every speed: another speed's stepper has the same code.
-    other = integrate.Stepper(system, integrate.Scheme(name), 1e-4, [1400.0, 0.0], block_size=20, compile=False)
+    other = Stepper(system, integrate.Scheme(name), 1e-4, [1400.0, 0.0], block_size=20, compile=False)
     assert other.block.serialize() == stepper.block.serialize()
 
 
@@ -172,17 +175,17 @@ def test_band_lu_solves_like_a_dense_solve():
     its band LU without pivoting solves as numpy's pivoted dense solve does; a matrix that needs pivoting
     (a zero leading pivot) is refused."""
     s = System(overhung())
-    stepper = integrate.Stepper(s, integrate.Scheme("hht", -0.1), 1e-4, [900.0, 0.0], block_size=5, compile=False)
-    assert integrate.bandwidth(s) == 7
+    stepper = Stepper(s, integrate.Scheme("hht", -0.1), 1e-4, [900.0, 0.0], block_size=5, compile=False)
+    assert banded.bandwidth(s) == 7
     J = stepper.jacobian_linear(integrate.Scheme("hht", -0.1), 900.0)
-    Lb, Ub = integrate.band_lu(J, 7)
+    Lb, Ub = banded.band_lu(J, 7)
     r = np.random.default_rng(2).normal(size=s.n)
     import casadi as ca
 
-    x = integrate._band_solve(lambda i, k: Lb[i, k], lambda i, k: Ub[i, k], ca.DM(r), 7)
+    x = banded.band_solve(lambda i, k: Lb[i, k], lambda i, k: Ub[i, k], ca.DM(r), 7)
     np.testing.assert_allclose(np.asarray(x).ravel(), np.linalg.solve(J, r), rtol=1e-12)
-    with pytest.raises(integrate.IntegrationError, match="no stable LU factorisation"):
-        integrate.band_lu(np.array([[0.0, 1.0], [1.0, 0.0]]), 1)
+    with pytest.raises(IntegrationError, match="no stable LU factorisation"):
+        banded.band_lu(np.array([[0.0, 1.0], [1.0, 0.0]]), 1)
 
 
 def test_bad_scheme_parameters_are_refused():
@@ -290,23 +293,23 @@ def test_a_history_that_would_not_fit_in_memory_is_refused_before_the_run(system
     step is built), with the figure, the memory there is, and what would fit (computed here by hand)."""
     import time
 
-    monkeypatch.setattr(integrate, "available_memory", lambda: 20e9)
+    monkeypatch.setattr(history, "available_memory", lambda: 20e9)
     start = time.perf_counter()
-    with pytest.raises(integrate.IntegrationError) as e:
+    with pytest.raises(IntegrationError) as e:
         integrate.run(system, h=1e-6, t_end=1e5, speed=800.0)
     assert time.perf_counter() - start < 1.0
     need = 8 * 3 * system.n * (10**11 + 1 + 500) + 4 * 10**11  # kept rows and one block, int32 iterations
-    assert need == integrate.history_bytes(system.n, 10**11, 1, 500)
+    assert need == history.history_bytes(system.n, 10**11, 1, 500)
     message = str(e.value)
     assert f"would need {need / 1e12:.3g} TB" in message and "100,000,000,001 rows × 48 columns" in message
     assert "available ~20 GB" in message and "--t-end" in message
     # 1e11 steps' iterations alone (400 GB) exceed the 10 GB a run may take: no output_every helps.
     assert "--output-every" not in message
     # 1e9 steps (4 GB of iterations): output_every K fits, K − 1 does not.
-    with pytest.raises(integrate.IntegrationError, match=r"output_every \(--output-every\) \d+ or more") as e:
+    with pytest.raises(IntegrationError, match=r"output_every \(--output-every\) \d+ or more") as e:
         integrate.run(system, h=1e-5, t_end=1e4, speed=800.0)
     k = int(re.search(r"output_every \(--output-every\) (\d+)", str(e.value)).group(1))
-    assert integrate.history_bytes(system.n, 10**9, k, 500) <= 10e9 < integrate.history_bytes(system.n, 10**9, k - 1, 500)
+    assert history.history_bytes(system.n, 10**9, k, 500) <= 10e9 < history.history_bytes(system.n, 10**9, k - 1, 500)
 
 
 @pytest.mark.parametrize("every", [0, -1, 1.5])

@@ -11,6 +11,7 @@ from rotorgen.runtime.cli.commands import bundled_example
 from rotorgen.runtime.model.toml_io import load
 from rotorgen.runtime.system.system import System
 from rotorgen.runtime.transient.post import poincare, spectrum
+from rotorgen.runtime.transient.stepper import Stepper
 
 RPM = 30 / np.pi
 SPEED = 1000 / RPM  # the paper's 1000 rpm
@@ -224,8 +225,8 @@ def test_adaptive_newton_gives_the_fixed_iteration_trajectory(system):
     is 2e-11 m, 2e-6 of the disc orbit, so a difference above 1e-5 of it would not be Newton's tolerance."""
     h, p = 1e-4, np.array([SPEED, 0.0])
     q0 = system.static_equilibrium(SPEED)
-    adaptive = integrate.Stepper(system, integrate.Scheme("newmark"), h, p, newton_iterations=4, block_size=1, first_check=1)
-    fixed = integrate.Stepper(system, integrate.Scheme("newmark"), h, p, newton_iterations=4, block_size=1, first_check=4)
+    adaptive = Stepper(system, integrate.Scheme("newmark"), h, p, newton_iterations=4, block_size=1, first_check=1)
+    fixed = Stepper(system, integrate.Scheme("newmark"), h, p, newton_iterations=4, block_size=1, first_check=4)
     tr = integrate.run(system, integrate.Scheme("newmark"), h=h, t_end=0.05, speed=SPEED, q0=q0)
     four = integrate.run(system, integrate.Scheme("newmark"), h=h, t_end=0.05, speed=SPEED, q0=q0, first_check=4)
     assert tr.status == four.status == "completed" and set(four.iterations) == {4} and tr.iterations.max() < 4
@@ -314,7 +315,7 @@ def test_compiled_nonlinear_block_equals_the_casadi_function_and_serves_every_sp
 
     monkeypatch.setenv("ROTORGEN_CACHE", str(tmp_path))
     scheme, h = integrate.Scheme("hht", -0.1), 1e-4
-    stepper = integrate.Stepper(system, scheme, h, [SPEED, 0.0], block_size=30, compile=False)
+    stepper = Stepper(system, scheme, h, [SPEED, 0.0], block_size=30, compile=False)
     fast = compiled(stepper.block, flags=("-O2", "-Wall", "-Werror"))
     assert fast is not stepper.block
     tr = integrate.run(system, scheme, h=h, t_end=0.01, speed=SPEED, q0=system.static_equilibrium(SPEED))
@@ -325,7 +326,7 @@ def test_compiled_nonlinear_block_equals_the_casadi_function_and_serves_every_sp
     assert np.array_equal(da[3], db[3]) and da[3].max() >= 2
     np.testing.assert_allclose(Xb, Xa, rtol=1e-12, atol=1e-12 * np.abs(Xa).max())
     np.testing.assert_allclose(db[0], da[0], rtol=0, atol=1e-12 * np.abs(tr.tolerance[0]))
-    other = integrate.Stepper(system, scheme, h, [15 * SPEED, 0.0], block_size=30, compile=False)
+    other = Stepper(system, scheme, h, [15 * SPEED, 0.0], block_size=30, compile=False)
     assert other.block.serialize() == stepper.block.serialize()
 
 
@@ -351,24 +352,24 @@ def test_the_steps_force_with_speed_factors_from_its_data_is_the_systems(rotor, 
     assert system.n_speed_factors == 3
     rng = np.random.default_rng(3)
     for speed in (400.0, 1571.0):
-        stepper = integrate.Stepper(system, integrate.Scheme("newmark"), 1e-4, [speed, 0.0], block_size=1, compile=False)
-        assert stepper.n_factors == 3
+        stepper = Stepper(system, integrate.Scheme("newmark"), 1e-4, [speed, 0.0], block_size=1, compile=False)
+        assert stepper.newton.n_factors == 3
         L = stepper.linear_data(stepper.scheme, speed)
-        factors = stepper.L_layout.unpack(L)["factors"]
+        factors = stepper.newton.L_layout.unpack(L)["factors"]
         p = [speed, 0.0]
         for _ in range(3):
             y, yd, ydd = rng.normal(0, 1e-5, system.m), rng.normal(0, 1e-2, system.m), rng.normal(0, 1.0, system.m)
             t = rng.uniform(0, 0.1)
-            f, lowest = stepper._force(y, yd, ydd, t, p, factors)
+            f, lowest = stepper.newton.force(y, yd, ydd, t, p, factors)
             f_ref, limits = system.nonlinear(y, yd, ydd, t, p)
             np.testing.assert_allclose(np.asarray(f).ravel(), np.asarray(f_ref).ravel(), rtol=1e-13, atol=1e-12)
             assert float(lowest) == pytest.approx(float(np.min(np.asarray(limits))), rel=1e-14)
             Y = ca.SX.sym("y", system.m)
             J_ref = ca.Function("J", [Y], [ca.jacobian(system.nonlinear(Y, yd, ydd, t, p)[0], Y)])(y)
-            np.testing.assert_allclose(np.asarray(stepper._partials(y, yd, ydd, t, p, factors)[0]), np.asarray(J_ref),
+            np.testing.assert_allclose(np.asarray(stepper.newton.partials(y, yd, ydd, t, p, factors)[0]), np.asarray(J_ref),
                                        rtol=1e-12, atol=1e-6)
-    ramp = integrate.Stepper(system, integrate.Scheme("newmark"), 1e-4, [400.0, 100.0], block_size=1, compile=False)
-    assert ramp.n_factors == 0  # under a ramp the factors follow Ω(t), computed in the force itself
+    ramp = Stepper(system, integrate.Scheme("newmark"), 1e-4, [400.0, 100.0], block_size=1, compile=False)
+    assert ramp.newton.n_factors == 0  # under a ramp the factors follow Ω(t), computed in the force itself
 
 
 def test_the_command_lines_memory_check_counts_only_the_kept_rows(monkeypatch):
@@ -376,12 +377,12 @@ def test_the_command_lines_memory_check_counts_only_the_kept_rows(monkeypatch):
     a long run fit. By hand, for the turbocharger's 20 coordinates, 1e9 steps, 20 GB available (10 GB for a run):
     every step kept, (1e9 + 501) rows × 60 × 8 bytes = 480 GB plus the 1e9 steps' iteration counts (4 bytes each),
     4 GB: 484 GB, refused; every 1e5-th kept, 10,501 rows × 480 bytes + 4 GB = 4.0 GB, accepted."""
-    from rotorgen.runtime.transient import integrate
+    from rotorgen.runtime.transient import history
     from rotorgen.runtime.cli.commands import bundled_example, history_fits
     from rotorgen.runtime.errors import OptionError
     from rotorgen.runtime.model.toml_io import load
 
-    monkeypatch.setattr(integrate, "available_memory", lambda: 20e9)
+    monkeypatch.setattr(history, "available_memory", lambda: 20e9)
     rotor = load(bundled_example())
     assert rotor.n_dofs == 20
     with pytest.raises(OptionError, match=r"--t-end 1000 s at --step 1e-06 s and --output-every 1: not enough memory: "

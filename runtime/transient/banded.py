@@ -1,0 +1,90 @@
+"""Linear solves of the step without pivoting: the band LU of J_lin (NumPy, once per speed), its forward and back
+substitution written out as CasADi expressions, and the small dense LU of the condensed Newton's I + W D.
+
+A shaft's matrices couple neighbouring nodes only, so J_lin is a band matrix; writing the substitutions out
+keeps the compiled step free of calls into a linear-algebra library (docs/transient.md, "Condensed Newton").
+"""
+
+import casadi as ca
+import numpy as np
+
+from rotorgen.runtime.errors import IntegrationError
+
+
+def bandwidth(system):
+    """Largest |i − j| over the nonzeros of M, C, G, K, K_Omega_dot: the half-bandwidth of J_lin."""
+    pattern = sum(np.abs(A) for A in (system.M, system.C, system.G, system.K, system.K_Omega_dot)) != 0
+    i, j = np.nonzero(pattern)
+    return int(np.abs(i - j).max()) if len(i) else 0
+
+
+def band_lu(J, b):
+    """LU factors of the band matrix J (half-bandwidth b) without pivoting, as (L_band, U_band).
+
+    ``L_band[i, k]`` = L[i, i − b + k] (unit lower factor, zero where i − b + k < 0), shape (n, b);
+    ``U_band[i, k]`` = U[i, i + k] (zero past the end), shape (n, b + 1), with the inverse of the
+    pivot U[i, i] in column 0.  Without pivoting the factors keep J's band.  That is stable for the
+    schemes' J_lin, whose symmetric part c_a M + (1 + α)(K + c_v C) dominates its skew part
+    (1 + α) c_v Ω G (Golub & Van Loan, *Matrix Computations*, §4.4); the backward error is checked.
+    """
+    n = len(J)
+    A = np.array(J, float)
+    with np.errstate(divide="ignore", invalid="ignore"):  # a zero pivot shows as a non-finite error below
+        for k in range(n - 1):
+            end = min(n, k + b + 1)
+            A[k + 1 : end, k] /= A[k, k]
+            A[k + 1 : end, k + 1 : end] -= np.outer(A[k + 1 : end, k], A[k, k + 1 : end])
+        L, U = np.tril(A, -1) + np.eye(n), np.triu(A)
+        error = np.abs(L @ U - J).max() / np.abs(J).max()
+    if not np.isfinite(error) or error > 1e-10:
+        raise IntegrationError(f"the step's linear Jacobian J_lin has no stable LU factorisation without pivoting "
+                               f"(backward error {error:.1e}, allowed 1e-10); reduce the step h")
+    Lb, Ub = np.zeros((n, b)), np.zeros((n, b + 1))
+    for i in range(n):
+        for k in range(b):
+            if i - b + k >= 0:
+                Lb[i, k] = A[i, i - b + k]
+        for k in range(b + 1):
+            if i + k < n:
+                Ub[i, k] = A[i, i + k]
+        Ub[i, 0] = 1 / A[i, i]
+    return Lb, Ub
+
+
+def band_solve(Lb, Ub, r, b):
+    """x with L U x = r from :func:`band_lu`'s factors (SX element accessors Lb(i, k), Ub(i, k))."""
+    n = r.numel()
+    z = []
+    for i in range(n):
+        s = r[i]
+        for j in range(max(0, i - b), i):
+            s = s - Lb(i, j - i + b) * z[j]
+        z.append(s)
+    x = [None] * n
+    for i in reversed(range(n)):
+        s = z[i]
+        for j in range(i + 1, min(n, i + b + 1)):
+            s = s - Ub(i, j - i) * x[j]
+        x[i] = s * Ub(i, 0)
+    return ca.vertcat(*x)
+
+
+def small_lu(A):
+    """LU of the small SX matrix A without pivoting (it is I + W D, close to the identity): packed,
+    unit L below the diagonal, U above it, the pivots' inverses on it."""
+    m = A.shape[0]
+    a = [[A[i, j] for j in range(m)] for i in range(m)]
+    for k in range(m):
+        a[k][k] = 1 / a[k][k]
+        for i in range(k + 1, m):
+            a[i][k] = a[i][k] * a[k][k]
+            for j in range(k + 1, m):
+                a[i][j] = a[i][j] - a[i][k] * a[k][j]
+    return ca.vertcat(*[ca.horzcat(*row) for row in a])
+
+
+def small_lu_solve(lu, r):
+    """x with L U x = r from :func:`small_lu`'s packed factors: the band solve with the full band."""
+    b = r.numel() - 1
+    return band_solve(lambda i, k: lu[i, i - b + k], lambda i, k: lu[i, i + k], r, b)
+

@@ -1,0 +1,210 @@
+"""The compiled step and block functions of a run: one step as a CasADi function (the Newton iterations beyond
+the first check taken only while needed, by short-circuiting ``if_else``), a block of steps as one chain of
+them, compiled to C, and the calls that give them their speed-dependent data.
+
+Why a block is a chain written out inline and how the step reports its convergence: docs/transient.md.
+"""
+
+import casadi as ca
+import numpy as np
+
+from rotorgen.runtime.compile import BufferedCall, compiled
+from rotorgen.runtime.system.system import System
+from rotorgen.runtime.transient.banded import band_lu
+from rotorgen.runtime.transient.newton import SX_OPTIONS, NewtonStep
+from rotorgen.runtime.transient.schemes import SDIRK_A, SDIRK_C, Scheme
+
+# Inner chain length of a block: a block of N steps is N / BASE calls of a chain of BASE steps,
+# so that the generated code stays small while every step shares the block's inputs.
+BASE = 25
+
+
+class Stepper:
+    """The compiled step and block functions of one system, scheme, step size and kind of speed programme.
+
+    Inputs of every function (all numbers, so that one compiled function serves every speed):
+
+    - ``X``: the state, (q, v, a) for Newmark, HHT and SDIRK and (q_n, q_{n−1}, q_{n−2}) for Houbolt, (3n,);
+    - ``A``: the linearisation of the nonlinear forces at the last step (``newton.A_layout``): f there, the
+      point (y, ẏ, ÿ), ∂f/∂ẏ, ∂f/∂ÿ and the LU of I + (1 + α) W D of its last Newton iteration;
+    - ``t``: the step's start time (a row of times for a block); ``p`` = (Ω₀, Ω̇) the speed programme;
+    - ``L``: the speed-dependent data (:meth:`linear_data`): J_lin's band LU, P = J_lin⁻¹ Sᵀ and, at
+      constant speed, the seals' speed factors (K0, D0, m_g) (:meth:`System.speed_factors`);
+    - ``tol`` = (force tolerance N, floor N/m): a step is converged when its residual is at most
+      tol[0] + tol[1] ‖q_n‖∞.
+
+    ``step(X, A, t, p, L, tol) -> (X_next, A_next, diag)``, diag = (final residual N, smallest limit,
+    ‖q_n‖∞, Newton iterations taken, iterations after which the residual first met the tolerance or
+    0); ``block`` the same over ``block_size`` steps, returning every state (3n × N), every diag
+    (5 × N) and the last A; ``linearize(y, yd, ydd, t, p, L) -> A`` starts a run.
+    ``newton_iterations`` is the most iterations a step takes; ``first_check`` the number every step
+    takes before its residual is first compared with the tolerance; ``newton`` (:class:`NewtonStep`)
+    builds the step's expressions and holds the layouts of A (``A_layout``) and L (``L_layout``) and
+    the iterations as taken (``newton.iterations``: 1 for a linear rotor at constant speed).
+    """
+
+    def __init__(self, system: System, scheme: Scheme, h, p, newton_iterations=4, block_size=500, compile=True,
+                 first_check=1):
+        self.system, self.scheme, self.h, self.p = system, scheme, float(h), np.asarray(p, float)
+        # The speed programme p = (Ω₀, Ω̇) and J_lin's factors are inputs of the compiled code, not
+        # constants in it: one compiled function serves every speed of a sweep.  Under a ramp the
+        # factors are those of each block's middle speed (docs/transient.md, "Speed ramps").
+        self.ramp = self.p[1] != 0.0
+        self.newton = NewtonStep(system, h, self.ramp, newton_iterations, first_check)
+        self._data = {}
+        self._calls = []  # (function, BufferedCall) of the functions advance() has called
+        self.stages = {}  # scheme name -> its SX functions "start" and "newton" (for counting operations)
+        self.block_size = block_size
+        step_scheme = scheme if scheme.name != "houbolt" else Scheme("houbolt")
+        self.step, expand = self._step(step_scheme)
+        # (an SDIRK step is five stages: chains of BASE / 5 steps keep the same code size)
+        block = _chain(self.step, expand, block_size, BASE // len(SDIRK_A) if scheme.name == "sdirk" else BASE)
+        self.linearize = self.newton.linearization(step_scheme)
+        self.block = compiled(block) if compile else block
+        if scheme.name == "houbolt":
+            starter = self._step(Scheme("newmark"))[0]
+            self.starter = compiled(starter) if compile else starter
+            self.starter_linearize = self.newton.linearization(Scheme("newmark"))
+
+    def jacobian_linear(self, scheme, speed):
+        """J_lin (NumPy (n, n)) of ``scheme`` at the speed ``speed`` (rad/s), with this stepper's Ω̇."""
+        s = self.system
+        c_v, c_a = scheme.coefficients(self.h)
+        return c_a * s.M + (1 + scheme.alpha) * (s.K + self.p[1] * s.K_Omega_dot + c_v * (s.C + speed * s.G))
+
+    def linear_data(self, scheme, speed):
+        """The input L at ``speed``: J_lin's band LU and P = J_lin⁻¹ Sᵀ (cached for a few speeds)."""
+        key = (scheme.name, scheme.alpha, float(speed), float(self.p[1]))
+        if key not in self._data:
+            if len(self._data) > 4:
+                self._data.clear()
+            J = self.jacobian_linear(scheme, speed)
+            nw = self.newton
+            Lb, Ub = band_lu(J, nw.b)
+            P = np.linalg.solve(J, np.eye(nw.n)[:, self.system.S]) if nw.m else np.zeros((nw.n, 0))
+            factors = self.system.speed_factors(speed) if nw.n_factors else np.zeros(0)
+            self._data[key] = np.concatenate([Lb.ravel(), Ub.ravel(), P.ravel(order="F"), factors])
+        return self._data[key]
+
+    def _step(self, scheme):
+        """The MX step: start (with the state it gives if converged), then, only while not
+        converged, further iterations, each followed by the state they give."""
+        nw = self.newton
+        n = nw.n
+        X, A, t, p = ca.SX.sym("X", 3 * n), ca.SX.sym("A", nw.A_layout.size), ca.SX.sym("t"), ca.SX.sym("p", 2)
+        L, tol = ca.SX.sym("L", nw.L_layout.size), ca.SX.sym("tol", 2)
+        args, names = [X, A, t, p, L, tol], ["X", "A", "t", "p", "L", "tol"]
+        outs = ["X_next", "A_next", "diag"]
+        pack = lambda I: ca.densify(nw.I_layout.pack(**I))  # noqa: E731
+        ctx = nw.context(scheme, X, A, t, p, L)
+        I0 = nw.start(scheme, *args)
+        start = ca.Function(f"start_{scheme.name}", args, [pack(I0), *nw.finish(ctx, X, I0)], names, ["I", *outs], SX_OPTIONS)
+        I_sym = ca.SX.sym("I", nw.I_layout.size)
+        I1 = nw.iterate(ctx, nw.I_layout.unpack(I_sym), tol)
+        iterate = ca.Function(f"newton_{scheme.name}", [I_sym, *args], [pack(I1), *nw.finish(ctx, X, I1)],
+                              ["I", *names], ["I_next", *outs], SX_OPTIONS)
+        self.stages[scheme.name] = dict(start=start, newton=iterate)
+        # Iterations first_check + 1 .. newton_iterations, each taken only if the last one was not
+        # enough (if_else short-circuits: a converged step passes one test and a copy of its state).
+        flag = nw.I_layout.offsets["more"]
+        Ix = [ca.MX.sym("I", nw.I_layout.size), *(ca.MX.sym(nm, a.sparsity()) for nm, a in zip(names, args))]
+        Ox = [ca.MX.sym(nm, sx.sparsity()) for nm, sx in zip(outs, nw.finish(ctx, X, I0))]
+        tentative = ["X_tentative", "A_tentative", "diag_tentative"]
+        keep = ca.Function("converged", [Ix[0], *Ox, *Ix[1:]], Ox, ["I", *tentative, *names], outs)
+        more = None
+        for _ in range(nw.iterations - nw.first_check):
+            I_next, *state = iterate(*Ix)
+            if more is not None:
+                state = more(I_next[flag], I_next, *state, *Ix[1:])
+            body = ca.Function("newton_again", [Ix[0], *Ox, *Ix[1:]], state, ["I", *tentative, *names], outs)
+            more = ca.Function.if_else(f"newton_more_{scheme.name}", body, keep)
+
+        def expand(X, A, t, p, L, tol):
+            """The step as MX expressions of MX inputs: (X_next, A_next, diag)."""
+            I, *state = start(X, A, t, p, L, tol)
+            return more(I[flag], I, *state, X, A, t, p, L, tol) if more is not None else state
+
+        if scheme.name == "sdirk":
+            expand = self._sdirk_step(expand)
+        Mx = [ca.MX.sym(nm, a.sparsity()) for nm, a in zip(names, args)]
+        step = ca.Function(f"step_{scheme.name}", Mx, [ca.densify(x) for x in expand(*Mx)], names, outs)
+        return step, expand
+
+    def _sdirk_step(self, stage):
+        """The SDIRK step (MX) from its ``stage`` (the expand function of one stage, X = (q̂, v̂, A_g)):
+        the stages in turn, each from the explicit part of the ones before and with the last one's
+        acceleration as its guess, the linearisation A carried from stage to stage.  The step's end
+        is the last stage (stiffly accurate).  Its diag: the largest residual, the smallest limit,
+        the largest ‖q̂_i‖∞ (each stage's tolerance floor is taken at its own q̂_i), the iterations of
+        all stages and the most any stage needed."""
+        n, h = self.newton.n, self.h
+
+        def expand(X, A, t, p, L, tol):
+            q, v, a = X[:n], X[n : 2 * n], X[2 * n :]
+            V, Acc, diags = [], [], []
+            for i, row in enumerate(SDIRK_A):
+                q_hat = q + h * sum((row[j] * V[j] for j in range(i)), ca.MX.zeros(n))
+                v_hat = v + h * sum((row[j] * Acc[j] for j in range(i)), ca.MX.zeros(n))
+                X_i, A, diag = stage(ca.vertcat(q_hat, v_hat, Acc[-1] if i else a), A, t + SDIRK_C[i] * h, p, L, tol)
+                V.append(X_i[n : 2 * n])
+                Acc.append(X_i[2 * n :])
+                diags.append(diag)
+            d = ca.horzcat(*diags)
+            diag = ca.vertcat(ca.mmax(d[0, :]), ca.mmin(d[1, :]), ca.mmax(d[2, :]), ca.sum2(d[3, :]), ca.mmax(d[4, :]))
+            return X_i, A, diag
+
+        return expand
+
+    # -- calling ------------------------------------------------------------------------------
+    def speed_of(self, t_row):
+        """The speed at which a call over the times t_row takes J_lin: its middle (rad/s)."""
+        return self.p[0] + self.p[1] * (float(np.mean(t_row)) + self.h / 2)
+
+    def initial_linearization(self, scheme, q, v, a, t, t_row):
+        """A at the state (q, v, a) at time t, for a call over t_row."""
+        S = self.system.S
+        fn = self.starter_linearize if scheme.name == "newmark" and self.scheme.name == "houbolt" else self.linearize
+        L = self.linear_data(scheme, self.speed_of(t_row))
+        return self.system.evaluate(fn, q[S], v[S], a[S], t, self.p, L)[0].ravel()
+
+    def advance(self, function, X, A, t_row, tol, scheme=None, out=None):
+        """One call of ``function`` (a block or the starter) from state X and linearisation A at the
+        times t_row (a row): (every state (3n, N), every diag (5, N), the last A).  ``out``, a
+        C-contiguous (N, 3n) array, receives the states (returned as its transpose)."""
+        scheme = scheme or self.scheme
+        L = self.linear_data(scheme, self.speed_of(t_row))
+        call = next((c for f, c in self._calls if f is function), None)
+        if call is None:
+            call = BufferedCall(function)
+            self._calls.append((function, call))
+        Xs, A_next, diag = call(X, A, t_row, self.p, L, tol, out=out)
+        return Xs, diag, A_next.ravel()
+
+
+def _chain(step, expand, size, base=BASE):
+    """The block: ``size`` steps in a row, as calls of a chain of ``base`` steps (and single steps
+    for the remainder).  The chain writes the steps out inline (``expand``: the step as MX
+    expressions), so that the inputs shared by all steps (p, L, tol) are passed by reference, not
+    copied per step as by ``mapaccum`` or a call of the step function; the code stays small."""
+    if size <= base:
+        return _link([(expand, 1)] * size, step, "block")
+    inner = _link([(expand, 1)] * base, step, f"chain{base}")
+    full, rest = divmod(size, base)
+    return _link([(inner, base)] * full + [(expand, 1)] * rest, step, "block")
+
+
+def _link(pieces, step, name):
+    """The MX function calling each (function, width) of ``pieces`` in turn, each from the last's
+    final state and A, over consecutive slices of the time row."""
+    X0, A0 = ca.MX.sym("X", step.sparsity_in(0)), ca.MX.sym("A", step.sparsity_in(1))
+    width = sum(w for _, w in pieces)
+    t = ca.MX.sym("t", 1, width)
+    shared = [ca.MX.sym(nm, step.sparsity_in(i)) for i, nm in ((3, "p"), (4, "L"), (5, "tol"))]
+    X, A, states, diags, k = X0, A0, [], [], 0
+    for function, w in pieces:
+        Xs, A, diag = function(X, A, t[:, k : k + w], *shared)
+        X, k = Xs[:, -1], k + w
+        states.append(Xs)
+        diags.append(diag)
+    outputs = [ca.densify(ca.horzcat(*states)), ca.densify(A), ca.densify(ca.horzcat(*diags))]
+    return ca.Function(name, [X0, A0, t, *shared], outputs, ["X", "A", "t", "p", "L", "tol"], ["X_steps", "A_next", "diag"])
