@@ -22,7 +22,7 @@ the machine's load as well as ROSS's few long calls do): the table gives the med
 spread (min-max) of each, and the load average before and after, since the machine may be
 shared.  ``--damping c`` gives both programs' bearings a damping c (N s/m) in both directions:
 the undamped rotor is a conservative gyroscopic system, which rotorgen solves by a Hermitian
-eigenproblem (runtime/linear/modal.py, _gyroscopic_modes), a damped one by the general eig.  It prints a
+eigenproblem (runtime/linear/modal_sweep.py, _gyroscopic_modes), a damped one by the general eig.  It prints a
 table and writes nothing; the numbers in benchmarks/RESULTS_campbell.md come from its output.
 
 The frequencies compared, at the speeds COMPARE_AT: rotorgen's N_MODES tracked branches sorted by

@@ -8,7 +8,7 @@ crossings and veerings instead of being re-sorted by frequency.  At Ω = 0 a for
 pair is degenerate and its eigenvectors are arbitrary: the shapes used to start the tracking
 there are those at a speed 1e-6 of the range above it.
 
-The candidates come from :class:`rotorgen.runtime.linear.modal.Sweep`: for all but small models a
+The candidates come from :class:`rotorgen.runtime.linear.modal_sweep.Sweep`: for all but small models a
 reduced model over the whole sweep (a Galerkin projection on the modes at rest and at the top
 speed), whose chosen modes are then refined on the full model and certified by their residual;
 the assignment is checked with the refined shapes, and a speed where it is not clear-cut is
@@ -32,7 +32,9 @@ import scipy.optimize
 
 from rotorgen.runtime.system.assembly import Assembly
 from rotorgen.runtime.interrupts import reason
-from rotorgen.runtime.linear.modal import StateSpace, Sweep, orbits, whirl_direction
+from rotorgen.runtime.linear.modal import StateSpace
+from rotorgen.runtime.linear.modal_sweep import Sweep
+from rotorgen.runtime.linear.whirl import orbits, whirl_direction
 from rotorgen.runtime.model.rotor import DOFS_PER_NODE
 
 
@@ -178,7 +180,7 @@ def _track(sweep, n_grid, n_modes, start, progress=None):
     Branch j at the first speed is its j-th lowest mode (|λ|), with the shape of the j-th lowest at
     ``start`` (a speed just above rest, where the first is 0).  At each next speed the branches take
     the candidates whose shapes correlate best with theirs (MAC), assigned jointly (Hungarian
-    algorithm).  On a reduced sweep (:class:`rotorgen.runtime.linear.modal.Sweep`) this is done in three
+    algorithm).  On a reduced sweep (:class:`rotorgen.runtime.linear.modal_sweep.Sweep`) this is done in three
     steps: the assignment along all speeds with the reduced model's shapes; the refinement of the
     chosen modes on the full model, each certified by its residual; and a check, with the refined
     shapes, that every speed's assignment is the one the full model's modes would give (TRACK_MAC,

@@ -7,12 +7,9 @@ With z = (q, q̇), ``M q̈ + (C + Ω G) q̇ + K q = 0`` becomes ż = A z,
 whose eigenvalues λ = −ζ ω_n ± i ω_d come in conjugate pairs; each mode is reported once, by its
 eigenvalue with positive imaginary part (time dependence e^{λt}).  Per mode: damped natural
 frequency ω_d = Im λ, undamped ω_n = |λ|, damping ratio ζ = −Re λ / |λ|, logarithmic decrement
-δ = −2π Re λ / Im λ, and the whirl at each node.
-
-Whirl: at a node with complex amplitudes (V, W) of v and w, the orbit w + i v (w along the real
-axis, v along the imaginary: the spin's sense w -> v is positive) is F e^{iωt} + B e^{−iωt} with
-F = (W + iV)/2 and B = (W̄ + iV̄)/2: a forward circle of radius |F| and a backward one of |B|.
-The orbit is an ellipse of semi-axes |F| + |B| and ||F| − |B||; it whirls forward when |F| > |B|.
+δ = −2π Re λ / Im λ, and the whirl at each node (:mod:`~rotorgen.runtime.linear.whirl`).  The
+eigen-solvers (dense ``eig``, shift-invert Arnoldi, inverse iteration on the quadratic pencil) are
+:class:`StateSpace`'s; the modes over a grid of speeds are :mod:`~rotorgen.runtime.linear.modal_sweep`'s.
 """
 
 from dataclasses import dataclass
@@ -27,34 +24,10 @@ import scipy.sparse.linalg
 
 from rotorgen.runtime.system.assembly import Assembly
 from rotorgen.runtime.model.rotor import DOFS_PER_NODE
+from rotorgen.runtime.linear.pencil import band_storage, solve_banded, solve_dense
+from rotorgen.runtime.linear.whirl import Orbit, orbits, whirl_direction
 
 log = logging.getLogger("rotorgen")
-
-
-@dataclass(frozen=True)
-class Orbit:
-    """Per-node ellipses of a complex displacement field, each array of shape (..., n_nodes).
-
-    ``forward``, ``backward``: radii |F|, |B| of the forward and backward circular components (m or
-    normalised); ``major``, ``minor``: semi-axes (minor signed: > 0 forward, < 0 backward);
-    ``angle``: inclination of the major axis from w towards v (rad).
-    """
-
-    forward: np.ndarray
-    backward: np.ndarray
-    major: np.ndarray
-    minor: np.ndarray
-    angle: np.ndarray
-
-
-def orbits(V, W):
-    """Ellipses of the orbits with complex amplitudes V (of v) and W (of w), arrays (..., n_nodes)."""
-    F = (W + 1j * V) / 2
-    B = (np.conj(W) + 1j * np.conj(V)) / 2
-    rf, rb = np.abs(F), np.abs(B)
-    # The major axis lies where the two circles' phasors align: angle (arg F + arg B) / 2.
-    angle = (np.angle(F) + np.angle(B)) / 2
-    return Orbit(rf, rb, rf + rb, rf - rb, angle)
 
 
 @dataclass(frozen=True)
@@ -71,7 +44,7 @@ class Modes:
     natural_frequency : undamped ω_n = |λ| (rad/s)
     damping_ratio : ζ = −Re λ / |λ|
     log_decrement : δ = −2π Re λ / Im λ
-    orbit : per-mode, per-node whirl ellipses of the mode shapes (:class:`Orbit`, arrays (n_modes, n_nodes))
+    orbit : per-mode, per-node whirl ellipses of the mode shapes (:class:`~rotorgen.runtime.linear.whirl.Orbit`, arrays (n_modes, n_nodes))
     whirl : "forward", "backward" or "mixed" per mode (by the nodes that move)
     assembly : the assembled rotor the modes belong to
     """
@@ -86,19 +59,6 @@ class Modes:
     orbit: Orbit
     whirl: tuple
     assembly: Assembly = None
-
-
-def whirl_direction(orbit, tol=1e-6):
-    """'forward', 'backward' or 'mixed' per mode from the node orbits (nodes below tol of the largest are ignored)."""
-    major, minor = np.asarray(orbit.major), np.asarray(orbit.minor)
-    if major.shape[0] == 0:
-        return ()
-    moving = major > tol * major.max(axis=1, keepdims=True)
-    ratio = minor / np.where(moving, major, 1.0)
-    sign = np.sign(ratio) * (np.abs(ratio) > tol)
-    forward = np.all((sign > 0) | ~moving, axis=1)
-    backward = np.all((sign < 0) | ~moving, axis=1)
-    return tuple(np.where(forward, "forward", np.where(backward, "backward", "mixed")).tolist())
 
 
 # Above this many states (2 n_dofs) and with n_modes given, the modes come from shift-invert Arnoldi
@@ -134,7 +94,8 @@ class StateSpace:
     G, K of many vectors at once (residuals, :meth:`refine`) use their sparse or dense forms.
     ``conservative``: no damping, K symmetric and the bearings' stiffness independent of speed (a
     conservative gyroscopic system, whose eigenvalues are imaginary); :attr:`isotropic`: the model
-    is invariant under a quarter turn about its axis.  A :class:`Sweep` uses both.
+    is invariant under a quarter turn about its axis.  A :class:`~rotorgen.runtime.linear.modal_sweep.Sweep`
+    uses both.
     """
 
     def __init__(self, assembly: Assembly):
@@ -166,7 +127,7 @@ class StateSpace:
             # Q's band in LAPACK's storage for ?gbsv (2l + u + 1 rows, the first l for the LU's fill),
             # transposed here so that each Q(σ)'s .T is already the Fortran-ordered array LAPACK takes;
             # the four matrices' bands as the rows of one (4, n (2l + u + 1)) array (see _solve).
-            bands = np.stack([_band_storage(X, l, u) for X in parts])
+            bands = np.stack([band_storage(X, l, u) for X in parts])
             self._ab_shape = bands.shape[1:]
             self._ab = bands.reshape(4, -1).astype(complex)
             self._stacked = scipy.sparse.csr_matrix(np.vstack(parts))
@@ -184,15 +145,6 @@ class StateSpace:
         p = (np.arange(self.n) // 2) * 2 + 1 - np.arange(self.n) % 2  # v ↔ w, θ_y ↔ θ_z
         s = np.where(np.arange(self.n) % 2 == 0, -1.0, 1.0)  # J x = s · x[p]
         return all(np.array_equal(s[:, None] * X[p], X[:, p] * s[p]) for X in (self.M, *self._KC, self.G))
-
-    @functools.cached_property
-    def _quarter_turn_basis(self):
-        """P (n_dofs, n_dofs / 2): orthonormal basis of the quarter turn's eigenspace for +i (see :func:`_isotropic_modes`)."""
-        P = np.zeros((self.n, self.n // 2), complex)
-        pairs = np.arange(self.n // 2)
-        P[2 * pairs, pairs] = 1 / np.sqrt(2)
-        P[2 * pairs + 1, pairs] = -1j / np.sqrt(2)
-        return P
 
     @functools.cached_property
     def _mass_solve(self):
@@ -410,55 +362,11 @@ class StateSpace:
 
     def _solve(self, sigmas, speeds, rhs):
         """Q(σᵢ) wᵢ = rhsᵢ at ``speeds[i]`` for the columns of rhs (n_dofs, N); NaN where Q(σᵢ) is singular."""
-        out = np.empty(rhs.shape, complex)
         rows = self._bearing_dofs[:, None] + np.arange(2)
         blocks = self._bearing_blocks(speeds) if not self.constant_bearings and len(rows) else None
         if self.banded:
-            l, u = self._band
-            # Each Q(σ)'s band as one linear combination of M's, C's, G's and K's: (σ², σ, σΩ, 1) @ (4, n (2l+u+1)).
-            coefficients = np.stack([sigmas * sigmas, sigmas, sigmas * speeds, np.ones(len(sigmas))], axis=1)
-            if blocks is not None:
-                i = np.repeat(rows, 2, axis=1).ravel()  # the 2×2 blocks' entries (r, c), in row-major order
-                j = np.tile(rows, 2).ravel()
-                added = (sigmas[:, None, None, None] * blocks[1] + blocks[0]).reshape(len(sigmas), -1)
-            zgbsv = scipy.linalg.lapack.zgbsv
-            b = np.ascontiguousarray(rhs.T)
-            for start in range(0, len(sigmas), 16):  # in chunks: the combinations stay in cache
-                part = slice(start, start + 16)
-                ab = (coefficients[part] @ self._ab).reshape(-1, *self._ab_shape)
-                if blocks is not None:
-                    ab[:, j, l + u + i - j] += added[part]
-                for k in range(ab.shape[0]):
-                    _, _, x, info = zgbsv(l, u, ab[k].T, b[start + k], overwrite_ab=True)
-                    out[:, start + k] = x if info == 0 else np.nan
-            return out
-        n = self.n
-        coefficients = np.stack([sigmas * sigmas, sigmas, sigmas * speeds, np.ones(len(sigmas))], axis=1)
-        chunk = max(1, 2_000_000 // max(1, n * n))  # Q stacks of at most ~32 MB
-        for start in range(0, len(sigmas), chunk):
-            part = slice(start, start + chunk)
-            Q = (coefficients[part] @ self._dense).reshape(-1, n, n)
-            if blocks is not None:
-                Q[:, rows[:, :, None], rows[:, None, :]] += sigmas[part, None, None, None] * blocks[1][part] + blocks[0][part]
-            b = rhs[:, part].T[:, :, None]
-            try:
-                out[:, part] = np.linalg.solve(Q, b)[:, :, 0].T
-            except np.linalg.LinAlgError:  # one of them is singular: each on its own
-                for k in range(Q.shape[0]):
-                    try:
-                        out[:, start + k] = np.linalg.solve(Q[k], b[k, :, 0])
-                    except np.linalg.LinAlgError:
-                        out[:, start + k] = np.nan
-        return out
-
-
-def _band_storage(X, l, u):
-    """X (n, n) with lower and upper bandwidths l, u in LAPACK's ?gbsv storage, transposed: (n, 2l + u + 1)."""
-    n = X.shape[0]
-    ab = np.zeros((2 * l + u + 1, n))
-    for d in range(-l, u + 1):  # diagonal d: X[i, i + d], row l + u - d of the storage
-        ab[l + u - d, max(d, 0) : n + min(d, 0)] = np.diagonal(X, d)
-    return np.ascontiguousarray(ab.T)
+            return solve_banded(self._ab, self._ab_shape, self._band, sigmas, speeds, rhs, rows, blocks)
+        return solve_dense(self._dense, sigmas, speeds, rhs, rows, blocks)
 
 
 def _bandwidth(M, assembly):
@@ -486,250 +394,6 @@ def _residual_of(lam, MX, DX, KX):
     R = lam**2 * MX + lam * DX + KX
     norm = lambda Y: np.linalg.norm(Y, axis=0)  # noqa: E731
     return norm(R) / (np.abs(lam) ** 2 * norm(MX) + np.abs(lam) * norm(DX) + norm(KX))
-
-
-# A reduced model over a sweep (see Sweep): its basis, and when it is used.
-BASIS_EXTRA = 8  # basis vectors beyond the number of candidates (see sweep_basis; measured in RESULTS_campbell.md)
-MAX_FRACTION = 0.75  # a basis this large a fraction of the model saves too little: the full model instead
-DENSE_REFINE_MAX = 60  # n_dofs up to which a non-banded model's refinement (dense Q(σ) solves) is cheap enough
-REFINED_MAC = 0.9  # a refined mode must keep this correlation with its reduced model's shape (not another mode)
-# The reduced model's modes are refined towards this residual, below RESIDUAL_TOL (and accepted at
-# RESIDUAL_TOL where round-off stops them short of it): at 1e-10 the 40-element benchmark's highest
-# branch kept frequency errors of up to 3e-10 (its error/residual ratio is 1 to 3).
-SWEEP_RESIDUAL_TARGET = 1e-11
-
-
-def sweep_basis(space, speeds, n_candidates):
-    """A real orthonormal basis (n_dofs, m) for the ``n_candidates`` lowest modes over ``speeds``, or None.
-
-    Its first ``n_candidates`` columns span the lowest undamped modes at the first speed (K and M
-    symmetrised, the bearings at that speed): at rest these are the rotor's modes, exactly so
-    without damping.  The other :data:`BASIS_EXTRA` are what the full model's ``n_candidates``
-    lowest modes at the top speed (and, for speed-tabulated bearings, at the middle one) add to
-    them: the leading left singular vectors of their real and imaginary parts, with the first
-    columns projected out.  At speed the gyroscopic moments turn the modes at rest into
-    combinations of themselves and of higher modes, which the top speed's modes hold.
-    None where m would be :data:`MAX_FRACTION` of the model or more: the full model is then as cheap.
-    """
-    n = space.n
-    m = n_candidates + BASIS_EXTRA
-    if m >= MAX_FRACTION * n:
-        return None
-    K, _ = space.KD(speeds[0])
-    _, phi = scipy.linalg.eigh((K + K.T) / 2, space.M, subset_by_index=[0, n_candidates - 1], check_finite=False)
-    rest, _ = np.linalg.qr(phi)
-    top = float(np.max(speeds))  # (a Campbell sweep appends its speed near rest to the grid)
-    snapshots = [top] if space.constant_bearings else [top, float(np.median(speeds))]
-    X = np.hstack([space.modes(speed, n_candidates).shapes.T for speed in snapshots])
-    X = X / np.linalg.norm(X, axis=0)
-    S = np.hstack([X.real, X.imag])
-    S -= rest @ (rest.T @ S)
-    U, sv, _ = np.linalg.svd(S, full_matrices=False)
-    keep = min(BASIS_EXTRA, int(np.sum(sv > 1e-10 * max(sv[0], 1e-300))))
-    return np.hstack([rest, U[:, :keep]])
-
-
-class Sweep:
-    """The ``n_candidates`` lowest modes at each of ``speeds``, for tracking them (a Campbell diagram).
-
-    Three ways, by the model's size:
-
-    - reduced (the model is banded, or has at most :data:`DENSE_REFINE_MAX` DOFs, and
-      :func:`sweep_basis` gives a basis V smaller than it): the Galerkin projection of
-      Q(λ) = λ² M + λ (C + Ω G) + K onto V, VᵀQ(λ)V y = 0, solved at all speeds by one batched
-      eigen-solve of its 2m-square linearisation.  Its modes x = V y are approximations (``exact[k]``
-      False): :meth:`refine` makes them modes of the full model (:meth:`StateSpace.refine`),
-      each certified by its residual, and :meth:`solve_full` replaces a speed's candidates by the
-      full model's (``exact[k]`` True) where a caller cannot use the reduced ones.
-    - full (no smaller basis, 2 n_dofs below :data:`ARNOLDI_MIN_STATES`): the same batched
-      eigen-solve of the full model (V = I): every speed exact.
-    - per speed (a large model that is not banded, e.g. with modal damping): :meth:`StateSpace.modes`
-      at each speed, every speed exact.
-
-    The batched eigen-solve: for the full model of an isotropic rotor (:attr:`StateSpace.isotropic`),
-    that of its half in complex coordinates (:func:`_isotropic_modes`); for a conservative model
-    (:attr:`StateSpace.conservative`) the Hermitian one of :func:`_gyroscopic_modes`, whose
-    structure the projection keeps (VᵀKV, VᵀMV positive definite, VᵀGV skew); else the general ``eig``.
-
-    Candidates are sorted by |λ| and limited to complex modes, as :func:`modes` does; their shapes
-    are unit vectors (:meth:`shapes`: reduced coordinates y where not exact, else full vectors).
-
-    Attributes
-    ----------
-    speeds : Ω (rad/s), shape (n_speeds,)
-    V : the reduced model's orthonormal basis (n_dofs, m), or None
-    y : the reduced model's unit shapes, coordinates in V (in the full model where V is None), shape
-        (n_speeds, n_candidates, m), NaN-padded
-    count : candidates at each speed (fewer where modes are overdamped)
-    exact : per speed, whether its candidates are the full model's
-    """
-
-    def __init__(self, space: StateSpace, speeds, n_candidates):
-        self.space = space
-        self.speeds = speeds = np.asarray(speeds, float)
-        self.n_candidates = n_candidates
-        n, n_s = space.n, len(speeds)
-        self._lam = np.full((n_s, n_candidates), np.nan, complex)
-        self.count = np.zeros(n_s, int)
-        self._x = np.full((n_s, n_candidates, n), np.nan, complex)  # full unit shapes where known
-        self._ok = np.zeros((n_s, n_candidates), bool)  # a mode of the full model (exact or refined)
-        self._done = np.zeros((n_s, n_candidates), bool)  # refined (or exact)
-        self.V = sweep_basis(space, speeds, n_candidates) if space.banded or n <= DENSE_REFINE_MAX else None
-        if self.V is None and 2 * n >= ARNOLDI_MIN_STATES:
-            self.exact = np.zeros(n_s, bool)
-            for k in range(n_s):
-                self.solve_full(k)
-            return
-        V = np.eye(n) if self.V is None else self.V
-        self._lam[:], self.y, self.count[:] = self._reduced_modes(V)
-        self.exact = np.full(n_s, self.V is None)
-        if self.V is None:  # the full model's own modes
-            self._x[:] = self.y
-            self._ok[:] = self._done[:] = ~np.isnan(self._lam)
-
-    def _reduced_modes(self, V):
-        """(λ (n_s, n_candidates), unit y (n_s, n_candidates, m), counts) of VᵀQ(λ)V y = 0 at all speeds."""
-        space, speeds, m = self.space, self.speeds, V.shape[1]
-        Mr, Cr, Gr, Kr = (V.T @ X @ V for X in (space.M, space._KC[1], space.G, space._KC[0]))
-        if not space.constant_bearings and len(space._bearing_dofs):
-            kb, cb = space._bearing_blocks(speeds)
-            Vb = V[space._bearing_dofs[:, None] + np.arange(2)]  # (n_bearings, 2, m)
-            Kr = Kr + np.einsum("bim,sbij,bjn->smn", Vb, kb, Vb)
-            Cr = Cr + np.einsum("bim,sbij,bjn->smn", Vb, cb, Vb)
-        found = _isotropic_modes(space, speeds) if self.V is None and space.isotropic else None
-        if found is None and space.conservative:
-            found = _gyroscopic_modes(Mr, Gr, Kr, speeds)
-        if found is None:
-            A = np.zeros((len(speeds), 2 * m, 2 * m))
-            A[:, :m, m:] = np.eye(m)
-            A[:, m:, :m] = -np.linalg.solve(Mr, Kr)
-            A[:, m:, m:] = -np.linalg.solve(Mr, Cr) - speeds[:, None, None] * np.linalg.solve(Mr, Gr)
-            try:
-                lam, Z = np.linalg.eig(A)
-            except np.linalg.LinAlgError:  # one speed did not converge: each on its own, with scipy's driver
-                pairs = [scipy.linalg.eig(a, check_finite=False) for a in A]
-                lam, Z = np.stack([p[0] for p in pairs]), np.stack([p[1] for p in pairs])
-            found = lam, Z[:, :m]
-        lam, Z = found  # Z: the eigenvectors' displacement parts, (n_s, m, number of eigenvalues)
-        keep = lam.imag > 1e-8 * np.abs(lam)  # complex modes, as in _modes_from
-        c = min(self.n_candidates, lam.shape[1])
-        order = np.argsort(np.where(keep, np.abs(lam), np.inf), axis=1, kind="stable")[:, :c]
-        count = np.minimum(keep.sum(axis=1), c)
-        out_lam = np.full((len(speeds), self.n_candidates), np.nan, complex)
-        out_y = np.full((len(speeds), self.n_candidates, m), np.nan, complex)
-        out_lam[:, :c] = np.take_along_axis(lam, order, axis=1)
-        Y = np.take_along_axis(Z, order[:, None, :], axis=2).transpose(0, 2, 1)
-        out_y[:, :c] = Y / np.linalg.norm(Y, axis=2, keepdims=True)
-        pad = np.arange(self.n_candidates) >= count[:, None]
-        out_lam[pad], out_y[pad] = np.nan, np.nan
-        return out_lam, out_y, count
-
-    def eigenvalues(self, k):
-        """Candidate eigenvalues at speed ``k`` (refined ones where refined), shape (count[k],)."""
-        return self._lam[k, : self.count[k]]
-
-    def shapes(self, k):
-        """Candidate unit shapes at speed ``k``: full vectors (count, n_dofs) if exact, else reduced coordinates (count, m)."""
-        return self._x[k, : self.count[k]] if self.exact[k] else self.y[k, : self.count[k]]
-
-    def modes_of(self, ks, cs):
-        """(λ, full unit shapes, ok) of candidates ``cs`` at speeds ``ks`` (broadcast), refined or exact."""
-        return self._lam[ks, cs], self._x[ks, cs], self._ok[ks, cs]
-
-    def refine(self, ks, cs):
-        """Make candidates ``cs`` at speeds ``ks`` (index arrays) modes of the full model, where not yet done.
-
-        Refined towards :data:`SWEEP_RESIDUAL_TARGET`; ok when the residual reaches :data:`RESIDUAL_TOL`
-        and the shape keeps a correlation (MAC) of :data:`REFINED_MAC` with the reduced one (it refined
-        that mode, not a neighbour).
-        """
-        ks, cs = np.broadcast_arrays(np.asarray(ks, int), np.asarray(cs, int))
-        todo = ~self._done[ks, cs]
-        ks, cs = ks[todo], cs[todo]
-        if not len(ks):
-            return
-        X0 = self.V @ self.y[ks, cs].T
-        lam, X, res = self.space.refine(self.speeds[ks], self._lam[ks, cs], X0, target=SWEEP_RESIDUAL_TARGET)
-        mac = np.abs(np.einsum("ij,ij->j", X0.conj(), X)) ** 2  # both unit
-        self._lam[ks, cs], self._x[ks, cs] = lam, X.T
-        self._ok[ks, cs] = (res <= RESIDUAL_TOL) & (mac >= REFINED_MAC)
-        self._done[ks, cs] = True
-
-    def solve_full(self, k):
-        """Replace the candidates at speed ``k`` by the full model's (:meth:`StateSpace.modes`)."""
-        found = self.space.modes(self.speeds[k], self.n_candidates)
-        c = len(found.eigenvalues)
-        self._lam[k], self._x[k] = np.nan, np.nan
-        self._lam[k, :c] = found.eigenvalues
-        self._x[k, :c] = found.shapes / np.linalg.norm(found.shapes, axis=1, keepdims=True)
-        self._ok[k], self._done[k] = np.arange(self.n_candidates) < c, True
-        self.count[k], self.exact[k] = c, True
-
-
-def _gyroscopic_modes(M, G, K, speeds):
-    """Eigenpairs of λ² M + λ Ω G + K, M and K Hermitian positive definite, G skew-Hermitian, at each of ``speeds``.
-
-    A conservative gyroscopic system: its eigenvalues are imaginary.  With z = (x, λx) the problem is
-    λ B z + E z = 0, B = [[Ω G, M], [−M, 0]] skew-Hermitian, E = diag(K, M) positive definite
-    (Tisseur & Meerbergen 2001, "The quadratic eigenvalue problem", SIAM Review 43, 235, on gyroscopic
-    systems and their linearisations); with E = L Lᴴ (Cholesky),
-    S = L⁻¹ B L⁻ᴴ is skew-Hermitian, so i S is Hermitian, and its eigenvalues h give λ = −i/h
-    with z = L⁻ᴴ w from its eigenvectors w.  One batched Hermitian ``eigh`` instead of the general
-    ``eig`` of the state matrix: about half the time.  Returns (λ, the displacement parts x of the
-    eigenvectors): for real M, G, K the m eigenvalues with Im λ > 0 ((n_s, m), (n_s, m, m): column
-    j of x[s] for λ[s, j]; the other m are their conjugates), for complex ones all 2m ((n_s, 2m),
-    (n_s, m, 2m)); or None where K is not positive definite to working precision (a free rotor:
-    its rigid-body modes).
-    """
-    m = M.shape[0]
-    k = np.linalg.eigvalsh(K)
-    if not k[0] > 1e-13 * k[-1]:  # not positive definite to working precision (rigid-body modes)
-        return None
-    LK = scipy.linalg.cholesky(K, lower=True)
-    LM = scipy.linalg.cholesky(M, lower=True)
-    solve = lambda B: scipy.linalg.solve_triangular(LK, B, lower=True)  # noqa: E731
-    Gs = solve(solve(G).conj().T).conj().T  # L_K⁻¹ G L_K⁻ᴴ
-    X = solve(LM)  # L_K⁻¹ M L_M⁻ᴴ = L_K⁻¹ L_M
-    H = np.zeros((len(speeds), 2 * m, 2 * m), complex)  # i S
-    H[:, :m, :m] = (1j * speeds)[:, None, None] * ((Gs - Gs.conj().T) / 2)
-    H[:, :m, m:] = 1j * X
-    H[:, m:, :m] = -1j * X.conj().T
-    h, W = np.linalg.eigh(H)  # ascending: for real M, G, K the first m are negative, the modes with Im λ > 0
-    keep = m if np.isrealobj(M) and np.isrealobj(G) and np.isrealobj(K) else 2 * m
-    return -1j / h[:, :keep], np.linalg.inv(LK.conj().T) @ W[:, :m, :keep]  # x, the displacement part of z = L⁻ᴴ w
-
-
-def _isotropic_modes(space, speeds):
-    """All modes (Im λ > 0) of an isotropic model (:attr:`StateSpace.isotropic`) from its half in complex coordinates.
-
-    M, C, G, K commute with the quarter turn J about the axis, so they keep the eigenspace of J for
-    +i, spanned by the columns of P (per node (e_v − i e_w)/√2 and (e_θy − i e_θz)/√2): restricted to it,
-    the problem has half the DOFs, Pᴴ Q(λ) P, and complex matrices.  Its eigenvalues are those of
-    the modes whirling backward (x = P y, circular orbits) and the conjugates of those whirling
-    forward (x = conj(P y)): one half-size eigen-solve gives them all.  (The textbooks write an
-    axisymmetric rotor in complex coordinates w + i v for the same reason: Lalanne & Ferraris 1998,
-    *Rotordynamics Prediction in Engineering*; Genta 2005, *Dynamics of Rotating Systems*.)
-    Returns (λ (n_s, n_dofs), displacement parts x (n_s, n_dofs, n_dofs)) as :func:`_gyroscopic_modes`,
-    or None where the eigen-solve fails.
-    """
-    P = space._quarter_turn_basis
-    n = P.shape[1]
-    Mc, Cc, Gc, Kc = (P.conj().T @ X @ P for X in (space.M, space._KC[1], space.G, space._KC[0]))
-    found = _gyroscopic_modes(Mc, Gc, Kc, speeds) if space.conservative else None
-    if found is None:
-        A = np.zeros((len(speeds), 2 * n, 2 * n), complex)
-        A[:, :n, n:] = np.eye(n)
-        A[:, n:, :n] = -np.linalg.solve(Mc, Kc)
-        A[:, n:, n:] = -np.linalg.solve(Mc, Cc) - speeds[:, None, None] * np.linalg.solve(Mc, Gc)
-        try:
-            lam, Z = np.linalg.eig(A)
-        except np.linalg.LinAlgError:  # one speed did not converge: the real form instead (Sweep)
-            return None
-        found = lam, Z[:, :n]
-    lam, y = found
-    x = P @ y
-    conjugate = lam.imag < 0  # the conjugates of forward modes
-    return np.where(conjugate, lam.conj(), lam), np.where(conjugate[:, None, :], x.conj(), x)
 
 
 def modes(assembly: Assembly, speed=0.0, n_modes=None) -> Modes:

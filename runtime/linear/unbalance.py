@@ -7,7 +7,7 @@ steady state q = Re(Q e^{iΩt}) solves
 
 Amplitude |Q| and phase arg Q per DOF (the phase of v and w relative to the unbalance's
 reference at φ = 0: the w-component of an unbalance at phase 0 is Re(m e Ω² e^{iΩt})), and the
-orbit ellipse at every node (:func:`rotorgen.runtime.linear.modal.orbits`).
+orbit ellipse at every node (:func:`rotorgen.runtime.linear.whirl.orbits`).
 """
 
 from dataclasses import dataclass
@@ -18,7 +18,7 @@ import scipy.linalg
 from rotorgen.runtime.system.assembly import Assembly
 from rotorgen.runtime.errors import ModelError, SingularSystemError
 from rotorgen.runtime.model.rotor import DOFS_PER_NODE
-from rotorgen.runtime.linear.modal import Orbit, orbits
+from rotorgen.runtime.linear.whirl import Orbit, orbits
 
 
 @dataclass(frozen=True)

@@ -28,7 +28,7 @@ A = [[0, I], [−M*⁻¹ K*, −M*⁻¹ C*]] decide stability (time dependence e
 A Hopf point is a speed where a complex pair λ = σ ± iω crosses the imaginary axis: bracketed where
 a tracked eigenvalue's σ changes sign between grid speeds, then located by Brent's method on σ(Ω)
 (each evaluation re-solves the equilibrium).  Its whirl is that of the critical mode's orbits at the
-nodes that move (:func:`rotorgen.runtime.linear.modal.whirl_direction`; forward = in the sense of the spin,
+nodes that move (:func:`rotorgen.runtime.linear.whirl.whirl_direction`; forward = in the sense of the spin,
 w → v).  Seal cross-coupling makes the forward mode go unstable at the speed where the fluid's
 average swirl τ Ω outruns the mode's frequency (Muszynska 1986, J. Sound Vib. 110; Bently & Hatch
 2002, ch. 11): the analytic check is in ``tests/runtime/nonlinear/test_equilibria.py``.
@@ -44,7 +44,7 @@ import scipy.optimize
 
 from rotorgen.runtime.errors import EquilibriumError, ModelError
 from rotorgen.runtime.model.rotor import DOFS_PER_NODE, BallBearing
-from rotorgen.runtime.linear.modal import orbits, whirl_direction
+from rotorgen.runtime.linear.whirl import orbits, whirl_direction
 from rotorgen.runtime.system.system import linear_guess
 
 BEARING_MODELS = ("averaged", "linear")

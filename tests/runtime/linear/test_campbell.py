@@ -5,10 +5,11 @@ import pytest
 import scipy.linalg
 import scipy.optimize
 
-from rotorgen.runtime.linear import modal
+from rotorgen.runtime.linear import modal_sweep
 from rotorgen.runtime.system.assembly import assemble
 from rotorgen.runtime.linear.campbell import Threshold, _mac, campbell
-from rotorgen.runtime.linear.modal import StateSpace, Sweep, _modes_from
+from rotorgen.runtime.linear.modal import StateSpace, _modes_from
+from rotorgen.runtime.linear.modal_sweep import Sweep
 from rotorgen.runtime.cli.commands import bundled_example
 from rotorgen.runtime.model.rotor import Damping, Disc, LinearBearing, Material, Rotor, ShaftSection
 from rotorgen.runtime.model.toml_io import load
@@ -103,7 +104,7 @@ def test_stability_threshold_of_cross_coupled_bearings_is_the_closed_form():
     assert threshold.frequency_hz == pytest.approx(omega(q_th) / (2 * np.pi), rel=1e-6)
 
 
-# --- The reduced model over the sweep (runtime/linear/modal.py, Sweep) against the dense full solve ---------
+# --- The reduced model over the sweep (runtime/linear/modal_sweep.py, Sweep) against the dense full solve ---------
 #
 # The reference is the dense path of the modal analysis at every speed (scipy.linalg.eig of the full
 # 2n-square state matrix, as StateSpace.modes does for small models), tracked as campbell documents:
@@ -189,7 +190,7 @@ def test_reduced_sweep_gives_the_dense_branches(bearing_K):
 @pytest.mark.parametrize("n_elements", [4, 40])
 def test_sweep_of_the_undamped_benchmark_rotor(n_elements):
     """Undamped with symmetric bearings: a conservative gyroscopic system, solved by the Hermitian
-    eigenproblem (modal._gyroscopic_modes); 4 elements on the full model, 40 on the reduced one."""
+    eigenproblem (modal_sweep._gyroscopic_modes); 4 elements on the full model, 40 on the reduced one."""
     a = assemble(benchmark_rotor(n_elements))
     speeds = np.linspace(0, 50000, 51) / RPM
     assert StateSpace(a).conservative
@@ -221,7 +222,7 @@ def test_reduced_sweep_with_speed_tabulated_bearings():
 )
 def test_sweep_of_a_small_model_on_the_full_model(bearing_K, bearing_C, isotropic):
     """4 elements (20 DOFs): no reduced model, the batched eigen-solve of the full one (for an isotropic
-    rotor, of its half in complex coordinates, modal._isotropic_modes)."""
+    rotor, of its half in complex coordinates, modal_sweep._isotropic_modes)."""
     a = assemble(rotor_40(bearing_K, bearing_C, n_elements=4))
     speeds = np.linspace(0, 50000, 51) / RPM
     assert StateSpace(a).isotropic == isotropic and not reduced_sweep_is_used(a, speeds, 6)
@@ -272,7 +273,7 @@ def test_a_poor_basis_falls_back_to_the_full_model_and_still_gives_the_dense_bra
 
     solved = []
     solve_full = Sweep.solve_full
-    monkeypatch.setattr(modal, "sweep_basis", poor)
+    monkeypatch.setattr(modal_sweep, "sweep_basis", poor)
     monkeypatch.setattr(Sweep, "solve_full", lambda self, k: solved.append(k) or solve_full(self, k))
     c = campbell(a, speeds, 6)
     assert len(solved) > 0

@@ -1,4 +1,4 @@
-"""The fast paths of the modal analysis (runtime/linear/modal.py) against the dense eig.
+"""The fast paths of the modal analysis (runtime/linear/modal.py, modal_sweep.py) against the dense eig.
 
 The Arnoldi path (shift-invert ARPACK on A⁻¹), the refinement of approximate modes by inverse
 iteration (StateSpace.refine, which certifies a Campbell sweep's reduced model) and the Hermitian
@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-from rotorgen.runtime.linear import modal
+from rotorgen.runtime.linear import modal, modal_sweep, whirl
 from rotorgen.runtime.system.assembly import assemble
 from rotorgen.runtime.linear.campbell import _mac
 from rotorgen.runtime.linear.modal import StateSpace, _modes_from
@@ -92,7 +92,7 @@ def test_whirl_direction_per_mode():
     """Orbits built by hand: a forward circle, a backward circle, and one forward node with one backward."""
     V = np.array([[-1j, -1j], [1j, 1j], [-1j, 1j]])  # v = −i w: forward (F = (W + iV)/2 = W, B = 0); v = i w: backward
     W = np.ones((3, 2), complex)
-    assert modal.whirl_direction(modal.orbits(V, W)) == ("forward", "backward", "mixed")
+    assert whirl.whirl_direction(whirl.orbits(V, W)) == ("forward", "backward", "mixed")
 
 
 @pytest.mark.parametrize("tabulated", [False, True], ids=["constant bearings", "speed-tabulated bearings"])
@@ -126,7 +126,7 @@ def test_refine_reaches_the_dense_modes_from_perturbed_ones(tabulated):
 
 
 def test_gyroscopic_modes_are_the_dense_modes_of_an_undamped_rotor():
-    """The Hermitian form of a conservative gyroscopic system (modal._gyroscopic_modes) against the
+    """The Hermitian form of a conservative gyroscopic system (modal_sweep._gyroscopic_modes) against the
     dense eig of the state matrix: the same eigenvalues, purely imaginary, and the same shapes."""
     rotor = rotor_40(4e7 * np.eye(2))
     undamped = tuple(LinearBearing(b.node, b.K, np.zeros((2, 2))) for b in rotor.bearings)
@@ -134,7 +134,7 @@ def test_gyroscopic_modes_are_the_dense_modes_of_an_undamped_rotor():
     assert space.conservative
     K, _ = space._KC
     speeds = np.array([0.0, 300.0, 2000.0, 5000.0])
-    lam, x = modal._gyroscopic_modes(space.M, space.G, K, speeds)
+    lam, x = modal_sweep._gyroscopic_modes(space.M, space.G, K, speeds)
     for k, speed in enumerate(speeds):
         order = np.argsort(np.abs(lam[k]))[:N_MODES]
         d = dense_modes(space, speed, N_MODES)
