@@ -28,7 +28,18 @@ class Orbit:
 
 
 def orbits(V, W):
-    """Ellipses of the orbits with complex amplitudes V (of v) and W (of w), arrays (..., n_nodes)."""
+    """Ellipses of the orbits with complex amplitudes V (of v) and W (of w).
+
+    Parameters
+    ----------
+    V, W : complex arrays (..., n_nodes)
+        The amplitudes of v and w at each node.
+
+    Returns
+    -------
+    Orbit
+        Its arrays of the same shape.
+    """
     F = (W + 1j * V) / 2
     B = (np.conj(W) + 1j * np.conj(V)) / 2
     rf, rb = np.abs(F), np.abs(B)
@@ -38,7 +49,20 @@ def orbits(V, W):
 
 
 def whirl_direction(orbit, tol=1e-6):
-    """'forward', 'backward' or 'mixed' per mode from the node orbits (nodes below tol of the largest are ignored)."""
+    """'forward', 'backward' or 'mixed' per mode from the node orbits (nodes below tol of the largest are ignored).
+
+    Parameters
+    ----------
+    orbit : Orbit
+        Arrays (n_modes, n_nodes).
+    tol : float
+        Relative size below which a node counts as still, and a minor axis as zero.
+
+    Returns
+    -------
+    tuple of str
+        One per mode.
+    """
     major, minor = np.asarray(orbit.major), np.asarray(orbit.minor)
     if major.shape[0] == 0:
         return ()

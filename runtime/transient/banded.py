@@ -26,6 +26,22 @@ def band_lu(J, b):
     pivot U[i, i] in column 0.  Without pivoting the factors keep J's band.  That is stable for the
     schemes' J_lin, whose symmetric part c_a M + (1 + α)(K + c_v C) dominates its skew part
     (1 + α) c_v Ω G (Golub & Van Loan, *Matrix Computations*, §4.4); the backward error is checked.
+
+    Parameters
+    ----------
+    J : (n, n) array
+        The band matrix.
+    b : int
+        Its half-bandwidth (:func:`bandwidth`).
+
+    Returns
+    -------
+    (L_band (n, b), U_band (n, b + 1))
+
+    Raises
+    ------
+    IntegrationError
+        Where the backward error |L U − J| / |J| exceeds 1e-10 (or a pivot is zero).
     """
     n = len(J)
     A = np.array(J, float)
@@ -52,7 +68,21 @@ def band_lu(J, b):
 
 
 def band_solve(Lb, Ub, r, b):
-    """x with L U x = r from :func:`band_lu`'s factors (SX element accessors Lb(i, k), Ub(i, k))."""
+    """x with L U x = r from :func:`band_lu`'s factors, written out as expressions.
+
+    Parameters
+    ----------
+    Lb, Ub : callable
+        Element accessors ``Lb(i, k)``, ``Ub(i, k)`` of the band factors (SX, DM or floats).
+    r : casadi SX, MX or DM (n, 1)
+        The right-hand side.
+    b : int
+        The half-bandwidth.
+
+    Returns
+    -------
+    casadi vector (n, 1)
+    """
     n = r.numel()
     z = []
     for i in range(n):

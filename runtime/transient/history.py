@@ -67,7 +67,18 @@ BLOCK_SIZE = 500
 
 def history_bytes(n, n_steps, every, block_size):
     """Bytes a run of ``n_steps`` on ``n`` coordinates keeps: (q, q̇, q̈) at every ``every``-th step, one block's
-    buffer of ``block_size`` states (3 n each) and the Newton iterations of every step."""
+    buffer of ``block_size`` states (3 n each) and the Newton iterations of every step.
+
+    Parameters
+    ----------
+    n, n_steps, every, block_size : int
+        Coordinates, steps of the run, output_every, steps of a block.
+
+    Returns
+    -------
+    int
+        Bytes.
+    """
     return 8 * 3 * n * (n_steps // every + 1 + block_size) + np.dtype(ITERATION_TYPE).itemsize * n_steps
 
 
@@ -97,7 +108,20 @@ def _size(nbytes):
 
 def check_memory(n, n_steps, every, block_size, h):
     """Refuse a run whose history (:func:`history_bytes`) would take more than MEMORY_SHARE of the available
-    memory, saying how much it needs, how much there is, and the output_every or t_end that would fit."""
+    memory, saying how much it needs, how much there is, and the output_every or t_end that would fit.
+
+    Parameters
+    ----------
+    n, n_steps, every, block_size : int
+        As for :func:`history_bytes`.
+    h : float
+        The step (s), to say the longest t_end that fits.
+
+    Raises
+    ------
+    IntegrationError
+        Where the history would not fit.
+    """
     need, available = history_bytes(n, n_steps, every, block_size), available_memory()
     if available is None or need <= MEMORY_SHARE * available:
         return

@@ -257,7 +257,21 @@ class Transient:
 
 def initial_acceleration(system, q0, v0, p):
     """a₀ from the equation of motion at t = 0: r(q₀, v₀, a₀, 0) = 0 (r is affine in q̈, with the
-    mass matrix M + Sᵀ ∂f/∂ÿ S)."""
+    mass matrix M + Sᵀ ∂f/∂ÿ S).
+
+    Parameters
+    ----------
+    system : System
+    q0, v0 : (n,) arrays
+        Displacement (m, rad) and velocity at t = 0.
+    p : (2,) array
+        The speed programme (Ω₀ rad/s, Ω̇ rad/s²).
+
+    Returns
+    -------
+    (n,) array
+        q̈ at t = 0.
+    """
     zero = np.zeros(system.n)
     r0 = system.evaluate(system.residual, q0, v0, zero, 0.0, p)[0].ravel()
     return np.linalg.solve(system.effective_mass(q0, v0, 0.0, p), -r0)
@@ -278,5 +292,16 @@ def next_first_check(needed):
     """The ``first_check`` for the next block, from the iterations the last block's steps needed
     (``needed``): 2 where most steps needed two or more, else 1.  A step that needs fewer than
     first_check still takes first_check; one that needs more pays, beyond the iteration, for leaving
-    the compiled start (its sin θ, cos θ and new state computed again): each costs about as much."""
+    the compiled start (its sin θ, cos θ and new state computed again): each costs about as much.
+
+    Parameters
+    ----------
+    needed : (N,) int array
+        The iterations after which each step's residual first met the tolerance (diag row 4).
+
+    Returns
+    -------
+    int
+        1 or 2.
+    """
     return 2 if np.mean(np.asarray(needed) >= 2) > 0.5 else 1
