@@ -189,18 +189,18 @@ def test_band_lu_solves_like_a_dense_solve():
 
 
 def test_bad_scheme_parameters_are_refused():
-    with pytest.raises(ValueError, match="allowed is -1/3 <= alpha <= 0"):
+    with pytest.raises(IntegrationError, match="allowed is -1/3 <= alpha <= 0"):
         integrate.Scheme("hht", 0.2)
-    with pytest.raises(ValueError, match="allowed are newmark, hht, houbolt, sdirk"):
+    with pytest.raises(IntegrationError, match="allowed are newmark, hht, houbolt, sdirk"):
         integrate.Scheme("euler")
-    with pytest.raises(ValueError, match="scheme sdirk: alpha is only for 'hht'"):
+    with pytest.raises(IntegrationError, match="scheme sdirk: alpha is only for 'hht'"):
         integrate.Scheme("sdirk", -0.1)
 
 
 @pytest.mark.parametrize("kw, message", [(dict(h=0.0), "h = 0.0"), (dict(t_end=-1.0), "t_end = -1.0"),
                                          (dict(rtol=0.0), "rtol = 0.0"), (dict(rtol=2.0), "rtol = 2.0")])
 def test_bad_run_settings_are_refused_with_their_name(system, kw, message):
-    with pytest.raises(ValueError, match=message):
+    with pytest.raises(IntegrationError, match=message):
         integrate.run(system, **{"h": 1e-4, "t_end": 1e-3, **kw})
 
 
@@ -314,5 +314,5 @@ def test_a_history_that_would_not_fit_in_memory_is_refused_before_the_run(system
 
 @pytest.mark.parametrize("every", [0, -1, 1.5])
 def test_output_every_must_be_a_positive_integer(system, every):
-    with pytest.raises(ValueError, match=f"output_every = {every}: allowed is an integer >= 1"):
+    with pytest.raises(IntegrationError, match=f"output_every = {every}: allowed is an integer >= 1"):
         integrate.run(system, h=1e-4, t_end=1e-3, output_every=every)
