@@ -16,7 +16,8 @@ from rotorgen.runtime.model.toml_io import load
 from rotorgen.runtime.present.results import dumps
 from rotorgen.runtime.system.assembly import assemble, linear_model_note
 from rotorgen.runtime.system.system import System
-from rotorgen.runtime.transient.integrate import BLOCK_SIZE, SCHEMES, check_memory
+from rotorgen.runtime.transient.history import BLOCK_SIZE, check_memory
+from rotorgen.runtime.transient.schemes import SCHEMES
 from rotorgen.runtime.units import RPM_PER_RAD_S
 
 
@@ -199,7 +200,7 @@ def node_option(rotor, node, default):
 
 def history_fits(rotor, t_end, step, output_every=1):
     """OptionError where a transient's kept history would not fit in memory (the integrator's own estimate,
-    :func:`rotorgen.runtime.transient.integrate.check_memory`), with the figures: refused before the equilibrium and any
+    :func:`rotorgen.runtime.transient.history.check_memory`), with the figures: refused before the equilibrium and any
     compilation rather than at the run's start.
 
     Parameters

@@ -18,6 +18,7 @@ from rotorgen.runtime.studies.strobe import SAMPLINGS, sampling_period
 from rotorgen.runtime.studies.sweep import sweep
 from rotorgen.runtime.studies.tasks import TransientPoint, monte_carlo_tasks, perturbed, speed_tasks
 from rotorgen.runtime.transient import integrate
+from rotorgen.runtime.transient.schemes import SCHEMES
 from rotorgen.runtime.transient.post import Spectrum, rotor_lines
 from rotorgen.runtime.units import RPM_PER_RAD_S
 
@@ -142,7 +143,7 @@ def add_bifurcation(parser):
     parser.add_argument("--node", type=options.nonnegative_int, default=None, help="sampled node (default: the last disc's)")
     parser.add_argument("--dof", choices=DOF_NAMES, default="v", help="sampled coordinate (default v)")
     parser.add_argument("--sampling", choices=SAMPLINGS, default="revolution", help="sample once per revolution (default) or per ball pass")
-    parser.add_argument("--scheme", choices=integrate.SCHEMES, default="newmark", help="integrator (default newmark)")
+    parser.add_argument("--scheme", choices=SCHEMES, default="newmark", help="integrator (default newmark)")
     parser.add_argument("--down", action="store_true", help="sweep back down as well (hysteresis)")
     parser.add_argument("--independent", action="store_true",
                         help="start every speed from the equilibrium instead of the previous end state, on --workers processes")
