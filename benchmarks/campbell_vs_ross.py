@@ -61,7 +61,8 @@ def speeds():
 
 
 def rotorgen_rotor(per_bay, kappa="hutchinson", damping=0.0):
-    from rotorgen.runtime.model.rotor import Disc, LinearBearing, Material, Rotor, ShaftSection
+    from rotorgen.runtime.forces.linear_bearing import LinearBearing
+    from rotorgen.runtime.model.rotor import Disc, Material, Rotor, ShaftSection
 
     mat = Material(E=E, rho=RHO, G_shear=G_SHEAR, name="steel")
     return Rotor(

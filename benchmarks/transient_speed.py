@@ -79,7 +79,8 @@ from rotorgen.runtime.transient import integrate
 from rotorgen.runtime.forces import seal as seal_model
 from rotorgen.runtime.forces.ball_bearing import cage_ratio  # noqa: E402
 from rotorgen.runtime.cli.commands import bundled_example  # noqa: E402
-from rotorgen.runtime.model.rotor import DOFS_PER_NODE, BallBearing  # noqa: E402
+from rotorgen.runtime.forces.ball_bearing import BallBearing  # noqa: E402
+from rotorgen.runtime.model.rotor import DOFS_PER_NODE  # noqa: E402
 from rotorgen.runtime.model.toml_io import load  # noqa: E402
 from rotorgen.runtime.system.system import System  # noqa: E402
 

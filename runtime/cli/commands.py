@@ -20,7 +20,8 @@ from rotorgen.runtime.linear.campbell import campbell
 from rotorgen.runtime.errors import ModelError, OptionError
 from rotorgen.runtime.interrupts import say_kept
 from rotorgen.runtime.linear.modal import modes
-from rotorgen.runtime.model.rotor import BallBearing, path_component
+from rotorgen.runtime.forces.ball_bearing import BallBearing
+from rotorgen.runtime.model.rotor import path_component
 from rotorgen.runtime.model.toml_io import load
 from rotorgen.runtime.present.results import dumps
 from rotorgen.runtime.files import write_text

@@ -20,9 +20,16 @@ frequency N_b c Ω / (2π).
 """
 
 import math
+from dataclasses import dataclass, replace
+from typing import Optional
 
 import casadi as ca
 import numpy as np
+
+from rotorgen.runtime import tables
+from rotorgen.runtime.errors import ModelError
+from rotorgen.runtime.forces.base import INPUTS, Force, symbols
+from rotorgen.runtime.tables import LENGTH, SMALL_LENGTH, STIFFNESS, VISCOUS_DAMPING, Key, nonnegative, positive
 
 
 def cage_ratio(bearing):
@@ -48,43 +55,155 @@ def deflection(bearing, v, w, theta):
     return w * ops.cos(theta) + v * ops.sin(theta) - bearing.clearance
 
 
-def force_function(bearing, name):
-    """The bearing's force on the shaft, the named ``casadi.Function`` ``ball_bearing_<name>``.
+@dataclass(frozen=True)
+class BallBearing(Force):
+    """A ball bearing with Hertzian contacts (paper Eqs. 14–17; this module's docstring), ``[[bearing]]`` of
+    ``type = "ball"`` in a model file.
 
-    Inputs: ``x`` (2: v, w; m), ``xd`` (2; m/s), ``phi`` (1; the spin angle φ, rad).
-    Outputs: ``F`` (2: force on v, on w; N), Eqs. 14–17 plus −c ẋ; ``n_contact`` (1: the number
-    of balls with δ_j > 0); ``deflection`` (1: the largest δ_j, m, negative while no ball touches);
-    ``margin`` (1: 1 − max δ_j / max_deflection, the bearing's limit value that must stay positive;
-    +inf where the bearing has no ``max_deflection``).
+    ``n_balls`` N_b; ``contact_stiffness`` C_b (N/m^1.5); ``clearance`` r_0 (m); ``inner_race_radius``
+    r_i and ``outer_race_radius`` R (m); ``damping`` (N·s/m, optional).  ``linear_stiffness`` (N/m)
+    is the stiffness the linear analyses use in its place (paper Table 1), if given.
+    ``max_deflection`` (m, optional): the bearing's limit, the largest Hertz deflection δ_j of any
+    ball that a transient accepts (the contact load C_b δ^1.5 and stress follow from it; e.g. the
+    deflection at the bearing's static load rating); a transient stops there, naming the time, node,
+    ball and deflection.
     """
-    x, xd, phi = ca.SX.sym("x", 2), ca.SX.sym("xd", 2), ca.SX.sym("phi")
-    v, w = x[0], x[1]
-    F_v, F_w, n_contact, deltas = 0, 0, 0, []
-    for theta in ball_angles(bearing, phi):
-        delta = deflection(bearing, v, w, theta)
-        deltas.append(delta)
-        # max(δ, 0)^(3/2) as d √d: a square root instead of a pow (about 11 % of the transient's
-        # step).  The guard √1 for an unloaded ball keeps AD's derivatives finite (√d's is infinite
-        # at d = 0), and d = δ only where δ > 0 makes the derivative at δ = 0 zero, as the pow's is
-        # (fmax's derivative is ½ there).
-        loaded = delta > 0
-        load = bearing.contact_stiffness * ca.if_else(loaded, delta, 0) * ca.sqrt(ca.if_else(loaded, delta, 1))
-        F_w -= load * ca.cos(theta)
-        F_v -= load * ca.sin(theta)
-        n_contact += ca.if_else(loaded, 1, 0)
-    F = ca.vertcat(F_v, F_w) - bearing.damping * xd
-    largest = ca.mmax(ca.vertcat(*deltas))
-    margin = 1 - largest / bearing.max_deflection if bearing.max_deflection else ca.SX(np.inf)
-    return ca.Function(f"ball_bearing_{name}", [x, xd, phi], [F, n_contact, largest, margin], ["x", "xd", "phi"],
-                       ["F", "n_contact", "deflection", "margin"])
 
+    node: int
+    n_balls: int
+    contact_stiffness: float
+    clearance: float
+    inner_race_radius: float
+    outer_race_radius: float
+    damping: float = 0.0
+    linear_stiffness: Optional[float] = None
+    name: str = ""
+    max_deflection: Optional[float] = None
 
-def tangent_stiffness(bearing, x0, phi):
-    """K_t = −∂F/∂x (2×2 NumPy array on (v, w), N/m) at displacement ``x0`` (m) and spin angle ``phi`` (rad), by AD.
+    table, type, place, label = "bearing", "ball", "bearings", "ball bearing"
+    keys = {
+        "n_balls": Key("integer", "number of balls N_b", low=3, high=100, required=True),
+        "contact_stiffness": positive("Hertz contact stiffness C_b, N/m^1.5", required=True, bounds=(1e3, 1e15)),
+        "clearance": nonnegative("radial clearance r_0, m, less than the ball (R − r_i) and than r_i", required=True,
+                                 bounds=SMALL_LENGTH),
+        "inner_race_radius": positive("r_i, m", required=True, bounds=LENGTH),
+        "outer_race_radius": positive("R, m, more than inner_race_radius", required=True, bounds=LENGTH),
+        "damping": nonnegative("viscous damping of the bearing, N·s/m", bounds=VISCOUS_DAMPING),
+        "linear_stiffness": positive("stiffness for the linear analyses, N/m", bounds=STIFFNESS),
+        "max_deflection": positive("largest ball deflection a transient accepts, m", bounds=SMALL_LENGTH),
+    }
 
-    The stiffness the linear analyses use around an equilibrium x0 (force ≈ F(x0) − K_t (x − x0)).
-    """
-    f = force_function(bearing, "tangent")
-    x = ca.SX.sym("x", 2)
-    jac = ca.Function("ball_bearing_tangent", [x], [ca.jacobian(f(x, ca.DM.zeros(2), phi)[0], x)], ["x"], ["dF_dx"])
-    return -np.array(jac(np.asarray(x0, float)), dtype=float)
+    @classmethod
+    def from_values(cls, values, where):
+        """The bearing; its races checked: the outer outside the inner one, the clearance less than the ball
+        (diameter R − r_i) and than the inner race."""
+        r_i, R, r_0 = values["inner_race_radius"], values["outer_race_radius"], values["clearance"]
+        if not any(map(tables.is_symbol, (r_i, R, r_0))):
+            if R <= r_i:
+                raise tables.bad(where, "outer_race_radius", R, f"more than inner_race_radius = {r_i:g} m")
+            if r_0 >= min(R - r_i, r_i):
+                raise tables.bad(where, "clearance", r_0, f"less than the ball's diameter outer_race_radius − inner_race_radius "
+                                                          f"= {R - r_i:g} m and than inner_race_radius = {r_i:g} m")
+        return cls(**values)
+
+    def function(self, name):
+        """The bearing's force on the shaft, the named ``casadi.Function`` ``ball_bearing_<name>``.
+
+        Inputs :data:`~rotorgen.runtime.forces.base.INPUTS` (ẍ and Ω unused).  Outputs: ``F`` (2: force on v, on
+        w; N), Eqs. 14–17 plus −c ẋ; ``n_contact`` (1: the number of balls with δ_j > 0); ``deflection`` (1: the
+        largest δ_j, m, negative while no ball touches); ``margin`` (1: 1 − max δ_j / max_deflection, the
+        bearing's limit value that must stay positive; +inf where the bearing has no ``max_deflection``).
+        """
+        x, xd, xdd, phi, Omega = symbols()
+        v, w = x[0], x[1]
+        F_v, F_w, n_contact, deltas = 0, 0, 0, []
+        for theta in ball_angles(self, phi):
+            delta = deflection(self, v, w, theta)
+            deltas.append(delta)
+            # max(δ, 0)^(3/2) as d √d: a square root instead of a pow (about 11 % of the transient's
+            # step).  The guard √1 for an unloaded ball keeps AD's derivatives finite (√d's is infinite
+            # at d = 0), and d = δ only where δ > 0 makes the derivative at δ = 0 zero, as the pow's is
+            # (fmax's derivative is ½ there).
+            loaded = delta > 0
+            load = self.contact_stiffness * ca.if_else(loaded, delta, 0) * ca.sqrt(ca.if_else(loaded, delta, 1))
+            F_w -= load * ca.cos(theta)
+            F_v -= load * ca.sin(theta)
+            n_contact += ca.if_else(loaded, 1, 0)
+        F = ca.vertcat(F_v, F_w) - self.damping * xd
+        largest = ca.mmax(ca.vertcat(*deltas))
+        margin = 1 - largest / self.max_deflection if self.max_deflection else ca.SX(np.inf)
+        return ca.Function(f"ball_bearing_{name}", [x, xd, xdd, phi, Omega], [F, n_contact, largest, margin], list(INPUTS),
+                           ["F", "n_contact", "deflection", "margin"])
+
+    @property
+    def limit(self):
+        return "margin" if self.max_deflection else None
+
+    def largest_deflection(self, x, phi):
+        """(δ, j): the largest ball deflection δ (m, Eq. 16) at the displacement x = (v, w) (m) and spin angle
+        ``phi`` (rad), and that ball's number j (1..N_b)."""
+        delta = deflection(self, float(x[0]), float(x[1]), np.array(ball_angles(self, phi)))
+        j = int(np.argmax(delta))
+        return float(delta[j]), j + 1
+
+    in_linear_analyses = True
+
+    def linear_coefficients(self, speed):
+        """``linear_stiffness`` k I and the viscous damping c I; a ModelError where no linear_stiffness is given."""
+        if self.linear_stiffness is None:
+            raise ModelError(
+                f"ball bearing at node {self.node}: the linear analyses need its linear_stiffness (N/m); "
+                "give it in the model (e.g. the tangent stiffness at static equilibrium)"
+            )
+        return self.linear_stiffness * np.eye(2), self.damping * np.eye(2)
+
+    def averaged_force(self, function, x, xd, xdd, Omega, bearings, quadrature):
+        """The Hertz force averaged over a ball pass 2π/(N_b c) of φ by the ``quadrature``-point periodic
+        trapezoidal rule, or (bearings = "linear") −k x − c ẋ with its linear_stiffness k."""
+        if bearings == "linear":
+            if self.linear_stiffness is None:
+                raise ModelError(f"ball bearing at node {self.node}: bearings = 'linear' needs its linear_stiffness (N/m); "
+                                 "give it in the model or use bearings = 'averaged'")
+            return -self.linear_stiffness * x - self.damping * xd
+        ball_pass = 2 * np.pi / (self.n_balls * cage_ratio(self))  # of the spin angle φ
+        return sum(function(x=x, xd=xd, phi=k * ball_pass / quadrature)["F"] for k in range(quadrature)) / quadrature
+
+    @classmethod
+    def averaged_note(cls, forces, bearings, quadrature):
+        if not forces:
+            return "no ball bearings"
+        if bearings == "averaged":
+            return (f"ball bearings: Hertz force averaged over one ball-pass period 2π/(N_b c) of the spin angle by the "
+                    f"{quadrature}-point periodic trapezoidal rule (exact max(δ, 0)^1.5, no smoothing; the varying "
+                    "compliance is left out)")
+        return "ball bearings: linear_stiffness k I and their viscous damping (no clearance, no Hertz law)"
+
+    def static_stiffness(self):
+        """``linear_stiffness``, or C_b √r0 where none is given, and the clearance r0."""
+        k = self.linear_stiffness if self.linear_stiffness is not None else self.contact_stiffness * np.sqrt(max(self.clearance, 1e-6))
+        return k, self.clearance
+
+    def longest_step(self, x, dx):
+        """The journal moved by at most the radial clearance (within which its balls come into or out of contact)."""
+        moved = np.hypot(*dx)
+        return self.clearance / moved if self.clearance > 0 and moved > self.clearance else 1.0
+
+    def excitation(self):
+        """The ball pass, N_b r_i/(r_i + R) cycles a revolution."""
+        nu = self.n_balls * self.inner_race_radius / (self.inner_race_radius + self.outer_race_radius)
+        return f"ball_pass {self.name or 'node ' + str(self.node)}", nu, "ball-pass ratio N_b r_i/(r_i + R)"
+
+    @property
+    def smooth(self):
+        return False  # the Hertz contact max(δ, 0)^1.5 is C¹ only
+
+    def frequency_lines(self, speed):
+        """The cage line c Ω/(2π) and the varying-compliance line N_b c Ω/(2π) (Hz)."""
+        ratio = self.inner_race_radius / (self.inner_race_radius + self.outer_race_radius)
+        return {"cage": ratio * speed / (2 * np.pi), "N_b·cage": self.n_balls * ratio * speed / (2 * np.pi)}
+
+    def clearance_circles(self):
+        return [("bearing", self.clearance, "bearing clearance r₀")]
+
+    def perturbed(self, clearance_scale):
+        return replace(self, clearance=self.clearance * clearance_scale)

@@ -48,17 +48,23 @@ Evaluation
 ----------
 :func:`coefficients` is plain arithmetic: it evaluates on floats, NumPy arrays and CasADi SX/MX
 (through :func:`_ops`, the one place that picks NumPy or CasADi for sqrt).  Jacobians of the force
-come from CasADi's AD (``force_function(...).jacobian()``), never from finite differences.
+come from CasADi's AD (:meth:`Seal.linearization`), never from finite differences.
 """
 
 import math
+from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
 
+from rotorgen.runtime import tables
 from rotorgen.runtime.errors import ModelError
+from rotorgen.runtime.forces.base import INPUTS, Force, symbols
+from rotorgen.runtime.tables import DENSITY, LENGTH, SMALL_LENGTH, Key, nonnegative, positive
 
 CLOSURES = ("paper", "childs")
+#: A static Newton step takes a seal at most this share of the way from its eccentricity to its clearance (e = 1).
+TO_WALL = 0.9
 
 # Fixed-point steps for Childs' axial velocity.  In u = log v_a the map
 # u ← ½ [log(2Δp/ρ) − log(1 + ξ + 2σ(u))] has slope −(σ/(1+ξ+2σ)) d(log σ)/du, and
@@ -209,45 +215,103 @@ def muszynska_matrices(K_g, D_g, tau_g, m_g, Omega):
     return tuple(np.array(mat, dtype=float) for mat in rows)
 
 
-def linearized(seal, Omega):
-    """(K, C, M), each a 2×2 NumPy array on (v, w), of the seal centred (e = 0) at speed ``Omega`` (rad/s).
+@dataclass(frozen=True)
+class Seal(Force):
+    """A Muszynska seal (paper Eqs. 11–13 and Appendix; this module's docstring), ``[[seal]]`` in a model file.
 
-    Convention: force = −(K x + C ẋ + M ẍ).  At e = 0 the coefficients' dependence on e does not
-    enter to first order: (1 − e²)^(−n) has zero gradient there, and τ_g(e) Ω D_g x − τ0 Ω D0 x is
-    O(|x|²), so the linearisation of Eq. 11 is Eq. 11 with K0, D0, τ0 and m_g.
+    ``radius`` R_g, ``length`` ℓ_g, ``clearance`` c_g (m); ``pressure_drop`` Δp (Pa);
+    ``viscosity`` (kinematic, m²/s); ``n``, ``b``, ``tau0``; Childs' ``xi``, ``n0``, ``m0``;
+    ``closure``: "paper" (as printed) or "childs"; ``fluid_density`` ρ (kg/m³) of the sealed
+    fluid, used only by the "childs" closure to find the axial velocity from Δp (default 1.2,
+    air at about 20 °C and 1 bar).
     """
-    K_g, D_g, tau_g, m_g = coefficients(seal, float(Omega), 0.0)
-    return muszynska_matrices(K_g, D_g, tau_g, m_g, float(Omega))
 
+    node: int
+    radius: float
+    length: float
+    clearance: float
+    pressure_drop: float
+    viscosity: float = 1.5e-5
+    n: float = 2.5
+    b: float = 0.5
+    tau0: float = 0.49
+    xi: float = 0.1
+    n0: float = 0.079
+    m0: float = -0.25
+    closure: str = "paper"
+    name: str = ""
+    fluid_density: float = 1.2
 
-def force_function(seal, name):
-    """The seal's force, the named ``casadi.Function`` ``seal_<name>``.
+    table, type, place, label = "seal", "muszynska", "seals", "seal"
+    keys = {
+        "radius": positive("R_g, m", required=True, bounds=LENGTH),
+        "length": positive("ℓ_g, m", required=True, bounds=LENGTH),
+        "clearance": positive("c_g, m, less than radius", required=True, bounds=SMALL_LENGTH),
+        "pressure_drop": nonnegative("Δp, Pa", required=True, bounds=(0.0, 1e10)),
+        "viscosity": positive("kinematic, m²/s", bounds=(1e-9, 10.0)),
+        "n": Key("number", "Muszynska's exponent n", bounds=(0.0, 10.0)),
+        "b": Key("number", "Muszynska's b", bounds=(0.0, 10.0)),
+        "tau0": nonnegative("fluid circumferential velocity ratio τ0", bounds=(0.0, 10.0)),
+        # ξ > −1 and −1 ≤ m0 ≤ 0: where Childs' axial velocity is a contracting fixed point (axial_velocity)
+        "xi": Key("number", "Childs' ξ", low=-1.0, low_open=True, bounds=(0.0, 100.0)),
+        "n0": positive("Childs' n0", bounds=(0.0, 10.0)),
+        "m0": Key("number", "Childs' m0", low=-1.0, high=0.0),
+        "closure": Key("string", "the seal coefficients' closure", choices=CLOSURES),
+        "fluid_density": positive(
+            "ρ of the sealed fluid, kg/m³, for closure 'childs'", bounds=DENSITY,
+            plausible=(0.01, 25000.0, "fluid densities lie between 0.01 (thin gas) and 25000 kg/m³; is it in g/cm³ or kg/m³?"),
+        ),
+    }
+    n_speed_factors = 3
 
-    Inputs: ``x`` (2: v, w; m), ``xd`` (2; m/s), ``xdd`` (2; m/s²), ``Omega`` (1; rad/s).
-    Outputs: ``F`` (2: force on v, on w; N) = −(K(e) x + C(e) ẋ + M ẍ) of Eq. 11, the inertia
-    −m_g ẍ included so that it can enter an implicit residual as a state-dependent mass;
-    ``e`` the relative eccentricity |x|/c_g; ``gap`` = 1 − e (the rotor touches the seal at 0).
+    @classmethod
+    def from_values(cls, values, where):
+        c, R = values["clearance"], values["radius"]
+        if not tables.is_symbol(c) and not tables.is_symbol(R) and c >= R:
+            raise tables.bad(where, "clearance", c, f"less than radius = {R:g} m")
+        return cls(**values)
 
-    e is written with a guarded square root (its argument replaced by 1 where |x| = 0), so the
-    AD Jacobian at the centre is finite and equals :func:`linearized`'s matrices.
-    """
-    Omega = ca.SX.sym("Omega")
-    given = given_force_function(seal, name)
-    x, xd, xdd = (ca.SX.sym(nm, 2) for nm in ("x", "xd", "xdd"))
-    F, e, gap = given(x, xd, xdd, Omega, ca.vertcat(*speed_coefficients(seal, Omega)))
-    return ca.Function(f"seal_{name}", [x, xd, xdd, Omega], [F, e, gap], ["x", "xd", "xdd", "Omega"], ["F", "e", "gap"])
+    @property
+    def limit(self):
+        return "gap"
 
+    def speed_factors(self, Omega):
+        """(K0, D0, m_g) at ``Omega`` (:func:`speed_coefficients`)."""
+        return list(speed_coefficients(self, Omega))
 
-def given_force_function(seal, name):
-    """:func:`force_function` with the speed's factors (K0, D0, m_g) of :func:`speed_coefficients` as a
-    fourth input ``speed_factors`` (3), the named ``casadi.Function`` ``seal_given_<name>``: a transient at
-    constant speed passes them, computed once, instead of recomputing them at every evaluation."""
-    x, xd, xdd = ca.SX.sym("x", 2), ca.SX.sym("xd", 2), ca.SX.sym("xdd", 2)
-    Omega, factors = ca.SX.sym("Omega"), ca.SX.sym("speed_factors", 3)
-    r2 = x[0] ** 2 + x[1] ** 2
-    off_centre = r2 > 0
-    e = ca.if_else(off_centre, ca.sqrt(ca.if_else(off_centre, r2, 1)), 0) / seal.clearance
-    K, C, M = muszynska_matrices(*eccentric_coefficients(seal, (factors[0], factors[1], factors[2]), e), Omega)
-    F = -(ca.mtimes(K, x) + ca.mtimes(C, xd) + ca.mtimes(M, xdd))
-    return ca.Function(f"seal_given_{name}", [x, xd, xdd, Omega, factors], [F, e, 1 - e],
-                       ["x", "xd", "xdd", "Omega", "speed_factors"], ["F", "e", "gap"])
+    def function(self, name):
+        """The seal's force, the named ``casadi.Function`` ``seal_<name>``.
+
+        Inputs :data:`~rotorgen.runtime.forces.base.INPUTS` (φ unused) and ``speed_factors`` (3: K0, D0, m_g of
+        :func:`speed_coefficients`: a transient at constant speed computes them once).  Outputs: ``F`` (2: force on
+        v, on w; N) = −(K(e) x + C(e) ẋ + M ẍ) of Eq. 11, the inertia −m_g ẍ included so that it can enter an
+        implicit residual as a state-dependent mass; ``e`` the relative eccentricity |x|/c_g; ``gap`` = 1 − e
+        (the rotor touches the seal at 0).
+
+        e is written with a guarded square root (its argument replaced by 1 where |x| = 0), so the AD
+        Jacobian at the centre is finite and equals Eq. 11's matrices with K0, D0, τ0 and m_g: at e = 0 the
+        coefficients' dependence on e does not enter to first order ((1 − e²)^(−n) has zero gradient there,
+        and τ_g(e) Ω D_g x − τ0 Ω D0 x is O(|x|²)).
+        """
+        x, xd, xdd, phi, Omega = symbols()
+        factors = ca.SX.sym("speed_factors", 3)
+        r2 = x[0] ** 2 + x[1] ** 2
+        off_centre = r2 > 0
+        e = ca.if_else(off_centre, ca.sqrt(ca.if_else(off_centre, r2, 1)), 0) / self.clearance
+        K, C, M = muszynska_matrices(*eccentric_coefficients(self, (factors[0], factors[1], factors[2]), e), Omega)
+        F = -(ca.mtimes(K, x) + ca.mtimes(C, xd) + ca.mtimes(M, xdd))
+        return ca.Function(f"seal_{name}", [x, xd, xdd, phi, Omega, factors], [F, e, 1 - e],
+                           [*INPUTS, "speed_factors"], ["F", "e", "gap"])
+
+    def wall_ratio(self, x):
+        """The eccentricity e = |x| / c_g."""
+        return float(np.hypot(*x) / self.clearance)
+
+    def longest_step(self, x, dx):
+        """No further than TO_WALL of the way from the eccentricity to the clearance."""
+        reach = (np.hypot(*x) + TO_WALL * (self.clearance - np.hypot(*x)))  # the radius the step may reach
+        a, b, e = dx @ dx, 2 * x @ dx, x @ x - reach**2  # |x + α dx|² = reach² (e < 0: one positive root)
+        return (-b + np.sqrt(b * b - 4 * a * e)) / (2 * a) if a > 0 else 1.0
+
+    def clearance_circles(self):
+        return [("seal", self.clearance, "seal clearance c_g")]

@@ -141,7 +141,7 @@ class StateSpace:
         self.assembly = assembly
         M = np.asarray(assembly.M, float)
         self.n = n = M.shape[0]
-        self.constant_bearings = all(getattr(b, "speeds", None) is None for b in assembly.rotor.bearings)
+        self.constant_bearings = not any(f.speed_dependent for f in assembly.rotor.forces)
         self.M, self.G = M, np.asarray(assembly.G, float)
         # (K, C) with the bearings where they do not depend on speed; else without them, and the
         # bearings' 2×2 blocks are added per speed (see _bearing_blocks)
@@ -154,7 +154,7 @@ class StateSpace:
         self._band = l, u = _bandwidth(M, assembly) if n > 0 else (0, 0)
         self.banded = n > 0 and l + u + 1 <= n // 4
         # First DOF (v) of each node that carries a bearing; v, w are the bearing's two DOFs.
-        self._bearing_dofs = np.array(sorted({DOFS_PER_NODE * b.node for b in assembly.rotor.bearings}), int)
+        self._bearing_dofs = np.array(sorted({DOFS_PER_NODE * f.node for f in assembly.rotor.forces if f.in_linear_analyses}), int)
         self._blocks = {}  # speed -> the bearings' (K_b, C_b) 2×2 blocks, speed-tabulated bearings only
         # No damping anywhere, K symmetric, G skew, bearings at constant stiffness: a conservative
         # gyroscopic system, whose modes a Sweep finds by a Hermitian eigenproblem (_gyroscopic_modes).
@@ -465,9 +465,10 @@ def _bandwidth(M, assembly):
     """(lower, upper) bandwidth of the pattern of M, C, G, K and the bearings' 2×2 blocks."""
     pattern = (np.abs(M) + np.abs(np.asarray(assembly.C, float)) + np.abs(np.asarray(assembly.G, float))
                + np.abs(np.asarray(assembly.K, float))) > 0
-    for b in assembly.rotor.bearings:
-        i = DOFS_PER_NODE * b.node
-        pattern[i : i + 2, i : i + 2] = True
+    for f in assembly.rotor.forces:
+        if f.in_linear_analyses:
+            i = DOFS_PER_NODE * f.node
+            pattern[i : i + 2, i : i + 2] = True
     i, j = np.nonzero(pattern)
     return int(max((i - j).max(), 0)), int(max((j - i).max(), 0))
 

@@ -110,99 +110,6 @@ class Unbalance:
 
 
 @dataclass(frozen=True)
-class LinearBearing:
-    """A linear bearing between a node and the ground.
-
-    ``K`` and ``C``: 2×2 stiffness (N/m) and damping (N·s/m) on (v, w), possibly non-symmetric
-    (cross-coupled).  ``speeds`` (rad/s), if given, tabulates them: ``K`` and ``C`` are then
-    arrays of shape (n_speeds, 2, 2), interpolated linearly in speed and held constant outside.
-    """
-
-    node: int
-    K: np.ndarray
-    C: np.ndarray
-    speeds: Optional[np.ndarray] = None
-    name: str = ""
-
-    def coefficients(self, speed):
-        """(K, C) at ``speed`` (rad/s), each 2×2."""
-        if self.speeds is None:
-            return np.asarray(self.K, float), np.asarray(self.C, float)
-        K = np.asarray(self.K, float).reshape(len(self.speeds), 4)
-        C = np.asarray(self.C, float).reshape(len(self.speeds), 4)
-        k = np.array([np.interp(speed, self.speeds, K[:, i]) for i in range(4)]).reshape(2, 2)
-        c = np.array([np.interp(speed, self.speeds, C[:, i]) for i in range(4)]).reshape(2, 2)
-        return k, c
-
-    def __eq__(self, other):
-        # The coefficients are arrays: compare them entry by entry (the generated __eq__ cannot).
-        if type(other) is not type(self):
-            return NotImplemented
-
-        def same(a, b):
-            if a is None or b is None:
-                return a is b
-            return np.array_equal(np.asarray(a, dtype=object), np.asarray(b, dtype=object))
-
-        return (self.node, self.name) == (other.node, other.name) and all(
-            same(a, b) for a, b in ((self.K, other.K), (self.C, other.C), (self.speeds, other.speeds))
-        )
-
-
-@dataclass(frozen=True)
-class BallBearing:
-    """A ball bearing with Hertzian contacts (paper Eqs. 14–17), declared for the nonlinear analyses.
-
-    ``n_balls`` N_b; ``contact_stiffness`` C_b (N/m^1.5); ``clearance`` r_0 (m); ``inner_race_radius``
-    r_i and ``outer_race_radius`` R (m); ``damping`` (N·s/m, optional).  ``linear_stiffness`` (N/m)
-    is the stiffness the linear analyses use in its place (paper Table 1), if given.
-    ``max_deflection`` (m, optional): the bearing's limit, the largest Hertz deflection δ_j of any
-    ball that a transient accepts (the contact load C_b δ^1.5 and stress follow from it; e.g. the
-    deflection at the bearing's static load rating); a transient stops there, naming the time, node,
-    ball and deflection.
-    """
-
-    node: int
-    n_balls: int
-    contact_stiffness: float
-    clearance: float
-    inner_race_radius: float
-    outer_race_radius: float
-    damping: float = 0.0
-    linear_stiffness: Optional[float] = None
-    name: str = ""
-    max_deflection: Optional[float] = None
-
-
-@dataclass(frozen=True)
-class Seal:
-    """A Muszynska seal (paper Eqs. 11–13 and Appendix), declared for the nonlinear analyses.
-
-    ``radius`` R_g, ``length`` ℓ_g, ``clearance`` c_g (m); ``pressure_drop`` Δp (Pa);
-    ``viscosity`` (kinematic, m²/s); ``n``, ``b``, ``tau0``; Childs' ``xi``, ``n0``, ``m0``;
-    ``closure``: "paper" (as printed) or "childs"; ``fluid_density`` ρ (kg/m³) of the sealed
-    fluid, used only by the "childs" closure to find the axial velocity from Δp (default 1.2,
-    air at about 20 °C and 1 bar).  The coefficients are in :mod:`rotorgen.runtime.forces.seal`.
-    """
-
-    node: int
-    radius: float
-    length: float
-    clearance: float
-    pressure_drop: float
-    viscosity: float = 1.5e-5
-    n: float = 2.5
-    b: float = 0.5
-    tau0: float = 0.49
-    xi: float = 0.1
-    n0: float = 0.079
-    m0: float = -0.25
-    closure: str = "paper"
-    name: str = ""
-    fluid_density: float = 1.2
-
-
-@dataclass(frozen=True)
 class Damping:
     """Structural damping of the rotor: Rayleigh C = α M + β K (α in 1/s, β in s), or modal damping ratios."""
 
@@ -218,7 +125,9 @@ class Rotor:
     Attributes
     ----------
     sections : tuple of ShaftSection, in order along the shaft
-    discs, unbalances, bearings, seals : tuples of Disc, Unbalance, LinearBearing/BallBearing, Seal
+    discs, unbalances : tuples of Disc, Unbalance
+    bearings, seals : tuples of forces (:class:`rotorgen.runtime.forces.base.Force`: the kinds of the model
+        file's ``[[bearing]]`` and ``[[seal]]`` tables, e.g. LinearBearing, BallBearing, Seal)
     gravity : (g_v, g_w), the gravity acceleration's components along v and w (m/s²)
     damping : Damping
     name, description : str
@@ -238,6 +147,11 @@ class Rotor:
     description: str = ""
     node_labels: dict = field(default_factory=dict)
     source: str = field(default="", compare=False)
+
+    @property
+    def forces(self):
+        """Every force on the rotor: its bearings, then its seals."""
+        return self.bearings + self.seals
 
     @property
     def n_elements(self):

@@ -99,16 +99,11 @@ What is refused
 """
 
 import codecs
-import difflib
-import json
 import math
-import numbers
 import os
 import re
 import stat
-import sys
-import warnings
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from pathlib import Path
 
 try:
@@ -116,13 +111,16 @@ try:
 except ModuleNotFoundError:  # Python 3.10
     import tomli as tomllib
 
-import numpy as np
 
+from rotorgen.runtime.errors import ModelError
+from rotorgen.runtime.forces import registry
+from rotorgen.runtime.forces.base import DEFAULT_TYPES, Force
 from rotorgen.runtime.model.element_code import element_module, shaft_arguments
 from rotorgen.runtime.model.element_data import DATA_SUFFIX
-from rotorgen.runtime.errors import ModelError, PlausibilityWarning
-from rotorgen.runtime.model.rotor import DOFS_PER_NODE, BallBearing, Damping, Disc, LinearBearing, Material, Rotor, Seal, ShaftSection, Unbalance
-from rotorgen.runtime.units import RAD_S_PER_RPM
+from rotorgen.runtime.model.rotor import DOFS_PER_NODE, Damping, Disc, Material, Rotor, ShaftSection, Unbalance
+from rotorgen.runtime.tables import (DENSITY, GRAVITY, INERTIA, LENGTH, MASS, MODULUS, NAME, NODE, SMALL_LENGTH, Key, bad,
+                                     check_node, claim, clip, derived, is_symbol, named, nonnegative, one_of, positive,
+                                     read_table, show, suggestion, toml_key, toml_pairs, typed_or_si, warn)
 
 DEGREE = math.pi / 180  # rad per degree
 GRAVITY_DIRECTIONS = {"+v": (1.0, 0.0), "-v": (-1.0, 0.0), "+w": (0.0, 1.0), "-w": (0.0, -1.0)}
@@ -133,184 +131,61 @@ GRAVITY_DIRECTIONS = {"+v": (1.0, 0.0), "-v": (-1.0, 0.0), "+w": (0.0, 1.0), "-w
 # --------------------------------------------------------------------------------------------
 
 
-@dataclass(frozen=True)
-class _Key:
-    """One key of a table: ``kind`` ("number", "numbers", "number_or_numbers", "integer",
-    "boolean", "string", "kappa", "parameters"), what it means (with unit), its allowed range
-    (``low``/``high``, open or closed), its sane ``bounds`` ``(lo, hi)`` on the magnitude of a
-    non-zero number (see the module docstring), string ``choices``, whether it is ``required``, and a
-    plausible range ``(lo, hi, hint)`` outside which a PlausibilityWarning is given."""
-
-    kind: str
-    meaning: str
-    low: float = None
-    high: float = None
-    low_open: bool = False
-    high_open: bool = False
-    bounds: tuple = None
-    choices: tuple = ()
-    required: bool = False
-    plausible: tuple = None
-
-    def allowed(self):
-        kinds = {
-            "number": "a number",
-            "numbers": "an array of numbers",
-            "number_or_numbers": "a number (or, with speed_rpm, an array of numbers)",
-            "integer": "an integer",
-            "boolean": "true or false",
-            "string": "a string",
-            "kappa": "a number > 0 or one of 'hutchinson', 'cowper'",
-            "parameters": "a table of numbers",
-        }
-        text = kinds[self.kind]
-        if self.choices:
-            text = "one of " + ", ".join(repr(c) for c in self.choices)
-        if self.kind != "kappa":  # whose text says "> 0"
-            text += self.range_text()
-        text += f" ({self.meaning})"
-        if self.bounds is not None:
-            text += f"; sane bounds: {self.bounds_text()}"
-        return text
-
-    def range_text(self):
-        if self.low is not None and self.high is not None:
-            return f" in {'(' if self.low_open else '['}{self.low:g}, {self.high:g}{')' if self.high_open else ']'}"
-        if self.low is not None:
-            return f" {'>' if self.low_open else '≥'} {self.low:g}"
-        return ""
-
-    def bounds_text(self):
-        lo, hi = self.bounds
-        zero, signed = _in_range(0.0, self), self.low is None or self.low < 0
-        if lo == 0:
-            return f"{'magnitude ' if signed else ''}at most {hi:g}"
-        return f"{'0 or ' if zero else ''}{'magnitude ' if signed else ''}{lo:g} to {hi:g}"
-
-    def in_bounds(self, x):
-        if self.bounds is None or x == 0:
-            return True
-        lo, hi = self.bounds
-        return lo <= abs(x) <= hi
-
-
-def _positive(meaning, **kw):
-    return _Key("number", meaning, low=0.0, low_open=True, **kw)
-
-
-def _nonnegative(meaning, **kw):
-    return _Key("number", meaning, low=0.0, **kw)
-
-
-# Sane bounds (module docstring): far beyond any real machine, and narrow enough that no product
-# or quotient the assembly forms from them overflows or underflows.
-LENGTH = (1e-6, 1e3)  # m: shaft lengths and diameters, disc and race radii, seal radius and length
-SMALL_LENGTH = (1e-9, 1.0)  # m: clearances, eccentricities, deflections
-MODULUS = (1e3, 1e13)  # Pa: from gels to beyond diamond
-DENSITY = (1e-4, 1e6)  # kg/m³
-MASS = (1e-6, 1e6)  # kg: a milligram to a thousand tonnes
-INERTIA = (1e-18, 1e12)  # kg·m²: MASS × LENGTH²
-STIFFNESS = (0.0, 1e15)  # N/m
-VISCOUS_DAMPING = (0.0, 1e12)  # N·s/m
-GRAVITY = (0.0, 1e4)  # m/s², a thousand g
 MAX_ELEMENTS = 1000  # shaft elements of a model, in total: the dense matrices of 4004 DOFs take 128 MB each
 MAX_MODEL_SIZE = 1 << 20  # bytes of a model file (characters of a text): models take a few kB, long bearing tables more
 MAX_NESTING = 8  # levels of tables and arrays in a model document
 
-_NODE = _Key("integer", "a node number", low=0, required=True)
-_NAME = _Key("string", "a label")
 _DENSITY_PLAUSIBLE = (500.0, 25000.0, "densities of solids lie between 500 and 25000 kg/m³; is it in g/cm³ or kg/m³?")
 
-ROTOR_KEYS = {"name": _NAME, "description": _Key("string", "free text")}
+ROTOR_KEYS = {"name": NAME, "description": Key("string", "free text")}
 GRAVITY_KEYS = {
-    "g": _nonnegative("gravity acceleration, m/s²", bounds=GRAVITY),
-    "direction": _Key("string", "the direction gravity acts in", choices=tuple(GRAVITY_DIRECTIONS)),
-    "g_v": _Key("number", "gravity component along v, m/s²", bounds=GRAVITY),
-    "g_w": _Key("number", "gravity component along w, m/s²", bounds=GRAVITY),
+    "g": nonnegative("gravity acceleration, m/s²", bounds=GRAVITY),
+    "direction": Key("string", "the direction gravity acts in", choices=tuple(GRAVITY_DIRECTIONS)),
+    "g_v": Key("number", "gravity component along v, m/s²", bounds=GRAVITY),
+    "g_w": Key("number", "gravity component along w, m/s²", bounds=GRAVITY),
 }
 MATERIAL_KEYS = {
-    "E": _positive("Young's modulus, Pa", required=True, bounds=MODULUS,
+    "E": positive("Young's modulus, Pa", required=True, bounds=MODULUS,
                    plausible=(1e9, 1e12, "engineering solids have E between 1e9 and 1e12 Pa; is it in GPa or MPa?")),
-    "rho": _positive("density, kg/m³", required=True, bounds=DENSITY, plausible=_DENSITY_PLAUSIBLE),
-    "G": _positive("shear modulus, Pa", bounds=MODULUS, plausible=(4e8, 5e11, "engineering solids have G between 4e8 and 5e11 Pa; is it in GPa?")),
-    "nu": _Key("number", "Poisson's ratio", low=-1.0, high=0.5, low_open=True, high_open=True),
+    "rho": positive("density, kg/m³", required=True, bounds=DENSITY, plausible=_DENSITY_PLAUSIBLE),
+    "G": positive("shear modulus, Pa", bounds=MODULUS, plausible=(4e8, 5e11, "engineering solids have G between 4e8 and 5e11 Pa; is it in GPa?")),
+    "nu": Key("number", "Poisson's ratio", low=-1.0, high=0.5, low_open=True, high_open=True),
 }
 SHAFT_KEYS = {
-    "length": _positive("the section's length, m", required=True, bounds=LENGTH, plausible=(0.0, 50.0, "a shaft section longer than 50 m; is it in mm?")),
-    "outer_diameter": _positive("the outer diameter, m", required=True, bounds=LENGTH, plausible=(0.0, 5.0, "a shaft diameter over 5 m; is it in mm?")),
-    "inner_diameter": _nonnegative("the bore, m; 0 for a solid shaft, less than outer_diameter", bounds=LENGTH),
-    "material": _Key("string", "the NAME of a [materials.NAME] table"),
-    "elements": _Key("integer", "number of equal elements", low=1, high=MAX_ELEMENTS),
-    "kappa": _Key("kappa", "shear coefficient", low=0.0, low_open=True, bounds=(1e-3, 1e3)),
-    "shear": _Key("boolean", "false for the Rayleigh beam, Φ = 0"),
-    "element": _Key("string", f"'timoshenko_shaft' or a {DATA_SUFFIX} file written by `rotorgen derive --out`, relative to the TOML file"),
-    "element_parameters": _Key("parameters", "values of the element's extra parameters", bounds=(0.0, 1e20)),
+    "length": positive("the section's length, m", required=True, bounds=LENGTH, plausible=(0.0, 50.0, "a shaft section longer than 50 m; is it in mm?")),
+    "outer_diameter": positive("the outer diameter, m", required=True, bounds=LENGTH, plausible=(0.0, 5.0, "a shaft diameter over 5 m; is it in mm?")),
+    "inner_diameter": nonnegative("the bore, m; 0 for a solid shaft, less than outer_diameter", bounds=LENGTH),
+    "material": Key("string", "the NAME of a [materials.NAME] table"),
+    "elements": Key("integer", "number of equal elements", low=1, high=MAX_ELEMENTS),
+    "kappa": Key("kappa", "shear coefficient", low=0.0, low_open=True, bounds=(1e-3, 1e3)),
+    "shear": Key("boolean", "false for the Rayleigh beam, Φ = 0"),
+    "element": Key("string", f"'timoshenko_shaft' or a {DATA_SUFFIX} file written by `rotorgen derive --out`, relative to the TOML file"),
+    "element_parameters": Key("parameters", "values of the element's extra parameters", bounds=(0.0, 1e20)),
 }
 DISC_MASS_KEYS = {
-    "mass": _positive("the disc's mass, kg", bounds=MASS, plausible=(0.0, 1e4, "a disc heavier than 10 t; is it in g?")),
-    "J_d": _nonnegative("diametral moment of inertia, kg·m²", bounds=INERTIA),
-    "J_p": _nonnegative("polar moment of inertia, kg·m²", bounds=INERTIA),
+    "mass": positive("the disc's mass, kg", bounds=MASS, plausible=(0.0, 1e4, "a disc heavier than 10 t; is it in g?")),
+    "J_d": nonnegative("diametral moment of inertia, kg·m²", bounds=INERTIA),
+    "J_p": nonnegative("polar moment of inertia, kg·m²", bounds=INERTIA),
 }
 DISC_GEOMETRY_KEYS = {
-    "outer_radius": _positive("the disc's outer radius, m", bounds=LENGTH, plausible=(0.0, 2.5, "a disc more than 5 m across; is it in mm?")),
-    "inner_radius": _nonnegative("the disc's bore radius, m, less than outer_radius", bounds=LENGTH),
-    "thickness": _positive("the disc's axial thickness, m", bounds=LENGTH, plausible=(0.0, 2.0, "a disc thicker than 2 m; is it in mm?")),
-    "density": _positive("the disc's density, kg/m³", bounds=DENSITY, plausible=_DENSITY_PLAUSIBLE),
+    "outer_radius": positive("the disc's outer radius, m", bounds=LENGTH, plausible=(0.0, 2.5, "a disc more than 5 m across; is it in mm?")),
+    "inner_radius": nonnegative("the disc's bore radius, m, less than outer_radius", bounds=LENGTH),
+    "thickness": positive("the disc's axial thickness, m", bounds=LENGTH, plausible=(0.0, 2.0, "a disc thicker than 2 m; is it in mm?")),
+    "density": positive("the disc's density, kg/m³", bounds=DENSITY, plausible=_DENSITY_PLAUSIBLE),
 }
-DISC_KEYS = {"node": _NODE, "name": _NAME, **DISC_MASS_KEYS, **DISC_GEOMETRY_KEYS}
+DISC_KEYS = {"node": NODE, "name": NAME, **DISC_MASS_KEYS, **DISC_GEOMETRY_KEYS}
 UNBALANCE_KEYS = {
-    "node": _NODE,
-    "me": _nonnegative("mass × eccentricity, kg·m", bounds=(1e-15, 1e6)),
-    "eccentricity": _nonnegative("distance of the mass centre from the axis, m", bounds=SMALL_LENGTH),
-    "mass": _positive("kg, the mass that is eccentric (default: the disc's)", bounds=MASS),
-    "phase_deg": _Key("number", "phase of the unbalance, degrees", bounds=(0.0, 36000.0)),
-    "phase_rad": _Key("number", "phase of the unbalance, rad", bounds=(0.0, 630.0)),
-}
-BEARING_KEYS = {"node": _NODE, "type": _Key("string", "the bearing model", choices=("linear", "ball"), required=True), "name": _NAME}
-_DIRECT_STIFFNESS = (0.0, math.inf, "a negative direct stiffness pushes the shaft away from the bearing")
-LINEAR_BEARING_KEYS = {
-    **{k: _Key("number_or_numbers", "stiffness, N/m", bounds=STIFFNESS, plausible=_DIRECT_STIFFNESS if k in ("kvv", "kww") else None)
-       for k in ("kvv", "kww", "kvw", "kwv")},
-    **{k: _Key("number_or_numbers", "direct damping, N·s/m", low=0.0, bounds=VISCOUS_DAMPING) for k in ("cvv", "cww")},
-    **{k: _Key("number_or_numbers", "cross-coupled damping, N·s/m", bounds=VISCOUS_DAMPING) for k in ("cvw", "cwv")},
-    "speed_rpm": _Key("numbers", "speeds of the table, rpm, increasing", bounds=(0.0, 1e7)),
-    "speed_rad_s": _Key("numbers", "speeds of the table, rad/s, increasing", bounds=(0.0, 1e6)),
-}
-BALL_BEARING_KEYS = {
-    "n_balls": _Key("integer", "number of balls N_b", low=3, high=100, required=True),
-    "contact_stiffness": _positive("Hertz contact stiffness C_b, N/m^1.5", required=True, bounds=(1e3, 1e15)),
-    "clearance": _nonnegative("radial clearance r_0, m, less than the ball (R − r_i) and than r_i", required=True, bounds=SMALL_LENGTH),
-    "inner_race_radius": _positive("r_i, m", required=True, bounds=LENGTH),
-    "outer_race_radius": _positive("R, m, more than inner_race_radius", required=True, bounds=LENGTH),
-    "damping": _nonnegative("viscous damping of the bearing, N·s/m", bounds=VISCOUS_DAMPING),
-    "linear_stiffness": _positive("stiffness for the linear analyses, N/m", bounds=STIFFNESS),
-    "max_deflection": _positive("largest ball deflection a transient accepts, m", bounds=SMALL_LENGTH),
-}
-SEAL_KEYS = {
-    "node": _NODE,
-    "name": _NAME,
-    "radius": _positive("R_g, m", required=True, bounds=LENGTH),
-    "length": _positive("ℓ_g, m", required=True, bounds=LENGTH),
-    "clearance": _positive("c_g, m, less than radius", required=True, bounds=SMALL_LENGTH),
-    "pressure_drop": _nonnegative("Δp, Pa", required=True, bounds=(0.0, 1e10)),
-    "viscosity": _positive("kinematic, m²/s", bounds=(1e-9, 10.0)),
-    "n": _Key("number", "Muszynska's exponent n", bounds=(0.0, 10.0)),
-    "b": _Key("number", "Muszynska's b", bounds=(0.0, 10.0)),
-    "tau0": _nonnegative("fluid circumferential velocity ratio τ0", bounds=(0.0, 10.0)),
-    # ξ > −1 and −1 ≤ m0 ≤ 0: where Childs' axial velocity is a contracting fixed point (runtime/forces/seal.py)
-    "xi": _Key("number", "Childs' ξ", low=-1.0, low_open=True, bounds=(0.0, 100.0)),
-    "n0": _positive("Childs' n0", bounds=(0.0, 10.0)),
-    "m0": _Key("number", "Childs' m0", low=-1.0, high=0.0),
-    "closure": _Key("string", "the seal coefficients' closure", choices=("paper", "childs")),
-    "fluid_density": _positive(
-        "ρ of the sealed fluid, kg/m³, for closure 'childs'", bounds=DENSITY,
-        plausible=(0.01, 25000.0, "fluid densities lie between 0.01 (thin gas) and 25000 kg/m³; is it in g/cm³ or kg/m³?"),
-    ),
+    "node": NODE,
+    "me": nonnegative("mass × eccentricity, kg·m", bounds=(1e-15, 1e6)),
+    "eccentricity": nonnegative("distance of the mass centre from the axis, m", bounds=SMALL_LENGTH),
+    "mass": positive("kg, the mass that is eccentric (default: the disc's)", bounds=MASS),
+    "phase_deg": Key("number", "phase of the unbalance, degrees", bounds=(0.0, 36000.0)),
+    "phase_rad": Key("number", "phase of the unbalance, rad", bounds=(0.0, 630.0)),
 }
 DAMPING_KEYS = {
-    "alpha": _nonnegative("Rayleigh mass factor, 1/s", bounds=(0.0, 1e6)),
-    "beta": _nonnegative("Rayleigh stiffness factor, s", bounds=(0.0, 1.0)),
-    "modal_ratios": _Key("numbers", "modal damping ratios of the lowest modes", low=0.0, bounds=(0.0, 100.0)),
+    "alpha": nonnegative("Rayleigh mass factor, 1/s", bounds=(0.0, 1e6)),
+    "beta": nonnegative("Rayleigh stiffness factor, s", bounds=(0.0, 1.0)),
+    "modal_ratios": Key("numbers", "modal damping ratios of the lowest modes", low=0.0, bounds=(0.0, 100.0)),
 }
 TABLES = {  # top-level name -> "table" or "array" (of tables)
     "rotor": "table", "gravity": "table", "materials": "table", "shaft": "array", "disc": "array",
@@ -323,162 +198,6 @@ TABLES = {  # top-level name -> "table" or "array" (of tables)
 # --------------------------------------------------------------------------------------------
 
 
-def _is_symbol(value):
-    """A CasADi symbol (a model may hold them for sensitivities): accepted, not range-checked."""
-    return type(value).__module__.split(".")[0] == "casadi"
-
-
-def _is_number(value):
-    return _is_symbol(value) or (isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_)))
-
-
-_SHOWN = 160  # characters of a value that a message shows
-
-
-def _show(value):
-    """``value`` as a message shows it: its TOML text and what it is, at most about _SHOWN characters."""
-    return _clip(_describe(value))
-
-
-def _clip(text):
-    return text if len(text) <= _SHOWN else f"{text[:_SHOWN]}… ({len(text)} characters)"
-
-
-def _describe(value):
-    if isinstance(value, (bool, np.bool_)):
-        return f"{str(bool(value)).lower()} (a boolean)"
-    if isinstance(value, str):
-        try:
-            float(value)
-            return f"{value!r} (a string: write numbers without quotes)"
-        except ValueError:
-            return f"{value!r} (a string)"
-    if isinstance(value, dict):
-        return f"a table {value!r}"
-    if isinstance(value, (list, tuple, np.ndarray)) and all(map(_is_number, value)):
-        return f"an array {_toml_value(value)}"
-    if isinstance(value, numbers.Integral) and abs(value) > 10**18:  # its digits may be too many to print
-        return f"an integer of about {math.ceil(abs(int(value)).bit_length() * math.log10(2))} digits"
-    if isinstance(value, numbers.Real):
-        return _toml_value(value)
-    return repr(value)
-
-
-def _warn(message):
-    """A PlausibilityWarning attributed to the first caller outside this module."""
-    frame, level = sys._getframe(1), 2
-    while frame is not None and frame.f_code.co_filename == __file__:
-        frame, level = frame.f_back, level + 1
-    warnings.warn(message, PlausibilityWarning, stacklevel=level)
-
-
-def _suggestion(word, options):
-    lower = {str(o).lower(): str(o) for o in options}  # case slips count as close: 'p' -> 'P'
-    close = difflib.get_close_matches(word.lower(), lower, n=1, cutoff=0.6)
-    return f"; did you mean '{lower[close[0]]}'?" if close else ""
-
-
-def _bad(where, key, value, allowed):
-    return ModelError(f"key '{key}' in {where} is {_show(value)}; allowed: {allowed}")
-
-
-def _in_range(x, spec):
-    if spec.low is not None and (x < spec.low or (spec.low_open and x == spec.low)):
-        return False
-    return spec.high is None or (x < spec.high or (not spec.high_open and x == spec.high))
-
-
-def _number(value, spec, key, where, entry=None):
-    label = key if entry is None else f"{key}[{entry}]"
-    if not _is_number(value):
-        raise _bad(where, label, value, spec.allowed())
-    if _is_symbol(value):
-        return value
-    try:
-        x = float(value)
-    except OverflowError:  # an integer beyond the floats
-        raise _bad(where, label, value, spec.allowed()) from None
-    if not math.isfinite(x) or not _in_range(x, spec):
-        raise _bad(where, label, value, spec.allowed())
-    lo, hi, hint = spec.plausible or (-math.inf, math.inf, "")
-    if not spec.in_bounds(x):
-        raise ModelError(f"{_bad(where, label, value, spec.allowed())}{'' if lo <= x <= hi else f' ({hint})'}")
-    if not lo <= x <= hi:
-        _warn(f"{label} = {x:g} in {where} is outside the plausible range {lo:g} to {hi:g}: {hint}")
-    return x
-
-
-def _value(value, spec, key, where):
-    """The checked value of ``key`` (numbers as float), or a ModelError."""
-    kind = spec.kind
-    if kind == "number" or (kind == "number_or_numbers" and not isinstance(value, (list, tuple, np.ndarray))):
-        return _number(value, spec, key, where)
-    if kind in ("numbers", "number_or_numbers"):
-        # entries are checked one by one (np.ndim would raise on a ragged nesting)
-        if not isinstance(value, (list, tuple, np.ndarray)) or (isinstance(value, np.ndarray) and value.ndim != 1):
-            raise _bad(where, key, value, spec.allowed())
-        return [_number(x, spec, key, where, i) for i, x in enumerate(value)]
-    if kind == "integer":
-        if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral) or not _in_range(value, spec):
-            raise _bad(where, key, value, spec.allowed())
-        return int(value)
-    if kind == "boolean":
-        if not isinstance(value, (bool, np.bool_)):
-            raise _bad(where, key, value, spec.allowed())
-        return bool(value)
-    if kind == "kappa":
-        if isinstance(value, str):
-            if value not in ("hutchinson", "cowper"):
-                raise ModelError(f"{_bad(where, key, value, spec.allowed())}{_suggestion(value, ('hutchinson', 'cowper'))}")
-            return value
-        return _number(value, replace(spec, kind="number"), key, where)
-    if kind == "parameters":
-        if not isinstance(value, dict):
-            raise _bad(where, key, value, spec.allowed())
-        return {str(k): _number(v, _Key("number", "an element parameter", bounds=spec.bounds), f"{key}.{k}", where) for k, v in value.items()}
-    # string
-    if not isinstance(value, str):
-        raise _bad(where, key, value, spec.allowed())
-    if spec.choices and value not in spec.choices:
-        raise ModelError(f"{_bad(where, key, value, spec.allowed())}{_suggestion(value, spec.choices)}")
-    return value
-
-
-def _read_table(table, keys, where, note=""):
-    """{key: checked value} of ``table``: unknown keys, missing required keys and bad values raise."""
-    if not isinstance(table, dict):
-        raise ModelError(f"{where} is {_show(table)}; allowed: a table of keys {', '.join(keys)}")
-    for key in table:
-        if key not in keys:
-            raise ModelError(
-                f"unknown key '{_clip(key)}' in {where}{note}{_suggestion(key, keys)} (allowed keys: {', '.join(keys)})"
-            )
-    for key, spec in keys.items():
-        if spec.required and key not in table:
-            raise ModelError(f"missing key '{key}' in {where}; needed: {spec.allowed()}")
-    return {key: _value(value, keys[key], key, where) for key, value in table.items()}
-
-
-def _node(values, where, n_nodes):
-    node = values["node"]
-    if node >= n_nodes:
-        raise _bad(where, "node", node, f"an integer 0..{n_nodes - 1} (the model has {n_nodes} nodes, from its [[shaft]] sections)")
-    return node
-
-
-def _one_of(values, keys, where, required=True):
-    """The one key of ``keys`` present in ``values`` (None if none and not required)."""
-    given = [k for k in keys if k in values]
-    if len(given) > 1:
-        raise ModelError(f"keys {' and '.join(repr(k) for k in given)} in {where}: give only one of them")
-    if not given and required:
-        raise ModelError(f"missing key in {where}: give one of {', '.join(repr(k) for k in keys)}")
-    return given[0] if given else None
-
-
-# --------------------------------------------------------------------------------------------
-# Reading a document (the dict of a TOML file) into a Rotor
-# --------------------------------------------------------------------------------------------
 
 
 class Reader:
@@ -496,20 +215,20 @@ class Reader:
         """The tables of the array ``[[name]]`` with their places in messages."""
         entries = doc.get(name, [])
         if not isinstance(entries, list) or not all(isinstance(e, dict) for e in entries):
-            raise ModelError(f"'{name}' in {self.source} is {_show(entries)}; allowed: an array of tables, written [[{name}]]")
+            raise ModelError(f"'{name}' in {self.source} is {show(entries)}; allowed: an array of tables, written [[{name}]]")
         return [(entry, self.where(f"[[{name}]] #{i + 1}")) for i, entry in enumerate(entries)]
 
     def table(self, doc, name):
         table = doc.get(name, {})
         if not isinstance(table, dict):
-            raise ModelError(f"'{name}' in {self.source} is {_show(table)}; allowed: a table, written [{name}]")
+            raise ModelError(f"'{name}' in {self.source} is {show(table)}; allowed: a table, written [{name}]")
         return table
 
     def rotor(self, doc):
         for name in doc:
             if name not in TABLES:
-                raise ModelError(f"unknown table [{_clip(name)}] in {self.source}{_suggestion(name, TABLES)} (allowed tables: {', '.join(TABLES)})")
-        head = _read_table(self.table(doc, "rotor"), ROTOR_KEYS, self.where("[rotor]"))
+                raise ModelError(f"unknown table [{clip(name)}] in {self.source}{suggestion(name, TABLES)} (allowed tables: {', '.join(TABLES)})")
+        head = read_table(self.table(doc, "rotor"), ROTOR_KEYS, self.where("[rotor]"))
         gravity = self.gravity(self.table(doc, "gravity"))
         materials = self.materials(self.table(doc, "materials"))
         shaft = self.tables(doc, "shaft")
@@ -523,21 +242,20 @@ class Reader:
             _check_section(section, where)
         # Node positions strictly increase: every element is at least 1e-6 m long (LENGTH) and the shaft at
         # most MAX_ELEMENTS × 1e3 m long, where positions round by less than 2e-10 m.
-        total = sum(s.length for s in sections if not _is_symbol(s.length))
+        total = sum(s.length for s in sections if not is_symbol(s.length))
         if total > 50.0:
-            _warn(f"the shaft of {self.source} is {total:g} m long (more than 50 m); are the lengths in mm?")
+            warn(f"the shaft of {self.source} is {total:g} m long (more than 50 m); are the lengths in mm?")
         n_nodes = n_elements + 1
         discs = self.discs(doc, n_nodes)
         damping = self.damping(self.table(doc, "damping"))
         if len(damping.modal_ratios) > DOFS_PER_NODE * n_nodes:
-            raise _bad(self.where("[damping]"), "modal_ratios", list(damping.modal_ratios),
+            raise bad(self.where("[damping]"), "modal_ratios", list(damping.modal_ratios),
                        f"at most one ratio per degree of freedom ({DOFS_PER_NODE * n_nodes}; the model has {n_nodes} nodes)")
         return Rotor(
             sections=sections,
             discs=discs,
             unbalances=tuple(self.unbalance(t, where, n_nodes, discs) for t, where in self.tables(doc, "unbalance")),
-            bearings=self.bearings(doc, n_nodes),
-            seals=tuple(self.seal(t, where, n_nodes) for t, where in self.tables(doc, "seal")),
+            **self.forces(doc, n_nodes),
             gravity=gravity,
             damping=damping,
             name=head.get("name", "rotor"),
@@ -547,7 +265,7 @@ class Reader:
 
     def gravity(self, table):
         where = self.where("[gravity]")
-        values = _read_table(table, GRAVITY_KEYS, where)
+        values = read_table(table, GRAVITY_KEYS, where)
         if not values:
             return (0.0, 0.0)
         if {"g", "direction"} & set(values) and {"g_v", "g_w"} & set(values):
@@ -562,24 +280,24 @@ class Reader:
     def materials(self, table):
         materials = {}
         for name, entry in table.items():
-            where = self.where(f"[materials.{_clip(name)}]")
-            values = _read_table(entry, MATERIAL_KEYS, where)
-            _one_of(values, ("G", "nu"), where)
+            where = self.where(f"[materials.{clip(name)}]")
+            values = read_table(entry, MATERIAL_KEYS, where)
+            one_of(values, ("G", "nu"), where)
             material = Material(E=values["E"], rho=values["rho"], G_shear=values.get("G"), nu=values.get("nu"), name=name)
-            if "nu" in values and not any(map(_is_symbol, (values["E"], values["nu"]))):
-                _derived(where, "the shear modulus E / (2 (1 + nu))", material.shear_modulus, "Pa", ("E", "nu"), MATERIAL_KEYS["G"].bounds)
+            if "nu" in values and not any(map(is_symbol, (values["E"], values["nu"]))):
+                derived(where, "the shear modulus E / (2 (1 + nu))", material.shear_modulus, "Pa", ("E", "nu"), MATERIAL_KEYS["G"].bounds)
             materials[name] = material
         return materials
 
     def section(self, table, where, materials, gravity):
-        values = _read_table(table, SHAFT_KEYS, where)
+        values = read_table(table, SHAFT_KEYS, where)
         D_o, D_i = values["outer_diameter"], values.get("inner_diameter", 0.0)
-        if not (_is_symbol(D_o) or _is_symbol(D_i)) and D_i >= D_o:
-            raise _bad(where, "inner_diameter", D_i, f"less than outer_diameter = {D_o:g} m")
+        if not (is_symbol(D_o) or is_symbol(D_i)) and D_i >= D_o:
+            raise bad(where, "inner_diameter", D_i, f"less than outer_diameter = {D_o:g} m")
         name = values.get("material", "steel")
         if name not in materials:
-            defined = _clip(", ".join(materials)) or "none are defined"
-            raise ModelError(f"{_bad(where, 'material', name, f'the name of a [materials.NAME] table ({defined})')}{_suggestion(name, materials)}")
+            defined = clip(", ".join(materials)) or "none are defined"
+            raise ModelError(f"{bad(where, 'material', name, f'the name of a [materials.NAME] table ({defined})')}{suggestion(name, materials)}")
         element = values.get("element", "timoshenko_shaft")
         parameters = values.get("element_parameters", {})
         element = self.element(element, parameters, where)
@@ -602,7 +320,7 @@ class Reader:
                     "--allow-python-elements on the command line, load(path, allow_python_elements=True) in Python"
                 )
             if not path.is_file():
-                raise _bad(where, "element", element, f"'timoshenko_shaft' or an existing {DATA_SUFFIX} file written by `rotorgen derive --out` (no file {path.resolve()}; paths are relative to the TOML file's folder)")
+                raise bad(where, "element", element, f"'timoshenko_shaft' or an existing {DATA_SUFFIX} file written by `rotorgen derive --out` (no file {path.resolve()}; paths are relative to the TOML file's folder)")
             element = str(path.resolve())
         try:
             module = element_module(element)
@@ -614,7 +332,7 @@ class Reader:
         for key in parameters:
             if key not in extra:
                 raise ModelError(
-                    f"unknown key '{key}' in element_parameters of {where}{_suggestion(key, extra)} "
+                    f"unknown key '{key}' in element_parameters of {where}{suggestion(key, extra)} "
                     f"(element {module.NAME!r} takes: {', '.join(extra) or 'no extra parameters'})"
                 )
         missing = [p for p in extra if p not in parameters]
@@ -625,9 +343,9 @@ class Reader:
     def discs(self, doc, n_nodes):
         discs, at = [], {}
         for table, where in self.tables(doc, "disc"):
-            values = _read_table(table, DISC_KEYS, where)
-            node = _node(values, where, n_nodes)
-            _claim(at, node, "disc", len(discs) + 1, where, "")
+            values = read_table(table, DISC_KEYS, where)
+            node = check_node(values, where, n_nodes)
+            claim(at, node, "disc", len(discs) + 1, where, "")
             mass_keys = [k for k in DISC_MASS_KEYS if k in values]
             geometry_keys = [k for k in DISC_GEOMETRY_KEYS if k in values]
             if mass_keys and geometry_keys:
@@ -648,100 +366,51 @@ class Reader:
             if key not in values:
                 raise ModelError(f"missing key '{key}' in {where}; needed: {DISC_GEOMETRY_KEYS[key].allowed()}")
         r_o, r_i, t, rho = values["outer_radius"], values.get("inner_radius", 0.0), values["thickness"], values["density"]
-        if any(map(_is_symbol, (r_o, r_i, t, rho))):
+        if any(map(is_symbol, (r_o, r_i, t, rho))):
             return disc_mass_properties(r_o, r_i, t, rho)
         if r_i >= r_o:
-            raise _bad(where, "inner_radius", r_i, f"less than outer_radius = {r_o:g} m")
+            raise bad(where, "inner_radius", r_i, f"less than outer_radius = {r_o:g} m")
         mass, J_d, J_p = disc_mass_properties(r_o, r_i, t, rho)
         keys = ("outer_radius", "inner_radius", "thickness", "density")
-        _derived(where, "the mass ρ π (r_o² − r_i²) t", mass, "kg", keys, DISC_MASS_KEYS["mass"].bounds)
+        derived(where, "the mass ρ π (r_o² − r_i²) t", mass, "kg", keys, DISC_MASS_KEYS["mass"].bounds)
         for name, J in (("J_d", J_d), ("J_p", J_p)):
-            _derived(where, f"the moment of inertia {name}", J, "kg·m²", keys, DISC_MASS_KEYS[name].bounds)
+            derived(where, f"the moment of inertia {name}", J, "kg·m²", keys, DISC_MASS_KEYS[name].bounds)
         return mass, J_d, J_p
 
     def unbalance(self, table, where, n_nodes, discs):
-        values = _read_table(table, UNBALANCE_KEYS, where)
-        node = _node(values, where, n_nodes)
+        values = read_table(table, UNBALANCE_KEYS, where)
+        node = check_node(values, where, n_nodes)
         disc = next((d for d in discs if d.node == node), None)
         if disc is None:
-            raise _bad(where, "node", node, f"a node with a disc (there is no disc at node {node}; discs are at nodes {sorted(d.node for d in discs)})")
-        if _one_of(values, ("me", "eccentricity"), where) == "me":
+            raise bad(where, "node", node, f"a node with a disc (there is no disc at node {node}; discs are at nodes {sorted(d.node for d in discs)})")
+        if one_of(values, ("me", "eccentricity"), where) == "me":
             if "mass" in values:
                 raise ModelError(f"key 'mass' in {where}: goes with eccentricity, not with me (me is already mass × eccentricity)")
             me = values["me"]
         else:
             me = values.get("mass", disc.mass) * values["eccentricity"]
-        phase_key = _one_of(values, ("phase_deg", "phase_rad"), where, required=False)
+        phase_key = one_of(values, ("phase_deg", "phase_rad"), where, required=False)
         phase = 0.0 if phase_key is None else values[phase_key] * (DEGREE if phase_key == "phase_deg" else 1.0)
         return Unbalance(node=node, me=me, phase=phase)
 
-    def bearings(self, doc, n_nodes):
-        """The bearings, one per node: two at a node are refused rather than combined, since a ball bearing's
-        contact forces cannot be added to another model's as coefficients, and two linear tables at a node are
-        more likely a typing slip than meant (their coefficients, summed, go in one table)."""
-        bearings, at = [], {}
-        for table, where in self.tables(doc, "bearing"):
-            bearing = self.bearing(table, where, n_nodes)
-            _claim(at, bearing.node, "bearing", len(bearings) + 1, where, "; one bearing per node: sum two linear bearings' coefficients in one table")
-            bearings.append(bearing)
-        return tuple(bearings)
+    def forces(self, doc, n_nodes):
+        """{place: tuple of forces} of the ``[[bearing]]`` and ``[[seal]]`` tables, each read by its kind
+        (:func:`rotorgen.runtime.forces.registry.read`) and placed in the Rotor's tuple the kind names.
 
-    def bearing(self, table, where, n_nodes):
-        kind = _read_table({k: v for k, v in table.items() if k in BEARING_KEYS}, BEARING_KEYS, where)["type"]
-        own, other = (LINEAR_BEARING_KEYS, BALL_BEARING_KEYS) if kind == "linear" else (BALL_BEARING_KEYS, LINEAR_BEARING_KEYS)
-        strays = [k for k in table if k in other and k not in own]
-        note = f" (a {kind} bearing; '{strays[0]}' belongs to type = '{'ball' if kind == 'linear' else 'linear'}')" if strays else ""
-        values = _read_table(table, {**BEARING_KEYS, **own}, where, note)
-        node = _node(values, where, n_nodes)
-        name = values.get("name", "")
-        if kind == "ball":
-            _check_races(values, where)
-            return BallBearing(node=node, name=name, **{k: values[k] for k in BALL_BEARING_KEYS if k in values})
-        return self.linear_bearing(values, where, node, name)
-
-    @staticmethod
-    def linear_bearing(values, where, node, name):
-        speed_key = _one_of(values, ("speed_rpm", "speed_rad_s"), where, required=False)
-        coefficients = [k for k in LINEAR_BEARING_KEYS if k.startswith(("k", "c"))]
-        table = values.get(speed_key)
-        if table is None:
-            for k in coefficients:
-                if isinstance(values.get(k), list):
-                    raise _bad(where, k, values[k], "a number; an array needs the speeds of the table, speed_rpm = [...]")
-            speeds = None
-        else:
-            if not table:
-                raise _bad(where, speed_key, table, "an array of at least one speed")
-            for i in range(1, len(table)):
-                if not table[i] > table[i - 1]:
-                    raise ModelError(f"key '{speed_key}' in {where} is {_show(table)}; allowed: strictly increasing speeds (entry [{i}] = {table[i]:g} is not above entry [{i - 1}] = {table[i - 1]:g})")
-            for k in coefficients:
-                if isinstance(values.get(k), list) and len(values[k]) != len(table):
-                    raise _bad(where, k, values[k], f"a number or an array of {len(table)} entries, one per speed of {speed_key} (it has {len(values[k])} entries)")
-            speeds = np.array(table, dtype=object if any(map(_is_symbol, table)) else float)
-            if speed_key == "speed_rpm":
-                speeds = speeds * RAD_S_PER_RPM
-
-        def get(k):  # a coefficient, as an array of one entry per speed if tabulated (a number: constant)
-            value = values.get(k, 0.0)
-            return value if table is None or isinstance(value, list) else [value] * len(table)
-
-        # (v, w) blocks: [[kvv, kvw], [kwv, kww]]; tabulated: shape (n_speeds, 2, 2)
-        K = np.moveaxis(np.array([[get("kvv"), get("kvw")], [get("kwv"), get("kww")]], dtype=object), (0, 1), (-2, -1))
-        C = np.moveaxis(np.array([[get("cvv"), get("cvw")], [get("cwv"), get("cww")]], dtype=object), (0, 1), (-2, -1))
-        if not any(map(_is_symbol, np.ravel(K))) and not any(map(_is_symbol, np.ravel(C))):
-            K, C = K.astype(float), C.astype(float)
-        return LinearBearing(node=node, K=K, C=C, speeds=speeds, name=name)
-
-    def seal(self, table, where, n_nodes):
-        values = _read_table(table, SEAL_KEYS, where)
-        _node(values, where, n_nodes)  # checks that the node exists
-        if not _is_symbol(values["clearance"]) and not _is_symbol(values["radius"]) and values["clearance"] >= values["radius"]:
-            raise _bad(where, "clearance", values["clearance"], f"less than radius = {values['radius']:g} m")
-        return Seal(**values)
+        One bearing per node: two at a node are refused rather than combined, since a ball bearing's contact
+        forces cannot be added to another model's as coefficients, and two linear tables at a node are more
+        likely a typing slip than meant (their coefficients, summed, go in one table)."""
+        placed, at = {"bearings": [], "seals": []}, {}
+        for table_name in DEFAULT_TYPES:
+            for number, (table, where) in enumerate(self.tables(doc, table_name), 1):
+                force = registry.read(table_name, table, where, n_nodes)
+                if table_name == "bearing":
+                    claim(at, force.node, "bearing", number, where, "; one bearing per node: sum two linear bearings' coefficients in one table")
+                placed[force.place].append(force)
+        return {place: tuple(forces) for place, forces in placed.items()}
 
     def damping(self, table):
-        values = _read_table(table, DAMPING_KEYS, self.where("[damping]"))
+        values = read_table(table, DAMPING_KEYS, self.where("[damping]"))
         return Damping(values.get("alpha", 0.0), values.get("beta", 0.0), tuple(values.get("modal_ratios", ())))
 
     def labels(self, table, n_nodes):
@@ -749,35 +418,19 @@ class Reader:
         labels = {}
         for key, label in table.items():
             if not re.fullmatch(r"\d{1,9}", str(key)) or int(key) >= n_nodes:  # (int of thousands of digits raises)
-                raise ModelError(f"key '{_clip(str(key))}' in {where}: allowed: node numbers 0..{n_nodes - 1}")
+                raise ModelError(f"key '{clip(str(key))}' in {where}: allowed: node numbers 0..{n_nodes - 1}")
             if not isinstance(label, str):
-                raise _bad(where, key, label, "a string, the node's label")
+                raise bad(where, key, label, "a string, the node's label")
             labels[int(key)] = label
         return labels
 
-
-def _claim(at, node, kind, number, where, rule):
-    """Record [[kind]] #number at ``node`` in ``at``; a second one there raises, naming the first."""
-    if node in at:
-        raise _bad(where, "node", node, f"a node without a {kind} (node {node} already has the {kind} of [[{kind}]] #{at[node]}){rule}")
-    at[node] = number
-
-
-def _derived(where, quantity, value, unit, keys, bounds):
-    """A quantity derived from ``keys`` of one table: finite, positive and within ``bounds``, or a ModelError."""
-    lo, hi = bounds
-    if not (math.isfinite(value) and value > 0 and lo <= value <= hi):
-        raise ModelError(
-            f"{where}: {quantity} = {value:g} {unit}, derived from the keys {', '.join(keys)}; allowed: "
-            f"a number > 0, sane bounds {lo:g} to {hi:g}"
-        )
 
 
 def _check_section(section, where):
     """The quantities the assembly derives from a [[shaft]] section (per element) are finite and positive."""
     m = section.material
     values = (section.length, section.outer_diameter, section.inner_diameter, m.E, m.rho, m.G_shear, m.nu, section.kappa)
-    if any(map(_is_symbol, values)):
+    if any(map(is_symbol, values)):
         return
     a = shaft_arguments(section, (0.0, 0.0))
     diameters = ("outer_diameter", "inner_diameter")
@@ -792,20 +445,8 @@ def _check_section(section, where):
         checks.append(("the shear parameter Φ = 12 E I_d / (κ G A L²)", a["Phi"], "",
                        ("length", "elements", *diameters, "kappa", "the material's E and G or nu"), (0.0, math.inf)))
     for quantity, value, unit, keys, bounds in checks:
-        _derived(where, quantity, value, unit, keys, bounds)
+        derived(where, quantity, value, unit, keys, bounds)
 
-
-def _check_races(values, where):
-    """A ball bearing's geometry: the outer race outside the inner one, the clearance less than the ball
-    (diameter R − r_i) and than the inner race."""
-    r_i, R, r_0 = values["inner_race_radius"], values["outer_race_radius"], values["clearance"]
-    if any(map(_is_symbol, (r_i, R, r_0))):
-        return
-    if R <= r_i:
-        raise _bad(where, "outer_race_radius", R, f"more than inner_race_radius = {r_i:g} m")
-    if r_0 >= min(R - r_i, r_i):
-        raise _bad(where, "clearance", r_0, f"less than the ball's diameter outer_race_radius − inner_race_radius = {R - r_i:g} m "
-                                            f"and than inner_race_radius = {r_i:g} m")
 
 
 def disc_mass_properties(outer_radius, inner_radius, thickness, density):
@@ -943,12 +584,12 @@ def to_toml(rotor):
             continue
         if name == "materials":
             for material, table in doc[name].items():
-                lines += ["", f"[materials.{_toml_key(material)}]", *_toml_pairs(table)]
+                lines += ["", f"[materials.{toml_key(material)}]", *toml_pairs(table)]
         elif kind == "table":
-            lines += ["", f"[{name}]", *_toml_pairs(doc[name])]
+            lines += ["", f"[{name}]", *toml_pairs(doc[name])]
         else:
             for table in doc[name]:
-                lines += ["", f"[[{name}]]", *_toml_pairs(table)]
+                lines += ["", f"[[{name}]]", *toml_pairs(table)]
     return "\n".join(lines) + "\n"
 
 
@@ -956,20 +597,6 @@ def to_toml(rotor):
 # Rotor -> document (for to_toml and validate)
 # --------------------------------------------------------------------------------------------
 
-
-def _named(obj):
-    return {"name": obj.name} if obj.name else {}
-
-
-def _typed_or_si(value, factor, typed_key, si_key):
-    """{typed_key: value / factor} (rpm, degrees) if that reads back exactly, else {si_key: value}."""
-    values = np.atleast_1d(np.asarray(value, dtype=object))
-    if any(map(_is_symbol, values)):
-        return {si_key: value}
-    typed = [float(v) / factor for v in values]
-    if all(t * factor == float(v) for t, v in zip(typed, values)):
-        return {typed_key: typed if np.ndim(value) else typed[0]}
-    return {si_key: value}
 
 
 def _document(rotor, source):
@@ -1001,12 +628,9 @@ def _document(rotor, source):
         }
         for s in rotor.sections
     ]
-    doc["disc"] = [{"node": d.node, **_named(d), "mass": d.mass, "J_d": d.J_d, "J_p": d.J_p} for d in rotor.discs]
-    doc["unbalance"] = [{"node": u.node, "me": u.me, **_typed_or_si(u.phase, DEGREE, "phase_deg", "phase_rad")} for u in rotor.unbalances]
-    doc["bearing"] = [_bearing_document(b, f"[[bearing]] #{i + 1} of {source}") for i, b in enumerate(rotor.bearings)]
-    doc["seal"] = [
-        {"node": s.node, **_named(s), **{k: getattr(s, k) for k in SEAL_KEYS if k not in ("node", "name")}} for s in rotor.seals
-    ]
+    doc["disc"] = [{"node": d.node, **named(d), "mass": d.mass, "J_d": d.J_d, "J_p": d.J_p} for d in rotor.discs]
+    doc["unbalance"] = [{"node": u.node, "me": u.me, **typed_or_si(u.phase, DEGREE, "phase_deg", "phase_rad")} for u in rotor.unbalances]
+    doc.update(_force_documents(rotor, source))
     damping = rotor.damping
     doc["damping"] = {"alpha": damping.alpha, "beta": damping.beta}
     if damping.modal_ratios:
@@ -1016,50 +640,15 @@ def _document(rotor, source):
     return {k: v for k, v in doc.items() if v != []}
 
 
-def _bearing_document(b, where):
-    if isinstance(b, BallBearing):
-        table = {"node": b.node, "type": "ball", **_named(b)}
-        table.update({k: getattr(b, k) for k in BALL_BEARING_KEYS if getattr(b, k) is not None})
-        return table
-    if not isinstance(b, LinearBearing):
-        raise ModelError(f"{where}: a {type(b).__name__}; allowed: LinearBearing or BallBearing")
-    table = {"node": b.node, "type": "linear", **_named(b)}
-    K, C = np.asarray(b.K, dtype=object), np.asarray(b.C, dtype=object)
-    shape = (2, 2) if b.speeds is None else (len(b.speeds), 2, 2)
-    for key, array in (("K", K), ("C", C)):
-        if array.shape != shape:
-            raise ModelError(f"{where}: {key} has shape {array.shape}; allowed: {shape} ({'2×2' if b.speeds is None else 'one 2×2 per speed'})")
-    if b.speeds is not None:
-        table.update(_typed_or_si(list(b.speeds), RAD_S_PER_RPM, "speed_rpm", "speed_rad_s"))
-    for i, a in enumerate("vw"):
-        for j, c in enumerate("vw"):
-            for letter, array in (("k", K), ("c", C)):
-                table[f"{letter}{a}{c}"] = array[i, j] if b.speeds is None else list(array[:, i, j])
-    return table
+def _force_documents(rotor, source):
+    """{"bearing": [...], "seal": [...]}: the tables of the rotor's forces, each written by its kind."""
+    doc = {name: [] for name in DEFAULT_TYPES}
+    for place in ("bearings", "seals"):
+        for force in getattr(rotor, place):
+            if not isinstance(force, Force):
+                raise ModelError(f"rotor.{place} of {source} holds a {type(force).__name__}; allowed: force kinds "
+                                 "(subclasses of rotorgen.runtime.forces.base.Force: LinearBearing, BallBearing, Seal, ...)")
+            tables_of_kind = doc[force.table]
+            tables_of_kind.append(force.to_table(f"[[{force.table}]] #{len(tables_of_kind) + 1} of {source}"))
+    return doc
 
-
-def _toml_key(key):
-    return key if re.fullmatch(r"[A-Za-z0-9_-]+", key) else json.dumps(key, ensure_ascii=False)
-
-
-def _toml_value(value):
-    if isinstance(value, (bool, np.bool_)):
-        return "true" if value else "false"
-    if isinstance(value, str):
-        return json.dumps(value, ensure_ascii=False)
-    if isinstance(value, numbers.Integral):
-        return str(int(value))
-    if isinstance(value, numbers.Real):
-        text = repr(float(value))  # shortest text that reads back exactly
-        if "e" not in text and abs(float(value)) >= 1e6:  # 197000000000.0 -> 1.97e+11
-            text = np.format_float_scientific(float(value), unique=True, trim="-")
-        return text
-    if isinstance(value, (list, tuple, np.ndarray)):
-        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
-    if isinstance(value, dict):
-        return "{ " + ", ".join(f"{_toml_key(str(k))} = {_toml_value(v)}" for k, v in value.items()) + " }"
-    raise ModelError(f"to_toml: {value!r} ({type(value).__name__}) cannot be written to TOML; only numbers, strings and booleans can")
-
-
-def _toml_pairs(table):
-    return [f"{_toml_key(str(k))} = {_toml_value(v)}" for k, v in table.items()]

@@ -43,9 +43,10 @@ import scipy.linalg
 import scipy.optimize
 
 from rotorgen.runtime.errors import EquilibriumError, ModelError
-from rotorgen.runtime.model.rotor import DOFS_PER_NODE, BallBearing
+from rotorgen.runtime.forces import registry
 from rotorgen.runtime.linear.modal import orbits, whirl_direction
-from rotorgen.runtime.system.system import linear_guess
+from rotorgen.runtime.model.rotor import DOFS_PER_NODE
+from rotorgen.runtime.system.static import linear_guess
 
 BEARING_MODELS = ("averaged", "linear")
 #: Points of the periodic trapezoidal rule over one ball-pass period (the averaged bearing).  The force is
@@ -107,15 +108,9 @@ def autonomous(system, bearings="averaged", quadrature=DEFAULT_QUADRATURE, extra
     q, qd, qdd, Omega = ca.SX.sym("q", n), ca.SX.sym("qd", n), ca.SX.sym("qdd", n), ca.SX.sym("Omega")
     r = (ca.mtimes(ca.DM(system.M), qdd) + ca.mtimes(ca.DM(system.C) + Omega * ca.DM(system.G), qd)
          + ca.mtimes(ca.DM(system.K), q) - ca.DM(system.F_gravity))
-    balls = iter(b for b in system.rotor.bearings if isinstance(b, BallBearing))
     for e in system.elements:
         i = list(e.dofs)
-        x, xd, xdd = q[i], qd[i], qdd[i]
-        if e.kind == "seal":
-            F = e.function(x=x, xd=xd, xdd=xdd, Omega=Omega)["F"]
-        else:
-            F = _ball_force(next(balls), e.function, x, xd, bearings, quadrature)
-        r[i] = r[i] - F
+        r[i] = r[i] - e.model.averaged_force(e.function, q[i], qd[i], qdd[i], Omega, bearings, quadrature)
     for f in extra_forces:
         i = [DOFS_PER_NODE * f.node, DOFS_PER_NODE * f.node + 1]
         r[i] = r[i] - f.force(q[i], qd[i], qdd[i], Omega)
@@ -125,31 +120,14 @@ def autonomous(system, bearings="averaged", quadrature=DEFAULT_QUADRATURE, extra
     jac = [ca.substitute(ca.jacobian(r, v), ca.vertcat(qd, qdd), ca.vertcat(zero, zero)) for v in (q, qd, qdd)]
     linearization = ca.Function("autonomous_linearization", [q, Omega], [ca.jacobian(rz, q), jac[1], jac[2]],
                                 ["q", "Omega"], ["dr_dq", "dr_dqd", "dr_dqdd"])
-    n_balls = sum(isinstance(b, BallBearing) for b in system.rotor.bearings)
-    if not n_balls:
-        note = "no ball bearings"
-    elif bearings == "averaged":
-        note = (f"ball bearings: Hertz force averaged over one ball-pass period 2π/(N_b c) of the spin angle by the "
-                f"{quadrature}-point periodic trapezoidal rule (exact max(δ, 0)^1.5, no smoothing; the varying "
-                "compliance is left out)")
-    else:
-        note = "ball bearings: linear_stiffness k I and their viscous damping (no clearance, no Hertz law)"
+    forces = [e.model for e in system.elements]
+    notes = (kind.averaged_note([f for f in forces if type(f) is kind], bearings, quadrature) for kind in registry.registered())
+    note = "; ".join(text for text in notes if text)
     if extra_forces:
         note += "; extra forces at nodes " + ", ".join(f"{f.node}" + (f" ({f.name})" if f.name else "") for f in extra_forces)
     scale = max(1.0, float(np.abs(system.F_gravity).max()))
     return Autonomous(system.rotor, n, residual, linearization, bearings, quadrature if bearings == "averaged" else 0,
                       tuple(s.node for s in system.rotor.seals), note, scale)
-
-
-def _ball_force(bearing, function, x, xd, bearings, quadrature):
-    if bearings == "linear":
-        if bearing.linear_stiffness is None:
-            raise ModelError(f"ball bearing at node {bearing.node}: bearings = 'linear' needs its linear_stiffness (N/m); "
-                             "give it in the model or use bearings = 'averaged'")
-        return -bearing.linear_stiffness * x - bearing.damping * xd
-    c = bearing.inner_race_radius / (bearing.inner_race_radius + bearing.outer_race_radius)
-    ball_pass = 2 * np.pi / (bearing.n_balls * c)  # of the spin angle φ
-    return sum(function(x=x, xd=xd, phi=k * ball_pass / quadrature)["F"] for k in range(quadrature)) / quadrature
 
 
 @dataclass(frozen=True)

@@ -38,7 +38,6 @@ from rotorgen.runtime.errors import ModelError, ShootingConvergenceError, Shooti
 from rotorgen.runtime.numerics.harmonic_balance import HarmonicBalance, HBSolution, HillResult
 from rotorgen.runtime.numerics.hb_condensed import CondensedHarmonicBalance, FloquetResult
 from rotorgen.runtime.interrupts import interruption, reason
-from rotorgen.runtime.model.rotor import BallBearing
 from rotorgen.runtime.nonlinear.rotor_periodic import BranchMeasure, CommonPeriod, RotorForced, common_period, continue_speed, settled_transient
 from rotorgen.runtime.numerics.shooting import PeriodicOrbit
 from rotorgen.runtime.system.system import System
@@ -86,7 +85,7 @@ class RotorHB:
 
 
 def _nonsmooth_note(rotor, n_time):
-    if not any(isinstance(b, BallBearing) for b in rotor.bearings):
+    if all(f.smooth for f in rotor.forces):
         return "smooth (no ball bearings)"
     return (f"Hertz contact max(δ, 0)^1.5 evaluated as written (no smoothing) at {n_time} AFT samples per period; "
             "truncation can make false folds near contact: folds are confirmed by shooting")

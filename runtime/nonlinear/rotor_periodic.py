@@ -42,7 +42,7 @@ from rotorgen.runtime.nonlinear import equilibria
 from rotorgen.runtime.transient import integrate
 from rotorgen.runtime.numerics.continuation import Branch, SpecialPoint, ZeroProblem, continue_branch
 from rotorgen.runtime.errors import ModelError, ShootingError
-from rotorgen.runtime.model.rotor import BallBearing, Rotor
+from rotorgen.runtime.model.rotor import Rotor
 from rotorgen.runtime.numerics.shooting import ForcedSystem, PeriodicOrbit, Shooting
 from rotorgen.runtime.system.system import System
 
@@ -56,7 +56,7 @@ PARAMETERS = ("unbalance_scale",)
 
 
 def _nonsmooth_note(rotor, n_steps):
-    if not any(isinstance(b, BallBearing) for b in rotor.bearings):
+    if all(f.smooth for f in rotor.forces):
         return "smooth (no ball bearings)" if not rotor.seals else "smooth for e < 1 (seals; no ball bearings)"
     return (f"exact: the Hertz contact max(δ, 0)^1.5 integrated as written (C¹, no smoothing) by fixed-step "
             f"Gauss-Legendre collocation, {n_steps} steps per period")
@@ -105,17 +105,18 @@ def common_period(rotor: Rotor, max_denominator: int = MAX_DENOMINATOR, tol: flo
     excitations, notes = [], []
     if rotor.unbalances:
         excitations.append(("unbalance", Fraction(1)))
-    for b in rotor.bearings:
-        if not isinstance(b, BallBearing):
+    for f in rotor.forces:
+        excitation = f.excitation()
+        if excitation is None:
             continue
-        nu = b.n_balls * b.inner_race_radius / (b.inner_race_radius + b.outer_race_radius)
+        name, nu, what = excitation
         ratio = Fraction(nu).limit_denominator(max_denominator)
         if abs(nu - float(ratio)) > tol * nu:
             raise ModelError(
-                f"bearing at node {b.node}: ball-pass ratio N_b r_i/(r_i + R) = {nu:.15g} is not within {tol:g} "
+                f"{f.table} at node {f.node}: {what} = {nu:.15g} is not within {tol:g} "
                 f"(relative) of a fraction with denominator <= {max_denominator} (nearest {ratio}); the response is "
                 "quasi-periodic and has no common period: raise max_denominator or tol, or adjust the radii")
-        excitations.append((f"ball_pass {b.name or 'node ' + str(b.node)}", ratio))
+        excitations.append((name, ratio))
         notes.append(f"{nu:.15g} -> {ratio} (error {abs(nu - float(ratio)):.1e})")
     if not excitations:
         raise ModelError("common_period: the rotor has no unbalance and no ball bearing, so nothing forces it: "

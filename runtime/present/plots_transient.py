@@ -19,7 +19,8 @@ import textwrap
 import numpy as np
 from matplotlib.lines import Line2D
 
-from rotorgen.runtime.model.rotor import DOF_NAMES, BallBearing
+from rotorgen.runtime.forces.ball_bearing import BallBearing
+from rotorgen.runtime.model.rotor import DOF_NAMES
 from rotorgen.runtime.present.plots import LABEL_BOX, MICRO, NODE_COLORS, UNSTABLE_COLOR, WHIRL_STYLES, PlotError, check_nodes, dof_unit, micron_text, new_figure, node_name, orbit_sense, place_labels, plain, rpm_text, save_figure, style_axes, whirl_arrow
 from rotorgen.runtime.transient.post import poincare, run_up
 

@@ -54,7 +54,8 @@ from scipy.interpolate import CubicHermiteSpline
 from rotorgen.runtime.transient import integrate
 from rotorgen.runtime.errors import ModelError, OptionError
 from rotorgen.runtime.interrupts import raise_pending, reason, say_kept
-from rotorgen.runtime.model.rotor import DOF_NAMES, BallBearing
+from rotorgen.runtime.forces.ball_bearing import BallBearing
+from rotorgen.runtime.model.rotor import DOF_NAMES
 from rotorgen.runtime.units import RPM_PER_RAD_S
 
 STATUSES = ("completed", "stopped", "failed", "interrupted", "not run")

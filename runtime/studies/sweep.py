@@ -566,7 +566,7 @@ def monte_carlo_tasks(speeds_rpm, n, seed, unbalance_spread=0.1, clearance_sprea
 def perturbed(rotor, me_scale=1.0, clearance_scale=1.0):
     """``rotor`` with every unbalance's me times ``me_scale`` and every ball bearing's clearance times
     ``clearance_scale`` (its TOML source dropped: it no longer describes the model)."""
-    from rotorgen.runtime.model.rotor import BallBearing
+    from rotorgen.runtime.forces.ball_bearing import BallBearing
 
     if clearance_scale != 1.0 and not any(isinstance(b, BallBearing) for b in rotor.bearings):
         raise SweepError(f"clearance_scale = {clearance_scale}: rotor {rotor.name!r} has no ball bearing whose clearance "

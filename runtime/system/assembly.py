@@ -16,9 +16,9 @@ import numpy as np
 
 from rotorgen.generated import rigid_disc
 
-from rotorgen.runtime.model.element_code import element_module, ordered, shaft_arguments
 from rotorgen.runtime.errors import ModelError
-from rotorgen.runtime.model.rotor import DOFS_PER_NODE, BallBearing, LinearBearing, Rotor
+from rotorgen.runtime.model.element_code import element_module, ordered, shaft_arguments
+from rotorgen.runtime.model.rotor import DOFS_PER_NODE, Rotor
 
 
 def _is_symbolic(*values):
@@ -49,9 +49,8 @@ def _rotor_values(rotor):
         values += [s.length, s.outer_diameter, s.inner_diameter, s.material.E, s.material.rho, *s.element_parameters.values()]
     for d in rotor.discs:
         values += [d.mass, d.J_d, d.J_p]
-    for b in rotor.bearings:
-        if isinstance(b, LinearBearing):
-            values += list(np.ravel(np.asarray(b.K, dtype=object))) + list(np.ravel(np.asarray(b.C, dtype=object)))
+    for f in rotor.forces:
+        values += f.values()
     return values
 
 
@@ -99,21 +98,14 @@ class Assembly:
 
 
 def _bearings(rotor, speed, K, C):
-    for b in rotor.bearings:
-        i = DOFS_PER_NODE * b.node
-        if isinstance(b, LinearBearing):
-            kb, cb = b.coefficients(speed)
-        elif isinstance(b, BallBearing):
-            if b.linear_stiffness is None:
-                raise ModelError(
-                    f"ball bearing at node {b.node}: the linear analyses need its linear_stiffness (N/m); "
-                    "give it in the model (e.g. the tangent stiffness at static equilibrium)"
-                )
-            kb, cb = b.linear_stiffness * np.eye(2), b.damping * np.eye(2)
-        else:
-            raise ModelError(f"bearing at node {b.node}: unknown kind {type(b).__name__}")
-        K[i : i + 2, i : i + 2] += kb
-        C[i : i + 2, i : i + 2] += cb
+    """K and C with each force's linear coefficients at ``speed`` (:meth:`Force.linear_coefficients`) added on its
+    (v, w); the forces the linear analyses leave out (seals) add nothing."""
+    for f in rotor.forces:
+        if f.in_linear_analyses:
+            kb, cb = f.linear_coefficients(speed)
+            i = DOFS_PER_NODE * f.node
+            K[i : i + 2, i : i + 2] += kb
+            C[i : i + 2, i : i + 2] += cb
     return K, C
 
 
@@ -169,11 +161,15 @@ def assemble(rotor: Rotor) -> Assembly:
 
 
 def linear_model_note(rotor):
-    """What the linear analyses leave out of ``rotor``, as a sentence, or None."""
-    if rotor.seals:
-        return (f"the seals at nodes {[s.node for s in rotor.seals]} are not part of the linear analyses "
-                "(the transient includes them)")
-    return None
+    """What the linear analyses leave out of ``rotor`` (the forces without linear coefficients), as a sentence, or None."""
+    left_out = {}  # label -> nodes
+    for f in rotor.forces:
+        if not f.in_linear_analyses:
+            left_out.setdefault(f.label, []).append(f.node)
+    if not left_out:
+        return None
+    parts = [f"the {label}s at nodes {nodes}" for label, nodes in left_out.items()]
+    return f"{' and '.join(parts)} are not part of the linear analyses (the transient includes them)"
 
 
 def _structural_damping(rotor, M, K_shaft, symbolic):

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rotorgen.runtime.model.rotor import BallBearing
+from rotorgen.runtime.system.system import System
 
 
 @dataclass(frozen=True)
@@ -30,14 +30,14 @@ class Spectrum:
 
 
 def rotor_lines(rotor, speed):
-    """{name: frequency in Hz}: 1× and each ball bearing's cage and N_b ω_cage lines at ``speed`` (rad/s)."""
+    """{name: frequency in Hz}: 1× and the lines of each force (:meth:`Force.frequency_lines`: a ball bearing's
+    cage and N_b ω_cage lines) at ``speed`` (rad/s), tagged with the node where more than one force has lines."""
     lines = {"1×": speed / (2 * np.pi)}
-    for b in rotor.bearings:
-        if isinstance(b, BallBearing):
-            ratio = b.inner_race_radius / (b.inner_race_radius + b.outer_race_radius)
-            tag = f" (node {b.node})" if len([x for x in rotor.bearings if isinstance(x, BallBearing)]) > 1 else ""
-            lines[f"cage{tag}"] = ratio * speed / (2 * np.pi)
-            lines[f"N_b·cage{tag}"] = b.n_balls * ratio * speed / (2 * np.pi)
+    own = [(f.node, f.frequency_lines(speed)) for f in rotor.forces]
+    own = [(node, found) for node, found in own if found]
+    for node, found in own:
+        tag = f" (node {node})" if len(own) > 1 else ""
+        lines.update({f"{name}{tag}": hz for name, hz in found.items()})
     return lines
 
 
@@ -68,8 +68,6 @@ def run_up_spectra(tr, node, dof="v", windows=None):
     """Short-time spectra of a run-up or coast-down for a waterfall: the run cut into ``windows`` equal,
     non-overlapping time windows (default: one per 8 revolutions, 4 to 30), each spectrum with the rotor
     lines at its window's mean speed.  Returns (spectra, speeds in rpm), as plots_transient.waterfall takes."""
-    from rotorgen.runtime.system.system import System
-
     t = tr.t
     revolutions = (System.angle(t[-1], tr.p) - System.angle(t[0], tr.p)) / (2 * np.pi)
     n = int(np.clip(revolutions // 8, 4, 30)) if windows is None else int(windows)
@@ -145,8 +143,6 @@ def run_up(tr, node):
     if len(t) < 2 or np.any(speed <= 0):
         raise ValueError("run_up: the order tracking needs a positive speed throughout the run "
                          f"(it runs from {speed[0] * 30 / np.pi:.6g} to {speed[-1] * 30 / np.pi:.6g} rpm)")
-    from rotorgen.runtime.system.system import System
-
     phi = System.angle(t, tr.p)
     first, last = int(np.ceil(phi[0] / (2 * np.pi) - 1e-12)), int(np.floor(phi[-1] / (2 * np.pi) + 1e-12))
     if last - first < 1:

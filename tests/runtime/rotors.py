@@ -3,7 +3,8 @@ puts this folder on the path)."""
 
 import numpy as np
 
-from rotorgen.runtime.model.rotor import BallBearing, Damping, Disc, Material, Rotor, ShaftSection
+from rotorgen.runtime.forces.ball_bearing import BallBearing
+from rotorgen.runtime.model.rotor import Damping, Disc, Material, Rotor, ShaftSection
 
 RPM = 30 / np.pi  # rpm per rad/s
 STEEL = Material(E=2.1e11, rho=7800, G_shear=8.1e10)

@@ -20,7 +20,8 @@ from rotorgen.runtime import files
 from rotorgen.runtime.present import results as results_io
 from rotorgen.runtime.cli.main import main
 from rotorgen.runtime.cli.commands import Job
-from rotorgen.runtime.model.rotor import Disc, LinearBearing, Material, Rotor, ShaftSection, Unbalance
+from rotorgen.runtime.forces.linear_bearing import LinearBearing
+from rotorgen.runtime.model.rotor import Disc, Material, Rotor, ShaftSection, Unbalance
 from rotorgen.runtime.model.toml_io import loads, to_toml
 from rotorgen.runtime.present.plots import new_figure, save_figure
 

@@ -13,8 +13,9 @@ import pytest
 from scipy.optimize import fsolve
 
 from rotorgen.runtime.forces import ball_bearing
-from rotorgen.runtime.forces import linear_bearing
-from rotorgen.runtime.model.rotor import BallBearing, LinearBearing
+from rotorgen.runtime.forces.base import INPUTS
+from rotorgen.runtime.forces.ball_bearing import BallBearing
+from rotorgen.runtime.forces.linear_bearing import LinearBearing
 
 # The paper's bearing (Table 1): 8 balls, r_i = 0.031 m, R = 0.049 m, clearance 20 µm, C_b = 13.34e9 N/m^1.5.
 N_B, R_I, R_O, R0, C_B = 8, 0.031, 0.049, 20e-6, 13.34e9
@@ -51,9 +52,9 @@ def evaluate(f, x, phi, xd=(0.0, 0.0)):
 
 
 def test_names():
-    f = ball_bearing.force_function(BEARING, "front")
+    f = BEARING.function("front")
     assert f.name() == "ball_bearing_front"
-    assert f.name_in() == ["x", "xd", "phi"] and f.name_out() == ["F", "n_contact", "deflection", "margin"]
+    assert f.name_in() == list(INPUTS) and f.name_out() == ["F", "n_contact", "deflection", "margin"]
 
 
 @pytest.mark.parametrize("x", [(0.0, 30e-6), (20e-6, -25e-6), (3e-6, 2e-6)])
@@ -64,17 +65,17 @@ def test_largest_deflection_and_the_limit_margin_by_hand(x):
     v, w = x
     hand = max(w * math.cos(CAGE * phi + 2 * math.pi * j / N_B) + v * math.sin(CAGE * phi + 2 * math.pi * j / N_B) - R0
                for j in range(N_B))
-    out = ball_bearing.force_function(BEARING, "front")(x=x, xd=(0, 0), phi=phi)
+    out = BEARING.function("front")(x=x, xd=(0, 0), phi=phi)
     assert float(out["deflection"]) == pytest.approx(hand, rel=1e-12, abs=1e-20) and float(out["margin"]) == math.inf
     limited = BallBearing(**{**BEARING.__dict__, "max_deflection": 8e-6})
-    out = ball_bearing.force_function(limited, "front")(x=x, xd=(0, 0), phi=phi)
+    out = limited.function("front")(x=x, xd=(0, 0), phi=phi)
     assert float(out["margin"]) == pytest.approx(1 - hand / 8e-6, rel=1e-12)
 
 
 @pytest.mark.parametrize("x", [(0.0, 30e-6), (20e-6, -25e-6), (-35e-6, 5e-6)])
 def test_force_and_jacobian_match_eqs_14_to_17(x):
     phi = 0.3
-    f = ball_bearing.force_function(BEARING, "front")
+    f = BEARING.function("front")
     F, n = evaluate(f, x, phi)
     F_hand, J_hand, n_hand = hertz_by_hand(x, phi)
     assert n == n_hand and n_hand > 0
@@ -84,14 +85,14 @@ def test_force_and_jacobian_match_eqs_14_to_17(x):
 
 
 def test_no_force_inside_the_clearance():
-    f = ball_bearing.force_function(BEARING, "front")
+    f = BEARING.function("front")
     rng = np.random.default_rng(7)
     for _ in range(50):
         angle, radius, phi = rng.uniform(0, 2 * np.pi), rng.uniform(0, 0.999 * R0), rng.uniform(-10, 10)
         F, n = evaluate(f, (radius * math.sin(angle), radius * math.cos(angle)), phi)
         assert n == 0 and np.all(F == 0.0)
     # Only the damping acts then: −c ẋ.
-    damped = ball_bearing.force_function(BallBearing(**{**BEARING.__dict__, "damping": 250.0}), "damped")
+    damped = BallBearing(**{**BEARING.__dict__, "damping": 250.0}).function("damped")
     F, _ = evaluate(damped, (0.0, 0.0), 0.0, xd=(0.1, -0.2))
     np.testing.assert_allclose(F, [-25.0, 50.0], rtol=1e-15)
 
@@ -102,9 +103,9 @@ def test_force_is_c1_at_contact_onset():
     of 1.5 C_b √δ from either side, and its second derivative in w is finite (zero) as well."""
     import casadi as ca
 
-    f = ball_bearing.force_function(BEARING, "front")
+    f = BEARING.function("front")
     x = ca.SX.sym("x", 2)
-    F = f(x, ca.DM.zeros(2), 0.0)[0]
+    F = f(x=x, xd=ca.DM.zeros(2), phi=0.0)["F"]
     derivatives = ca.Function("d", [x], [ca.jacobian(F, x), ca.jacobian(ca.jacobian(F[1], x), x)])
     J, H = (np.asarray(a) for a in derivatives([0.0, R0]))
     F0, loaded = evaluate(f, (0.0, R0), 0.0)
@@ -124,7 +125,7 @@ def test_cage_and_varying_compliance_frequency():
 
 def test_force_is_periodic_in_the_spin_angle():
     """The balls' pattern repeats when the cage has turned by 2π/N_b: φ period 2π/(N_b c)."""
-    f = ball_bearing.force_function(BEARING, "front")
+    f = BEARING.function("front")
     period = 2 * math.pi / (N_B * CAGE)
     x = (20e-6, -25e-6)
     # (offset from φ = 0, where the ball at θ = π/2 has δ = v − r0 = 0 exactly and its count is a knife edge)
@@ -142,13 +143,14 @@ def test_force_is_periodic_in_the_spin_angle():
 
 def test_tangent_stiffness_at_a_static_load():
     """A static load W = 500 N along −v (gravity on a shaft whose v is up): the equilibrium x0 solves
-    F(x0) = (W, 0) (by SciPy on the hand-written Eqs. 14–17), and K_t = −∂F/∂x there (AD) equals
-    central differences of the hand-written force."""
+    F(x0) = (W, 0) (by SciPy on the hand-written Eqs. 14–17), and the linearization's K_t = −∂F/∂x there (AD)
+    equals central differences of the hand-written force; its C is the viscous damping (none here), its M zero."""
     phi, W = 0.3, 500.0
     x0 = fsolve(lambda x: (hertz_by_hand(x, phi)[0] - [W, 0.0]) / W, [-30e-6, 0.0], xtol=1e-14)
-    f = ball_bearing.force_function(BEARING, "front")
+    f = BEARING.function("front")
     np.testing.assert_allclose(evaluate(f, x0, phi)[0], [W, 0.0], atol=1e-9 * W)
-    K_t = ball_bearing.tangent_stiffness(BEARING, x0, phi)
+    K_t, C_t, M_t = BEARING.linearization(x0, 0.0, phi)
+    assert np.all(C_t == 0.0) and np.all(M_t == 0.0)
     h = 1e-10
     fd = np.column_stack([-(hertz_by_hand(x0 + h * e, phi)[0] - hertz_by_hand(x0 - h * e, phi)[0]) / (2 * h) for e in np.eye(2)])
     np.testing.assert_allclose(K_t, fd, rtol=1e-6, atol=1e-6 * np.abs(fd).max())
@@ -162,9 +164,9 @@ def test_tangent_stiffness_at_a_static_load():
 def test_linear_bearing_force_is_minus_k_x_minus_c_xd():
     K = np.array([[1.0e7, 2.0e6], [-1.0e6, 2.0e7]])
     C = np.array([[100.0, 5.0], [-3.0, 200.0]])
-    f = linear_bearing.force_function(LinearBearing(node=0, K=K, C=C), "rear")
+    f = LinearBearing(node=0, K=K, C=C).function("rear")
     assert f.name() == "linear_bearing_rear"
-    assert f.name_in() == ["x", "xd", "Omega"] and f.name_out() == ["F"]
+    assert f.name_in() == list(INPUTS) and f.name_out() == ["F"]
     x, xd = np.array([3e-6, -1e-6]), np.array([1e-3, 2e-3])
     F = np.asarray(f(x=x, xd=xd, Omega=123.0)["F"]).ravel()
     F_hand = [-(1.0e7 * 3e-6 + 2.0e6 * -1e-6) - (100.0 * 1e-3 + 5.0 * 2e-3), -(-1.0e6 * 3e-6 + 2.0e7 * -1e-6) - (-3.0 * 1e-3 + 200.0 * 2e-3)]
@@ -176,7 +178,7 @@ def test_linear_bearing_interpolates_its_table():
     K = np.array([np.diag([1e7, 2e7]), np.diag([3e7, 2e7]), [[2e7, 1e6], [-1e6, 4e7]]])
     C = np.array([np.diag([10.0, 10.0]), np.diag([30.0, 20.0]), np.diag([50.0, 10.0])])
     bearing = LinearBearing(node=0, K=K, C=C, speeds=speeds)
-    f = linear_bearing.force_function(bearing, "tab")
+    f = bearing.function("tab")
     x, xd = np.array([1e-6, 2e-6]), np.array([0.0, 0.0])
     # by hand: k_vv(50) = (1e7 + 3e7)/2, k_vv(200) = (3e7 + 2e7)/2, k_vw(200) = 1e6/2; constant outside
     hand = {50.0: (2e7, 0.0), 200.0: (2.5e7, 0.5e6), -10.0: (1e7, 0.0), 400.0: (2e7, 1e6)}
@@ -190,5 +192,5 @@ def test_linear_bearing_interpolates_its_table():
         F = np.asarray(f(x=x, xd=xd, Omega=Omega)["F"]).ravel()
         np.testing.assert_allclose(F, -(Kn @ x + Cn @ xd), rtol=1e-13)
     one = LinearBearing(node=0, K=K[:1], C=C[:1], speeds=speeds[:1])
-    F = np.asarray(linear_bearing.force_function(one, "one")(x=x, xd=xd, Omega=500.0)["F"]).ravel()
+    F = np.asarray(one.function("one")(x=x, xd=xd, Omega=500.0)["F"]).ravel()
     np.testing.assert_allclose(F, -(K[0] @ x + C[0] @ xd), rtol=1e-15)

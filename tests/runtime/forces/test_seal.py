@@ -17,8 +17,9 @@ from scipy.optimize import brentq
 
 from rotorgen.runtime.model import toml_io as model_io
 from rotorgen.runtime.forces import seal
+from rotorgen.runtime.forces.base import INPUTS, symbols
 from rotorgen.runtime.errors import ModelError
-from rotorgen.runtime.model.rotor import Seal
+from rotorgen.runtime.forces.seal import Seal
 
 # The turbocharger's seal (NOTES.md baseline; n, b, τ0, ξ, n0, m0, ν from the paper's §2.2).
 R_G, L_G, C_G, DP, NU = 0.05, 0.04, 0.5e-3, 0.6e6, 1.5e-5
@@ -171,13 +172,22 @@ fluid_density = 850.0
 X, XD, XDD = (1.2e-4, -0.7e-4), (0.03, 0.02), (-4.0, 6.0)  # (v, w), m, m/s, m/s²
 
 
+def whole_force(s, name="pump"):
+    """The seal's force as a function of (x, ẋ, ẍ, Ω) alone, its speed factors computed inside from Ω (as a
+    run-up's residual has them), so that it can be differentiated in Ω too."""
+    x, xd, xdd, phi, Omega = symbols()
+    out = s.call(s.function(name), x, xd, xdd, phi, Omega)
+    return ca.Function(f"whole_{name}", [x, xd, xdd, Omega], [out["F"], out["e"], out["gap"]],
+                       ["x", "xd", "xdd", "Omega"], ["F", "e", "gap"])
+
+
 @pytest.mark.parametrize("closure", ["paper", "childs"])
 def test_force_is_eq11_as_printed(closure):
     s = replace(SEAL, closure=closure)
-    f = seal.force_function(s, "pump")
+    f = s.function("pump")
     assert f.name() == "seal_pump"
-    assert f.name_in() == ["x", "xd", "xdd", "Omega"] and f.name_out() == ["F", "e", "gap"]
-    out = f(x=X, xd=XD, xdd=XDD, Omega=OMEGA)
+    assert f.name_in() == [*INPUTS, "speed_factors"] and f.name_out() == ["F", "e", "gap"]
+    out = whole_force(s)(x=X, xd=XD, xdd=XDD, Omega=OMEGA)
     e = math.hypot(*X) / C_G
     v_a = childs_axial_velocity_by_brent(OMEGA) if closure == "childs" else None
     coeffs = printed_coefficients(OMEGA, e, v_a=v_a, E_with_B=closure == "childs")
@@ -189,16 +199,16 @@ def test_force_is_eq11_as_printed(closure):
 @pytest.mark.parametrize("closure", ["paper", "childs"])
 def test_force_with_the_speed_factors_given_is_eq11_as_printed(closure):
     """The transient's form: (K0, D0, m_g) computed once for the speed (speed_coefficients) and passed in;
-    the same printed formulas as above, and the same force as force_function's to round-off."""
+    the same printed formulas as above, and the same force as with the factors computed inside to round-off."""
     s = replace(SEAL, closure=closure)
-    given = seal.given_force_function(s, "pump")
+    given = s.function("pump")
     factors = seal.speed_coefficients(s, OMEGA)
     out = given(x=X, xd=XD, xdd=XDD, Omega=OMEGA, speed_factors=factors)
     e = math.hypot(*X) / C_G
     v_a = childs_axial_velocity_by_brent(OMEGA) if closure == "childs" else None
     expected = printed_force(*printed_coefficients(OMEGA, e, v_a=v_a, E_with_B=closure == "childs"), OMEGA, X, XD, XDD)
     np.testing.assert_allclose(np.asarray(out["F"]).ravel(), expected, rtol=1e-11)
-    direct = seal.force_function(s, "pump")(x=X, xd=XD, xdd=XDD, Omega=OMEGA)["F"]
+    direct = whole_force(s)(x=X, xd=XD, xdd=XDD, Omega=OMEGA)["F"]
     np.testing.assert_allclose(np.asarray(out["F"]).ravel(), np.asarray(direct).ravel(), rtol=1e-14)
 
 
@@ -224,7 +234,7 @@ def test_eq11_is_the_complex_muszynska_force():
 
 @pytest.mark.parametrize("closure", ["paper", "childs"])
 def test_ad_jacobians_match_central_differences(closure):
-    f = seal.force_function(replace(SEAL, closure=closure), "pump")
+    f = whole_force(replace(SEAL, closure=closure))
     jac = f.jacobian()
     point = {"x": np.array(X), "xd": np.array(XD), "xdd": np.array(XDD), "Omega": np.array([OMEGA])}
     J = jac(**{k: v for k, v in point.items()})
@@ -241,18 +251,22 @@ def test_ad_jacobians_match_central_differences(closure):
         np.testing.assert_allclose(ad, fd, rtol=1e-6, atol=1e-9 * np.abs(fd).max())
 
 
-def test_linearized_is_eq11_at_the_centre_and_the_ad_jacobian_there():
-    """linearized(): (a) Eq. 11 at e = 0 from the printed coefficients, written in (v, w) by hand;
-    (b) a second method: minus the AD Jacobians of the force at x = 0, where e's guarded square root
-    keeps them finite."""
-    K, C, M = seal.linearized(SEAL, OMEGA)
+def test_linearization_is_eq11_at_the_centre_and_the_ad_jacobian_there():
+    """linearization() at the centre (AD of the force at x = 0, where e's guarded square root keeps it finite):
+    (a) Eq. 11 at e = 0 from the printed coefficients, written in (v, w) by hand; (b) the closed form
+    muszynska_matrices with the coefficients at e = 0; (c) minus the AD Jacobians of the whole force
+    (speed factors computed inside) there."""
+    K, C, M = SEAL.linearization([0.0, 0.0], OMEGA)
     K0, D0, tau, m = printed_coefficients(OMEGA, 0.0)
     k, kc, cc = K0 - m * tau**2 * OMEGA**2, tau * OMEGA * D0, 2 * tau * OMEGA * m
     # F_v = τΩD w − k v + ...: K[v, w] = −τΩD; F_w = −k w − τΩD v: K[w, v] = +τΩD.
     np.testing.assert_allclose(K, [[k, -kc], [kc, k]], rtol=1e-13)
     np.testing.assert_allclose(C, [[D0, -cc], [cc, D0]], rtol=1e-13)
     np.testing.assert_allclose(M, [[m, 0], [0, m]], rtol=1e-13)
-    f = seal.force_function(SEAL, "pump")
+    closed = seal.muszynska_matrices(*seal.coefficients(SEAL, OMEGA, 0.0), OMEGA)
+    for mat, expected in zip((K, C, M), closed):
+        np.testing.assert_allclose(mat, expected, rtol=1e-13, atol=1e-13 * np.abs(expected).max())
+    f = whole_force(SEAL)
     J = f.jacobian()(x=[0, 0], xd=[0, 0], xdd=[0, 0], Omega=OMEGA)
     for mat, name in ((K, "x"), (C, "xd"), (M, "xdd")):
         ad = -np.asarray(J[f"jac_F_{name}"])
@@ -263,7 +277,7 @@ def test_linearized_is_eq11_at_the_centre_and_the_ad_jacobian_there():
 def test_approaching_the_clearance():
     """Finite (no NaN) for e < 1 and equal to the printed Eq. 11 up to e = 1 − 1e−6, where
     (1 − e²)^(−2.5) ≈ 1.8e14 has made it huge; gap = 1 − e reaches 0 at e = 1 and is negative beyond."""
-    f = seal.force_function(SEAL, "pump")
+    f = whole_force(SEAL)
     direction = np.array([0.6, 0.8])
     for e in np.concatenate([np.linspace(0, 0.999, 50), 1 - np.logspace(-3, -9, 7)]):
         out = f(x=e * C_G * direction, xd=[0.01, -0.02], xdd=[0, 0], Omega=OMEGA)

@@ -10,7 +10,8 @@ from rotorgen.runtime.system.assembly import assemble
 from rotorgen.runtime.linear.campbell import Threshold, _mac, campbell
 from rotorgen.runtime.linear.modal import StateSpace, Sweep, _modes_from
 from rotorgen.runtime.cli.commands import bundled_example
-from rotorgen.runtime.model.rotor import Damping, Disc, LinearBearing, Material, Rotor, ShaftSection
+from rotorgen.runtime.forces.linear_bearing import LinearBearing
+from rotorgen.runtime.model.rotor import Damping, Disc, Material, Rotor, ShaftSection
 from rotorgen.runtime.model.toml_io import load
 
 RPM = 30 / np.pi

@@ -26,7 +26,8 @@ import pytest
 
 from rotorgen.runtime.system.assembly import assemble
 from rotorgen.runtime.linear.modal import modes
-from rotorgen.runtime.model.rotor import Disc, LinearBearing, Material, Rotor, ShaftSection
+from rotorgen.runtime.forces.linear_bearing import LinearBearing
+from rotorgen.runtime.model.rotor import Disc, Material, Rotor, ShaftSection
 
 RHO = 7810.0
 STEEL = Material(E=211e9, rho=RHO, G_shear=81.2e9)

@@ -39,7 +39,8 @@ import pytest
 from rotorgen.runtime.system.assembly import assemble
 from rotorgen.runtime.linear.campbell import campbell
 from rotorgen.runtime.linear.modal import modes
-from rotorgen.runtime.model.rotor import Damping, Disc, LinearBearing, Material, Rotor, ShaftSection, Unbalance
+from rotorgen.runtime.forces.linear_bearing import LinearBearing
+from rotorgen.runtime.model.rotor import Damping, Disc, Material, Rotor, ShaftSection, Unbalance
 from rotorgen.runtime.linear.unbalance import unbalance_response
 
 E, G = 2.1e11, 8.1e10  # Pa: steel

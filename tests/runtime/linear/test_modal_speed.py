@@ -19,7 +19,8 @@ from rotorgen.runtime.linear import modal
 from rotorgen.runtime.system.assembly import assemble
 from rotorgen.runtime.linear.campbell import _mac
 from rotorgen.runtime.linear.modal import StateSpace, _modes_from
-from rotorgen.runtime.model.rotor import Damping, Disc, LinearBearing, Material, Rotor, ShaftSection
+from rotorgen.runtime.forces.linear_bearing import LinearBearing
+from rotorgen.runtime.model.rotor import Damping, Disc, Material, Rotor, ShaftSection
 
 STEEL = Material(E=2.1e11, rho=7800.0, G_shear=8.1e10)
 N_MODES = 8

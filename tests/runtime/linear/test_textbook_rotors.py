@@ -32,7 +32,8 @@ import pytest
 
 from rotorgen.runtime.system.assembly import assemble
 from rotorgen.runtime.linear.modal import modes
-from rotorgen.runtime.model.rotor import Disc, LinearBearing, Material, Rotor, ShaftSection
+from rotorgen.runtime.forces.linear_bearing import LinearBearing
+from rotorgen.runtime.model.rotor import Disc, Material, Rotor, ShaftSection
 
 E, G, RHO = 2.1e11, 8.1e10, 7800.0  # steel
 NU = E / (2 * G) - 1

@@ -29,9 +29,13 @@ import numpy as np
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
+from rotorgen.runtime.errors import ModelError
+from rotorgen.runtime.forces import registry
+from rotorgen.runtime.forces.ball_bearing import BallBearing
+from rotorgen.runtime.forces.linear_bearing import LinearBearing
+from rotorgen.runtime.forces.seal import Seal
 from rotorgen.runtime.model import toml_io as model_io
 from rotorgen.runtime.system.assembly import assemble
-from rotorgen.runtime.errors import ModelError
 from rotorgen.runtime.model.rotor import path_component
 
 try:
@@ -43,8 +47,8 @@ EXAMPLE = Path(__file__).resolve().parents[3] / "examples" / "turbocharger.toml"
 BASE = tomllib.loads(EXAMPLE.read_text(encoding="utf-8"))
 EXAMPLES = int(os.environ.get("ROTORGEN_FUZZ_EXAMPLES", "400"))
 KNOWN_KEYS = sorted({k for table in (model_io.ROTOR_KEYS, model_io.GRAVITY_KEYS, model_io.MATERIAL_KEYS, model_io.SHAFT_KEYS,
-                                     model_io.DISC_KEYS, model_io.UNBALANCE_KEYS, model_io.BEARING_KEYS, model_io.LINEAR_BEARING_KEYS,
-                                     model_io.BALL_BEARING_KEYS, model_io.SEAL_KEYS, model_io.DAMPING_KEYS) for k in table})
+                                     model_io.DISC_KEYS, model_io.UNBALANCE_KEYS, registry.head_keys("bearing"), LinearBearing.keys,
+                                     BallBearing.keys, registry.head_keys("seal"), Seal.keys, model_io.DAMPING_KEYS) for k in table})
 FUZZ = settings(
     max_examples=EXAMPLES,
     deadline=5000,  # ms: the slowest document (1000 elements) assembles in about a second

@@ -19,7 +19,9 @@ from rotorgen.runtime.model import toml_io as model_io
 from rotorgen.runtime.present import results as results_io
 from rotorgen.runtime.system.assembly import assemble
 from rotorgen.runtime.errors import ModelError, PlausibilityWarning
-from rotorgen.runtime.model.rotor import BallBearing, Damping, Disc, LinearBearing, Material, Rotor, ShaftSection, Unbalance, path_component
+from rotorgen.runtime.forces.ball_bearing import BallBearing
+from rotorgen.runtime.forces.linear_bearing import LinearBearing
+from rotorgen.runtime.model.rotor import Damping, Disc, Material, Rotor, ShaftSection, Unbalance, path_component
 
 ROOT = Path(__file__).resolve().parents[3]
 EXAMPLE = ROOT / "examples" / "turbocharger.toml"

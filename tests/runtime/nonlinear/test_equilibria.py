@@ -24,7 +24,8 @@ import scipy.integrate
 
 from rotorgen.runtime.nonlinear import equilibria as eq
 from rotorgen.runtime.cli.commands import bundled_example
-from rotorgen.runtime.model.rotor import Damping, Disc, LinearBearing, Material, Rotor, ShaftSection
+from rotorgen.runtime.forces.linear_bearing import LinearBearing
+from rotorgen.runtime.model.rotor import Damping, Disc, Material, Rotor, ShaftSection
 from rotorgen.runtime.model.toml_io import load
 from rotorgen.runtime.forces.seal import muszynska_matrices
 from rotorgen.runtime.system.system import System

@@ -20,7 +20,8 @@ from rotorgen.runtime.present import plots
 from rotorgen.runtime.system.assembly import assemble
 from rotorgen.runtime.linear.campbell import campbell
 from rotorgen.runtime.linear.modal import modes
-from rotorgen.runtime.model.rotor import Damping, Disc, LinearBearing, Material, Rotor, ShaftSection, Unbalance
+from rotorgen.runtime.forces.linear_bearing import LinearBearing
+from rotorgen.runtime.model.rotor import Damping, Disc, Material, Rotor, ShaftSection, Unbalance
 from rotorgen.runtime.linear.unbalance import unbalance_response
 
 STEEL = Material(E=197e9, rho=7810, G_shear=80e9)

@@ -18,7 +18,7 @@ from matplotlib.text import Text
 
 from rotorgen.runtime.transient import integrate
 from rotorgen.runtime.present import plots_transient
-from rotorgen.runtime.model.rotor import BallBearing
+from rotorgen.runtime.forces.ball_bearing import BallBearing
 from rotorgen.runtime.model.toml_io import load
 from rotorgen.runtime.present.plots import UNSTABLE_COLOR, PlotError
 from rotorgen.runtime.system.system import System

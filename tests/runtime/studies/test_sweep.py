@@ -20,7 +20,9 @@ import pytest
 
 from rotorgen.runtime.studies import sweep as sw
 from rotorgen.runtime.cli.main import main
-from rotorgen.runtime.model.rotor import BallBearing, Damping, Disc, LinearBearing, Material, Rotor, ShaftSection, Unbalance
+from rotorgen.runtime.forces.ball_bearing import BallBearing
+from rotorgen.runtime.forces.linear_bearing import LinearBearing
+from rotorgen.runtime.model.rotor import Damping, Disc, Material, Rotor, ShaftSection, Unbalance
 from rotorgen.runtime.model.toml_io import to_toml
 from rotorgen.runtime.units import RPM_PER_RAD_S
 

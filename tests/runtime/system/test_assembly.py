@@ -6,7 +6,8 @@ import pytest
 
 from rotorgen.runtime.system.assembly import assemble
 from rotorgen.runtime.linear.modal import modes
-from rotorgen.runtime.model.rotor import Damping, Disc, LinearBearing, Material, Rotor, ShaftSection
+from rotorgen.runtime.forces.linear_bearing import LinearBearing
+from rotorgen.runtime.model.rotor import Damping, Disc, Material, Rotor, ShaftSection
 
 E, RHO, D, L = 2.1e11, 7800.0, 0.01, 1.0  # a slender steel shaft, L/D = 100
 STEEL = Material(E=E, rho=RHO, nu=0.3)

@@ -8,7 +8,8 @@ import scipy.linalg
 
 from rotorgen.runtime.transient import integrate
 from rotorgen.runtime.compile import compiled
-from rotorgen.runtime.model.rotor import Damping, Disc, LinearBearing, Material, Rotor, ShaftSection, Unbalance
+from rotorgen.runtime.forces.linear_bearing import LinearBearing
+from rotorgen.runtime.model.rotor import Damping, Disc, Material, Rotor, ShaftSection, Unbalance
 from rotorgen.runtime.system.system import System
 
 STEEL = Material(E=2.1e11, rho=7800.0, nu=0.3)

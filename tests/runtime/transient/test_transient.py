@@ -176,7 +176,7 @@ def test_a_ball_passing_its_bearings_max_deflection_stops_the_run_with_time_node
     Eqs. 16–17 evaluated here in NumPy on the kept history: below the limit at every earlier step, above it at
     the stopping one (computed again from the unlimited run, which is the same trajectory up to there)."""
     from rotorgen.runtime.forces.ball_bearing import cage_ratio
-    from rotorgen.runtime.model.rotor import BallBearing
+    from rotorgen.runtime.forces.ball_bearing import BallBearing
 
     limit = 15e-6
     bearings = tuple(dataclasses.replace(b, max_deflection=limit) if isinstance(b, BallBearing) and b.node == 3 else b

@@ -1,0 +1,177 @@
+"""The one interface of every force that acts on the rotor: :class:`Force`.
+
+A force kind (a seal, a ball bearing, a linear bearing, ...) acts on x = (v, w) of one node.  It is a
+frozen dataclass (its data) deriving from :class:`Force` (what the runtime asks of it): its table in a
+model file, its CasADi force, its share of the linear matrices, its linearisation, its averaged form
+for the autonomous analyses, what the static equilibrium, the periodic analyses, the integrator's
+events and the plots need of it.  The callers ask these methods and never test the kind; a new kind
+is a new subclass registered with :func:`rotorgen.runtime.forces.registry.register`.  The protocol is
+an abstract base class rather than a ``typing.Protocol`` because most of it has a default that fits
+most kinds (no speed factors, no clearance, smooth, ...): a kind writes only what is its own.
+docs/architecture.md lists the methods and who calls them.
+"""
+
+from abc import ABC, abstractmethod
+
+import casadi as ca
+import numpy as np
+
+from rotorgen.runtime import tables
+
+#: The named inputs of every force function, in order (then ``speed_factors`` where a kind has any):
+#: x = (v, w) (m), ẋ (m/s), ẍ (m/s²), the spin angle φ (rad) and the speed Ω (rad/s).
+INPUTS = ("x", "xd", "xdd", "phi", "Omega")
+
+#: The model file's tables of forces, each with the ``type`` of a table that gives none (None: it must).
+DEFAULT_TYPES = {"bearing": None, "seal": "muszynska"}
+
+
+def symbols():
+    """Fresh SX symbols of :data:`INPUTS`: x, ẋ, ẍ (2 each), φ and Ω."""
+    return ca.SX.sym("x", 2), ca.SX.sym("xd", 2), ca.SX.sym("xdd", 2), ca.SX.sym("phi"), ca.SX.sym("Omega")
+
+
+class Force(ABC):
+    """A force on (v, w) of the node ``self.node`` (every kind has the fields ``node`` and ``name``).
+
+    Class attributes
+    ----------------
+    table : the model file's table of the kind ("bearing" for ``[[bearing]]``, "seal")
+    type : its ``type`` key's value there ("linear", "ball", "muszynska")
+    place : the Rotor's tuple that holds it ("bearings" or "seals")
+    label : what messages call it ("ball bearing")
+    keys : {key: :class:`~rotorgen.runtime.tables.Key`} of its table, besides node, type and name
+    n_speed_factors : the number of its factors that depend on the speed alone (:meth:`speed_factors`)
+    """
+
+    n_speed_factors = 0
+
+    # -- the model file ------------------------------------------------------------------------
+    @classmethod
+    def from_values(cls, values, where):
+        """The instance of the checked ``values`` of its table (node, name and :attr:`keys`); ``where`` names
+        the table in messages.  Kinds with checks across keys override it."""
+        return cls(**values)
+
+    def to_table(self, where):
+        """{key: value} of its table in a model file (the inverse of :meth:`from_values`); ``where`` names it
+        in messages about an instance that no table could describe."""
+        from_type = {} if DEFAULT_TYPES[self.table] == self.type else {"type": self.type}
+        values = {k: getattr(self, k) for k in self.keys if getattr(self, k) is not None}
+        return {"node": self.node, **from_type, **tables.named(self), **values}
+
+    # -- the force in the equations of motion ----------------------------------------------------
+    @abstractmethod
+    def function(self, name):
+        """The named ``casadi.Function`` ``<kind>_<name>`` of the force on the shaft.
+
+        Inputs :data:`INPUTS`, then ``speed_factors`` (n_speed_factors) where the kind has any.  Outputs
+        ``F`` (2: on v, on w; N) first, then the kind's own (its :attr:`limit` among them).
+        """
+
+    @property
+    def limit(self):
+        """The name of :meth:`function`'s output that must stay positive (a seal's gap), or None."""
+        return None
+
+    @property
+    def nonlinear(self):
+        """Whether the force acts through the nonlinear coordinates y of the System (else it is linear and in
+        its K and C: :meth:`linear_coefficients` at speed 0)."""
+        return True
+
+    def speed_factors(self, Omega):
+        """Its n_speed_factors factors at the speed ``Omega`` (rad/s; floats, or SX for a symbol): what a
+        constant-speed run computes once and passes to :meth:`function`."""
+        return []
+
+    def values(self):
+        """The model's numbers it holds that may be CasADi symbols (a model differentiated through them)."""
+        return []
+
+    # -- the linear analyses -------------------------------------------------------------------
+    #: Whether the linear analyses (modal, Campbell, unbalance response) take it, by :meth:`linear_coefficients`;
+    #: those that leave it out (a seal) say so in their note.
+    in_linear_analyses = False
+
+    def linear_coefficients(self, speed):
+        """(K, C), each a 2×2 NumPy array on (v, w) (N/m, N·s/m), that the linear analyses put in its place at
+        ``speed`` (rad/s), force = −(K x + C ẋ), where :attr:`in_linear_analyses`."""
+        raise NotImplementedError(f"{type(self).__name__} takes no part in the linear analyses")
+
+    @property
+    def speed_dependent(self):
+        """Whether :meth:`linear_coefficients` depend on the speed."""
+        return False
+
+    def linearization(self, x, Omega, phi=0.0):
+        """(K, C, M), each a 2×2 NumPy array on (v, w), of the force about the displacement ``x`` (m) at rest
+        (ẋ = ẍ = 0), speed ``Omega`` (rad/s) and spin angle ``phi`` (rad), by AD of :meth:`function`:
+        F(x + dx, dẋ, dẍ) ≈ F(x) − (K dx + C dẋ + M dẍ)."""
+        X, XD, XDD, PHI, OMEGA = symbols()
+        F = self.call(self.function("linearization"), X, XD, XDD, PHI, OMEGA)["F"]
+        jac = ca.Function("linearization", [X, XD, XDD, PHI, OMEGA],
+                          [-ca.jacobian(F, X), -ca.jacobian(F, XD), -ca.jacobian(F, XDD)],
+                          list(INPUTS), ["K", "C", "M"])
+        zero = np.zeros(2)
+        return tuple(np.array(m, dtype=float) for m in jac(np.asarray(x, float), zero, zero, phi, Omega))
+
+    def call(self, function, x, xd, xdd, phi, Omega, factors=None):
+        """:meth:`function`'s outputs ({name: value}) at these inputs; ``factors`` its speed factors (default:
+        :meth:`speed_factors` of ``Omega``, computed in the expression)."""
+        inputs = dict(x=x, xd=xd, xdd=xdd, phi=phi, Omega=Omega)
+        if self.n_speed_factors:
+            inputs["speed_factors"] = ca.vertcat(*self.speed_factors(Omega)) if factors is None else factors
+        return function(**inputs)
+
+    # -- the autonomous analyses (equilibria, whirl) -------------------------------------------
+    def averaged_force(self, function, x, xd, xdd, Omega, bearings, quadrature):
+        """The force (SX, 2) in the autonomous rotor (no time in it) at speed ``Omega``: by default the force
+        itself at φ = 0; a kind that depends on φ averages it.  ``function`` is its :meth:`function`;
+        ``bearings`` ("averaged" or "linear") and ``quadrature`` (points a period) how the ball bearings are
+        taken (:func:`rotorgen.runtime.nonlinear.equilibria.autonomous`)."""
+        return self.call(function, x, xd, xdd, 0, Omega)["F"]
+
+    @classmethod
+    def averaged_note(cls, forces, bearings, quadrature):
+        """What the autonomous analyses did with the kind's ``forces`` of a rotor, in words, or None."""
+        return None
+
+    # -- the static equilibrium ----------------------------------------------------------------
+    def static_stiffness(self):
+        """(k, r0): the stiffness k I (N/m) the static Newton's first guess puts in its place, with the journal
+        moved on by r0 (m) in the direction it deflects (to be in contact); None where it adds nothing."""
+        return None
+
+    def wall_ratio(self, x):
+        """How far x (m) is towards where the force is undefined (1 there; 0 for a force defined everywhere)."""
+        return 0.0
+
+    def longest_step(self, x, dx):
+        """The largest α <= 1 that the static Newton may step from x along dx (m) at this node."""
+        return 1.0
+
+    # -- periodic analyses ---------------------------------------------------------------------
+    def excitation(self):
+        """(name, cycles per revolution, what the ratio is in words) of the excitation it makes, or None."""
+        return None
+
+    @property
+    def smooth(self):
+        """Whether the force is smooth (C² or better) in x where it is defined."""
+        return True
+
+    # -- what is told and drawn ----------------------------------------------------------------
+    def frequency_lines(self, speed):
+        """{name: Hz} of the lines it puts in a spectrum at ``speed`` (rad/s)."""
+        return {}
+
+    def clearance_circles(self):
+        """[(what, radius in m, label)] of the circles an orbit plot draws around its node (label without the
+        value, which the plot writes in its unit)."""
+        return []
+
+    def perturbed(self, clearance_scale):
+        """The same force with its clearance times ``clearance_scale`` (the sweep's Monte Carlo), or None where
+        the kind has no clearance that the sweep varies."""
+        return None
