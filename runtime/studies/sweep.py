@@ -734,7 +734,7 @@ def apply_changes(model_toml, changes, allow_python_elements=False):
     allowed; a value the model loader refuses raises its :class:`rotorgen.runtime.errors.ModelError`.
     ``allow_python_elements``: as :func:`rotorgen.runtime.model.toml_io.loads` (a Python element module is run only then).
     """
-    from rotorgen.runtime.model.toml_io import Reader
+    from rotorgen.runtime.model.reader import Reader
 
     doc = _canonical_document(model_toml, allow_python_elements)
     for path, value in changes.items():

@@ -34,6 +34,7 @@ from rotorgen.runtime.forces import registry
 from rotorgen.runtime.forces.ball_bearing import BallBearing
 from rotorgen.runtime.forces.linear_bearing import LinearBearing
 from rotorgen.runtime.forces.seal import Seal
+from rotorgen.runtime.model import reader
 from rotorgen.runtime.model import toml_io as model_io
 from rotorgen.runtime.system.assembly import assemble
 from rotorgen.runtime.model.rotor import path_component
@@ -46,9 +47,9 @@ except ModuleNotFoundError:  # Python 3.10
 EXAMPLE = Path(__file__).resolve().parents[3] / "examples" / "turbocharger.toml"
 BASE = tomllib.loads(EXAMPLE.read_text(encoding="utf-8"))
 EXAMPLES = int(os.environ.get("ROTORGEN_FUZZ_EXAMPLES", "400"))
-KNOWN_KEYS = sorted({k for table in (model_io.ROTOR_KEYS, model_io.GRAVITY_KEYS, model_io.MATERIAL_KEYS, model_io.SHAFT_KEYS,
-                                     model_io.DISC_KEYS, model_io.UNBALANCE_KEYS, registry.head_keys("bearing"), LinearBearing.keys,
-                                     BallBearing.keys, registry.head_keys("seal"), Seal.keys, model_io.DAMPING_KEYS) for k in table})
+KNOWN_KEYS = sorted({k for table in (reader.ROTOR_KEYS, reader.GRAVITY_KEYS, reader.MATERIAL_KEYS, reader.SHAFT_KEYS,
+                                     reader.DISC_KEYS, reader.UNBALANCE_KEYS, registry.head_keys("bearing"), LinearBearing.keys,
+                                     BallBearing.keys, registry.head_keys("seal"), Seal.keys, reader.DAMPING_KEYS) for k in table})
 FUZZ = settings(
     max_examples=EXAMPLES,
     deadline=5000,  # ms: the slowest document (1000 elements) assembles in about a second

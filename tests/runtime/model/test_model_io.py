@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from rotorgen.runtime.model import reader
 from rotorgen.runtime.model import toml_io as model_io
 from rotorgen.runtime.present import results as results_io
 from rotorgen.runtime.system.assembly import assemble
@@ -374,7 +375,7 @@ def test_disc_geometry_against_hand_computation():
     = 16.467; r_o² + r_i² = 0.0226, J_p = 16.467·0.0113 = 0.18608; J_d = 16.467·(0.0678 + 0.0009)/12
     = 0.094274.
     """
-    m, J_d, J_p = model_io.disc_mass_properties(0.15, 0.01, 0.03, 7800.0)
+    m, J_d, J_p = reader.disc_mass_properties(0.15, 0.01, 0.03, 7800.0)
     assert m == pytest.approx(16.47, rel=5e-4)
     assert J_d == pytest.approx(9.427e-2, rel=5e-4)
     assert J_p == pytest.approx(0.1861, rel=5e-4)
@@ -383,20 +384,20 @@ def test_disc_geometry_against_hand_computation():
 def test_disc_geometry_limits():
     """Independent checks of the formulas: the thin-disc limit J_d = J_p/2 (perpendicular-axis theorem
     for a lamina), the slender-rod limit J_d = m t²/12, and a hollow disc as the solid disc minus its hole."""
-    m, J_d, J_p = model_io.disc_mass_properties(0.2, 0.0, 1e-9, 8000.0)
+    m, J_d, J_p = reader.disc_mass_properties(0.2, 0.0, 1e-9, 8000.0)
     assert J_d == pytest.approx(J_p / 2, rel=1e-12)
-    m, J_d, J_p = model_io.disc_mass_properties(1e-6, 0.0, 0.5, 8000.0)
+    m, J_d, J_p = reader.disc_mass_properties(1e-6, 0.0, 0.5, 8000.0)
     assert J_d == pytest.approx(m * 0.5**2 / 12, rel=1e-9)
-    outer = model_io.disc_mass_properties(0.2, 0.0, 0.05, 8000.0)
-    hole = model_io.disc_mass_properties(0.07, 0.0, 0.05, 8000.0)
-    hollow = model_io.disc_mass_properties(0.2, 0.07, 0.05, 8000.0)
+    outer = reader.disc_mass_properties(0.2, 0.0, 0.05, 8000.0)
+    hole = reader.disc_mass_properties(0.07, 0.0, 0.05, 8000.0)
+    hollow = reader.disc_mass_properties(0.2, 0.07, 0.05, 8000.0)
     assert hollow == pytest.approx(tuple(a - b for a, b in zip(outer, hole)), rel=1e-12)
 
 
 def test_disc_geometry_in_toml(tmp_path):
     path = write(tmp_path, "mass = 5.0\nJ_d = 0.01\nJ_p = 0.02", "outer_radius = 0.15\ninner_radius = 0.01\nthickness = 0.03\ndensity = 7800")
     (disc,) = load_quietly(path).discs
-    assert (disc.mass, disc.J_d, disc.J_p) == model_io.disc_mass_properties(0.15, 0.01, 0.03, 7800.0)
+    assert (disc.mass, disc.J_d, disc.J_p) == reader.disc_mass_properties(0.15, 0.01, 0.03, 7800.0)
 
 
 # --- user elements -------------------------------------------------------------------------

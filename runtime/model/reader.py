@@ -1,0 +1,357 @@
+"""The model file's reader: the keys of each table and :class:`Reader`, which turns a TOML document into a Rotor.
+
+The format itself is described in :mod:`rotorgen.runtime.model.toml_io`; the force tables (``[[bearing]]``,
+``[[seal]]``) are read by their kinds through :mod:`rotorgen.runtime.forces.registry`.
+"""
+
+import math
+import re
+from pathlib import Path
+
+from rotorgen.runtime.errors import ModelError
+from rotorgen.runtime.forces import registry
+from rotorgen.runtime.forces.base import DEFAULT_TYPES
+from rotorgen.runtime.model.element_code import element_module, shaft_arguments
+from rotorgen.runtime.model.element_data import DATA_SUFFIX
+from rotorgen.runtime.model.rotor import DOFS_PER_NODE, Damping, Disc, Material, Rotor, ShaftSection, Unbalance
+from rotorgen.runtime.tables import (DENSITY, GRAVITY, INERTIA, LENGTH, MASS, MODULUS, NAME, NODE, SMALL_LENGTH, Key, bad,
+                                     check_node, claim, clip, derived, is_symbol, nonnegative, one_of, positive,
+                                     read_table, show, suggestion, warn)
+
+DEGREE = math.pi / 180  # rad per degree
+GRAVITY_DIRECTIONS = {"+v": (1.0, 0.0), "-v": (-1.0, 0.0), "+w": (0.0, 1.0), "-w": (0.0, -1.0)}
+
+
+# --------------------------------------------------------------------------------------------
+# Keys: what each may hold
+# --------------------------------------------------------------------------------------------
+
+
+MAX_ELEMENTS = 1000  # shaft elements of a model, in total: the dense matrices of 4004 DOFs take 128 MB each
+
+_DENSITY_PLAUSIBLE = (500.0, 25000.0, "densities of solids lie between 500 and 25000 kg/m³; is it in g/cm³ or kg/m³?")
+
+ROTOR_KEYS = {"name": NAME, "description": Key("string", "free text")}
+GRAVITY_KEYS = {
+    "g": nonnegative("gravity acceleration, m/s²", bounds=GRAVITY),
+    "direction": Key("string", "the direction gravity acts in", choices=tuple(GRAVITY_DIRECTIONS)),
+    "g_v": Key("number", "gravity component along v, m/s²", bounds=GRAVITY),
+    "g_w": Key("number", "gravity component along w, m/s²", bounds=GRAVITY),
+}
+MATERIAL_KEYS = {
+    "E": positive("Young's modulus, Pa", required=True, bounds=MODULUS,
+                   plausible=(1e9, 1e12, "engineering solids have E between 1e9 and 1e12 Pa; is it in GPa or MPa?")),
+    "rho": positive("density, kg/m³", required=True, bounds=DENSITY, plausible=_DENSITY_PLAUSIBLE),
+    "G": positive("shear modulus, Pa", bounds=MODULUS, plausible=(4e8, 5e11, "engineering solids have G between 4e8 and 5e11 Pa; is it in GPa?")),
+    "nu": Key("number", "Poisson's ratio", low=-1.0, high=0.5, low_open=True, high_open=True),
+}
+SHAFT_KEYS = {
+    "length": positive("the section's length, m", required=True, bounds=LENGTH, plausible=(0.0, 50.0, "a shaft section longer than 50 m; is it in mm?")),
+    "outer_diameter": positive("the outer diameter, m", required=True, bounds=LENGTH, plausible=(0.0, 5.0, "a shaft diameter over 5 m; is it in mm?")),
+    "inner_diameter": nonnegative("the bore, m; 0 for a solid shaft, less than outer_diameter", bounds=LENGTH),
+    "material": Key("string", "the NAME of a [materials.NAME] table"),
+    "elements": Key("integer", "number of equal elements", low=1, high=MAX_ELEMENTS),
+    "kappa": Key("kappa", "shear coefficient", low=0.0, low_open=True, bounds=(1e-3, 1e3)),
+    "shear": Key("boolean", "false for the Rayleigh beam, Φ = 0"),
+    "element": Key("string", f"'timoshenko_shaft' or a {DATA_SUFFIX} file written by `rotorgen derive --out`, relative to the TOML file"),
+    "element_parameters": Key("parameters", "values of the element's extra parameters", bounds=(0.0, 1e20)),
+}
+DISC_MASS_KEYS = {
+    "mass": positive("the disc's mass, kg", bounds=MASS, plausible=(0.0, 1e4, "a disc heavier than 10 t; is it in g?")),
+    "J_d": nonnegative("diametral moment of inertia, kg·m²", bounds=INERTIA),
+    "J_p": nonnegative("polar moment of inertia, kg·m²", bounds=INERTIA),
+}
+DISC_GEOMETRY_KEYS = {
+    "outer_radius": positive("the disc's outer radius, m", bounds=LENGTH, plausible=(0.0, 2.5, "a disc more than 5 m across; is it in mm?")),
+    "inner_radius": nonnegative("the disc's bore radius, m, less than outer_radius", bounds=LENGTH),
+    "thickness": positive("the disc's axial thickness, m", bounds=LENGTH, plausible=(0.0, 2.0, "a disc thicker than 2 m; is it in mm?")),
+    "density": positive("the disc's density, kg/m³", bounds=DENSITY, plausible=_DENSITY_PLAUSIBLE),
+}
+DISC_KEYS = {"node": NODE, "name": NAME, **DISC_MASS_KEYS, **DISC_GEOMETRY_KEYS}
+UNBALANCE_KEYS = {
+    "node": NODE,
+    "me": nonnegative("mass × eccentricity, kg·m", bounds=(1e-15, 1e6)),
+    "eccentricity": nonnegative("distance of the mass centre from the axis, m", bounds=SMALL_LENGTH),
+    "mass": positive("kg, the mass that is eccentric (default: the disc's)", bounds=MASS),
+    "phase_deg": Key("number", "phase of the unbalance, degrees", bounds=(0.0, 36000.0)),
+    "phase_rad": Key("number", "phase of the unbalance, rad", bounds=(0.0, 630.0)),
+}
+DAMPING_KEYS = {
+    "alpha": nonnegative("Rayleigh mass factor, 1/s", bounds=(0.0, 1e6)),
+    "beta": nonnegative("Rayleigh stiffness factor, s", bounds=(0.0, 1.0)),
+    "modal_ratios": Key("numbers", "modal damping ratios of the lowest modes", low=0.0, bounds=(0.0, 100.0)),
+}
+TABLES = {  # top-level name -> "table" or "array" (of tables)
+    "rotor": "table", "gravity": "table", "materials": "table", "shaft": "array", "disc": "array",
+    "unbalance": "array", "bearing": "array", "seal": "array", "damping": "table", "node_labels": "table",
+}
+
+
+# --------------------------------------------------------------------------------------------
+# Checking values
+# --------------------------------------------------------------------------------------------
+
+
+
+
+class Reader:
+    """Reads one document; ``source`` names it in messages, ``base_dir`` resolves element paths, and
+    ``allow_python_elements`` lets it name ``.py`` element modules (which are executed)."""
+
+    def __init__(self, source, base_dir, allow_python_elements=False):
+        self.source, self.base_dir = source, Path(base_dir)
+        self.allow_python_elements = allow_python_elements
+
+    def where(self, table):
+        return f"{table} of {self.source}"
+
+    def tables(self, doc, name):
+        """The tables of the array ``[[name]]`` with their places in messages."""
+        entries = doc.get(name, [])
+        if not isinstance(entries, list) or not all(isinstance(e, dict) for e in entries):
+            raise ModelError(f"'{name}' in {self.source} is {show(entries)}; allowed: an array of tables, written [[{name}]]")
+        return [(entry, self.where(f"[[{name}]] #{i + 1}")) for i, entry in enumerate(entries)]
+
+    def table(self, doc, name):
+        table = doc.get(name, {})
+        if not isinstance(table, dict):
+            raise ModelError(f"'{name}' in {self.source} is {show(table)}; allowed: a table, written [{name}]")
+        return table
+
+    def rotor(self, doc):
+        for name in doc:
+            if name not in TABLES:
+                raise ModelError(f"unknown table [{clip(name)}] in {self.source}{suggestion(name, TABLES)} (allowed tables: {', '.join(TABLES)})")
+        head = read_table(self.table(doc, "rotor"), ROTOR_KEYS, self.where("[rotor]"))
+        gravity = self.gravity(self.table(doc, "gravity"))
+        materials = self.materials(self.table(doc, "materials"))
+        shaft = self.tables(doc, "shaft")
+        sections = tuple(self.section(t, where, materials, gravity) for t, where in shaft)
+        if not sections:
+            raise ModelError(f"{self.source} has no [[shaft]] section; at least one is needed")
+        n_elements = sum(s.n_elements for s in sections)
+        if n_elements > MAX_ELEMENTS:
+            raise ModelError(f"the [[shaft]] sections of {self.source} have {n_elements} elements in all; allowed: at most {MAX_ELEMENTS}")
+        for section, (_, where) in zip(sections, shaft):
+            _check_section(section, where)
+        # Node positions strictly increase: every element is at least 1e-6 m long (LENGTH) and the shaft at
+        # most MAX_ELEMENTS × 1e3 m long, where positions round by less than 2e-10 m.
+        total = sum(s.length for s in sections if not is_symbol(s.length))
+        if total > 50.0:
+            warn(f"the shaft of {self.source} is {total:g} m long (more than 50 m); are the lengths in mm?")
+        n_nodes = n_elements + 1
+        discs = self.discs(doc, n_nodes)
+        damping = self.damping(self.table(doc, "damping"))
+        if len(damping.modal_ratios) > DOFS_PER_NODE * n_nodes:
+            raise bad(self.where("[damping]"), "modal_ratios", list(damping.modal_ratios),
+                       f"at most one ratio per degree of freedom ({DOFS_PER_NODE * n_nodes}; the model has {n_nodes} nodes)")
+        return Rotor(
+            sections=sections,
+            discs=discs,
+            unbalances=tuple(self.unbalance(t, where, n_nodes, discs) for t, where in self.tables(doc, "unbalance")),
+            **self.forces(doc, n_nodes),
+            gravity=gravity,
+            damping=damping,
+            name=head.get("name", "rotor"),
+            description=head.get("description", ""),
+            node_labels=self.labels(self.table(doc, "node_labels"), n_nodes),
+        )
+
+    def gravity(self, table):
+        where = self.where("[gravity]")
+        values = read_table(table, GRAVITY_KEYS, where)
+        if not values:
+            return (0.0, 0.0)
+        if {"g", "direction"} & set(values) and {"g_v", "g_w"} & set(values):
+            raise ModelError(f"{where}: give g and direction, or the components g_v and g_w, not both")
+        if "g_v" in values or "g_w" in values:
+            return (values.get("g_v", 0.0), values.get("g_w", 0.0))
+        if "direction" not in values:
+            raise ModelError(f"missing key 'direction' in {where}; needed: {GRAVITY_KEYS['direction'].allowed()}")
+        g = values.get("g", 9.81)
+        return tuple(g * c for c in GRAVITY_DIRECTIONS[values["direction"]])
+
+    def materials(self, table):
+        materials = {}
+        for name, entry in table.items():
+            where = self.where(f"[materials.{clip(name)}]")
+            values = read_table(entry, MATERIAL_KEYS, where)
+            one_of(values, ("G", "nu"), where)
+            material = Material(E=values["E"], rho=values["rho"], G_shear=values.get("G"), nu=values.get("nu"), name=name)
+            if "nu" in values and not any(map(is_symbol, (values["E"], values["nu"]))):
+                derived(where, "the shear modulus E / (2 (1 + nu))", material.shear_modulus, "Pa", ("E", "nu"), MATERIAL_KEYS["G"].bounds)
+            materials[name] = material
+        return materials
+
+    def section(self, table, where, materials, gravity):
+        values = read_table(table, SHAFT_KEYS, where)
+        D_o, D_i = values["outer_diameter"], values.get("inner_diameter", 0.0)
+        if not (is_symbol(D_o) or is_symbol(D_i)) and D_i >= D_o:
+            raise bad(where, "inner_diameter", D_i, f"less than outer_diameter = {D_o:g} m")
+        name = values.get("material", "steel")
+        if name not in materials:
+            defined = clip(", ".join(materials)) or "none are defined"
+            raise ModelError(f"{bad(where, 'material', name, f'the name of a [materials.NAME] table ({defined})')}{suggestion(name, materials)}")
+        element = values.get("element", "timoshenko_shaft")
+        parameters = values.get("element_parameters", {})
+        element = self.element(element, parameters, where)
+        return ShaftSection(
+            length=values["length"], outer_diameter=D_o, inner_diameter=D_i, material=materials[name],
+            n_elements=values.get("elements", 1), kappa=values.get("kappa", "hutchinson"),
+            shear=values.get("shear", True), element=element, element_parameters=parameters,
+        )
+
+    def element(self, element, parameters, where):
+        """The element's name or absolute path; a Python module (it would run) only where allowed; its extra
+        parameters must be those given."""
+        if element.endswith((".py", DATA_SUFFIX)) or "/" in element or "\\" in element:
+            path = Path(element) if Path(element).is_absolute() else self.base_dir / element
+            if path.suffix == ".py" and not self.allow_python_elements:
+                raise ModelError(
+                    f"key 'element' in {where}: {element!r} ({path.resolve()}) is a Python element file, refused: a Python "
+                    "element file is executed: it can run any code. Name the data file that `rotorgen derive --out` wrote "
+                    f"beside it (element = {str(Path(element).with_suffix(DATA_SUFFIX))!r}), or, for a file you trust, opt in: "
+                    "--allow-python-elements on the command line, load(path, allow_python_elements=True) in Python"
+                )
+            if not path.is_file():
+                raise bad(where, "element", element, f"'timoshenko_shaft' or an existing {DATA_SUFFIX} file written by `rotorgen derive --out` (no file {path.resolve()}; paths are relative to the TOML file's folder)")
+            element = str(path.resolve())
+        try:
+            module = element_module(element)
+        except ModelError as exc:
+            raise ModelError(f"key 'element' in {where}: {exc}") from None
+        if len(module.DOFS) != 8:
+            raise ModelError(f"key 'element' in {where}: element {module.NAME!r} has {len(module.DOFS)} coordinates; a shaft element has 8 (4 at each of its 2 nodes)")
+        extra = [p for p in module.PARAMETERS if p not in element_module("timoshenko_shaft").PARAMETERS]
+        for key in parameters:
+            if key not in extra:
+                raise ModelError(
+                    f"unknown key '{key}' in element_parameters of {where}{suggestion(key, extra)} "
+                    f"(element {module.NAME!r} takes: {', '.join(extra) or 'no extra parameters'})"
+                )
+        missing = [p for p in extra if p not in parameters]
+        if missing:
+            raise ModelError(f"missing key '{missing[0]}' in element_parameters of {where}; element {module.NAME!r} needs {', '.join(extra)}")
+        return element
+
+    def discs(self, doc, n_nodes):
+        discs, at = [], {}
+        for table, where in self.tables(doc, "disc"):
+            values = read_table(table, DISC_KEYS, where)
+            node = check_node(values, where, n_nodes)
+            claim(at, node, "disc", len(discs) + 1, where, "")
+            mass_keys = [k for k in DISC_MASS_KEYS if k in values]
+            geometry_keys = [k for k in DISC_GEOMETRY_KEYS if k in values]
+            if mass_keys and geometry_keys:
+                raise ModelError(f"{where}: give mass, J_d, J_p or the geometry outer_radius, inner_radius, thickness, density, not both (found {mass_keys[0]!r} and {geometry_keys[0]!r})")
+            if geometry_keys:
+                mass, J_d, J_p = self.disc_geometry(values, where)
+            else:
+                for key in DISC_MASS_KEYS:
+                    if key not in values:
+                        raise ModelError(f"missing key '{key}' in {where}; needed: {DISC_MASS_KEYS[key].allowed()} (or give the geometry outer_radius, thickness, density)")
+                mass, J_d, J_p = values["mass"], values["J_d"], values["J_p"]
+            discs.append(Disc(node=node, mass=mass, J_d=J_d, J_p=J_p, name=values.get("name", "")))
+        return tuple(discs)
+
+    @staticmethod
+    def disc_geometry(values, where):
+        for key in ("outer_radius", "thickness", "density"):
+            if key not in values:
+                raise ModelError(f"missing key '{key}' in {where}; needed: {DISC_GEOMETRY_KEYS[key].allowed()}")
+        r_o, r_i, t, rho = values["outer_radius"], values.get("inner_radius", 0.0), values["thickness"], values["density"]
+        if any(map(is_symbol, (r_o, r_i, t, rho))):
+            return disc_mass_properties(r_o, r_i, t, rho)
+        if r_i >= r_o:
+            raise bad(where, "inner_radius", r_i, f"less than outer_radius = {r_o:g} m")
+        mass, J_d, J_p = disc_mass_properties(r_o, r_i, t, rho)
+        keys = ("outer_radius", "inner_radius", "thickness", "density")
+        derived(where, "the mass ρ π (r_o² − r_i²) t", mass, "kg", keys, DISC_MASS_KEYS["mass"].bounds)
+        for name, J in (("J_d", J_d), ("J_p", J_p)):
+            derived(where, f"the moment of inertia {name}", J, "kg·m²", keys, DISC_MASS_KEYS[name].bounds)
+        return mass, J_d, J_p
+
+    def unbalance(self, table, where, n_nodes, discs):
+        values = read_table(table, UNBALANCE_KEYS, where)
+        node = check_node(values, where, n_nodes)
+        disc = next((d for d in discs if d.node == node), None)
+        if disc is None:
+            raise bad(where, "node", node, f"a node with a disc (there is no disc at node {node}; discs are at nodes {sorted(d.node for d in discs)})")
+        if one_of(values, ("me", "eccentricity"), where) == "me":
+            if "mass" in values:
+                raise ModelError(f"key 'mass' in {where}: goes with eccentricity, not with me (me is already mass × eccentricity)")
+            me = values["me"]
+        else:
+            me = values.get("mass", disc.mass) * values["eccentricity"]
+        phase_key = one_of(values, ("phase_deg", "phase_rad"), where, required=False)
+        phase = 0.0 if phase_key is None else values[phase_key] * (DEGREE if phase_key == "phase_deg" else 1.0)
+        return Unbalance(node=node, me=me, phase=phase)
+
+    def forces(self, doc, n_nodes):
+        """{place: tuple of forces} of the ``[[bearing]]`` and ``[[seal]]`` tables, each read by its kind
+        (:func:`rotorgen.runtime.forces.registry.read`) and placed in the Rotor's tuple the kind names.
+
+        One bearing per node: two at a node are refused rather than combined, since a ball bearing's contact
+        forces cannot be added to another model's as coefficients, and two linear tables at a node are more
+        likely a typing slip than meant (their coefficients, summed, go in one table)."""
+        placed, at = {"bearings": [], "seals": []}, {}
+        for table_name in DEFAULT_TYPES:
+            for number, (table, where) in enumerate(self.tables(doc, table_name), 1):
+                force = registry.read(table_name, table, where, n_nodes)
+                if table_name == "bearing":
+                    claim(at, force.node, "bearing", number, where, "; one bearing per node: sum two linear bearings' coefficients in one table")
+                placed[force.place].append(force)
+        return {place: tuple(forces) for place, forces in placed.items()}
+
+    def damping(self, table):
+        values = read_table(table, DAMPING_KEYS, self.where("[damping]"))
+        return Damping(values.get("alpha", 0.0), values.get("beta", 0.0), tuple(values.get("modal_ratios", ())))
+
+    def labels(self, table, n_nodes):
+        where = self.where("[node_labels]")
+        labels = {}
+        for key, label in table.items():
+            if not re.fullmatch(r"\d{1,9}", str(key)) or int(key) >= n_nodes:  # (int of thousands of digits raises)
+                raise ModelError(f"key '{clip(str(key))}' in {where}: allowed: node numbers 0..{n_nodes - 1}")
+            if not isinstance(label, str):
+                raise bad(where, key, label, "a string, the node's label")
+            labels[int(key)] = label
+        return labels
+
+
+
+def _check_section(section, where):
+    """The quantities the assembly derives from a [[shaft]] section (per element) are finite and positive."""
+    m = section.material
+    values = (section.length, section.outer_diameter, section.inner_diameter, m.E, m.rho, m.G_shear, m.nu, section.kappa)
+    if any(map(is_symbol, values)):
+        return
+    a = shaft_arguments(section, (0.0, 0.0))
+    diameters = ("outer_diameter", "inner_diameter")
+    checks = [
+        ("the element length L = length / elements", a["L"], "m", ("length", "elements"), LENGTH),
+        ("the area A", a["A"], "m²", diameters, (0.0, math.inf)),
+        ("the second moment I_d", a["I_d"], "m⁴", diameters, (0.0, math.inf)),
+        ("the polar moment I_p", a["I_p"], "m⁴", diameters, (0.0, math.inf)),
+        ("the element mass ρ A L", m.rho * a["A"] * a["L"], "kg", ("length", "elements", *diameters, "the material's rho"), (0.0, math.inf)),
+    ]
+    if section.shear:
+        checks.append(("the shear parameter Φ = 12 E I_d / (κ G A L²)", a["Phi"], "",
+                       ("length", "elements", *diameters, "kappa", "the material's E and G or nu"), (0.0, math.inf)))
+    for quantity, value, unit, keys, bounds in checks:
+        derived(where, quantity, value, unit, keys, bounds)
+
+
+
+def disc_mass_properties(outer_radius, inner_radius, thickness, density):
+    """(m, J_d, J_p) of a uniform hollow disc (kg, kg·m², kg·m²).
+
+    m = ρ π (r_o² − r_i²) t, J_p = m (r_o² + r_i²) / 2, J_d = m (3 (r_o² + r_i²) + t²) / 12: the
+    hollow circular cylinder about its axis and about a diameter through its centre (Lalanne &
+    Ferraris, *Rotordynamics Prediction in Engineering*, the disc of their single-rotor model).
+    """
+    r2 = outer_radius**2 + inner_radius**2
+    # (r_o − r_i)(r_o + r_i), not r_o² − r_i²: a thin ring's squares may round to equal
+    mass = density * math.pi * (outer_radius - inner_radius) * (outer_radius + inner_radius) * thickness
+    return mass, mass * (3 * r2 + thickness**2) / 12, mass * r2 / 2
+
