@@ -234,7 +234,25 @@ def check_value(value, spec, key, where):
 
 
 def read_table(table, keys, where, note=""):
-    """{key: checked value} of ``table``: unknown keys, missing required keys and bad values raise."""
+    """The checked values of one table.
+
+    Parameters
+    ----------
+    table : dict
+        The table as TOML read it.
+    keys : dict of str to Key
+        What each key may hold.
+    where : str
+        The table's place in messages.
+    note : str
+        Added to the message about an unknown key (e.g. whose key it is).
+
+    Returns
+    -------
+    dict
+        {key: checked value} (numbers as float); unknown keys, missing required keys and bad values raise
+        ModelError.
+    """
     if not isinstance(table, dict):
         raise ModelError(f"{where} is {show(table)}; allowed: a table of keys {', '.join(keys)}")
     for key in table:

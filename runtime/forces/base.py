@@ -8,7 +8,7 @@ events and the plots need of it.  The callers ask these methods and never test t
 is a new subclass registered with :func:`rotorgen.runtime.forces.registry.register`.  The protocol is
 an abstract base class rather than a ``typing.Protocol`` because most of it has a default that fits
 most kinds (no speed factors, no clearance, smooth, ...): a kind writes only what is its own.
-docs/architecture.md lists the methods and who calls them.
+docs/forces.md lists the methods and who calls them.
 """
 
 from abc import ABC, abstractmethod

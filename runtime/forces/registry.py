@@ -47,7 +47,20 @@ def types(table):
 
 
 def kind(table, type):
-    """The class registered for ``[[table]]`` of ``type``, or a ModelError listing the registered ones."""
+    """The class registered for ``[[table]]`` of ``type``.
+
+    Parameters
+    ----------
+    table : str
+        The model file's table ("bearing", "seal").
+    type : str
+        Its ``type`` key's value.
+
+    Returns
+    -------
+    type
+        The Force subclass; a ModelError listing the registered types where there is none.
+    """
     cls = _KINDS.get((table, type))
     if cls is None:
         raise ModelError(f"[[{table}]] of type = {type!r}: no such force kind; registered: {', '.join(map(repr, types(table)))}")
@@ -63,8 +76,25 @@ def head_keys(table):
 
 
 def read(table_name, table, where, n_nodes):
-    """The force of the model file's table ``table`` (a dict) of ``[[table_name]]``, ``where`` naming it in
-    messages; its node must be one of the model's ``n_nodes``."""
+    """The force of one table of a model file, read by its kind.
+
+    Parameters
+    ----------
+    table_name : str
+        "bearing" or "seal" (the ``[[table_name]]`` the table belongs to).
+    table : dict
+        The table as TOML read it.
+    where : str
+        Its place in messages ("[[bearing]] #2 of rotor.toml").
+    n_nodes : int
+        The model's number of nodes (the table's node must be one of them).
+
+    Returns
+    -------
+    Force
+        The instance of the kind its ``type`` names; a ModelError naming the table, key, value and what is
+        allowed for a bad table (a key of another type of the same table is named as such).
+    """
     head = head_keys(table_name)
     if not isinstance(table, dict):
         raise ModelError(f"{where} is {tables.show(table)}; allowed: a table of keys {', '.join(head)}")

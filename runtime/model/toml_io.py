@@ -19,7 +19,7 @@ section of ``elements`` equal elements adds that many nodes after its first.  Ta
                             inner_radius = 0, thickness (m), density (kg/m³); name = ""
     [[unbalance]]           node (a disc's), me (kg·m) or eccentricity (m) with mass (kg, default
                             the disc's), phase_deg = 0 (or phase_rad)
-    [[bearing]]             node, type = "linear" | "ball", name = ""
+    [[bearing]]             node, type = "linear" | "ball" | a registered kind's (docs/forces.md), name = ""
         linear:             kvv, kww, kvw, kwv (N/m), cvv, cww, cvw, cwv (N·s/m), each 0 if absent
                             (v is the paper's y, w its z; force on v is −(kvv v + kvw w) − ...);
                             tabulated: speed_rpm = [...] (or speed_rad_s) increasing, and each
@@ -28,7 +28,7 @@ section of ``elements`` equal elements adds that many nodes after its first.  Ta
                             outer_race_radius (m); damping = 0 (N·s/m); linear_stiffness (N/m,
                             for the linear analyses); max_deflection (m: the largest ball deflection
                             a transient accepts, its stop otherwise)
-    [[seal]]                node, radius, length, clearance (m), pressure_drop (Pa); viscosity =
+    [[seal]]                node, type = "muszynska" (the default); radius, length, clearance (m), pressure_drop (Pa); viscosity =
                             1.5e-5 (m²/s), n = 2.5, b = 0.5, tau0 = 0.49, xi = 0.1, n0 = 0.079,
                             m0 = -0.25, closure = "paper" | "childs"; fluid_density = 1.2
                             (kg/m³, used by "childs" only); name = ""
