@@ -12,7 +12,6 @@ from rotorgen.runtime.cli.linear import campbell_part, modal_part, unbalance_par
 from rotorgen.runtime.cli.transient import transient_kept, transient_part
 from rotorgen.runtime.errors import OptionError
 from rotorgen.runtime.interrupts import say_kept
-from rotorgen.runtime.model.rotor import BallBearing
 from rotorgen.runtime.nonlinear import equilibria
 from rotorgen.runtime.present import files_nonlinear
 from rotorgen.runtime.units import RPM_PER_RAD_S
@@ -54,7 +53,7 @@ def run_command(args):
                                 default_nodes(job.rotor, None), c)
     if job.rotor.seals:
         lines += _stability(job, speed_grid(min(100.0, args.max_rpm / 10), args.max_rpm, 300, "run"))
-    if args.t_end > 0 and (job.rotor.seals or any(isinstance(b, BallBearing) for b in job.rotor.bearings)):
+    if args.t_end > 0 and not all(f.linear_in_state for f in job.rotor.forces):
         transient_args = argparse.Namespace(speed_rpm=args.speed_rpm, t_end=args.t_end, step=RUN_STEP, scheme="houbolt",
                                             alpha=0.0, start="equilibrium", output_every=1, newton_rtol=1e-8,
                                             ramp_to_rpm=None)

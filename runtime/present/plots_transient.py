@@ -16,7 +16,7 @@ import textwrap
 import numpy as np
 from matplotlib.lines import Line2D
 
-from rotorgen.runtime.model.rotor import DOF_NAMES, BallBearing
+from rotorgen.runtime.model.rotor import DOF_NAMES
 from rotorgen.runtime.present.plots import (MICRO, NODE_COLORS, UNSTABLE_COLOR, WHIRL_STYLES, PlotError, check_nodes,
                                             dof_unit, micron_text, new_figure, node_name, orbit_sense, plain, rpm_text,
                                             save_figure, style_axes, whirl_arrow, window_text)
@@ -248,11 +248,10 @@ _CLEARANCE_STYLES = {"bearing": {"color": "0.35", "linestyle": (0, (5, 3))}, "se
 
 
 def _clearances(rotor, node):
-    """[(kind, radius in m, label)] of the clearance circles at ``node``: ball bearings' r₀ and seals' c_g."""
-    circles = [("bearing", b.clearance, f"bearing clearance r₀ = {micron_text(b.clearance)}") for b in rotor.bearings
-               if b.node == node and isinstance(b, BallBearing)]
-    circles += [("seal", s.clearance, f"seal clearance c_g = {micron_text(s.clearance)}") for s in rotor.seals if s.node == node]
-    return circles
+    """[(kind, radius in m, label)] of the clearance circles at ``node``, as its forces name them (a ball bearing's
+    r₀, a seal's c_g, ...)."""
+    return [(what, radius, f"{label} = {micron_text(radius)}") for f in rotor.forces if f.node == node
+            for what, radius, label in f.clearance_circles()]
 
 
 def orbits(tr, nodes=None, skip=0.5, path=None):

@@ -20,7 +20,6 @@ import numpy as np
 from scipy.interpolate import CubicHermiteSpline
 
 from rotorgen.runtime.errors import ModelError
-from rotorgen.runtime.model.rotor import BallBearing
 from rotorgen.runtime.nonlinear import equilibria
 from rotorgen.runtime.system.system import System
 from rotorgen.runtime.transient import integrate
@@ -70,11 +69,10 @@ def sampling_period(rotor, speed, sampling):
     if sampling == "revolution":
         return 2 * np.pi / speed
     if sampling == "ball_pass":
-        balls = [b for b in rotor.bearings if isinstance(b, BallBearing)]
-        if not balls:
+        passes = [e[1] for e in (f.excitation() for f in rotor.forces) if e is not None]  # cycles a revolution
+        if not passes:
             raise ModelError("sampling = 'ball_pass': the rotor has no ball bearing; allowed: 'revolution' or a function of the speed")
-        b = balls[0]
-        return 2 * np.pi / (b.n_balls * b.inner_race_radius / (b.inner_race_radius + b.outer_race_radius) * speed)
+        return 2 * np.pi / (passes[0] * speed)
     raise ModelError(f"sampling = {sampling!r}; allowed: {', '.join(map(repr, SAMPLINGS))} or a function speed -> period (s)")
 
 

@@ -26,8 +26,8 @@ import numpy as np
 from rotorgen.runtime.errors import SweepError
 from rotorgen.runtime.interrupts import raise_pending
 from rotorgen.runtime.linear.campbell import campbell
-from rotorgen.runtime.model.rotor import BallBearing
-from rotorgen.runtime.model.toml_io import Reader, loads, to_toml
+from rotorgen.runtime.model.reader import Reader
+from rotorgen.runtime.model.toml_io import loads, to_toml
 from rotorgen.runtime.present.files_transient import transient_summary
 from rotorgen.runtime.studies.strobe import COMPILE_MIN_STEPS, SAMPLINGS, Options, run_point
 from rotorgen.runtime.system.assembly import assemble
@@ -111,14 +111,14 @@ def perturbed(rotor, me_scale=1.0, clearance_scale=1.0):
     Rotor
         the changed model.
     """
-    if clearance_scale != 1.0 and not any(isinstance(b, BallBearing) for b in rotor.bearings):
+    changed = [b.perturbed(clearance_scale) if clearance_scale != 1.0 else None for b in rotor.bearings]
+    if clearance_scale != 1.0 and not any(changed):
         raise SweepError(f"clearance_scale = {clearance_scale}: rotor {rotor.name!r} has no ball bearing whose clearance "
                          "could vary; set the clearance spread to 0")
     return replace(
         rotor, source="",
         unbalances=tuple(replace(u, me=u.me * me_scale) for u in rotor.unbalances),
-        bearings=tuple(replace(b, clearance=b.clearance * clearance_scale) if isinstance(b, BallBearing) else b
-                       for b in rotor.bearings),
+        bearings=tuple(c or b for c, b in zip(changed, rotor.bearings)),
     )
 
 

@@ -11,7 +11,8 @@ from rotorgen.runtime.linear.campbell import Threshold, _mac, campbell
 from rotorgen.runtime.linear.modal import StateSpace, _modes_from
 from rotorgen.runtime.linear.modal_sweep import Sweep
 from rotorgen.runtime.cli.common import bundled_example
-from rotorgen.runtime.model.rotor import Damping, Disc, LinearBearing, Material, Rotor, ShaftSection
+from rotorgen.runtime.forces.linear_bearing import LinearBearing
+from rotorgen.runtime.model.rotor import Damping, Disc, Material, Rotor, ShaftSection
 from rotorgen.runtime.model.toml_io import load
 
 RPM = 30 / np.pi

@@ -19,7 +19,7 @@ from matplotlib.text import Text
 
 from rotorgen.runtime.transient import integrate
 from rotorgen.runtime.present import plots_spectra, plots_transient
-from rotorgen.runtime.model.rotor import BallBearing
+from rotorgen.runtime.forces.ball_bearing import BallBearing
 from rotorgen.runtime.model.toml_io import load
 from figure_files import size_inches
 from rotorgen.runtime.present.plots import DPI, UNSTABLE_COLOR, PlotError

@@ -8,7 +8,8 @@ import scipy.linalg
 
 from rotorgen.runtime.compile import compiled
 from rotorgen.runtime.errors import IntegrationError
-from rotorgen.runtime.model.rotor import Damping, Disc, LinearBearing, Material, Rotor, ShaftSection, Unbalance
+from rotorgen.runtime.forces.linear_bearing import LinearBearing
+from rotorgen.runtime.model.rotor import Damping, Disc, Material, Rotor, ShaftSection, Unbalance
 from rotorgen.runtime.system.system import System
 from rotorgen.runtime.transient import banded, history, integrate
 from rotorgen.runtime.transient.schemes import SDIRK_A, SDIRK_C
