@@ -22,7 +22,7 @@ Programs, each continuing the same branch from the same converged orbit at Ω = 
   multipliers at every point (ISP = 2), folds located (ILP = 1); the start is the homotopy F: 0 → F from the
   analytic start of STPNT (not timed).  Run as its compiled executable, single-threaded (OMP_NUM_THREADS = 1),
   with the same Newton tolerance 1e-8 (EPSL = EPSU = 1e-8, rotorgen tol = 1e-8).
-* rotorgen, harmonic balance condensed onto the nonlinear coordinate (runtime/numerics/hb_condensed.py, continue_omega),
+* rotorgen, harmonic balance condensed onto the nonlinear coordinate (runtime/numerics/hb_condensed.py, continue_branch),
   H = 9 harmonics, n_time = 55: 19 unknowns whatever N, the chain's linear part solved exactly by its modal
   receptances, Newton corrector; without stability, and with the Floquet multipliers of the monodromy along each
   orbit (Lawson RK4, 152 steps a period, and 304 as a check) and the fold, BP, PD and NS tests at every point.
@@ -75,7 +75,6 @@ import casadi as ca  # noqa: E402
 import numpy as np  # noqa: E402
 from scipy.integrate import solve_ivp  # noqa: E402
 
-from rotorgen.runtime.numerics.continuation import continue_branch  # noqa: E402
 from rotorgen.runtime.numerics.shooting import ForcedSystem, Shooting, ShootingConvergenceError  # noqa: E402
 
 OMEGA_RANGE = (0.7, 2.0)
@@ -400,8 +399,8 @@ class ShootingRun:
     def once(self):
         c = Counting(self.shooting.zero_problem("Omega"))
         t0 = time.perf_counter()
-        self.branch = continue_branch(c.problem, self.start.z0, OMEGA_RANGE[0], lam_range=OMEGA_RANGE, h0=0.01,
-                                      h_max=self.h_max, tol=TOL)
+        self.branch = c.problem.continue_branch(self.start.z0, OMEGA_RANGE[0], lam_range=OMEGA_RANGE, h0=0.01,
+                                                h_max=self.h_max, tol=TOL)
         self.walls.append(time.perf_counter() - t0)
         self.counts, self.points = c.counts, len(self.branch.lam)
         self.folds = sorted(f.lam for f in self.branch.points_of("fold"))
@@ -458,22 +457,19 @@ class HBRun:
         self.out = {False: dict(walls=[]), True: dict(walls=[])}
 
     def once(self, stabilities=(False, True)):
-        from rotorgen.runtime.numerics.harmonic_balance import continue_omega
-
         for stability in stabilities:
             r = self.out[stability]
             if "error" in r:
                 continue
             try:
                 t0 = time.perf_counter()
-                br = continue_omega(self.hb, OMEGA_RANGE[0], OMEGA_RANGE[1], ds=0.01, ds_max=self.ds_max,
-                                    stability=stability, tol=TOL)
+                br = self.hb.continue_branch(OMEGA_RANGE, h0=0.01, h_max=self.ds_max, stability=stability, tol=TOL)
                 r["walls"].append(time.perf_counter() - t0)
             except Exception as e:  # noqa: BLE001 - the benchmark reports a failing variant and goes on
                 self.out[stability] = dict(error=f"{type(e).__name__}: {str(e)[:300]}")
                 continue
-            r.update(branch=br, wall=statistics.median(r["walls"]), points=len(br.omega),
-                     folds=sorted(f.omega for f in br.folds))
+            r.update(branch=br, wall=statistics.median(r["walls"]), points=len(br.lam),
+                     folds=sorted(f.lam for f in br.points_of("fold")))
 
     def result(self):
         return dict(self.out, build=self.build, hb=self.hb)
@@ -489,26 +485,24 @@ def _near_fold(Omega, folds):
     return any(abs(Omega - f) < FOLD_GUARD for f in folds)
 
 
-def multiplier_errors(ref, br, folds=(), count=8):
-    """Largest |μ − μ_ref| over about ``count`` points of a branch with multipliers (none within FOLD_GUARD of
+def multiplier_errors(ref, hb, br, folds=(), count=8):
+    """Largest |μ − μ_ref| over about ``count`` points of a branch of ``hb`` with multipliers (none within FOLD_GUARD of
     ``folds``), the reference's from its monodromy (REF_STEPS collocation steps, tol 1e-11); the multipliers
     matched one to one (Hungarian)."""
     from scipy.optimize import linear_sum_assignment
 
-    from rotorgen.runtime.numerics.harmonic_balance import HBSolution
-
     worst = 0.0
-    for i in subset(len(br.omega), count):
-        Omega = float(br.omega[i])
+    for i in subset(len(br.lam), count):
+        Omega = float(br.lam[i])
         if _near_fold(Omega, folds):
             continue
-        s = HBSolution(Omega, br.H, br.n_time, br.coefficients[i], br.amplitude[i], 0.0, 0)
+        s = hb_solution(hb, br, i)
         try:
             o = ref.shooting.solve(np.concatenate([s.q(0.0)[:, 0], s.q(0.0, 1)[:, 0]]), (Omega,), tol=1e-11)
         except ShootingConvergenceError:
             continue
         mu = np.linalg.eigvals(o.monodromy)
-        D = np.abs(br.multipliers[i][:, None] - mu[None, :])
+        D = np.abs(br.spectrum[i][:, None] - mu[None, :])
         r, c = linear_sum_assignment(D)
         worst = max(worst, float(D[r, c].max()))
     return worst
@@ -577,13 +571,20 @@ def errors_auto(ref, run, N):
     return rows
 
 
-def errors_hb(ref, br, N):
-    from rotorgen.runtime.numerics.harmonic_balance import HBSolution
+def hb_solution(hb, br, i):
+    """The HBSolution (every coordinate) at point ``i`` of a branch of ``hb``, as the branch's post-processing gives its
+    coefficients."""
+    from rotorgen.runtime.numerics.fourier import HBSolution, harmonic_amplitudes
 
+    C = hb.coefficients_along(br.u[i:i + 1], br.lam[i:i + 1])[0]
+    return HBSolution(float(br.lam[i]), hb.H, hb.n_time, C, harmonic_amplitudes(C), 0.0, 0)
+
+
+def errors_hb(ref, hb, br, N):
     rows = []
-    for i in subset(len(br.omega)):
-        Omega = float(br.omega[i])
-        s = HBSolution(Omega, br.H, br.n_time, br.coefficients[i], br.amplitude[i], 0.0, 0)
+    for i in subset(len(br.lam)):
+        Omega = float(br.lam[i])
+        s = hb_solution(hb, br, i)
         t = np.linspace(0, s.period, 129)[:-1]
         rows.append(ref.errors(Omega, t, np.vstack([s.q(t), s.q(t, 1)]).T, amplitude_uniform(s.q(t)[N - 1])))
     return rows
@@ -594,8 +595,8 @@ def reference_folds(ref, run):
     br, out = run.branch, []
     for f in br.points_of("fold"):
         i, h = f.after, br.step[f.after + 1]
-        near = continue_branch(ref.shooting.zero_problem("Omega"), br.u[i], br.lam[i], tangent=br.tangent[i], h0=h,
-                               h_max=h, max_points=3, tol=1e-12, detect=("fold",))
+        near = ref.shooting.zero_problem("Omega").continue_branch(br.u[i], br.lam[i], tangent=br.tangent[i], h0=h,
+                                                                  h_max=h, max_points=3, tol=1e-12, detect=("fold",))
         out += [g.lam for g in near.points_of("fold")]
     return sorted(out)
 
@@ -720,11 +721,11 @@ def main():
                           f"farther than {FOLD_GUARD} from a fold: max |Δμ| = {row['mu_auto']:.1e}", flush=True)
                 for key in ("hbc", "hb"):
                     if key in row and "branch" in row[key][False]:
-                        row[f"err_{key}"] = summary(errors_hb(ref, row[key][False]["branch"], N))
+                        row[f"err_{key}"] = summary(errors_hb(ref, row[key]["hb"], row[key][False]["branch"], N))
                         print(f"errors {key}: {row[f'err_{key}']}", flush=True)
                 for key in ("hbc", "hbf"):
                     if key in row and "branch" in row[key][True]:
-                        row[f"mu_{key}"] = multiplier_errors(ref, row[key][True]["branch"], row["ref_folds"])
+                        row[f"mu_{key}"] = multiplier_errors(ref, row[key]["hb"], row[key][True]["branch"], row["ref_folds"])
                         print(f"condensed HB ({key}) Floquet multipliers against the reference's monodromy: max |Δμ| = "
                               f"{row[f'mu_{key}']:.1e}", flush=True)
             table.append(row)

@@ -10,7 +10,7 @@ max(δ, 0)^1.5, gravity).  Two phases:
 ``unbalance``  parameter "unbalance_scale": period 10 revolutions (31 ball passes), 31-segment multiple shooting
                (one ball pass per segment, so the balanced orbit's z0 tiled is the start), 32 steps per ball pass.
                Solve at scale 0.01, then continue_branch in the scale towards 1 (shooting.zero_problem, unknowns
-               scaled as in rotor_periodic.continue_speed), stopped after a wall-clock budget per speed.
+               scaled as in RotorForced.continue_branch), stopped after a wall-clock budget per speed.
 
 Per orbit: period, max |μ| (and σ = ln max|μ| / T, s⁻¹, comparable with Re λ of the averaged equilibrium), the
 Liouville diagnostic |log det Φ − ∮ tr ∂f/∂z dt|, the residual.
@@ -28,7 +28,6 @@ from dataclasses import replace
 
 import numpy as np
 
-from rotorgen.runtime.numerics import continuation
 from rotorgen.runtime.nonlinear import equilibria
 from rotorgen.runtime.model import toml_io as model_io
 from rotorgen.runtime.nonlinear import rotor_periodic as rp
@@ -131,8 +130,8 @@ def unbalance(speeds_rpm, z0_balanced, scale0=SCALE0, segments=31, steps_per_cyc
             if time.time() - t0 > BUDGET:
                 raise KeyboardInterrupt
 
-        br = continuation.continue_branch(problem, useg / su, scale0, lam_range=(0.0, 1.0), h0=0.02, h_max=0.3,
-                                          detect=("fold",), max_points=60, progress=progress, max_iter=6)
+        br = problem.continue_branch(useg / su, scale0, lam_range=(0.0, 1.0), h0=0.02, h_max=0.3,
+                                     detect=("fold",), max_points=60, progress=progress, max_iter=6)
         mu = np.abs(br.spectrum[:, 0])
         print(f"unbalance {rpm:6d} rpm  branch {br.status}: {br.message}; reached scale {br.lam[-1]:.4f} in "
               f"{len(br.lam)} points, {br.rejected} rejected, {time.time()-t0:.0f} s", flush=True)

@@ -4,7 +4,7 @@ Model: examples/turbocharger.toml without its unbalances, as the autonomous roto
 ball bearings' Hertz force averaged over one ball pass, the paper's seal closure, gravity).  Steps:
 
 1. the Hopf point of the equilibrium (equilibria over 500–30,000 rpm, located by Brent's method);
-2. the whirl cycle at 5,800 rpm by the condensed harmonic balance (rotor_hb.whirl_cycle, H = 9): frequency,
+2. the whirl cycle at 5,800 rpm by the condensed harmonic balance (whirl.whirl_cycle, H = 9): frequency,
    first-harmonic amplitudes at the seal and bearing nodes, Floquet multipliers with their Liouville and trivial
    diagnostics (the Lawson steps doubled on Liouville's check);
 3. the same cycle by shooting (runtime/numerics/limit_cycles.py, 200 Gauss–Legendre steps, degree 4) from the harmonic
@@ -28,8 +28,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 from rotorgen.runtime.nonlinear import equilibria
 from rotorgen.runtime.model import toml_io as model_io
-from rotorgen.runtime.numerics.limit_cycles import rotor_limit_cycles  # noqa: E402
-from rotorgen.runtime.nonlinear.rotor_hb import autonomous_hb, whirl_cycle  # noqa: E402
+from rotorgen.runtime.nonlinear.whirl import autonomous_hb, rotor_limit_cycles, whirl_cycle  # noqa: E402
 from rotorgen.runtime.system.system import System  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -70,7 +69,7 @@ def main():
         z0 = np.r_[c.solution.q(0.0)[:, 0], c.solution.q(0.0, 1)[:, 0]]
         t0 = time.perf_counter()
         ref = sh.solve(z0, c.period, [speed], tol=1e-9)
-        qe = equilibria.solve(auto, speed, equilibria.linear_guess(system, speed))[0]
+        qe = equilibria.solve(auto, speed, equilibria.linear_guess(system))[0]
         swing = np.abs(ref.z0 - np.r_[qe, np.zeros(system.n)]).max()
         print(f"\nshooting (200 steps, {time.perf_counter() - t0:.0f} s): period {ref.period:.9e} s against "
               f"{c.period:.9e} s ({abs(ref.period - c.period) / ref.period:.1e} relative); start point "
@@ -82,7 +81,7 @@ def main():
         rcH = autonomous_hb(system, H)
         start = whirl_cycle(rcH, speed, 1e-5, stability=False)
         t0 = time.perf_counter()
-        br = rcH.cycles.continuation(start, END_RPM / RPM, ds=5.0, ds_max=60.0, max_points=400, stability=False)
+        br = rcH.cycles.continue_branch(start, END_RPM / RPM, h0=5.0, h_max=60.0, max_points=400, stability=False)
         print(f"\nH = {H}: {len(br.lam)} points in {time.perf_counter() - t0:.1f} s, {br.status}: {br.message}")
         for i in np.unique(np.linspace(0, len(br.lam) - 1, 12).astype(int)):
             sol = rcH.cycles.hb.solution(br.u[i, :-1], br.u[i, -1], speed=br.lam[i])
@@ -95,7 +94,7 @@ def main():
         for H in (9, 13, 17):
             rcH = autonomous_hb(system, H, n_time=256)
             start = whirl_cycle(rcH, speed, 1e-5, stability=False)
-            br = rcH.cycles.continuation(start, END_RPM / RPM, ds=5.0, ds_max=60.0, max_points=300, stability=False)
+            br = rcH.cycles.continue_branch(start, END_RPM / RPM, h0=5.0, h_max=60.0, max_points=300, stability=False)
             folds = [round(s.lam * RPM) for s in br.special if s.kind == "fold"]
             print(f"  H = {H}: {len(br.lam)} points, highest speed {br.lam.max() * RPM:.0f} rpm, folds (rpm) {folds}")
 

@@ -660,6 +660,7 @@ def continue_command(args):
     import math
 
     from rotorgen.runtime.nonlinear import rotor_periodic as rp
+    from rotorgen.runtime.nonlinear.measure import measure
 
     job = Job(args)
     node = node_option(job.rotor, args.node, job.rotor.discs[-1].node if job.rotor.discs else 0)
@@ -672,9 +673,9 @@ def continue_command(args):
     start = rp.periodic_orbit(rf, lo)
     if args.method == "hb":
         return _continue_hb(args, job, rf, start, node, common)
-    branch = rp.continue_speed(rf, (lo, hi), start=start, h0=min(0.02, args.step), h_max=args.step,
-                               max_points=args.max_points, progress=_PointReport("continue"))
-    amp = rp.measure(rf, branch, node, args.dof)
+    branch = rf.continue_branch((lo, hi), start=start, h0=min(0.02, args.step), h_max=args.step,
+                                max_points=args.max_points, progress=_PointReport("continue"))
+    amp = measure(rf, branch, node, args.dof)
     rp.save_branch(rf, branch, job.file("continuation.nc"), amp)
     rp.save_orbit(rf, start, job.file("orbit_start.nc"))
     job.plot("branch.png", "branch_plot", branch, amp, module="plots_continuation")
@@ -709,8 +710,9 @@ def whirl_command(args):
     the condensed harmonic balance, with Floquet stability per point (rotor_hb.autonomous_hb)."""
     from dataclasses import replace
 
-    from rotorgen.runtime.nonlinear import equilibria
+    from rotorgen.runtime.nonlinear import equilibria, whirl
     from rotorgen.runtime.nonlinear import rotor_hb as rh
+    from rotorgen.runtime.nonlinear.measure import measure
     from rotorgen.runtime.errors import ConvergenceError
     from rotorgen.runtime.system.system import System
 
@@ -720,7 +722,7 @@ def whirl_command(args):
         raise ModelError("whirl: the rotor has no seal; the whirl cycles start at a Hopf point of a seal's cross-coupling")
     node = node_option(system.rotor, args.node, system.rotor.seals[0].node)
     top = args.max_rpm / RPM_PER_RAD_S
-    rc = rh.autonomous_hb(system, args.harmonics, args.bearings)
+    rc = whirl.autonomous_hb(system, args.harmonics, args.bearings)
     eq = equilibria.equilibria(rc.auto, np.linspace(500 / RPM_PER_RAD_S, top, 40), equilibria.linear_guess(system))
     hopf = [h for h in eq.hopf if h.unstable_above]
     if not hopf:
@@ -733,13 +735,13 @@ def whirl_command(args):
     print(f"whirl: Hopf point at {hopf[0].speed * RPM_PER_RAD_S:.1f} rpm ({hopf[0].frequency_hz:.3f} Hz, {hopf[0].whirl}); "
           f"cycle at {start_speed * RPM_PER_RAD_S:.0f} rpm, H = {args.harmonics}, {rc.cycles.N} unknowns", file=sys.stderr, flush=True)
     try:
-        start = rh.whirl_cycle(rc, start_speed, args.amplitude)
+        start = whirl.whirl_cycle(rc, start_speed, args.amplitude)
     except ConvergenceError as exc:
         raise ConvergenceError(f"no whirl cycle found at {start_speed * RPM_PER_RAD_S:.0f} rpm from the critical mode at "
                                f"--amplitude {args.amplitude:g} m ({exc}); try another --amplitude or --min-rpm") from exc
-    branch = rc.cycles.continuation(start, top, ds=min(5.0, args.step), ds_max=args.step, max_points=args.max_points,
-                                    progress=_PointReport("whirl"))
-    amp = rh.measure_cycles(rc, branch, node)
+    branch = rc.cycles.continue_branch(start, top, h0=min(5.0, args.step), h_max=args.step, max_points=args.max_points,
+                                       progress=_PointReport("whirl"))
+    amp = measure(rc, branch, node)
     sp = branch.special
     rh.save_cycles(rc, branch, job.file("whirl.nc"), amp, {"hopf_speed_rad_s": hopf[0].speed})
     job.plot("whirl.png", "branch_plot", branch, amp, module="plots_continuation",
@@ -780,6 +782,7 @@ def _continue_hb(args, job, rf, start, node, common):
     """``rotorgen continue --method hb``: the harmonic-balance branch, Hill stability (or, ``--condensed``, the
     monodromy along each orbit), folds confirmed by shooting."""
     from rotorgen.runtime.nonlinear import rotor_hb as rh
+    from rotorgen.runtime.nonlinear.measure import measure
 
     fastest = max(c for _, c in common.cycles)
     H = args.harmonics or 16 * fastest
@@ -789,23 +792,24 @@ def _continue_hb(args, job, rf, start, node, common):
     lo, hi = args.min_rpm / RPM_PER_RAD_S, args.max_rpm / RPM_PER_RAD_S
     print(f"continue: harmonic balance, H = {H}, {rhb.hb.n_time} samples per period, {rhb.hb.N} unknowns; "
           "folds are confirmed by shooting", file=sys.stderr, flush=True)
-    branch = rh.continue_speed_hb(rhb, (lo, hi), start=start, h0=min(0.02, args.step), h_max=args.step,
-                                  max_points=args.max_points, confirm=rf, progress=_PointReport("continue (hb)"))
-    amp = rh.measure(rhb, branch, node, args.dof)
+    branch = rhb.continue_branch((lo, hi), start=start, h0=min(0.02, args.step), h_max=args.step,
+                                 max_points=args.max_points, confirm=rf, progress=_PointReport("continue (hb)"))
+    amp = measure(rhb, branch, node, args.dof)
     rh.save_branch(rhb, branch, job.file("continuation_hb.nc"), amp)
-    job.plot("branch_hb.png", "branch_plot", branch.branch, amp, module="plots_continuation",
+    job.plot("branch_hb.png", "branch_plot", branch, amp, module="plots_continuation",
              title=f"harmonic balance, H = {H}: periodic orbits against speed ({branch.status})")
     points = [{"speed_rpm": float(s * RPM_PER_RAD_S), "stable": bool(st), "max_multiplier_modulus": float(mu), "amplitude_m": float(a)}
-              for s, st, mu, a in zip(branch.speed, branch.stable, branch.max_multiplier, amp.values)]
+              for s, st, mu, a in zip(branch.lam, branch.stable, np.abs(branch.spectrum[:, 0]), amp.values)]
     folds = [{"hb_speed_rpm": c.hb_speed * RPM_PER_RAD_S, "confirmed": bool(c.confirmed), "message": c.message,
-              "shooting_speed_rpm": None if c.shooting_speed is None else c.shooting_speed * RPM_PER_RAD_S} for c in branch.fold_checks]
+              "shooting_speed_rpm": None if c.shooting_speed is None else c.shooting_speed * RPM_PER_RAD_S} for c in branch.checks]
+    special = [s for s in branch.special if s.kind != "fold"]  # the folds are listed with their verdicts
     job.summary["continue"] = {
         "method": method, "stability": stability, "H": H, "n_time": rhb.hb.n_time, "unknowns": rhb.hb.N,
         "node": node, "dof": args.dof,
         "amplitude": amp.label, "status": branch.status, "message": branch.message, "interrupted": branch.interrupted,
         "period_revolutions": str(common.revolutions), "common_period": common.note, "nonsmooth": branch.nonsmooth,
         "points": points, "folds": folds,
-        "special": [{"kind": s.kind, "speed_rpm": float(s.lam * RPM_PER_RAD_S)} for s in branch.special],
+        "special": [{"kind": s.kind, "speed_rpm": float(s.lam * RPM_PER_RAD_S)} for s in special],
     }
     lines = [f"{method} (H = {H}, {rhb.hb.n_time} samples, {rhb.hb.N} unknowns) continued in speed, {args.min_rpm:g} to "
              f"{args.max_rpm:g} rpm: {branch.status} ({branch.message})",
@@ -813,8 +817,8 @@ def _continue_hb(args, job, rf, start, node, common):
     lines += [f"  {p['speed_rpm']:9.1f} rpm  max |mu| {p['max_multiplier_modulus']:.6f} ({stability})  "
               f"{'stable  ' if p['stable'] else 'unstable'}  {amp.label} {p['amplitude_m'] * 1e6:.3f} um" for p in points]
     lines += [f"  fold at {f['hb_speed_rpm']:.1f} rpm: {f['message']}" for f in folds]
-    lines += [f"  {s.kind} at {s.lam * RPM_PER_RAD_S:.1f} rpm" for s in branch.special]
+    lines += [f"  {s.kind} at {s.lam * RPM_PER_RAD_S:.1f} rpm" for s in special]
     job.finish(lines)
     if branch.interrupted:
-        return _kept(job, branch.interrupted_by, branch.speed[-1], len(branch.speed))
+        return _kept(job, branch.interrupted_by, branch.lam[-1], len(branch.lam))
     return 0 if branch.status == "completed" else 1

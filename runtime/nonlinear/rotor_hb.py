@@ -27,19 +27,23 @@ Stability is then the monodromy of the variational equation along the orbit (Law
 contact stiffness), not Hill's method.
 """
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from typing import Optional
 
 import casadi as ca
 import numpy as np
 
-from rotorgen.runtime.numerics.continuation import Branch, continue_branch
 from rotorgen.runtime.errors import ModelError, ShootingConvergenceError, ShootingError
-from rotorgen.runtime.numerics.harmonic_balance import HarmonicBalance, HBSolution, HillResult
-from rotorgen.runtime.numerics.hb_condensed import CondensedHarmonicBalance, FloquetResult
 from rotorgen.runtime.interrupts import interruption, reason
 from rotorgen.runtime.model.rotor import BallBearing
-from rotorgen.runtime.nonlinear.rotor_periodic import BranchMeasure, CommonPeriod, RotorForced, common_period, continue_speed, settled_transient
+from rotorgen.runtime.nonlinear.measure import BranchMeasure
+from rotorgen.runtime.nonlinear.rotor_periodic import CommonPeriod, RotorForced, common_period, settled_transient
+from rotorgen.runtime.nonlinear.whirl import RotorCycles
+from rotorgen.runtime.numerics.continuation import Branch
+from rotorgen.runtime.numerics.fourier import HBSolution
+from rotorgen.runtime.numerics.harmonic_balance import HarmonicBalance, HillResult
+from rotorgen.runtime.numerics.hb_condensed import CondensedHarmonicBalance
+from rotorgen.runtime.numerics.lawson_monodromy import FloquetResult
 from rotorgen.runtime.numerics.shooting import PeriodicOrbit
 from rotorgen.runtime.system.system import System
 
@@ -83,6 +87,61 @@ class RotorHB:
 
     def dof(self, node, name="v"):
         return self.rotor.dof(node, name)
+
+    #: Samples per period of :meth:`over_period` by default (:func:`rotorgen.runtime.nonlinear.measure.measure`).
+    period_samples = 256
+
+    def solution(self, u, speed):
+        """The HBSolution of the unknowns ``u`` (a row of a branch's ``u``) at ``speed`` Ω (rad/s)."""
+        return self.hb.solution(u, self.omega(speed))
+
+    def over_period(self, u, speed, k, n_samples):
+        """Coordinate ``k`` of the orbit of unknowns ``u`` at ``speed`` (rad/s), from its series at ``n_samples``
+        equidistant times of one period (the end left out)."""
+        s = self.solution(u, speed)
+        return s.q(np.linspace(0, s.period, n_samples, endpoint=False))[k]
+
+    def continue_branch(self, speed_range, start=None, h0: float = 0.02, h_max: float = 0.05, max_points: int = 200,
+                        confirm: Optional[RotorForced] = None, window: float = 0.01, stability: bool = True,
+                        progress=None) -> Branch:
+        """Continue the harmonic-balance orbit in speed over ``speed_range`` (rad/s), with its stability at every
+        point (Hill's, or the condensed form's monodromy).
+
+        Parameters
+        ----------
+        speed_range : (Ω_a, Ω_b), rad/s, two different speeds > 0, from Ω_a towards Ω_b
+        start : the start at Ω_a, as in :func:`hb_orbit`
+        h0, h_max, max_points : the steps (about relative changes: unknowns and ω are scaled by the start's largest
+            coefficient and ω) and the number of points
+        confirm : a RotorForced (the shooting problem of the same rotor): every fold is re-examined by
+            :func:`confirm_folds`, ``window`` (relative speed) beyond it
+        stability : False skips the stability (folds are still found, from the tangent; period doubling and
+            Neimark–Sacker points need it); the branch's kind is then "algebraic"
+        progress : ``progress(i, speed, h)`` after each point
+
+        Returns
+        -------
+        Branch : ``lam`` the speed Ω (rad/s), ``u`` the unknowns (a point's solution: :meth:`solution`), ``checks``
+        a FoldCheck per fold when ``confirm`` was given.  Ctrl-C or SIGTERM returns the points finished, status
+        "interrupted", its folds unconfirmed.
+        """
+        lo, hi = (float(s) for s in speed_range)
+        if not (lo > 0 and hi > 0 and lo != hi):
+            raise ModelError(f"speed_range = {speed_range!r} rad/s; allowed: two different speeds > 0")
+        first = hb_orbit(self, lo, start, stability=False).solution
+        u0 = self.hb.unknowns(first)
+        su = max(float(np.max(np.abs(u0))), 1e-300)
+        sl = first.omega
+        problem = _scaled(self.hb.zero_problem(stability=stability), su, sl, stability)
+        L = float(self.common.revolutions)
+        report = None if progress is None else (lambda i, lam, h: progress(i, lam * sl * L, h))
+        br = problem.continue_branch(u0 / su, 1.0, lam_range=(min(lo, hi) / L / sl, max(lo, hi) / L / sl), h0=h0,
+                                     h_max=h_max, direction=1 if hi > lo else -1, max_points=max_points, progress=report)
+        scale = np.append(np.full(br.u.shape[1], su), sl * L)
+        branch = replace(br, u=br.u * su, lam=br.lam * sl * L, parameter="speed",
+                         tangent=np.array([t * scale / np.linalg.norm(t * scale) for t in br.tangent]),
+                         special=[replace(x, u=x.u * su, lam=x.lam * sl * L, tangent=None) for x in br.special])
+        return branch if confirm is None else _confirmed(self, confirm, branch, window)
 
 
 def _nonsmooth_note(rotor, n_time):
@@ -234,67 +293,8 @@ class FoldCheck:
     message: str
 
 
-@dataclass
-class RotorHBBranch:
-    """A harmonic-balance branch of the rotor continued in speed.
-
-    ``speed`` (p,) Ω (rad/s); ``solutions`` the HBSolutions; ``stable`` (p,) from Hill; ``max_multiplier`` (p,)
-    largest |μ| (both None when continued without stability); ``folds`` the fold HBSolutions; ``fold_checks`` a FoldCheck per fold (empty if not confirmed);
-    ``special`` the other special points; ``status``, ``message``; ``nonsmooth`` the note.  An interruption
-    (Ctrl-C or SIGTERM: ``interrupted``, ``interrupted_by``) keeps the points finished before it; its folds are then
-    not confirmed (``fold_checks`` empty), and ``message`` says where it stopped.
-    """
-
-    speed: np.ndarray
-    solutions: list
-    stable: np.ndarray
-    max_multiplier: np.ndarray
-    folds: list
-    fold_checks: list = field(default_factory=list)
-    special: list = field(default_factory=list)
-    status: str = "completed"
-    message: str = ""
-    nonsmooth: str = ""
-    branch: Optional[Branch] = None
-    interrupted_by: str = ""
-
-    def amplitude(self, rhb: RotorHB, node, dof="v", n_samples: int = 256):
-        """Peak-to-peak of coordinate ``dof`` of ``node`` along the branch (m), from the series."""
-        k = rhb.dof(node, dof)
-        out = []
-        for s in self.solutions:
-            x = s.q(np.linspace(0, s.period, n_samples, endpoint=False))[k]
-            out.append(float(np.ptp(x)))
-        return np.array(out)
-
-    @property
-    def interrupted(self):
-        """Whether Ctrl-C or SIGTERM stopped the continuation or the shooting that confirms its folds."""
-        return self.status == "interrupted"
-
-
-def continue_speed_hb(rhb: RotorHB, speed_range, start=None, h0: float = 0.02, h_max: float = 0.05, max_points: int = 200,
-                      confirm: Optional[RotorForced] = None, window: float = 0.01, stability: bool = True,
-                      progress=None) -> RotorHBBranch:
-    """Continue the harmonic-balance orbit in speed over ``speed_range`` (rad/s), stability at every point (Hill's,
-    or the condensed form's monodromy).
-
-    Unknowns and ω are scaled (the start's largest coefficient, ω at the start), so ``h0``/``h_max`` are about
-    relative changes.  ``stability`` False skips Hill's method (folds are still found, from the tangent; period
-    doubling and Neimark–Sacker points need it).  ``confirm`` a RotorForced (shooting problem of the same rotor): every fold is re-examined
-    by :func:`confirm_folds`, ``window`` (relative speed) beyond it.  ``start`` as in :func:`hb_orbit`.
-    ``progress(i, speed, h)`` after each point.  Ctrl-C or SIGTERM returns the points finished, status
-    "interrupted", its folds unconfirmed (:class:`RotorHBBranch`).
-    """
-    lo, hi = (float(s) for s in speed_range)
-    if not (lo > 0 and hi > 0 and lo != hi):
-        raise ModelError(f"speed_range = {speed_range!r} rad/s; allowed: two different speeds > 0")
-    first = hb_orbit(rhb, lo, start, stability=False).solution
-    u0 = rhb.hb.unknowns(first)
-    su = max(float(np.max(np.abs(u0))), 1e-300)
-    sl = first.omega
-    base = rhb.hb.zero_problem(stability=stability)
-
+def _scaled(base, su, sl, stability):
+    """The zero problem ``base`` in unknowns scaled by ``su`` and ω by ``sl`` (G itself unscaled)."""
     def evaluate(us, ls):
         r, ru, rl = base.evaluate(us * su, ls * sl)
         return r, ru * su, rl * sl
@@ -302,34 +302,24 @@ def continue_speed_hb(rhb: RotorHB, speed_range, start=None, h0: float = 0.02, h
     def monodromy(us, ls, Gu):
         return base.monodromy(us * su, ls * sl, Gu)
 
-    problem = type(base)(evaluate, base.n, base.kind, monodromy if stability else None, "speed/speed_start", base.nonsmooth)
-    L = float(rhb.common.revolutions)
-    report = None if progress is None else (lambda i, lam, h: progress(i, lam * sl * L, h))
-    br = continue_branch(problem, u0 / su, 1.0, lam_range=(min(lo, hi) / L / sl, max(lo, hi) / L / sl), h0=h0,
-                         h_max=h_max, direction=1 if hi > lo else -1, max_points=max_points, progress=report)
-    sols = [rhb.hb.solution(u * su, lam * sl) for u, lam in zip(br.u, br.lam)]
-    folds = [rhb.hb.solution(f.u * su, f.lam * sl) for f in br.points_of("fold")]
-    scale = np.append(np.full(br.u.shape[1], su), sl * L)
-    physical = replace(br, u=br.u * su, lam=br.lam * sl * L, parameter="speed",
-                       tangent=np.array([t * scale / np.linalg.norm(t * scale) for t in br.tangent]),
-                       special=[replace(x, u=x.u * su, lam=x.lam * sl * L, tangent=None) for x in br.special])
-    spectrum = np.asarray(br.spectrum)
-    branch = RotorHBBranch(speed=np.asarray(br.lam) * sl * L, solutions=sols,
-                           stable=np.asarray(br.stable) if stability else None,
-                           max_multiplier=np.abs(spectrum[:, 0]) if spectrum.size else None, folds=folds,
-                           special=[replace(s, u=s.u * su, lam=s.lam * sl * L) for s in br.special if s.kind != "fold"],
-                           status=br.status, message=br.message, branch=physical,
-                           nonsmooth=rhb.hb.nonsmooth, interrupted_by=br.interrupted_by)
+    return type(base)(evaluate, base.n, base.kind, monodromy if stability else None, "speed/speed_start", base.nonsmooth)
+
+
+def _confirmed(rhb: RotorHB, rf: RotorForced, branch: Branch, window: float) -> Branch:
+    """``branch`` with shooting's verdict on each of its folds (:func:`confirm_folds`) in ``checks``; an interrupted
+    branch, or an interruption of the shooting, leaves them unconfirmed and says so in the message."""
+    folds = branch.points_of("fold")
+    if not folds:
+        return branch
     unconfirmed = f"{len(folds)} fold(s) not confirmed by shooting"
-    if confirm is not None and folds and br.interrupted:
-        branch.message = f"{br.message}; {unconfirmed}"
-    elif confirm is not None and folds:
-        try:
-            branch.fold_checks = confirm_folds(rhb, confirm, branch, [p.after for p in br.points_of("fold")], window)
-        except KeyboardInterrupt as exc:
-            branch.status, branch.interrupted_by = "interrupted", reason(exc)
-            branch.message = f"{br.message}; interrupted ({reason(exc)}) while shooting confirmed the folds: {unconfirmed}"
-    return branch
+    if branch.interrupted:
+        return replace(branch, message=f"{branch.message}; {unconfirmed}")
+    try:
+        return replace(branch, checks=confirm_folds(rhb, rf, branch, window))
+    except KeyboardInterrupt as exc:
+        return replace(branch, status="interrupted", interrupted_by=reason(exc),
+                       message=f"{branch.message}; interrupted ({reason(exc)}) while shooting confirmed the folds: "
+                               f"{unconfirmed}")
 
 
 def _orbit_start(solution: HBSolution):
@@ -337,11 +327,12 @@ def _orbit_start(solution: HBSolution):
     return np.concatenate([solution.q(0.0)[:, 0], solution.q(0.0, 1)[:, 0]])
 
 
-def confirm_folds(rhb: RotorHB, rf: RotorForced, branch: "RotorHBBranch", fold_after, window: float = 0.01,
-                  tolerance: float = 0.01, max_points: int = 200) -> list:
-    """Re-examine the harmonic-balance folds of ``branch`` by shooting; one FoldCheck per fold.
+def confirm_folds(rhb: RotorHB, rf: RotorForced, branch: Branch, window: float = 0.01, tolerance: float = 0.01,
+                  max_points: int = 200) -> list:
+    """Re-examine the harmonic-balance folds of ``branch`` (of :meth:`RotorHB.continue_branch`, in speed) by
+    shooting; one FoldCheck per fold, in the order of ``branch.points_of("fold")``.
 
-    ``fold_after[i]`` is the index of the branch point before fold i.  Folds closer together than ``window``
+    Folds closer together than ``window``
     (relative speed) are examined by one shooting continuation.  Shooting starts from the harmonic-balance point
     at least ``window``/2 before the first fold of a group (at a fold the fixed-speed problem is singular) and is
     continued in speed through the group to ``window`` beyond its last fold; each harmonic-balance fold is
@@ -349,28 +340,27 @@ def confirm_folds(rhb: RotorHB, rf: RotorForced, branch: "RotorHBBranch", fold_a
     shooting raises KeyboardInterrupt (:class:`rotorgen.runtime.interrupts.Terminated`): a window not crossed has
     no verdict.
     """
-    folds = sorted(zip(fold_after, branch.folds), key=lambda x: x[0])
+    folds = sorted(((f.after, f.lam) for f in branch.points_of("fold")), key=lambda x: x[0])
     groups = []
-    for after, f in folds:
-        s = rhb.speed_of(f)
-        if groups and abs(s - rhb.speed_of(groups[-1][-1][1])) <= window * s:
-            groups[-1].append((after, f))
+    for after, s in folds:
+        if groups and abs(s - groups[-1][-1][1]) <= window * s:
+            groups[-1].append((after, s))
         else:
-            groups.append([(after, f)])
+            groups.append([(after, s)])
     checks = []
     for group in groups:
         first_after = group[0][0]
-        s_f = rhb.speed_of(group[0][1])
+        s_f = group[0][1]
         i = first_after
-        while i > 0 and abs(branch.speed[i] - s_f) < 0.5 * window * s_f:
+        while i > 0 and abs(branch.lam[i] - s_f) < 0.5 * window * s_f:
             i -= 1
-        s_b = float(branch.speed[i])
-        group_speeds = [rhb.speed_of(f) for _, f in group]
+        s_b = float(branch.lam[i])
+        group_speeds = [s for _, s in group]
         up = s_f >= s_b
         far = max(group_speeds) * (1 + window) if up else min(group_speeds) * (1 - window)
         try:
-            start = rf.shooting.solve(_orbit_start(branch.solutions[i]), rf.p(s_b))
-            br = continue_speed(rf, (s_b, far), start=start, max_points=max_points)
+            start = rf.shooting.solve(_orbit_start(rhb.solution(branch.u[i], s_b)), rf.p(s_b))
+            br = rf.continue_branch((s_b, far), start=start, max_points=max_points)
         except (ShootingError, ShootingConvergenceError, RuntimeError) as e:
             checks += [FoldCheck(s, None, False, tolerance, f"shooting from {s_b:.6g} rad/s failed: {e}") for s in group_speeds]
             continue
@@ -392,64 +382,43 @@ def confirm_folds(rhb: RotorHB, rf: RotorForced, branch: "RotorHBBranch", fold_a
     return checks
 
 
-# -- measures and files ---------------------------------------------------------------------------------------------
+# -- files ---------------------------------------------------------------------------------------------------------
 
 
-def measure(rhb: RotorHB, branch: RotorHBBranch, node: int, dof: str = "v", n_samples: int = 256) -> BranchMeasure:
-    """Peak-to-peak of ``dof`` of ``node`` along the branch and at its special points (folds included), from the
-    Fourier series, as a BranchMeasure (the one of :func:`rotorgen.runtime.nonlinear.rotor_periodic.measure`)."""
-    k = _dof_of(rhb.rotor, node, dof)
-    values = np.array([_ptp(s, k, n_samples) for s in branch.solutions])
-    special = np.array([_ptp(rhb.hb.solution(x.u, rhb.omega(x.lam)), k, n_samples) for x in branch.branch.special])
-    return BranchMeasure(values, special, f"peak-to-peak {dof}, node {node}", node, dof, "peak_to_peak")
-
-
-def _dof_of(rotor, node, dof):
-    if not 0 <= node < rotor.n_nodes:
-        raise ModelError(f"node = {node!r}; allowed: 0 .. {rotor.n_nodes - 1}")
-    return rotor.dof(node, dof)
-
-
-def _ptp(solution: HBSolution, k: int, n_samples: int) -> float:
-    """Peak-to-peak of coordinate ``k`` of a harmonic-balance solution over its period."""
-    return float(np.ptp(solution.q(np.linspace(0, solution.period, n_samples, endpoint=False))[k]))
-
-
-def save_branch(rhb: RotorHB, branch: RotorHBBranch, path, amplitude: Optional[BranchMeasure] = None):
+def save_branch(rhb: RotorHB, branch: Branch, path, amplitude: Optional[BranchMeasure] = None):
     """A harmonic-balance speed branch as netCDF: speed, Fourier coefficients, Hill stability, special points and
     the shooting verdict on each fold; the attribute ``interrupted`` 1 for the finished part of an interrupted one."""
     from rotorgen.runtime.present.results import write_netcdf
 
-    br = branch.branch
-    N = len(branch.speed)
-    C = np.array([s.coefficients for s in branch.solutions])
-    sp = br.special
+    N = len(branch.lam)
+    C = rhb.hb.coefficients_along(branch.u, rhb.omega(branch.lam))
+    sp = branch.special
     codes = {"fold": 1, "BP": 2, "PD": 3, "NS": 4, "Hopf": 5}
     variables = {
-        "speed": (("point",), branch.speed, {"units": "rad/s"}),
+        "speed": (("point",), branch.lam, {"units": "rad/s"}),
         "coefficients": (("point", "harmonic_row", "dof"), C,
                          {"units": "m, rad", "long_name": "Fourier coefficients (a0, a1, b1, ..., aH, bH) of each coordinate"}),
         "special_kind": (("special",), np.array([codes[x.kind] for x in sp], np.int32),
                          {"flag_values": np.array(list(codes.values()), np.int32), "flag_meanings": " ".join(codes)}),
         "special_speed": (("special",), np.array([x.lam for x in sp], float), {"units": "rad/s"}),
-        "fold_speed": (("fold",), np.array([c.hb_speed for c in branch.fold_checks], float), {"units": "rad/s"}),
+        "fold_speed": (("fold",), np.array([c.hb_speed for c in branch.checks], float), {"units": "rad/s"}),
         "fold_shooting_speed": (("fold",), np.array([np.nan if c.shooting_speed is None else c.shooting_speed
-                                                      for c in branch.fold_checks], float),
+                                                      for c in branch.checks], float),
                                 {"units": "rad/s", "long_name": "fold found by shooting (NaN: none found)"}),
-        "fold_confirmed": (("fold",), np.array([int(c.confirmed) for c in branch.fold_checks], np.int32), {}),
+        "fold_confirmed": (("fold",), np.array([int(c.confirmed) for c in branch.checks], np.int32), {}),
     }
-    if branch.stable is not None:
+    if branch.kind == "periodic":
         variables["stable"] = (("point",), branch.stable.astype(np.int32),
                                {"flag_values": np.array([0, 1], np.int32), "flag_meanings": "unstable stable"})
         how = "monodromy along the orbit (Lawson RK4)" if rhb.condensed else "Hill's method"
-        variables["max_multiplier_modulus"] = (("point",), branch.max_multiplier, {"long_name": how})
+        variables["max_multiplier_modulus"] = (("point",), np.abs(branch.spectrum[:, 0]), {"long_name": how})
     if amplitude is not None:
         variables["amplitude"] = (("point",), amplitude.values, {"units": "m", "long_name": amplitude.label})
     method = "harmonic balance condensed onto the nonlinear coordinates" if rhb.condensed else "harmonic balance"
     attrs = {"method": method, "H": rhb.H, "n_time": rhb.hb.n_time, "status": branch.status,
              "message": branch.message, "interrupted": int(branch.interrupted), "nonsmooth": branch.nonsmooth, "revolutions": str(rhb.common.revolutions),
              "common_period": rhb.common.note}
-    dims = {"point": N, "harmonic_row": C.shape[1], "dof": C.shape[2], "special": len(sp), "fold": len(branch.fold_checks)}
+    dims = {"point": N, "harmonic_row": C.shape[1], "dof": C.shape[2], "special": len(sp), "fold": len(branch.checks)}
     empty = {d for d, size in dims.items() if size == 0}  # netCDF-3 allows one zero-length (record) dimension only
     attrs["empty_dimensions"] = " ".join(sorted(empty)) or "none"
     variables = {k: v for k, v in variables.items() if not empty.intersection(v[0])}
@@ -457,87 +426,7 @@ def save_branch(rhb: RotorHB, branch: RotorHBBranch, path, amplitude: Optional[B
                  variables, attrs)
 
 
-# -- the autonomous rotor's limit cycles (seal whirl) ----------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class RotorCycles:
-    """The autonomous rotor as condensed limit cycles in the speed: ``cycles`` (CondensedLimitCycles, parameter Ω in
-    rad/s), ``auto`` (its :class:`rotorgen.runtime.nonlinear.equilibria.Autonomous`: equilibria, linearisation, Hopf points),
-    ``system`` and the nonlinear coordinates ``S``."""
-
-    cycles: object
-    auto: object
-    system: System
-
-    @property
-    def S(self):
-        return np.asarray(self.system.S)
-
-
-def autonomous_hb(rotor, H: int, bearings: str = "averaged", stiffness_shift=None, n_time: Optional[int] = None,
-                  **autonomous_options) -> RotorCycles:
-    """The rotor without unbalance (:func:`rotorgen.runtime.nonlinear.equilibria.autonomous`: gravity, seals, ball bearings
-    ``"averaged"`` over a ball pass or ``"linear"``) as a condensed harmonic balance of its limit cycles, ω unknown:
-    the seal-whirl cycles born at a Hopf point of the equilibrium.  M, C, K, D_ω = G (the speed Ω the parameter),
-    gravity as the constant force, and f_nl the rest of the autonomous residual on the nonlinear coordinates S
-    (the seals' forces with their inertia, the averaged Hertz contacts); ``stiffness_shift`` as in
-    :func:`harmonic_balance` (default the mean diagonal of K at S)."""
-    from rotorgen.runtime.nonlinear import equilibria
-    from rotorgen.runtime.numerics.hb_condensed import CondensedLimitCycles
-
-    system = rotor.system if isinstance(rotor, RotorForced) else rotor if isinstance(rotor, System) else System(rotor)
-    if int(H) != H or H < 1:
-        raise ModelError(f"H = {H!r}; allowed: an integer >= 1")
-    S = [int(i) for i in system.S]
-    if not S:
-        raise ModelError("autonomous_hb: the rotor has no nonlinear element (seal or ball bearing); its equilibrium "
-                         "and eigenvalues say everything (runtime/nonlinear/equilibria.py)")
-    auto = equilibria.autonomous(system, bearings, **autonomous_options)
-    n, m = system.n, len(S)
-    y, yd, ydd, Om = ca.SX.sym("q", m), ca.SX.sym("qd", m), ca.SX.sym("qdd", m), ca.SX.sym("omega")
-    q, qd, qdd = (ca.SX.zeros(n) for _ in range(3))
-    for k, i in enumerate(S):
-        q[i], qd[i], qdd[i] = y[k], yd[k], ydd[k]
-    linear = (ca.mtimes(ca.DM(system.M), qdd) + ca.mtimes(ca.DM(system.C) + Om * ca.DM(system.G), qd)
-              + ca.mtimes(ca.DM(system.K), q) - ca.DM(system.F_gravity))
-    f_nl = ca.Function("autonomous_nonlinear", [y, yd, ydd, Om], [(auto.residual(q, qd, qdd, Om) - linear)[S]],
-                       ["q", "qd", "qdd", "omega"], ["f"])
-    t, w = ca.SX.sym("t"), ca.SX.sym("omega")
-    gravity = ca.Function("gravity", [t, w], [ca.DM(system.F_gravity)], ["t", "omega"], ["f"])
-    shift = float(np.mean(np.diag(system.K)[S])) if stiffness_shift is None else stiffness_shift
-    hb = CondensedHarmonicBalance(system.M, system.C, system.K, H, f_nl=f_nl, f_ex=gravity, nl_dofs=S,
-                                  D_omega=system.G, n_time=n_time, nonsmooth=auto.note, stiffness_shift=shift)
-    return RotorCycles(CondensedLimitCycles(hb), auto, system)
-
-
-def whirl_cycle(rc: RotorCycles, speed, amplitude: float, tol: float = 1e-10, max_iter: int = 60,
-                stability: bool = True):
-    """The limit cycle at ``speed`` (rad/s) past a Hopf point, by Newton from the equilibrium plus ``amplitude`` (m)
-    times the critical mode (the eigenpair with the largest growth rate); a CondensedCycle (with its multipliers if
-    ``stability``: seconds on the turbocharger, whose averaged contacts make the Lawson steps many).  Raises
-    ConvergenceError (e.g. Newton back on the equilibrium: a larger amplitude) or EquilibriumError."""
-    from rotorgen.runtime.nonlinear import equilibria
-
-    qe, _ = equilibria.solve(rc.auto, speed, equilibria.linear_guess(rc.system))
-    lam, vec = equilibria.linearize(rc.auto, qe, speed)
-    j = int(np.argmax(np.where(lam.imag > 0, lam.real, -np.inf)))
-    lc = rc.cycles
-    return lc.solve(speed, lc.guess(lam[j].imag, amplitude, q0=qe, shape=vec[: rc.system.n, j]), tol, max_iter,
-                    stability)
-
-
-def measure_cycles(rc: RotorCycles, branch: Branch, node: int, dof: str = "v", n_samples: int = 256) -> BranchMeasure:
-    """Peak-to-peak of ``dof`` of ``node`` along a branch of :meth:`CondensedLimitCycles.continuation` (rows
-    u = (Y, ω), parameter the speed) and at its special points, as a BranchMeasure."""
-    k, hb = _dof_of(rc.system.rotor, node, dof), rc.cycles.hb
-
-    def ptp(u, speed):
-        return _ptp(hb.solution(u[:-1], u[-1], speed=speed), k, n_samples)
-
-    return BranchMeasure(np.array([ptp(u, p) for u, p in zip(branch.u, branch.lam)]),
-                         np.array([ptp(x.u, x.lam) for x in branch.special]), f"peak-to-peak {dof}, node {node}",
-                         node, dof, "peak_to_peak")
+# -- the whirl cycles' file ------------------------------------------------------------------------------------------
 
 
 def save_cycles(rc: RotorCycles, branch: Branch, path, amplitude: BranchMeasure, attrs=None):

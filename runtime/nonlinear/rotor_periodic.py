@@ -17,7 +17,7 @@ ratios ν_k = n_k/Q over a common denominator Q (and n = Q for the unbalance), t
 L = Q/gcd(n_k) revolutions: the paper's bearing, ν = 8 · 0.031/0.080 = 31/10, with unbalance gives L = 10, and
 without unbalance L = 10/31, one ball pass.  The ForcedSystem's frequency parameter is then ω = Ω/L, the angular
 frequency of the common period (T = 2π/ω; the harmonic-balance base frequency of the same problem), and the
-rotor's speed is Ω = L ω.  :func:`continue_speed` returns its branch in Ω (rad/s).
+rotor's speed is Ω = L ω.  :meth:`RotorForced.continue_branch` returns its branch in Ω (rad/s).
 
 Non-smooth terms.  The Hertz contact C_b max(δ, 0)^{3/2} is C¹; the fixed-step Gauss–Legendre collocation of
 :class:`rotorgen.runtime.numerics.shooting.Shooting` integrates it exactly as written, without smoothing, so every result
@@ -40,11 +40,12 @@ import numpy as np
 
 from rotorgen.runtime.nonlinear import equilibria
 from rotorgen.runtime.transient import integrate
-from rotorgen.runtime.numerics.continuation import Branch, SpecialPoint, ZeroProblem, continue_branch
+from rotorgen.runtime.numerics.continuation import Branch, SpecialPoint, ZeroProblem
 from rotorgen.runtime.errors import ModelError, ShootingError
 from rotorgen.runtime.model.rotor import BallBearing, Rotor
+from rotorgen.runtime.nonlinear.measure import BranchMeasure
 from rotorgen.runtime.numerics.shooting import ForcedSystem, PeriodicOrbit, Shooting
-from rotorgen.runtime.system.system import System
+from rotorgen.runtime.system.system import System, linear_guess
 
 #: Largest denominator tried for a ball-pass ratio, and the relative tolerance of the fraction.
 MAX_DENOMINATOR = 100
@@ -160,9 +161,52 @@ class RotorForced:
             p.append(1.0 if value is None else float(value))
         return np.array(p)
 
+    #: Samples per period of :meth:`over_period` by default (:func:`rotorgen.runtime.nonlinear.measure.measure`).
+    period_samples = 101
+
     def speed_of(self, orbit: PeriodicOrbit):
         """Ω (rad/s) of an orbit of this problem."""
         return self.common.speed(orbit.p[0])
+
+    def over_period(self, u, speed, k, n_samples):
+        """Coordinate ``k`` of the state z = (q, q̇) at ``n_samples`` times over one period (ends included) of the
+        orbit with shooting unknowns ``u`` at ``speed`` (rad/s)."""
+        return self.shooting.orbit(u, self.p(speed), n_samples).z[:, k]
+
+    def continue_branch(self, speed_range, start=None, z0=None, value=None, h0: float = 0.02, h_max: float = 0.05,
+                        max_points: int = 200, progress=None) -> Branch:
+        """Continue the periodic orbit in speed over ``speed_range`` = (Ω_a, Ω_b) (rad/s), from Ω_a towards Ω_b.
+
+        Pseudo-arclength continuation of the shooting residual, Floquet multipliers at every point, folds, period
+        doublings and Neimark–Sacker points detected and located.
+
+        Parameters
+        ----------
+        speed_range : (Ω_a, Ω_b), rad/s, two different speeds > 0
+        start : a PeriodicOrbit at Ω_a; default :func:`periodic_orbit` from ``z0`` (and the model parameter ``value``)
+        h0, h_max : arclengths in unknowns scaled by the start orbit and a speed scaled by Ω_a: h ≈ the relative
+            change of speed per step away from folds
+        max_points : stop after this many points
+        progress : ``progress(i, speed, h)`` after each point
+
+        Returns
+        -------
+        Branch : ``lam`` the speed Ω (rad/s), ``parameter`` "speed", ``u`` the shooting unknowns
+        """
+        lo, hi = (float(s) for s in speed_range)
+        if not (lo > 0 and hi > 0 and lo != hi):
+            raise ModelError(f"speed_range = {speed_range!r} rad/s; allowed: two different speeds > 0")
+        start = start or periodic_orbit(self, lo, z0=z0, value=value)
+        su, sl = _scales(self, start), start.p[0]
+        # the continuation's messages then speak of speed/speed_start, the scaled parameter it follows
+        problem = _scaled(self.shooting.zero_problem("omega", start.p), su, sl, "speed/speed_start")
+        u0 = self.shooting.segment_starts(start.z0, start.p) / su
+        L = float(self.common.revolutions)
+        report = None if progress is None else (lambda i, lam, h: progress(i, lam * sl * L, h))
+        branch = problem.continue_branch(u0, 1.0, lam_range=(min(lo, hi) / L / sl, max(lo, hi) / L / sl), h0=h0,
+                                         h_max=h_max, direction=1 if hi > lo else -1, max_points=max_points,
+                                         progress=report)
+        return _unscale(branch, su, sl, L, "speed")
 
 
 def _rhs(system: System, parameter, revolutions):
@@ -235,7 +279,7 @@ def settled_transient(system: System, common: CommonPeriod, speed, periods: int 
     steps_per_period = steps_per_period or 16 * max(c for _, c in common.cycles)
     h = T / steps_per_period
     auto = equilibria.autonomous(system, "averaged", quadrature=16)  # the cage-averaged equilibrium: a start
-    q0 = equilibria.solve(auto, speed, equilibria.linear_guess(system))[0]
+    q0 = equilibria.solve(auto, speed, linear_guess(system))[0]
     tr = integrate.run(system, integrate.Scheme("newmark"), h=h, t_end=periods * steps_per_period * h, speed=speed,
                        q0=q0, compile=compile)
     if tr.status != "completed":
@@ -243,30 +287,18 @@ def settled_transient(system: System, common: CommonPeriod, speed, periods: int 
     return np.concatenate([tr.q[-1], tr.qd[-1]]), tr
 
 
-def periodic_orbit(rotor, speed, method: str = "shooting", z0=None, value=None, transient_periods: int = 20,
-                   tol: float = 1e-10, max_iter: int = 30, n_samples: int = 201, **kw) -> PeriodicOrbit:
-    """The periodic orbit of the forced rotor at ``speed`` Ω (rad/s) over the common period, by shooting.
-
-    ``method`` "hb": by harmonic balance instead (:func:`rotorgen.runtime.nonlinear.rotor_hb.hb_orbit`, ``H`` harmonics and
-    optionally ``n_time`` samples in ``kw``; ``z0`` then a PeriodicOrbit, HBSolution or coefficient start), returning
-    an HBOrbit with Hill's stability.
+def periodic_orbit(rotor, speed, z0=None, value=None, transient_periods: int = 20, tol: float = 1e-10,
+                   max_iter: int = 30, n_samples: int = 201, **kw) -> PeriodicOrbit:
+    """The periodic orbit of the forced rotor at ``speed`` Ω (rad/s) over the common period, by shooting (by harmonic
+    balance: :func:`rotorgen.runtime.nonlinear.rotor_hb.hb_orbit`).
 
     ``rotor`` a Rotor, System or RotorForced (``kw`` go to :func:`forced_system` for the first two); ``z0`` the
     start (2n,) or, by default, the end of a transient of ``transient_periods`` periods (:func:`transient_start`);
     ``value`` the model parameter, if the problem has one.  The PeriodicOrbit's p is (ω, ...), ω = Ω/L; its
     ``nonsmooth`` says what was done with the Hertz term.
     """
-    if method not in ("shooting", "hb"):
-        raise ModelError(f"method = {method!r}; allowed: 'shooting' or 'hb'")
     if not speed > 0:
         raise ModelError(f"speed = {speed!r} rad/s; allowed: > 0")
-    if method == "hb":  # harmonic balance: kw H (required) and n_time go to rotor_hb.harmonic_balance
-        from rotorgen.runtime.nonlinear import rotor_hb
-
-        if "H" not in kw:
-            raise ModelError("method = 'hb': give H, the number of harmonics of the common period's frequency")
-        rhb = rotor_hb.harmonic_balance(rotor, kw.pop("H"), kw.pop("n_time", None))
-        return rotor_hb.hb_orbit(rhb, speed, start=z0, tol=tol, max_iter=max_iter)
     rf = _as_forced(rotor, kw)
     if z0 is None:
         z0, _ = transient_start(rf, speed, transient_periods, value=value)
@@ -321,35 +353,6 @@ def _unscale(branch: Branch, su, sl, to_speed, parameter):
                    tangent=np.array([tangent(t) for t in branch.tangent]), special=special, parameter=parameter)
 
 
-def continue_speed(rotor, speed_range, start=None, z0=None, value=None, h0: float = 0.02, h_max: float = 0.05,
-                   max_points: int = 200, progress=None, **kw) -> Branch:
-    """Continue the periodic orbit in speed over ``speed_range`` = (Ω_a, Ω_b) (rad/s), from Ω_a towards Ω_b.
-
-    Pseudo-arclength continuation (:func:`rotorgen.runtime.numerics.continuation.continue_branch`) of the shooting
-    residual, Floquet multipliers at every point, folds, period doublings and Neimark–Sacker points detected and
-    located.  Steps ``h0``, ``h_max`` are arclengths in unknowns scaled by the start orbit and speed scaled by Ω_a:
-    h ≈ the relative change of speed per step away from folds.  ``start`` a PeriodicOrbit at Ω_a (else computed by
-    :func:`periodic_orbit` from ``z0``); ``progress(i, speed, h)`` after each point; ``kw`` go to
-    :func:`forced_system` when ``rotor`` is not a RotorForced.
-
-    Returns the Branch with ``lam`` the speed Ω (rad/s), ``parameter`` "speed", ``u`` the shooting unknowns.
-    """
-    lo, hi = (float(s) for s in speed_range)
-    if not (lo > 0 and hi > 0 and lo != hi):
-        raise ModelError(f"speed_range = {speed_range!r} rad/s; allowed: two different speeds > 0")
-    rf = _as_forced(rotor, kw)
-    start = start or periodic_orbit(rf, lo, z0=z0, value=value)
-    su, sl = _scales(rf, start), start.p[0]
-    # the continuation's messages then speak of speed/speed_start, the scaled parameter it follows
-    problem = _scaled(rf.shooting.zero_problem("omega", start.p), su, sl, "speed/speed_start")
-    u0 = rf.shooting.segment_starts(start.z0, start.p) / su
-    L = float(rf.common.revolutions)
-    report = None if progress is None else (lambda i, lam, h: progress(i, lam * sl * L, h))
-    branch = continue_branch(problem, u0, 1.0, lam_range=(min(lo, hi) / L / sl, max(lo, hi) / L / sl), h0=h0,
-                             h_max=h_max, direction=1 if hi > lo else -1, max_points=max_points, progress=report)
-    return _unscale(branch, su, sl, L, "speed")
-
-
 def orbit_at(rf: RotorForced, branch: Branch, i: int, value=None, n_samples: int = 201) -> PeriodicOrbit:
     """The PeriodicOrbit at point ``i`` of a speed branch (``i`` an index, or a SpecialPoint)."""
     if isinstance(i, SpecialPoint):
@@ -357,42 +360,6 @@ def orbit_at(rf: RotorForced, branch: Branch, i: int, value=None, n_samples: int
     else:
         u, speed = branch.u[i], branch.lam[i]
     return rf.shooting.orbit(u, rf.p(speed, value), n_samples)
-
-
-@dataclass(frozen=True)
-class BranchMeasure:
-    """An amplitude of the orbits along a branch, for plots and files.
-
-    ``values`` (N,) at the branch points and ``special`` at its special points, in metres; ``label`` in words
-    (e.g. "peak-to-peak v, node 2"); ``node``, ``dof``, ``kind`` ("peak_to_peak" or "max_abs").
-    """
-
-    values: np.ndarray
-    special: np.ndarray
-    label: str
-    node: int
-    dof: str
-    kind: str
-
-
-def measure(rf: RotorForced, branch: Branch, node: int, dof: str = "v", kind: str = "peak_to_peak", value=None,
-            n_samples: int = 101) -> BranchMeasure:
-    """Peak-to-peak (or largest |·|) of coordinate ``dof`` of ``node`` over each orbit of the branch."""
-    if kind not in ("peak_to_peak", "max_abs"):
-        raise ModelError(f"kind = {kind!r}; allowed: 'peak_to_peak', 'max_abs'")
-    rotor = rf.rotor
-    if not 0 <= node < rotor.n_nodes:
-        raise ModelError(f"node = {node!r}; allowed: 0 .. {rotor.n_nodes - 1}")
-    k = rotor.dof(node, dof)
-
-    def of(orbit):
-        x = orbit.z[:, k]
-        return float(np.ptp(x) if kind == "peak_to_peak" else np.max(np.abs(x)))
-
-    values = np.array([of(orbit_at(rf, branch, i, value, n_samples)) for i in range(len(branch.lam))])
-    special = np.array([of(orbit_at(rf, branch, s, value, n_samples)) for s in branch.special])
-    words = "peak-to-peak" if kind == "peak_to_peak" else "largest |·| of"
-    return BranchMeasure(values, special, f"{words} {dof}, node {node}", node, dof, kind)
 
 
 # -- files ----------------------------------------------------------------------------------------------------------

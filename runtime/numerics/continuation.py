@@ -1,35 +1,10 @@
-"""Pseudo-arclength continuation of G(u, λ) = 0 with fold, period-doubling, Neimark–Sacker and Hopf detection.
+"""Pseudo-arclength continuation of G(u, λ) = 0, with fold, branch-point, period-doubling, Neimark–Sacker and Hopf
+detection.
 
-The branch x(s) = (u(s), λ(s)), u ∈ Rⁿ, is followed by Keller's pseudo-arclength method (Keller 1977; Doedel,
-*AUTO-07p manual*, ch. 3; Kuznetsov, *Elements of Applied Bifurcation Theory*, 3rd ed., ch. 10):
-
-- predictor along the unit tangent t, x̃ = x + h t, with t the null vector of J = [G_u G_λ] oriented by the previous
-  tangent, [J; t_prevᵀ] t = e_{n+1};
-- Newton corrector on the bordered system [G(x); tᵀ(x − x̃)] = 0, whose Jacobian [J; tᵀ] stays regular at folds.
-  Where the problem also gives a residual-only ``residual(u, λ)`` (a shooting residual costs a fifth to a half of
-  its Jacobian), the corrector is Broyden's method instead (the good update, preconditioned by the bordered matrix
-  of the previous point, factorised once; Kelley, *Iterative Methods for Linear and Nonlinear Equations*, 1995,
-  §7.3), with residual evaluations only, and the Jacobian is evaluated once, at the converged point, for the
-  tangent, the stability and the test functions.  A Broyden iteration that contracts by less than half per step
-  falls back to Newton from the predictor;
-- step control: grow by ``grow`` after an easy corrector (≤ ``easy_iterations`` Newton iterations, or twice as
-  many Broyden iterations), halve after a failure (no convergence, non-finite values, an inner solver that failed,
-  a singular bordered matrix or a tangent turned by more than ``max_turn_deg``), and
-  give up below ``h_min`` with a message saying where and why.
-
-Test functions, evaluated at every accepted point; a sign change between two points is localised by the Illinois
-secant method on the arclength along the previous tangent (each trial point re-corrected onto the branch):
-
-- fold: the λ-component of the tangent, t_λ (a simple zero at a fold);
-- branch point "BP": det [G_u G_λ; tᵀ];
-- periodic branches (a monodromy matrix Φ is known): period doubling "PD", det(Φ + I) (a real multiplier crossing
-  −1); Neimark–Sacker "NS", the bialternate product ∏_{i<j}(μ_i μ_j − 1) (a complex pair crossing |μ| = 1; a zero
-  from a real pair with μ_i μ_j = 1, the neutral saddle, is discarded);
-- equilibrium branches (u̇ = G): "Hopf", ∏_{i<j}(λ_i + λ_j) over the eigenvalues of G_u (neutral saddles discarded).
-
-Each test function is an analytic function of the point, so its zero is found to the corrector's accuracy, not to
-the square root of it.  A fold in two parameters is continued as the minimally extended system
-G = 0, G_u v = 0, cᵀv = 1 (Kuznetsov §10.2.1) with its Jacobian from CasADi's AD (:func:`fold_problem`).
+Keller's predictor along the tangent, a Newton or Broyden corrector on the bordered system, step control, and test
+functions localised by the Illinois secant on the arclength (the method, its references and its choices:
+docs/continuation.md).  Every continuation of the project reduces to a :class:`ZeroProblem` and its
+:meth:`ZeroProblem.continue_branch`, and returns a :class:`Branch`.
 """
 
 import math
@@ -43,11 +18,15 @@ import scipy.linalg
 
 from rotorgen.runtime.errors import ContinuationError, EvaluationFailure
 from rotorgen.runtime.interrupts import raise_pending, reason
+from rotorgen.runtime.numerics.spectra import bialternate_product, scaled_det
+
+#: The bifurcations a continuation detects by default (module docstring of docs/continuation.md).
+DETECT = ("fold", "BP", "PD", "NS", "Hopf")
 
 
 @dataclass
 class ZeroProblem:
-    """The zero problem G(u, λ) = 0 that :func:`continue_branch` follows.
+    """The zero problem G(u, λ) = 0 that :meth:`continue_branch` follows.
 
     Attributes
     ----------
@@ -60,7 +39,7 @@ class ZeroProblem:
     nonsmooth : what the model does with non-smooth terms ("smooth", "exact", "smoothed, width ...", "guarded"),
         filled by the caller and copied into every Branch
     residual : optional ``residual(u, lam) -> G`` (n,), the residual alone; given where it is much cheaper than
-        ``evaluate``, it lets the corrector run Broyden iterations (module docstring)
+        ``evaluate``, it lets the corrector run Broyden iterations (docs/continuation.md)
 
     ``evaluate`` and ``residual`` raise :class:`EvaluationFailure` where G cannot be evaluated (an inner solver
     failed); the continuation then halves the step as after any failed corrector.
@@ -103,6 +82,42 @@ class ZeroProblem:
 
         return cls(evaluate=evaluate, n=G.size1_in(0), **kw)
 
+    def continue_branch(self, u0, lam0: float, *, lam_range=(-np.inf, np.inf), h0: float = 0.01, h_min: float = 1e-8,
+                        h_max: float = 0.1, direction: int = 1, tangent=None, max_points: int = 500, tol: float = 1e-10,
+                        max_iter: int = 8, easy_iterations: int = 3, grow: float = 1.5, max_turn_deg: float = 30.0,
+                        detect=DETECT, locate_tol: float = 1e-13, unit_tol: float = 1e-6,
+                        progress: Callable = None) -> "Branch":
+        """Follow the branch through (u0, lam0) by pseudo-arclength continuation.
+
+        Parameters
+        ----------
+        u0, lam0 : the start, (n,) and λ; ``u0`` is corrected at fixed λ = lam0 first (ContinuationError if that
+            fails), unless ``tangent`` is given
+        lam_range : (lo, hi); the continuation stops when λ leaves it
+        h0, h_min, h_max : first, smallest and largest step (arclength in (u, λ)); below ``h_min`` it gives up
+        direction : sign of the first tangent's λ component (without ``tangent``)
+        tangent : (n + 1,) first direction; (u0, lam0) is then taken as a point on the branch (a branch point, for
+            switching)
+        max_points : stop after this many points
+        tol, max_iter, easy_iterations : the corrector's tolerance, iterations, and the iterations (twice as many
+            for Broyden's) below which the step grows by ``grow``
+        max_turn_deg : largest angle between consecutive tangents; a larger one halves the step
+        detect : the test functions to watch, from :data:`DETECT`
+        locate_tol, unit_tol : the localisation's arclength tolerance (relative), and the tolerance that tells a
+            genuine NS or Hopf point from a neutral saddle
+        progress : ``progress(i, lam, h)``, called after each accepted point
+
+        Returns
+        -------
+        Branch : its status "completed", "gave up" (the message says where and why) or "interrupted": a
+        KeyboardInterrupt (Ctrl-C, or SIGTERM as :class:`rotorgen.runtime.interrupts.Terminated`; in ``progress`` or
+        in the computation) returns the points accepted so far and the special points between them
+        """
+        c = _Continuer(self, tol, max_iter, easy_iterations, h_min, max_turn_deg, unit_tol)
+        first = c.first_point(u0, lam0, tangent, direction)
+        return c.run(first, lam_range, min(max(h0, h_min), h_max), h_max, grow, max_points, detect, locate_tol,
+                     progress)
+
 
 @dataclass
 class SpecialPoint:
@@ -126,7 +141,7 @@ class SpecialPoint:
 
 @dataclass
 class Branch:
-    """A continued branch.
+    """A continued branch, the one result of every continuation.
 
     Attributes
     ----------
@@ -140,8 +155,11 @@ class Branch:
         finished before it) or "gave up"
     message : why it stopped (for an interruption: by what, after how many points, at which λ)
     rejected : number of rejected steps (corrector failures recovered by halving)
-    kind, parameter, nonsmooth : copied from the ZeroProblem
+    kind, parameter, nonsmooth : copied from the ZeroProblem ("algebraic" where stability was not asked for)
     interrupted_by : what interrupted it, "Ctrl-C" or "SIGTERM" ("" when it was not)
+    checks : the verdicts of a second method on its special points, where one was asked for (the shooting's on
+        each harmonic-balance fold of the rotor: rotorgen.runtime.nonlinear.rotor_hb.FoldCheck, in the order of
+        ``points_of("fold")``); empty otherwise
     """
 
     u: np.ndarray
@@ -158,6 +176,7 @@ class Branch:
     parameter: str
     nonsmooth: str = "smooth"
     interrupted_by: str = ""
+    checks: list = field(default_factory=list)
 
     def points_of(self, kind):
         """The special points of one kind ("fold", "PD", ...)."""
@@ -180,73 +199,11 @@ class _Point:
     Phi: np.ndarray = None
 
 
-def _geometric(factors):
-    """sign(∏ f) · |∏ f|^(1/N) of N real or conjugate-closed factors (a real product): the product's sign and
-    zeros, without its overflow or underflow (a determinant of a few hundred rows overflows a double)."""
-    f = np.asarray(factors)
-    if f.size == 0:
-        return 1.0
-    if np.any(f == 0):
-        return 0.0
-    sign = 1.0 if np.cos(np.sum(np.angle(f))) > 0 else -1.0  # the real product's phase is 0 or π
-    return float(sign * np.exp(np.mean(np.log(np.abs(f)))))
-
-
-def split_trivial(mu):
-    """(trivial, others) of the Floquet multipliers ``mu`` of an autonomous orbit: the real one nearest to 1 (the
-    phase shift's; real, as the monodromy is: a complex one nearer to 1 would split its conjugate pair), or the
-    nearest of all if none is real, and the rest by decreasing modulus."""
-    mu = np.asarray(mu, complex)
-    real = np.abs(mu.imag) <= 1e-12 * np.maximum(1.0, np.abs(mu))
-    distance = np.abs(mu - 1)
-    k = int(np.argmin(np.where(real, distance, np.inf))) if np.any(real) else int(np.argmin(distance))
-    rest = np.delete(mu, k)
-    return mu[k], rest[np.argsort(-np.abs(rest), kind="stable")]
-
-
-def real_form(multipliers, what="Floquet multipliers"):
-    """A real block-diagonal matrix whose eigenvalues are the conjugate-closed ``multipliers``: the "monodromy"
-    a ZeroProblem hands over when its multipliers come from elsewhere (Hill's method, the nontrivial ones of a
-    limit cycle).  Real ones become 1×1 blocks, each pair z, z̄ the block [[Re z, Im z], [−Im z, Re z]]; a
-    complex value without its conjugate (within 1e-8 relative) raises ContinuationError."""
-    mu = np.asarray(multipliers, complex).ravel()
-    used = np.zeros(len(mu), bool)
-    blocks = []
-    for i, z in enumerate(mu):
-        if used[i]:
-            continue
-        used[i] = True
-        if abs(z.imag) <= 1e-12 * max(1.0, abs(z)):
-            blocks.append(np.array([[z.real]]))
-            continue
-        free = np.flatnonzero(~used)
-        j = free[np.argmin(np.abs(mu[free] - np.conj(z)))] if len(free) else None
-        if j is None or abs(mu[j] - np.conj(z)) > 1e-8 * max(1.0, abs(z)):
-            raise ContinuationError(f"{what} {np.round(mu, 6)} are not closed under conjugation "
-                                    f"({complex(z):.6g} has no conjugate)")
-        used[j] = True
-        blocks.append(np.array([[z.real, z.imag], [-z.imag, z.real]]))
-    return scipy.linalg.block_diag(*blocks)
-
-
-def _bialternate(values, combine):
-    """∏_{i<j} combine(v_i, v_j) (real for conjugate-closed sets), as its sign times its geometric mean."""
-    v = np.asarray(values)
-    i, j = np.triu_indices(v.size, 1)
-    return _geometric(combine(v[i], v[j])) if v.size > 1 else 1.0
-
-
-def _det(A):
-    """det A as its sign times |det A|^(1/n) (see :func:`_geometric`)."""
-    sign, logabs = np.linalg.slogdet(A)
-    return float(sign * np.exp(logabs / len(A))) if sign != 0 else 0.0
-
-
 class _Continuer:
     def __init__(self, problem, tol, max_iter, easy_iterations, h_min, max_turn_deg, unit_tol):
         self.pb, self.tol, self.max_iter, self.h_min = problem, tol, max_iter, h_min
         self.easy_iterations = easy_iterations
-        self.cos_turn = math.cos(math.radians(max_turn_deg))
+        self.cos_turn, self.max_turn_deg = math.cos(math.radians(max_turn_deg)), max_turn_deg
         self.unit_tol = unit_tol
         self.n = problem.n
 
@@ -354,7 +311,7 @@ class _Continuer:
         """Stability and test functions at a corrected point."""
         p = _Point(x=x, J=J, t=t)
         p.tests["fold"] = t[-1]
-        p.tests["BP"] = _det(np.vstack([J, t]))
+        p.tests["BP"] = scaled_det(np.vstack([J, t]))
         kind = self.pb.kind
         if kind == "periodic":
             Phi = np.asarray(self.pb.monodromy(x[:-1], x[-1], J[:, :-1]))
@@ -362,13 +319,13 @@ class _Continuer:
             p.Phi = Phi
             p.spectrum = mu[np.argsort(-np.abs(mu))]
             p.stable = bool(np.max(np.abs(mu)) < 1.0)
-            p.tests["PD"] = _det(Phi + np.eye(len(Phi)))
-            p.tests["NS"] = _bialternate(mu, lambda a, b: a * b - 1.0)
+            p.tests["PD"] = scaled_det(Phi + np.eye(len(Phi)))
+            p.tests["NS"] = bialternate_product(mu, lambda a, b: a * b - 1.0)
         elif kind == "equilibrium":
             ev = np.linalg.eigvals(J[:, :-1])
             p.spectrum = ev[np.argsort(-ev.real)]
             p.stable = bool(np.max(ev.real) < 0.0)
-            p.tests["Hopf"] = _bialternate(ev, lambda a, b: a + b)
+            p.tests["Hopf"] = bialternate_product(ev, lambda a, b: a + b)
         return p
 
     def genuine(self, kind, p):
@@ -414,150 +371,115 @@ class _Continuer:
             vec = vec / np.linalg.norm(vec)
         return SpecialPoint(kind, p.x[:-1].copy(), float(p.x[-1]), after, float(p.tests[kind]), p.spectrum, vec, p.t.copy())
 
+    # -- the run: start, steps, detection, the Branch ------------------------------------------------------------
+    def first_point(self, u0, lam0, tangent, direction):
+        """The first _Point: (u0, lam0) corrected at fixed λ with the tangent of sign(t_λ) = ``direction``, or taken
+        as it is with the given ``tangent``."""
+        pb = self.pb
+        x = np.concatenate([np.asarray(u0, float).ravel(), [float(lam0)]])
+        if x.size != pb.n + 1:
+            raise ContinuationError(f"u0 has {x.size - 1} entries; the problem has n = {pb.n}")
+        if tangent is None:
+            e = np.zeros_like(x)
+            e[-1] = 1.0
+            try:
+                x, J, _ = self.correct(x, e)
+            except (_Fail, EvaluationFailure) as f:
+                raise ContinuationError(f"start point at {pb.parameter} = {lam0:.12g} did not converge: {f}") from None
+            t = np.linalg.svd(J)[2][-1]
+            if t[-1] * direction < 0 or (t[-1] == 0 and direction < 0):
+                t = -t
+        else:
+            t = np.asarray(tangent, float).ravel()
+            t = t / np.linalg.norm(t)
+            J = self.jac(x)[1]
+        return self.point(x, J, t)
+
+    def step(self, a, h):
+        """(x, J, t, easy) of the point a step h from ``a``, or _Fail where the tangent turns too far."""
+        xn, Jn, easy = self.correct(a.x + h * a.t, a.t, a.J)
+        tn = self.tangent(Jn, a.t)
+        if tn @ a.t < self.cos_turn:
+            raise _Fail(f"tangent turned by {math.degrees(math.acos(np.clip(tn @ a.t, -1, 1))):.1f}° > "
+                        f"{self.max_turn_deg}° at λ = {xn[-1]:.12g}")
+        return xn, Jn, tn, easy
+
+    def detect(self, kinds, a, b, h, locate_tol, after):
+        """The special points between points ``a`` and ``b`` (a step h apart): each test of ``kinds`` that changes
+        sign, localised (or ``b`` where the localisation fails), neutral saddles discarded."""
+        found = []
+        for kind in kinds:
+            if kind in a.tests and kind in b.tests and np.sign(a.tests[kind]) * np.sign(b.tests[kind]) < 0:
+                try:
+                    p = self.locate(kind, a, b, h, locate_tol * (1 + h))
+                except (_Fail, EvaluationFailure):
+                    raise_pending()
+                    p = b
+                if self.genuine(kind, p):
+                    found.append(self.special(kind, p, after))
+        return found
+
+    def run(self, first, lam_range, h, h_max, grow, max_points, detect, locate_tol, progress):
+        """The continuation loop from the _Point ``first`` (ZeroProblem.continue_branch)."""
+        pts, steps, special, rejected = [first], [0.0], [], 0
+        lo, hi = lam_range
+        name = self.pb.parameter
+        status, message, interrupted_by = "completed", f"reached max_points = {max_points}", ""
+        try:
+            while len(pts) < max_points:
+                a = pts[-1]
+                try:
+                    xn, Jn, tn, easy = self.step(a, h)
+                except (_Fail, EvaluationFailure, np.linalg.LinAlgError) as f:
+                    raise_pending()  # an interruption an inner solver took for its own failure
+                    rejected += 1
+                    h *= 0.5
+                    if h < self.h_min:
+                        status = "gave up"
+                        message = (f"gave up at {name} = {a.x[-1]:.12g} (point {len(pts) - 1}, |u| = "
+                                   f"{np.linalg.norm(a.x[:-1]):.6g}): step halved to {h:.3g} < h_min = "
+                                   f"{self.h_min:.3g}; last corrector failure: {f}")
+                        break
+                    continue
+                b = self.point(xn, Jn, tn)
+                special += self.detect(detect, a, b, h, locate_tol, len(pts) - 1)
+                steps.append(h)  # before the point: an interruption between the two leaves a step to cut, not one missing
+                pts.append(b)
+                if progress is not None:
+                    progress(len(pts) - 1, float(xn[-1]), h)
+                if not lo <= xn[-1] <= hi:
+                    message = f"left {name} range [{lo:.6g}, {hi:.6g}] at {xn[-1]:.12g}"
+                    break
+                if easy:
+                    h = min(h * grow, h_max)
+        except KeyboardInterrupt as exc:
+            status, interrupted_by = "interrupted", reason(exc)
+            message = f"interrupted ({interrupted_by}) after {len(pts)} points at {name} = {pts[-1].x[-1]:.12g}"
+            # An interruption between a point's bookkeeping steps: keep only what belongs to the accepted points.
+            steps, special = steps[: len(pts)], [s for s in special if s.after + 1 < len(pts)]
+        return self.branch(pts, steps, special, status, message, rejected, interrupted_by)
+
+    def branch(self, pts, steps, special, status, message, rejected, interrupted_by):
+        """The Branch of the accepted points."""
+        pb = self.pb
+        m = 0 if pts[0].spectrum is None else pts[0].spectrum.size
+        return Branch(
+            u=np.array([p.x[:-1] for p in pts]),
+            lam=np.array([p.x[-1] for p in pts]),
+            tangent=np.array([p.t for p in pts]),
+            step=np.array(steps),
+            spectrum=np.array([p.spectrum for p in pts]) if m else np.zeros((len(pts), 0), complex),
+            stable=np.array([p.stable for p in pts]),
+            special=special,
+            status=status,
+            message=message,
+            rejected=rejected,
+            kind=pb.kind,
+            parameter=pb.parameter,
+            nonsmooth=pb.nonsmooth,
+            interrupted_by=interrupted_by,
+        )
+
 
 class _Fail(Exception):
     pass
-
-
-def continue_branch(
-    problem: ZeroProblem,
-    u0,
-    lam0: float,
-    *,
-    lam_range=(-np.inf, np.inf),
-    h0: float = 0.01,
-    h_min: float = 1e-8,
-    h_max: float = 0.1,
-    direction: int = 1,
-    tangent=None,
-    max_points: int = 500,
-    tol: float = 1e-10,
-    max_iter: int = 8,
-    easy_iterations: int = 3,
-    grow: float = 1.5,
-    max_turn_deg: float = 30.0,
-    detect=("fold", "BP", "PD", "NS", "Hopf"),
-    locate_tol: float = 1e-13,
-    unit_tol: float = 1e-6,
-    progress: Callable = None,
-) -> Branch:
-    """Follow the branch of ``problem`` through (u0, lam0) by pseudo-arclength continuation.
-
-    ``u0`` is corrected at fixed λ = lam0 first (ContinuationError if that fails), unless ``tangent`` is given, in
-    which case (u0, lam0) is taken as a point on the branch (a branch point, for switching) and ``tangent`` (n + 1,)
-    as the first direction.  Otherwise the first direction is the null vector of [G_u G_λ] with sign(t_λ) =
-    ``direction``.  Steps h (arclength in (u, λ)) stay in [h_min, h_max]; continuation stops when λ leaves
-    ``lam_range`` or after ``max_points``.  ``progress(i, lam, h)`` is called after each accepted point; a
-    KeyboardInterrupt (Ctrl-C, or SIGTERM as :class:`rotorgen.runtime.interrupts.Terminated`; there or in the
-    computation) returns the points accepted so far with status "interrupted", and the special points between them.
-    """
-    c = _Continuer(problem, tol, max_iter, easy_iterations, h_min, max_turn_deg, unit_tol)
-    x = np.concatenate([np.asarray(u0, float).ravel(), [float(lam0)]])
-    if x.size != problem.n + 1:
-        raise ContinuationError(f"u0 has {x.size - 1} entries; the problem has n = {problem.n}")
-    lo, hi = lam_range
-    if tangent is None:
-        e = np.zeros_like(x)
-        e[-1] = 1.0
-        try:
-            x, J, _ = c.correct(x, e)
-        except (_Fail, EvaluationFailure) as f:
-            raise ContinuationError(f"start point at {problem.parameter} = {lam0:.12g} did not converge: {f}") from None
-        t = np.linalg.svd(J)[2][-1]
-        if t[-1] * direction < 0 or (t[-1] == 0 and direction < 0):
-            t = -t
-    else:
-        t = np.asarray(tangent, float).ravel()
-        t = t / np.linalg.norm(t)
-        J = c.jac(x)[1]
-    pts = [c.point(x, J, t)]
-    steps, special, rejected = [0.0], [], 0
-    h = min(max(h0, h_min), h_max)
-    status, message, interrupted_by = "completed", f"reached max_points = {max_points}", ""
-    try:
-        while len(pts) < max_points:
-            a = pts[-1]
-            try:
-                xn, Jn, easy = c.correct(a.x + h * a.t, a.t, a.J)
-                tn = c.tangent(Jn, a.t)
-                if tn @ a.t < c.cos_turn:
-                    raise _Fail(f"tangent turned by {math.degrees(math.acos(np.clip(tn @ a.t, -1, 1))):.1f}° > {max_turn_deg}° at λ = {xn[-1]:.12g}")
-            except (_Fail, EvaluationFailure, np.linalg.LinAlgError) as f:
-                raise_pending()  # an interruption an inner solver took for its own failure
-                rejected += 1
-                h *= 0.5
-                if h < h_min:
-                    status = "gave up"
-                    message = (f"gave up at {problem.parameter} = {a.x[-1]:.12g} (point {len(pts) - 1}, |u| = "
-                               f"{np.linalg.norm(a.x[:-1]):.6g}): step halved to {h:.3g} < h_min = {h_min:.3g}; last corrector failure: {f}")
-                    break
-                continue
-            b = c.point(xn, Jn, tn)
-            for kind in detect:
-                if kind in a.tests and kind in b.tests and np.sign(a.tests[kind]) * np.sign(b.tests[kind]) < 0:
-                    try:
-                        p = c.locate(kind, a, b, h, locate_tol * (1 + h))
-                    except (_Fail, EvaluationFailure):
-                        raise_pending()
-                        p = b
-                    if c.genuine(kind, p):
-                        special.append(c.special(kind, p, len(pts) - 1))
-            steps.append(h)  # before the point: an interruption between the two leaves a step to cut, not one missing
-            pts.append(b)
-            if progress is not None:
-                progress(len(pts) - 1, float(xn[-1]), h)
-            if not lo <= xn[-1] <= hi:
-                message = f"left {problem.parameter} range [{lo:.6g}, {hi:.6g}] at {xn[-1]:.12g}"
-                break
-            if easy:
-                h = min(h * grow, h_max)
-    except KeyboardInterrupt as exc:
-        status, interrupted_by = "interrupted", reason(exc)
-        message = f"interrupted ({interrupted_by}) after {len(pts)} points at {problem.parameter} = {pts[-1].x[-1]:.12g}"
-        # An interruption between a point's bookkeeping steps: keep only what belongs to the accepted points.
-        steps, special = steps[: len(pts)], [s for s in special if s.after + 1 < len(pts)]
-    m = 0 if pts[0].spectrum is None else pts[0].spectrum.size
-    return Branch(
-        u=np.array([p.x[:-1] for p in pts]),
-        lam=np.array([p.x[-1] for p in pts]),
-        tangent=np.array([p.t for p in pts]),
-        step=np.array(steps),
-        spectrum=np.array([p.spectrum for p in pts]) if m else np.zeros((len(pts), 0), complex),
-        stable=np.array([p.stable for p in pts]),
-        special=special,
-        status=status,
-        message=message,
-        rejected=rejected,
-        kind=problem.kind,
-        parameter=problem.parameter,
-        nonsmooth=problem.nonsmooth,
-        interrupted_by=interrupted_by,
-    )
-
-
-def fold_problem(G, p, lam_index: int, mu_index: int, fold: SpecialPoint, names=("lambda", "mu"), nonsmooth="smooth"):
-    """The minimally extended system of a fold, for continuation in a second parameter μ = p[mu_index].
-
-    Unknowns U = (u, v, λ), n + n + 1; equations G(u, p) = 0, G_u v = 0, cᵀv − 1 = 0 with c the null vector at the
-    detected fold (Kuznetsov, *Elements of Applied Bifurcation Theory*, §10.2.1).  ``G`` is the named
-    ``casadi.Function`` ``G(u, p) -> r``; Jacobians (second derivatives of G included) by CasADi's AD.
-    Returns (ZeroProblem, U0, mu0) to pass to :func:`continue_branch`; along the result, λ is ``branch.u[:, -1]``.
-    """
-    p = np.array(p, dtype=float).ravel()
-    n = G.size1_in(0)
-    u, v, lam, mu = ca.MX.sym("u", n), ca.MX.sym("v", n), ca.MX.sym("lam"), ca.MX.sym("mu")
-    c = np.asarray(fold.vector, float)
-    c = c / np.linalg.norm(c)
-    pp = ca.vertcat(*[lam if i == lam_index else mu if i == mu_index else p[i] for i in range(p.size)])
-    r = G(u, pp)
-    H = ca.vertcat(r, ca.jtimes(r, u, v), ca.dot(ca.DM(c), v) - 1)
-    U = ca.vertcat(u, v, lam)
-    F = ca.Function("fold_system", [U, mu], [H, ca.jacobian(H, U), ca.jacobian(H, mu)], ["U", "mu"], ["H", "H_U", "H_mu"])
-
-    def evaluate(UU, m):
-        h, hU, hm = F(UU, m)
-        return np.array(h).ravel(), np.array(hU), np.array(hm).ravel()
-
-    U0 = np.concatenate([fold.u, c, [fold.lam]])
-    problem = ZeroProblem(evaluate=evaluate, n=2 * n + 1, parameter=names[1], nonsmooth=nonsmooth)
-    return problem, U0, float(p[mu_index])

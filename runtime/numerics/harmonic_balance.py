@@ -1,213 +1,27 @@
-"""Harmonic balance with alternating frequency–time evaluation, Hill stability and ω-continuation.
+"""Harmonic balance of a second-order system, its alternating frequency–time evaluation, Hill stability and
+continuation in ω.
 
-The system is second order,
+    M q̈ + (D + ω D_ω) q̇ + K q + f_nl(q, q̇, q̈, t, ω) = f_ex(t, ω)
 
-    M q̈ + (D + ω D_ω) q̇ + K q + f_nl(q, q̇, q̈, t, ω) = f_ex(t, ω),
-
-with NumPy matrices ``M, D, D_ω, K`` of shape (n, n) and the nonlinear force a named
-``casadi.Function`` on a few coordinates ``q[nl_dofs]``.  A periodic solution of base (fundamental)
-frequency ω (rad/s) is the truncated Fourier series
-
-    q(t) = a₀ + Σ_{k=1..H} a_k cos kωt + b_k sin kωt,
-
-stored per coordinate as the real coefficient rows ``(a₀, a₁, b₁, …, a_H, b_H)``; the unknown
-vector is harmonic-major, ``Q[j·n + i]`` is basis function j of coordinate i (the ordering of
-NLvib; Krack & Gross 2019, ch. 2).  The Galerkin residual is
-
-    R(Q, ω) = S(ω) Q + F̂_nl(Q, ω) − F̂_ex(ω),
-
-``S(ω)`` block-diagonal over harmonics, ``[[K − k²ω²M, kωD], [−kωD, K − k²ω²M]]`` on (a_k, b_k)
-(D standing for D + ω D_ω).
-The forces come by **AFT** (Cameron & Griffin 1989; Krack & Gross 2019, ch. 3): the coefficients
-are transformed to ``n_time`` equidistant samples of one period, f_nl is evaluated there and the
-samples are transformed back.  For f_nl a polynomial of degree d in (q, q̇, q̈) the sampled force
-has harmonics up to dH; the harmonic j aliases onto k ≤ H when j ≡ ±k (mod N_t), so the
-projection onto the first H harmonics is exact once N_t ≥ (d + 1)H + 1, and every harmonic of the
-force is resolved once N_t ≥ 2dH + 1.  The default is the second, more cautious rule with
-d = ``degree`` (3: the Duffing cubic); forces that are not polynomials (Hertz contact, the seal's
-(1 − e²)^−n) need a larger N_t, chosen by the caller and checked by doubling it.
-
-R and its Jacobian come from CasADi's AD through the whole AFT chain.  That Jacobian has structure
-AD does not exploit: ∂F̂/∂Q = E⁺ blockdiag(∂f/∂q(t_m)) E + ω E⁺ blockdiag(∂f/∂q̇(t_m)) E ∇ (+ the q̈
-term), i.e. only the m×m sample Jacobians of f_nl and two products with the DFT matrices, which is
-cheaper for many harmonics and few nonlinear coordinates (Krack & Gross 2019, ch. 3); it is the
-place to gain when a rotor problem with H ≳ 30 makes the Jacobian the cost.
-
-Stability is Hill's method (Lazarus & Thomas 2010; Krack & Gross 2019, ch. 3): the perturbation
-y = e^{λt} p(t) of the periodic solution gives the quadratic eigenvalue problem
-(Λ₀ + λΛ₁ + λ²Λ₂) P = 0, with Λ₀ = ∂R/∂Q; of its 2n(2H+1) eigenvalues the 2n Floquet exponents
-are picked by the smallest |Im λ| (Lazarus & Thomas 2010) or by the eigenvectors whose spectrum is
-centred on harmonic 0 (Guillot, Lazarus, Thomas, Vergez & Cochelin 2020), and the multipliers are exp(λT), T = 2π/ω.  The
-accuracy diagnostic is Liouville's formula: Σ λ = (1/T) ∮ tr A(t) dt with the first-order system
-matrix A(t), so tr A = −tr((M + ∂f/∂q̈)⁻¹ (D + ω D_ω + ∂f/∂q̇)); for the Duffing oscillator
-x'' + δx' + x + γx³ this is −δ, i.e. det(monodromy) = exp(−δT).
-
-Base frequencies below the excitation: ω is the base frequency of the Fourier series, not the
-excitation frequency.  A forcing at ν times the base frequency is harmonic ν of the series, and
-the caller's f_nl/f_ex receive (t, ω) and compute their own frequencies from ω (the rotor with
-unbalance at Ω and ball passing at 3.1 Ω: ω = Ω/10, unbalance in harmonic 10, ball passing in
-harmonic 31, so H ≥ 31 and more for their combinations).
-
-Continuation: :func:`zero_problem` turns R(Q, ω) = 0 into the generic
-:class:`rotorgen.runtime.numerics.continuation.ZeroProblem` (stability from Hill's multipliers) and
-:func:`continue_omega` follows it with :func:`rotorgen.runtime.numerics.continuation.continue_branch`.
+is balanced on H harmonics of ω (the series of :mod:`rotorgen.runtime.numerics.fourier`), the forces by AFT (Cameron &
+Griffin 1989) and R(Q, ω) with its Jacobian by CasADi's AD or in the structured form of
+:mod:`rotorgen.runtime.numerics.hb_structured`; stability by Hill's method (Lazarus & Thomas 2010), with Liouville's
+formula as its accuracy diagnostic.  The method, the sampling rule and the base frequency below the excitation:
+docs/harmonic_balance.md.
 """
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
 import scipy.linalg
 
-from rotorgen.runtime.errors import ConvergenceError, ModelError
-
-#: The input names allowed for f_nl.
-FORCE_INPUTS = ("q", "qd", "qdd", "t", "omega")
-#: The input names allowed for f_ex.
-EXCITATION_INPUTS = ("t", "omega")
-
-
-# -- Fourier machinery --------------------------------------------------------------------------
-
-
-def default_n_time(H, degree=3):
-    """Number of time samples per period that resolves every harmonic of a degree-``degree`` force: 2·degree·H + 1."""
-    return 2 * degree * H + 1
-
-
-def fourier_matrices(H, n_time):
-    """The real DFT pair and derivative of the basis (1, cos τ, sin τ, …, cos Hτ, sin Hτ), τ = ωt.
-
-    Returns ``E`` (n_time, 2H+1): basis at τ_m = 2πm/n_time (inverse DFT, coefficients → samples);
-    ``E_inv`` (2H+1, n_time): its left inverse (DFT, samples → coefficients), exact for
-    trigonometric polynomials of degree < n_time − H; ``nabla`` (2H+1, 2H+1): d/dτ on the coefficients.
-    """
-    tau = 2 * np.pi * np.arange(n_time) / n_time
-    k = np.arange(1, H + 1)
-    E = np.empty((n_time, 2 * H + 1))
-    E[:, 0] = 1.0
-    E[:, 1::2] = np.cos(np.outer(tau, k))
-    E[:, 2::2] = np.sin(np.outer(tau, k))
-    E_inv = 2.0 / n_time * E.T
-    E_inv[0] /= 2.0
-    nabla = np.zeros((2 * H + 1, 2 * H + 1))
-    for kk in k:  # (a cos + b sin)' = k b cos − k a sin
-        nabla[2 * kk - 1, 2 * kk] = kk
-        nabla[2 * kk, 2 * kk - 1] = -kk
-    return E, E_inv, nabla
-
-
-def checked_inputs(role, M, D, K, D_omega, H, n_time, degree):
-    """(M, D, K, D_ω, H, n_time) of a harmonic-balance system as arrays and integers, or a ModelError naming the
-    input (``role`` starts the message): square matrices of one size, H ≥ 0, n_time ≥ 2H + 1 (default
-    :func:`default_n_time`)."""
-    M, D, K = (np.atleast_2d(np.asarray(a, float)) for a in (M, D, K))
-    n = M.shape[0]
-    for name, a in (("M", M), ("D", D), ("K", K)):
-        if a.shape != (n, n):
-            raise ModelError(f"{role}: {name} has shape {a.shape}; allowed is ({n}, {n}) like M")
-    D_omega = np.zeros((n, n)) if D_omega is None else np.atleast_2d(np.asarray(D_omega, float))
-    if D_omega.shape != (n, n):
-        raise ModelError(f"{role}: D_omega has shape {D_omega.shape}; allowed is ({n}, {n})")
-    if int(H) != H or H < 0:
-        raise ModelError(f"{role}: H = {H!r}; allowed is an integer ≥ 0")
-    H = int(H)
-    n_time = int(n_time) if n_time is not None else default_n_time(max(H, 1), degree)
-    if n_time < 2 * H + 1:
-        raise ModelError(f"{role}: n_time = {n_time} for H = {H}; allowed is n_time ≥ 2H + 1 = {2 * H + 1}")
-    return M, D, K, D_omega, H, n_time
-
-
-def damped_newton(residual_and_jacobian, residual, x, tol, max_iter, what, start_name):
-    """Newton's method from ``x`` with step halving far from the solution: (x, iterations) of the first full step
-    below ``tol``·(1 + ‖x‖); a step that does not lower ‖R‖ is halved (up to 10 times) while it is above
-    √tol·(1 + ‖x‖).  ``residual_and_jacobian(x) -> (R, J)``, ``residual(x) -> R``; raises ConvergenceError naming
-    ``what`` and the start ``start_name`` otherwise."""
-    size = np.inf
-    for it in range(1, max_iter + 1):
-        R, J = residual_and_jacobian(x)
-        dx = np.linalg.solve(J, -R)
-        size = np.linalg.norm(dx)
-        if size <= tol * (1 + np.linalg.norm(x)):
-            return x + dx, it
-        step, r = 1.0, np.linalg.norm(R)
-        while size > np.sqrt(tol) * (1 + np.linalg.norm(x)) and step > 2**-10 and not np.linalg.norm(residual(x + step * dx)) < r:
-            step /= 2
-        x = x + step * dx
-        if not np.all(np.isfinite(x)):
-            break
-    raise ConvergenceError(
-        f"{what}: Newton did not converge in {max_iter} iterations (last step {size:.3e}, allowed "
-        f"{tol:.1e}·(1 + ‖x‖)); give a closer {start_name}"
-    )
-
-
-def input_names(function, allowed, role):
-    """The input names of the casadi.Function ``function`` after checking each is in ``allowed``; else
-    :class:`ModelError` naming it as ``role``."""
-    names = function.name_in()
-    bad = [s for s in names if s not in allowed]
-    if bad:
-        raise ModelError(
-            f"{role} '{function.name()}': input name(s) {bad} are not allowed; name its inputs from {list(allowed)}"
-        )
-    return names
-
-
-# -- results ------------------------------------------------------------------------------------
-
-
-def harmonic_amplitudes(C):
-    """|a₀| and √(a_k² + b_k²) (…, H+1, n) of coefficient rows C (…, 2H+1, n) (HBSolution's layout)."""
-    C = np.asarray(C)
-    return np.concatenate([np.abs(C[..., :1, :]), np.hypot(C[..., 1::2, :], C[..., 2::2, :])], axis=-2)
-
-
-@dataclass(frozen=True)
-class HBSolution:
-    """A periodic solution by harmonic balance.
-
-    Attributes
-    ----------
-    omega : base (fundamental) frequency ω of the series, rad/s; the period is T = 2π/ω
-    H : number of harmonics; n_time : time samples per period of the AFT
-    coefficients : (2H+1, n), rows (a₀, a₁, b₁, …, a_H, b_H) of each coordinate, in its unit (m, rad)
-    amplitude : (H+1, n), |a₀| and √(a_k² + b_k²) of harmonic k of each coordinate
-    residual_norm : ‖R(Q, ω)‖₂ at the solution, in the unit of the forces (N)
-    iterations : Newton iterations taken
-    nonsmooth : what the method did with non-smooth forces ("smooth" when there are none)
-    """
-
-    omega: float
-    H: int
-    n_time: int
-    coefficients: np.ndarray
-    amplitude: np.ndarray
-    residual_norm: float
-    iterations: int
-    nonsmooth: str = "smooth"
-
-    @property
-    def Q(self):
-        """The unknown vector, harmonic-major, shape (n(2H+1),)."""
-        return self.coefficients.ravel()
-
-    @property
-    def period(self):
-        """T = 2π/ω, s."""
-        return 2 * np.pi / self.omega
-
-    def q(self, t, derivative=0):
-        """The time-domain reconstruction: q(t) or its ``derivative``-th time derivative, shape (n, len(t))."""
-        t = np.atleast_1d(np.asarray(t, float))
-        k = np.arange(1, self.H + 1)
-        c, s = self.coefficients[1::2], self.coefficients[2::2]
-        phase = np.outer(k, self.omega * t) + derivative * np.pi / 2  # d/dt cos x = cos(x + π/2)
-        scale = (k * self.omega)[:, None] ** derivative
-        out = (c.T @ (scale * np.cos(phase))) + (s.T @ (scale * np.sin(phase)))
-        if derivative == 0:
-            out = out + self.coefficients[0][:, None]
-        return out
+from rotorgen.runtime.errors import ContinuationError, ConvergenceError, ModelError
+from rotorgen.runtime.numerics.continuation import Branch, ZeroProblem
+from rotorgen.runtime.numerics.fourier import (EXCITATION_INPUTS, FORCE_INPUTS, HBSolution, checked_inputs,
+                                               damped_newton, fourier_matrices, harmonic_amplitudes, input_names)
+from rotorgen.runtime.numerics.hb_structured import Structured
+from rotorgen.runtime.numerics.spectra import real_form
 
 
 @dataclass(frozen=True)
@@ -234,41 +48,52 @@ class HillResult:
     liouville_error: float
 
 
-@dataclass(frozen=True)
-class HBBranch:
-    """A branch of periodic solutions continued in ω.
 
-    Attributes
-    ----------
-    omega : (p,) base frequencies, rad/s, in arclength order
-    coefficients : (p, 2H+1, n) Fourier coefficients (rows as in HBSolution)
-    amplitude : (p, H+1, n) harmonic amplitudes
-    stable : (p,) bool from Hill's method, or None when stability was not asked for
-    multipliers : (p, 2n) Hill's Floquet multipliers by decreasing modulus, or None
-    folds : list of HBSolution, the folds (saddle-node points) located by the continuation
-    special : the continuation's other special points (SpecialPoint: "BP", "PD", "NS")
-    status, message : how and why the continuation stopped
-    H, n_time, nonsmooth : as in HBSolution
-    """
+# -- continuation in ω, shared with the condensed form --------------------------------------
 
-    omega: np.ndarray
-    coefficients: np.ndarray
-    amplitude: np.ndarray
-    stable: object
-    multipliers: object
-    folds: list = field(default_factory=list)
-    special: list = field(default_factory=list)
-    status: str = "completed"
-    message: str = ""
-    H: int = 0
-    n_time: int = 0
-    nonsmooth: str = "smooth"
+
+class OmegaContinuation:
+    """The continuation in ω of a harmonic balance (:class:`HarmonicBalance`, and the condensed one of
+    :mod:`rotorgen.runtime.numerics.hb_condensed`): its ``continue_branch``, from its ``solve``, ``unknowns`` and
+    ``zero_problem``."""
+
+    def continue_branch(self, omega_range, start=None, h0: float = 0.02, h_max: float = 0.1, stability: bool = True,
+                        sorting: str = "imag", **options) -> Branch:
+        """Continue the periodic solutions in ω from the Newton solution at ``omega_range[0]`` until ω passes
+        ``omega_range[1]``.
+
+        Parameters
+        ----------
+        omega_range : (ω_a, ω_b), rad/s: from ω_a towards ω_b
+        start : the start of Newton at ω_a: an unknown vector, an HBSolution, or None (the linear response)
+        h0, h_max : first and largest step, arclength in (unknowns, ω)
+        stability : add the stability at every point (Hill's method, or the condensed form's monodromy), and with it
+            the period-doubling and Neimark–Sacker tests; folds are found either way, from the tangent
+        sorting : Hill's selection of the exponents ("imag" or "symmetric"; :meth:`HarmonicBalance.hill_stability`)
+        options : for :meth:`rotorgen.runtime.numerics.continuation.ZeroProblem.continue_branch`
+
+        Returns
+        -------
+        Branch : ``u`` the unknowns (Q, or the condensed Y), ``lam`` ω (rad/s), its spectrum the multipliers; the
+        coefficients of every coordinate are ``coefficients_along(branch.u, branch.lam)``, a point's solution
+        ``solution(u, lam)``.  Raises ConvergenceError where the continuation gave up.
+        """
+        omega_start, omega_end = (float(w) for w in omega_range)
+        first = self.solve(omega_start, start)
+        direction = 1 if omega_end > omega_start else -1
+        branch = self.zero_problem(stability, sorting).continue_branch(
+            self.unknowns(first), first.omega, h0=h0, h_max=h_max, direction=direction,
+            lam_range=(min(omega_start, omega_end), max(omega_start, omega_end)), **options,
+        )
+        if branch.status == "gave up":
+            raise ConvergenceError(f"harmonic-balance continuation, H = {self.H}: {branch.message}")
+        return branch
 
 
 # -- the harmonic-balance system ----------------------------------------------------------------
 
 
-class HarmonicBalance:
+class HarmonicBalance(OmegaContinuation):
     """The harmonic-balance equations of one second-order system for H harmonics (module docstring).
 
     Parameters
@@ -319,8 +144,6 @@ class HarmonicBalance:
         if jacobian == "ad":
             self._build()
         elif jacobian == "structured":
-            from rotorgen.runtime.numerics.hb_structured import Structured
-
             st = Structured(self)
             self.residual, self.jacobian, self.hill, self.trace_A = st.residual, st.jacobian, st.hill, st.trace_A
         else:
@@ -540,7 +363,7 @@ def _one_per_class(candidates, omega, count, tol=1e-6):
     return np.array(chosen)
 
 
-# -- continuation in ω --------------------------------------------------------------------------
+# -- the zero problem in ω --------------------------------------------------------------------
 
 
 def zero_problem(hb, stability=True, sorting="imag"):
@@ -550,9 +373,6 @@ def zero_problem(hb, stability=True, sorting="imag"):
     eigenvalues (:meth:`HarmonicBalance.hill_stability`), so the continuation's stability, period-doubling
     and Neimark–Sacker tests run on Hill's spectrum.
     """
-    from rotorgen.runtime.numerics.continuation import ZeroProblem, real_form
-    from rotorgen.runtime.errors import ContinuationError
-
     def evaluate(Q, omega):
         R = np.asarray(hb.residual(Q, omega)).ravel()
         J_Q, J_w = hb.jacobian(Q, omega)
@@ -567,43 +387,3 @@ def zero_problem(hb, stability=True, sorting="imag"):
 
     kind = "periodic" if stability else "algebraic"
     return ZeroProblem(evaluate, hb.N, kind, monodromy if stability else None, "omega", hb.nonsmooth)
-
-
-def continue_omega(hb, omega_start, omega_end, Q0=None, ds=0.02, ds_max=0.1, stability=True, sorting="imag", **options):
-    """Continue the periodic solutions of ``hb`` in ω from ``omega_start`` (rad/s) until ω passes ``omega_end``.
-
-    Pseudo-arclength continuation by :func:`rotorgen.runtime.numerics.continuation.continue_branch` (steps ``ds`` up to
-    ``ds_max`` in (Q, ω); ``options`` go to it), from the Newton solution at ``omega_start`` from ``Q0``; its
-    folds are the zeros of the tangent's ω component, localised on the branch.  ``stability`` adds Hill's
-    method at every point.  Returns an HBBranch.
-
-    ``hb`` is a :class:`HarmonicBalance` or a
-    :class:`rotorgen.runtime.numerics.hb_condensed.CondensedHarmonicBalance` (unknowns on the nonlinear coordinates only,
-    stability from the monodromy along the orbit); the branch holds every coordinate either way.
-    """
-    from rotorgen.runtime.numerics.continuation import continue_branch
-
-    first = hb.solve(omega_start, Q0)
-    direction = 1 if omega_end > omega_start else -1
-    branch = continue_branch(
-        hb.zero_problem(stability, sorting), hb.unknowns(first), first.omega, h0=ds, h_max=ds_max, direction=direction,
-        lam_range=(min(omega_start, omega_end), max(omega_start, omega_end)), **options,
-    )
-    if branch.status == "gave up":
-        raise ConvergenceError(f"harmonic-balance continuation, H = {hb.H}: {branch.message}")
-    folds = [hb.solution(f.u, f.lam) for f in branch.points_of("fold")]
-    C = hb.coefficients_along(branch.u, branch.lam)
-    return HBBranch(
-        omega=branch.lam,
-        coefficients=C,
-        amplitude=harmonic_amplitudes(C),
-        stable=branch.stable if stability else None,
-        multipliers=branch.spectrum if stability else None,
-        folds=folds,
-        special=[p for p in branch.special if p.kind != "fold"],
-        status=branch.status,
-        message=branch.message,
-        H=hb.H,
-        n_time=hb.n_time,
-        nonsmooth=hb.nonsmooth,
-    )

@@ -17,7 +17,7 @@ orbit is the same orbit); how far the computed one is from 1 is the accuracy dia
 one left out): stable when all are inside the unit circle.
 
 Continuation in a parameter μ = p[k] follows (z₀, ω) with the same fixed phase condition
-(:func:`rotorgen.runtime.numerics.continuation.continue_branch`), the trivial multiplier taken out of the spectrum that
+(:meth:`LimitCycles.continue_branch`), the trivial multiplier taken out of the spectrum that
 the fold, period-doubling and Neimark–Sacker tests see.  Hopf points start branches: :func:`from_hopf` builds the
 first guess z_eq + ε Re(v), T = 2π/ω_H from the critical eigenpair of a linearisation.
 """
@@ -27,9 +27,10 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from rotorgen.runtime.numerics.continuation import Branch, ZeroProblem, continue_branch, real_form, split_trivial
+from rotorgen.runtime.numerics.continuation import Branch, ZeroProblem
 from rotorgen.runtime.errors import ModelError, ShootingConvergenceError
 from rotorgen.runtime.numerics.shooting import ForcedSystem, PeriodicOrbit, Shooting
+from rotorgen.runtime.numerics.spectra import real_form, split_trivial
 
 
 @dataclass(frozen=True)
@@ -173,22 +174,32 @@ class LimitCycles:
 
         return ZeroProblem(evaluate, n + 1, "periodic", monodromy, self.names[k], self.forced.nonsmooth)
 
-    def continuation(self, start: LimitCycle, parameter, lam_range, h0=0.02, h_max=0.1, max_points=200, **kw) -> Branch:
+    def continue_branch(self, start: LimitCycle, parameter, lam_range, h0=0.02, h_max=0.1, max_points=200,
+                        **options) -> Branch:
         """Continue ``start`` in p[parameter] over ``lam_range`` = (a, b) from its value towards b.
 
-        The Branch's ``u`` rows are (z₀, ω); its spectrum the nontrivial multipliers (real form), so stability,
-        folds, period doubling and Neimark–Sacker points are those of the orbit, not of the phase shift.
+        Parameters
+        ----------
+        start : the LimitCycle to start from (its z₀ fixes the phase condition)
+        parameter : name or index of the parameter λ
+        lam_range : (a, b), the continuation runs from start's λ towards b and stops outside [a, b]
+        h0, h_max, max_points, options : for :meth:`rotorgen.runtime.numerics.continuation.ZeroProblem.continue_branch`
+
+        Returns
+        -------
+        Branch : its ``u`` rows (z₀, ω); its spectrum the nontrivial multipliers (real form), so stability, folds,
+        period doubling and Neimark–Sacker points are those of the orbit, not of the phase shift
         """
         k = self._index(parameter)
         a, b = (float(x) for x in lam_range)
         lam0 = float(start.p[k])
         problem = self.zero_problem(start, k)
         x0 = np.append(start.z0, 2 * np.pi / start.period)
-        return continue_branch(problem, x0, lam0, lam_range=(min(a, b), max(a, b)), h0=h0, h_max=h_max,
-                               direction=1 if b > lam0 else -1, max_points=max_points, **kw)
+        return problem.continue_branch(x0, lam0, lam_range=(min(a, b), max(a, b)), h0=h0, h_max=h_max,
+                                       direction=1 if b > lam0 else -1, max_points=max_points, **options)
 
     def cycle_on(self, branch: Branch, i: int) -> LimitCycle:
-        """The LimitCycle at point ``i`` of a branch from :meth:`continuation`."""
+        """The LimitCycle at point ``i`` of a branch from :meth:`continue_branch`."""
         x, lam = branch.u[i], branch.lam[i]
         p = self.p.copy()
         p[self.names.index(branch.parameter)] = lam
@@ -209,48 +220,3 @@ def from_hopf(A, z_eq, amplitude: float):
     k = upper[np.argmax(lam.real[upper])]
     v = vec[:, k] / vec[np.argmax(np.abs(vec[:, k])), k]
     return np.asarray(z_eq, float) + amplitude * v.real, 2 * np.pi / lam[k].imag
-
-
-# -- the autonomous rotor --------------------------------------------------------------------------------------------
-
-
-def rotor_first_order(auto, M):
-    """f(z, p) of the autonomous rotor (:func:`rotorgen.runtime.nonlinear.equilibria.autonomous`), z = (q, q̇), p = (Ω,).
-
-    Its residual r(q, q̇, q̈, Ω) is affine in q̈ with the mass M + D(q), D nonzero on the seals' coordinates only
-    (the added mass m_g(e)); q̈ = u − M⁻¹ Sᵀ (I + D_S W)⁻¹ D_S u[S], u = −M⁻¹ r(q, q̇, 0, Ω), W = S M⁻¹ Sᵀ (the
-    Sherman–Morrison–Woodbury identity, M⁻¹ a constant), so no symbolic solve of the full mass.
-    """
-    n = auto.n
-    q, qd, qdd, Om = ca.SX.sym("q", n), ca.SX.sym("qd", n), ca.SX.sym("qdd", n), ca.SX.sym("Omega")
-    r = auto.residual(q, qd, qdd, Om)
-    M = np.asarray(M, float)
-    D = ca.jacobian(r, qdd) - ca.DM(M)
-    S = sorted({i for i in range(n) for j in range(n) if not (D[i, j].is_constant() and float(D[i, j]) == 0.0)})
-    M_inv = np.linalg.inv(M)
-    r0 = ca.substitute(r, qdd, ca.DM.zeros(n))
-    u = -ca.mtimes(ca.DM(M_inv), r0)
-    if S:
-        D_S = D[S, S]
-        W = ca.DM(M_inv[np.ix_(S, S)])
-        u = u - ca.mtimes(ca.DM(M_inv[:, S]), ca.solve(ca.SX.eye(len(S)) + ca.mtimes(D_S, W), ca.mtimes(D_S, u[S])))
-    z, p = ca.SX.sym("z", 2 * n), ca.SX.sym("p", 1)
-    out = ca.substitute(ca.vertcat(qd, u), ca.vertcat(q, qd, Om), ca.vertcat(z[:n], z[n:], p[0]))
-    return ca.Function("autonomous_rotor", [z, p], [out], ["z", "p"], ["zdot"])
-
-
-def rotor_limit_cycles(system, bearings: str = "averaged", n_steps: int = 200, degree: int = 4, **kw) -> LimitCycles:
-    """Limit cycles of the autonomous rotor of ``system`` (no unbalance; ball bearings "averaged" or "linear", as
-    :func:`rotorgen.runtime.nonlinear.equilibria.autonomous`), in the speed p = (Ω,) rad/s.
-
-    Cost, measured on the bundled turbocharger (40 states, 100 steps): about 16 s per Newton iteration on a loaded
-    2-core machine, and from the Hopf guess of :func:`from_hopf` at 1.01 Ω_H (ε = 1e-6 m) Newton did not converge
-    in 40 iterations.  The condensed harmonic balance (:func:`rotorgen.runtime.nonlinear.rotor_hb.whirl_cycle`) finds the
-    seal-whirl cycle in about a second; started from it at 5,800 rpm, this shooting converges (200 steps, 160 s)
-    to the same period within 4e-8.
-    """
-    from rotorgen.runtime.nonlinear import equilibria
-
-    auto = equilibria.autonomous(system, bearings, **kw)
-    return LimitCycles(rotor_first_order(auto, system.M), [0.0], ("speed",), n_steps=n_steps, degree=degree,
-                       nonsmooth=auto.note)

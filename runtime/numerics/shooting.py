@@ -41,7 +41,7 @@ import casadi as ca
 import numpy as np
 
 from rotorgen.runtime.compile import compiled
-from rotorgen.runtime.numerics.continuation import Branch, SpecialPoint, ZeroProblem, continue_branch
+from rotorgen.runtime.numerics.continuation import Branch, SpecialPoint, ZeroProblem
 from rotorgen.runtime.errors import ShootingConvergenceError, ShootingError
 from rotorgen.runtime.interrupts import raise_pending
 
@@ -331,15 +331,27 @@ class Shooting:
                            parameter=self.system.parameter_names[k], nonsmooth=self.system.nonsmooth,
                            residual=residual)
 
-    def continuation(self, z0, parameter, p=None, **kw) -> Branch:
-        """Continue the periodic orbit through the guess z0 at p in ``parameter``; ``kw`` go to continue_branch."""
+    def continue_branch(self, z0, parameter, p=None, **options) -> Branch:
+        """Continue the periodic orbit through the guess ``z0`` (n,) at ``p`` in ``parameter`` (name or index).
+
+        Parameters
+        ----------
+        z0 : (n,) guess of the orbit's start at p, solved by :meth:`solve` first
+        parameter : the λ of the continuation, a name or an index of p
+        p : the parameters, default the system's
+        options : for :meth:`rotorgen.runtime.numerics.continuation.ZeroProblem.continue_branch` (lam_range, h0, …)
+
+        Returns
+        -------
+        Branch : its ``u`` rows the shooting unknowns (n·N), its spectrum the Floquet multipliers
+        """
         p, k = self._p(p), self.system.index(parameter)
         start = self.solve(z0, p)
         u0 = self.segment_starts(start.z0, p)
-        return continue_branch(self.zero_problem(k, p), u0, p[k], **kw)
+        return self.zero_problem(k, p).continue_branch(u0, p[k], **options)
 
     def orbit_on(self, branch: Branch, i: int, p=None, n_samples: int = 101) -> PeriodicOrbit:
-        """The PeriodicOrbit at point i of a branch continued in this problem."""
+        """The PeriodicOrbit at point i of a branch of :meth:`continue_branch`."""
         p = self._p(p)
         p[self.system.index(branch.parameter)] = branch.lam[i]
         return self.orbit(branch.u[i], p, n_samples)
@@ -356,7 +368,7 @@ class Shooting:
         The period-doubled problem has the T-orbit as a solution and a branch point at the PD; the new branch leaves
         it along the Floquet eigenvector v of the multiplier −1 (Kuznetsov §10.3.2), so the first predictor is
         (u*, λ*) + h (v, 0), with v carried to the 2N segment starts by the segment matrices (and v → −v after one
-        period).  Returns (doubled Shooting, Branch); ``kw`` go to continue_branch.
+        period).  Returns (doubled Shooting, Branch); ``kw`` go to ZeroProblem.continue_branch.
         """
         if pd.kind != "PD" or pd.vector is None:
             raise ShootingError(f"switch_period_doubling needs a 'PD' special point with its eigenvector; got {pd.kind!r}")
@@ -374,6 +386,6 @@ class Shooting:
         u2, v2 = np.concatenate(us), np.concatenate(vs)
         doubled = self.period_doubled()
         tangent = np.append(direction * v2 / np.linalg.norm(v2), 0.0)
-        branch = continue_branch(doubled.zero_problem(k, p), u2, pd.lam, tangent=tangent, h0=h, **kw)
+        branch = doubled.zero_problem(k, p).continue_branch(u2, pd.lam, tangent=tangent, h0=h, **kw)
         return doubled, branch
 

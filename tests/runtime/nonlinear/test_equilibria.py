@@ -177,12 +177,12 @@ def test_bad_bearing_model():
 
 
 def test_seal_whirl_cycle_is_born_at_the_hopf_point(turbocharger):
-    """The autonomous rotor's limit cycles by the condensed harmonic balance (runtime/rotor_hb.autonomous_hb):
+    """The autonomous rotor's limit cycles by the condensed harmonic balance (runtime/nonlinear/whirl.autonomous_hb):
     its split into the linear part and f_nl on the nonlinear coordinates is the autonomous residual itself (at a
     random state); and at 1 % and 2 % past the Hopf point the whirl cycles' amplitude² and frequency, extrapolated
     linearly to zero amplitude (Hopf normal form), give the Hopf speed and frequency that the equilibria give
     (Brent on Re λ, independent of the harmonic balance; measured 6e-4 and 5e-5 relative)."""
-    from rotorgen.runtime.nonlinear.rotor_hb import autonomous_hb, whirl_cycle
+    from rotorgen.runtime.nonlinear.whirl import autonomous_hb, whirl_cycle
 
     system, result = turbocharger
     rc = autonomous_hb(system, 5)

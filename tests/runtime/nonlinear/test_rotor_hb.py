@@ -49,15 +49,12 @@ def test_default_start_from_a_transient_reaches_the_same_orbit(short_rotor_shoot
     assert _relative_orbit_error(rhb, sol, orbit) < 5e-5
 
 
-def test_periodic_orbit_by_method_hb(short_rotor_shooting):
+def test_hb_orbit_with_hill_stability_from_the_shooting_orbit(short_rotor_shooting):
     rf, orbit = short_rotor_shooting
-    sol = rp.periodic_orbit(rf, SPEED, method="hb", H=16, n_time=256, z0=orbit)
+    rhb = rh.harmonic_balance(rf, 16, n_time=256)
+    sol = rh.hb_orbit(rhb, SPEED, orbit)
     assert isinstance(sol, rh.HBOrbit) and sol.hill is not None
-    assert _relative_orbit_error(rh.harmonic_balance(rf, 16, n_time=256), sol, orbit) < 5e-5
-    with pytest.raises(ModelError, match="method = 'hb': give H"):
-        rp.periodic_orbit(rf, SPEED, method="hb")
-    with pytest.raises(ModelError, match="method = 'collocation'; allowed: 'shooting' or 'hb'"):
-        rp.periodic_orbit(rf, SPEED, method="collocation")
+    assert _relative_orbit_error(rhb, sol, orbit) < 5e-5
 
 
 def test_hill_multipliers_equal_the_floquet_multipliers_of_shooting(short_rotor_shooting):
@@ -85,12 +82,12 @@ def fold_problem():
 
 @pytest.fixture(scope="module")
 def fold_branch(fold_problem):
-    """(RotorHB, RotorHBBranch): the full harmonic balance (H = 12) continued over the fold problem's speeds
-    without stability, each fold re-examined by shooting; the folds of both tests below."""
+    """(RotorHB, Branch): the full harmonic balance (H = 12) continued over the fold problem's speeds without
+    stability, each fold re-examined by shooting; the folds of both tests below."""
     rf, lo, hi, start = fold_problem
     rhb = rh.harmonic_balance(rf, 12, n_time=256)
-    return rhb, rh.continue_speed_hb(rhb, (lo, hi), start=start, h0=2e-3, h_max=1e-2, stability=False, confirm=rf,
-                                     window=1e-3)
+    return rhb, rhb.continue_branch((lo, hi), start=start, h0=2e-3, h_max=1e-2, stability=False, confirm=rf,
+                                    window=1e-3)
 
 
 def test_folds_of_harmonic_balance_are_confirmed_by_shooting(fold_branch):
@@ -99,11 +96,11 @@ def test_folds_of_harmonic_balance_are_confirmed_by_shooting(fold_branch):
     pass), continued through them from a point before the first, finds its own within 1e-4 relative (measured
     1.5e-6 and 2.3e-6; 8e-8 with 64 steps)."""
     rhb, branch = fold_branch
-    assert branch.status == "completed" and branch.stable is None
-    speeds = sorted(rhb.speed_of(f) * RPM for f in branch.folds)
+    assert branch.status == "completed" and branch.kind == "algebraic"  # no stability asked for
+    speeds = sorted(f.lam * RPM for f in branch.points_of("fold"))
     assert len(speeds) == 2 and 8383 < speeds[0] < speeds[1] < 8386
-    assert len(branch.fold_checks) == 2
-    for check in branch.fold_checks:
+    assert len(branch.checks) == 2
+    for check in branch.checks:
         assert check.confirmed, check.message
         assert abs(check.shooting_speed - check.hb_speed) < 1e-4 * check.hb_speed
     assert "confirmed by shooting" in branch.nonsmooth
@@ -116,20 +113,21 @@ def test_condensed_branch_has_the_folds_of_the_full_one_and_the_stability_of_sho
     rf, lo, hi, start = fold_problem
     _, full = fold_branch
     rhb = rh.harmonic_balance(rf, 12, n_time=256, condensed=True)
-    branch = rh.continue_speed_hb(rhb, (lo, hi), start=start, h0=2e-3, h_max=1e-2)
+    branch = rhb.continue_branch((lo, hi), start=start, h0=2e-3, h_max=1e-2)
     assert branch.status == "completed"
-    expected = sorted(rhb.speed_of(f) for f in full.folds)  # the same common period: Ω = Lω
-    speeds = sorted(rhb.speed_of(f) for f in branch.folds)
+    expected = sorted(f.lam for f in full.points_of("fold"))  # the same common period: Ω = Lω
+    speeds = sorted(f.lam for f in branch.points_of("fold"))
     assert speeds == pytest.approx(expected, rel=1e-9)
     # the start (8,300 rpm) is unstable, |μ| = 1.035 by shooting, the end (8,450 rpm) stable, |μ| = 0.850
-    end = rp.periodic_orbit(rf, hi, z0=np.concatenate([branch.solutions[-1].q(0.0)[:, 0],
-                                                       branch.solutions[-1].q(0.0, 1)[:, 0]]))
+    last = rhb.solution(branch.u[-1], branch.lam[-1])
+    end = rp.periodic_orbit(rf, hi, z0=np.concatenate([last.q(0.0)[:, 0], last.q(0.0, 1)[:, 0]]))
     assert not start.stable and end.stable
     assert not branch.stable[0] and branch.stable[-1]
-    assert branch.max_multiplier[0] == pytest.approx(np.max(np.abs(start.multipliers)), abs=2e-3)
-    assert branch.max_multiplier[-1] == pytest.approx(np.max(np.abs(end.multipliers)), abs=2e-3)
-    for f in branch.folds:  # a real multiplier through +1 at a fold (measured 2.1e-4 and 2.9e-4 from it at H = 12)
-        assert np.min(np.abs(rhb.hb.floquet(f).multipliers - 1)) < 2e-3
+    max_multiplier = np.abs(branch.spectrum[:, 0])
+    assert max_multiplier[0] == pytest.approx(np.max(np.abs(start.multipliers)), abs=2e-3)
+    assert max_multiplier[-1] == pytest.approx(np.max(np.abs(end.multipliers)), abs=2e-3)
+    for f in branch.points_of("fold"):  # a real multiplier through +1 at a fold (measured 2.1e-4 and 2.9e-4 at H = 12)
+        assert np.min(np.abs(rhb.hb.floquet(rhb.solution(f.u, f.lam)).multipliers - 1)) < 2e-3
 
 
 def test_condensed_form_equals_the_full_one_and_its_multipliers_those_of_shooting(short_rotor_shooting):
@@ -170,14 +168,15 @@ def test_bad_inputs_name_the_field(short_rotor_shooting):
     with pytest.raises(ModelError, match="speed = -1"):
         rh.hb_orbit(rhb, -1.0)
     with pytest.raises(ModelError, match="speed_range"):
-        rh.continue_speed_hb(rhb, (SPEED, SPEED))
+        rhb.continue_branch((SPEED, SPEED))
 
 
 @pytest.mark.parametrize("condensed", [False, True])
-def test_rotorgen_continue_by_harmonic_balance_writes_branch_and_folds(tmp_path, condensed):
+def test_rotorgen_continue_by_harmonic_balance_writes_branch_and_folds(tmp_path, condensed, short_rotor_shooting):
     """`rotorgen continue --method hb [--condensed]` on the short rotor from a TOML file: the branch with Hill's
     (or the monodromy's) stability in JSON and in a netCDF file xarray opens, the plot, and the same stability as
-    shooting gives at the start speed."""
+    shooting gives at the start speed (the second method: the 128-step shooting orbit at 3000 rpm of
+    tests/runtime/conftest.py, computed there from a transient)."""
     import json
 
     import xarray
@@ -197,8 +196,8 @@ def test_rotorgen_continue_by_harmonic_balance_writes_branch_and_folds(tmp_path,
     assert summary["unknowns"] == (4 if condensed else 8) * 17
     first = summary["points"][0]
     assert first["speed_rpm"] == pytest.approx(3000) and first["stable"] is True
-    # shooting at 3000 rpm (test_rotor_periodic.py): max |μ| = 0.6014
-    assert first["max_multiplier_modulus"] == pytest.approx(0.6014, abs=2e-3)
+    orbit = short_rotor_shooting[1]  # shooting at 3000 rpm: the largest |μ| of its monodromy
+    assert first["max_multiplier_modulus"] == pytest.approx(np.max(np.abs(orbit.multipliers)), abs=2e-3)
     ds = xarray.open_dataset(out / "continuation_hb.nc", engine="scipy")
     assert ds["speed"].size == len(summary["points"]) and ds.attrs["H"] == 8
     assert ds["coefficients"].dims == ("point", "harmonic_row", "dof")

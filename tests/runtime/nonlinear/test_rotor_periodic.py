@@ -19,6 +19,7 @@ import numpy as np
 import pytest
 
 from rotorgen.runtime.nonlinear import rotor_periodic as rp
+from rotorgen.runtime.nonlinear.measure import measure
 from rotorgen.runtime.errors import ModelError
 from rotorgen.runtime.model.rotor import Rotor, Unbalance
 from rotorgen.runtime.present.results import read_netcdf
@@ -99,7 +100,7 @@ def test_speed_continuation_with_stability_per_point(short_rotor_shooting, tmp_p
     the doubling test above, at half the cost of the 256-step one."""
     rf, orbit = short_rotor_shooting
     top = 3040 / RPM
-    branch = rp.continue_speed(rf, (SPEED, top), start=orbit, h0=0.02, h_max=0.02)
+    branch = rf.continue_branch((SPEED, top), start=orbit, h0=0.02, h_max=0.02)
     assert branch.status == "completed" and branch.parameter == "speed"
     assert branch.lam[0] == pytest.approx(SPEED) and branch.lam[-1] >= top and len(branch.lam) >= 3
     assert np.all(np.diff(branch.lam) > 0) and np.all(branch.stable)
@@ -108,7 +109,7 @@ def test_speed_continuation_with_stability_per_point(short_rotor_shooting, tmp_p
         o = rp.orbit_at(rf, branch, i)
         assert o.residual < 1e-9 * np.max(np.abs(o.z0))
         np.testing.assert_allclose(np.sort(np.abs(o.multipliers)), np.sort(np.abs(branch.spectrum[i])), atol=1e-9)
-    amp = rp.measure(rf, branch, 1, "v")
+    amp = measure(rf, branch, 1, "v")
     assert amp.values.shape == branch.lam.shape and np.all(amp.values > 0)
     rp.save_branch(rf, branch, tmp_path / "branch.nc", amp)
     data, attrs = read_netcdf(tmp_path / "branch.nc")

@@ -6,7 +6,9 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from rotorgen.runtime.numerics.continuation import ContinuationError, ZeroProblem, continue_branch, fold_problem, real_form
+from rotorgen.runtime.numerics.continuation import ContinuationError, ZeroProblem
+from rotorgen.runtime.numerics.fold_continuation import fold_problem
+from rotorgen.runtime.numerics.spectra import real_form, split_trivial
 
 
 def cubic(mu=0.0):
@@ -17,7 +19,7 @@ def cubic(mu=0.0):
 
 
 def test_folds_of_the_cubic_located_to_1e10():
-    b = continue_branch(ZeroProblem.from_casadi(cubic(), [0.0, 0.0], 0), [1.5], -2.0, lam_range=(-2.5, 2.5), h0=0.05, h_max=0.2)
+    b = ZeroProblem.from_casadi(cubic(), [0.0, 0.0], 0).continue_branch([1.5], -2.0, lam_range=(-2.5, 2.5), h0=0.05, h_max=0.2)
     assert b.status == "completed"
     folds = b.points_of("fold")
     assert len(folds) == 2
@@ -33,7 +35,7 @@ def test_circle_passes_both_folds_and_recovers_from_failed_correctors():
     """u² + λ² = 1: folds at (0, ±1).  A first step of 1.9 cannot converge, so the corrector must recover by halving."""
     u, p = ca.SX.sym("u", 1), ca.SX.sym("p", 1)
     G = ca.Function("circle", [u, p], [u**2 + p[0] ** 2 - 1], ["u", "p"], ["r"])
-    b = continue_branch(ZeroProblem.from_casadi(G, [0.0], 0), [0.9], 0.0, h0=1.9, h_max=1.9, max_points=20)
+    b = ZeroProblem.from_casadi(G, [0.0], 0).continue_branch([0.9], 0.0, h0=1.9, h_max=1.9, max_points=20)
     assert b.rejected >= 1
     folds = b.points_of("fold")
     assert len(folds) >= 2
@@ -46,7 +48,7 @@ def test_gives_up_where_the_branch_ends_and_says_why():
     """G = u − λ + 10⁻³⁰⁰√(1 − λ): the branch u = λ ends at λ = 1, where √ has no real value."""
     u, p = ca.SX.sym("u", 1), ca.SX.sym("p", 1)
     G = ca.Function("ending", [u, p], [u - p[0] + 1e-300 * ca.sqrt(1 - p[0])], ["u", "p"], ["r"])
-    b = continue_branch(ZeroProblem.from_casadi(G, [0.0], 0), [0.0], 0.0, h0=0.1, h_max=0.1, h_min=1e-6)
+    b = ZeroProblem.from_casadi(G, [0.0], 0).continue_branch([0.0], 0.0, h0=0.1, h_max=0.1, h_min=1e-6)
     assert b.status == "gave up"
     assert 0.999 < b.lam[-1] <= 1.0
     assert "h_min" in b.message and "non-finite" in b.message and "lambda = 0.99" in b.message
@@ -56,7 +58,7 @@ def test_start_point_that_does_not_converge_raises():
     u, p = ca.SX.sym("u", 1), ca.SX.sym("p", 1)
     G = ca.Function("none", [u, p], [u**2 + 1 + p[0] ** 2], ["u", "p"], ["r"])  # no real solution
     with pytest.raises(ContinuationError, match="start point at lambda = 0 did not converge"):
-        continue_branch(ZeroProblem.from_casadi(G, [0.0], 0), [0.3], 0.0)
+        ZeroProblem.from_casadi(G, [0.0], 0).continue_branch([0.3], 0.0)
 
 
 def test_interruption_returns_the_points_computed():
@@ -64,7 +66,7 @@ def test_interruption_returns_the_points_computed():
         if i == 5:
             raise KeyboardInterrupt
 
-    b = continue_branch(ZeroProblem.from_casadi(cubic(), [0.0, 0.0], 0), [1.5], -2.0, h0=0.05, progress=stop)
+    b = ZeroProblem.from_casadi(cubic(), [0.0, 0.0], 0).continue_branch([1.5], -2.0, h0=0.05, progress=stop)
     assert b.status == "interrupted" and len(b.lam) == 6
 
 
@@ -76,14 +78,14 @@ def test_interruption_keeps_exactly_the_first_points_of_the_uninterrupted_branch
 
     problem = ZeroProblem.from_casadi(cubic(), [0.0, 0.0], 0)
     options = dict(lam_range=(-2.5, 2.5), h0=0.05, h_max=0.2)
-    full = continue_branch(problem, [1.5], -2.0, **options)
+    full = problem.continue_branch([1.5], -2.0, **options)
     k = 1 + max(f.after for f in full.points_of("fold")[:1]) + 1  # the first fold lies between points k − 2 and k − 1
 
     def stop(i, lam, h):
         if i == k - 1:
             raise Terminated if signal == "SIGTERM" else KeyboardInterrupt
 
-    b = continue_branch(problem, [1.5], -2.0, progress=stop, **options)
+    b = problem.continue_branch([1.5], -2.0, progress=stop, **options)
     assert b.interrupted and not full.interrupted and b.interrupted_by == signal
     np.testing.assert_array_equal(b.u, full.u[:k])
     np.testing.assert_array_equal(b.lam, full.lam[:k])
@@ -97,7 +99,7 @@ def branches_interrupted_at(call, interrupt):
     G, the second uninterrupted."""
     problem = ZeroProblem.from_casadi(cubic(), [0.0, 0.0], 0)
     options = dict(lam_range=(-2.5, 2.5), h0=0.05, h_max=0.2)
-    full = continue_branch(problem, [1.5], -2.0, **options)  # first: before any signal is remembered
+    full = problem.continue_branch([1.5], -2.0, **options)  # first: before any signal is remembered
     count = [0]
 
     def evaluate(u, lam):
@@ -106,7 +108,7 @@ def branches_interrupted_at(call, interrupt):
             interrupt()
         return problem.evaluate(u, lam)
 
-    return continue_branch(dataclasses.replace(problem, evaluate=evaluate), [1.5], -2.0, **options), full
+    return dataclasses.replace(problem, evaluate=evaluate).continue_branch([1.5], -2.0, **options), full
 
 
 @pytest.mark.parametrize("calls", [40, 70, 90])
@@ -153,10 +155,10 @@ def test_a_signal_an_inner_solver_took_for_its_own_failure_still_interrupts(sign
 def test_fold_continued_in_a_second_parameter():
     """The folds of u − u³ + μu² = λ: 1 − 3u² + 2μu = 0, i.e. u = (μ ± √(μ² + 3))/3, λ = u − u³ + μu²."""
     G = cubic()
-    b = continue_branch(ZeroProblem.from_casadi(G, [0.0, 0.0], 0), [1.5], -2.0, lam_range=(-2.5, 2.5), h0=0.05, h_max=0.2)
+    b = ZeroProblem.from_casadi(G, [0.0, 0.0], 0).continue_branch([1.5], -2.0, lam_range=(-2.5, 2.5), h0=0.05, h_max=0.2)
     fold = b.points_of("fold")[0]
     problem, U0, mu0 = fold_problem(G, [0.0, 0.0], 0, 1, fold)
-    curve = continue_branch(problem, U0, mu0, lam_range=(-1.0, 1.0), h0=0.05, h_max=0.1, detect=())
+    curve = problem.continue_branch(U0, mu0, lam_range=(-1.0, 1.0), h0=0.05, h_max=0.1, detect=())
     assert curve.status == "completed" and len(curve.lam) > 10
     mu, u, lam = curve.lam, curve.u[:, 0], curve.u[:, -1]
     u_exact = (mu + np.sign(fold.u[0]) * np.sqrt(mu**2 + 3)) / 3
@@ -181,10 +183,10 @@ def test_broyden_corrector_finds_the_same_folds_with_fewer_jacobians():
         return np.array(G(u, [lam, 0.0])).ravel()
 
     kw = dict(lam_range=(-2.5, 2.5), h0=0.05, h_max=0.2)
-    newton = continue_branch(dataclasses.replace(base, evaluate=evaluate), [1.5], -2.0, **kw)
+    newton = dataclasses.replace(base, evaluate=evaluate).continue_branch([1.5], -2.0, **kw)
     jacobians_newton = counts["jacobian"]
     counts.update(jacobian=0, residual=0)
-    broyden = continue_branch(dataclasses.replace(base, evaluate=evaluate, residual=residual), [1.5], -2.0, **kw)
+    broyden = dataclasses.replace(base, evaluate=evaluate, residual=residual).continue_branch([1.5], -2.0, **kw)
     assert broyden.status == "completed" and counts["residual"] > 0
     folds = broyden.points_of("fold")
     assert len(folds) == 2
@@ -206,7 +208,6 @@ def test_real_form_has_the_multipliers_as_eigenvalues_and_refuses_a_lone_complex
 def test_split_trivial_takes_the_real_multiplier_nearest_to_one():
     """The phase shift's multiplier of a real monodromy is real: a complex one nearer to 1 must stay with its
     conjugate (else real_form, and the stability tests after it, see an unpaired value)."""
-    from rotorgen.runtime.numerics.continuation import split_trivial
 
     trivial, rest = split_trivial([0.5, 0.96, 0.99 + 0.001j, 0.99 - 0.001j, -0.2])
     assert trivial == 0.96

@@ -15,7 +15,8 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from rotorgen.runtime.errors import ModelError
-from rotorgen.runtime.numerics.harmonic_balance import HarmonicBalance, continue_omega, default_n_time
+from rotorgen.runtime.numerics.fourier import default_n_time, harmonic_amplitudes
+from rotorgen.runtime.numerics.harmonic_balance import HarmonicBalance
 
 DELTA, GAMMA, F = 0.05, 0.1, 0.18
 
@@ -87,14 +88,26 @@ def monodromy(Omega, z0):
     return y[2:].reshape(2, 2)
 
 
+def fold_solutions(hb, branch):
+    """The HBSolutions at the folds of a branch of ``hb.continue_branch``."""
+    return [hb.solution(f.u, f.lam) for f in branch.points_of("fold")]
+
+
+def amplitudes(hb, branch):
+    """The harmonic amplitudes (p, H+1, n) along a branch of ``hb.continue_branch``."""
+    return harmonic_amplitudes(hb.coefficients_along(branch.u, branch.lam))
+
+
 @pytest.fixture(scope="module")
 def branch_H1():
-    return continue_omega(duffing(1), 0.5, 2.0, ds=0.02, ds_max=0.1)
+    hb = duffing(1)
+    return hb, hb.continue_branch((0.5, 2.0), h0=0.02, h_max=0.1)
 
 
 @pytest.fixture(scope="module")
 def branch_H7():
-    return continue_omega(duffing(7), 0.5, 2.0, ds=0.02, ds_max=0.1)
+    hb = duffing(7)
+    return hb, hb.continue_branch((0.5, 2.0), h0=0.02, h_max=0.1)
 
 
 # -- H = 1 against the closed form ---------------------------------------------------------------
@@ -115,7 +128,8 @@ def test_first_harmonic_matches_closed_form_on_every_branch(Omega):
 
 
 def test_continued_H1_branch_satisfies_closed_form(branch_H1):
-    W, a = branch_H1.omega, branch_H1.amplitude[:, 1, 0]
+    hb, branch = branch_H1
+    W, a = branch.lam, amplitudes(hb, branch)[:, 1, 0]
     relation = ((1 - W**2 + 0.75 * GAMMA * a**2) ** 2 + (DELTA * W) ** 2) * a**2
     assert np.max(np.abs(relation - F**2)) / F**2 < 1e-10
     assert W[0] == 0.5 and W[-1] >= 2.0
@@ -123,8 +137,9 @@ def test_continued_H1_branch_satisfies_closed_form(branch_H1):
 
 def test_H1_folds_at_closed_form(branch_H1):
     expected = closed_form_folds()
-    assert len(expected) == 2 and len(branch_H1.folds) == 2
-    found = sorted((f.omega, f.amplitude[1, 0]) for f in branch_H1.folds)
+    folds = fold_solutions(*branch_H1)
+    assert len(expected) == 2 and len(folds) == 2
+    found = sorted((f.omega, f.amplitude[1, 0]) for f in folds)
     for (W, a), (W_ref, a_ref) in zip(found, expected):
         assert W == pytest.approx(W_ref, abs=1e-8)
         assert a == pytest.approx(a_ref, abs=1e-8)
@@ -158,12 +173,13 @@ def test_amplitude_converges_in_H_to_time_integration():
 
 
 def test_hill_stability_along_branch(branch_H7):
-    a, stable = branch_H7.amplitude[:, 1, 0], branch_H7.stable
-    mu = np.abs(branch_H7.multipliers[:, 0])  # the largest |μ|
+    hb, branch = branch_H7
+    a, stable = amplitudes(hb, branch)[:, 1, 0], branch.stable
+    mu = np.abs(branch.spectrum[:, 0])  # the largest |μ|
     # Hardening Duffing from Ω = 0.5: up the resonant branch past the upper fold, back along the
     # middle branch to the lower fold, then out along the lower branch.  In arclength order the
     # middle branch is what follows the largest amplitude with an amplitude between the folds'.
-    a_lower, a_upper = sorted(f.amplitude[1, 0] for f in branch_H7.folds)
+    a_lower, a_upper = sorted(f.amplitude[1, 0] for f in fold_solutions(hb, branch))
     after_peak = np.arange(len(a)) > np.argmax(a)
     middle = after_peak & (a < a_upper) & (a > a_lower)
     clear = np.abs(mu - 1) > 1e-6  # points right at a fold are neither
@@ -174,8 +190,9 @@ def test_hill_stability_along_branch(branch_H7):
 
 def test_hill_multiplier_one_at_folds(branch_H7):
     hb = duffing(7)
-    assert len(branch_H7.folds) == 2
-    for fold in branch_H7.folds:
+    folds = fold_solutions(*branch_H7)
+    assert len(folds) == 2
+    for fold in folds:
         hill = hb.hill_stability(fold)
         assert np.min(np.abs(hill.multipliers - 1)) < 1e-8
 

@@ -17,10 +17,11 @@ import scipy.linalg
 from scipy.integrate import solve_ivp
 from scipy.optimize import linear_sum_assignment
 from test_harmonic_balance import (DELTA, F, GAMMA, closed_form_amplitudes, closed_form_coefficients, closed_form_folds,
+                                   fold_solutions,
                                    monodromy, steady_state)
 
 from rotorgen.runtime.errors import ModelError
-from rotorgen.runtime.numerics.harmonic_balance import HarmonicBalance, continue_omega
+from rotorgen.runtime.numerics.harmonic_balance import HarmonicBalance
 from rotorgen.runtime.numerics.hb_condensed import CondensedHarmonicBalance
 
 
@@ -101,19 +102,28 @@ def rotor_like():
     return dict(M=M, D=D, K=K, D_omega=G, f_nl=f_nl, f_ex=f_ex, nl_dofs=[2, 3])
 
 
-def test_branch_coefficients_equal_the_pointwise_ones():
-    """coefficients_along (a branch's post-processing, all points at once) = full_coefficients point by point, on the
-    modal path (the chain) and on the direct-solve path (gyroscopic D_ω)."""
+def test_branch_coefficients_equal_the_pointwise_ones_and_the_full_methods():
+    """coefficients_along (a branch's post-processing, all points at once) on the modal path (the chain) equals
+    full_coefficients point by point (a loop of single-point receptances).  On the direct-solve path (gyroscopic
+    D_ω), where coefficients_along is full_coefficients point by point, the independent reference is the second
+    method: the full harmonic balance of every coordinate at the same ω, which the condensed one reproduces to
+    1e-11 of the largest coefficient (its Newton tolerance; test_jacobian_against_finite_differences_... below)."""
     M, C, K = chain(4)
     f_nl, f_ex = chain_functions(4)
+    hb, omegas = CondensedHarmonicBalance(M, C, K, 5, f_nl=f_nl, f_ex=f_ex, nl_dofs=[3]), [0.9, 1.1, 1.3]
+    Y = np.array([hb.unknowns(hb.solve(w)) for w in omegas])
+    along = hb.coefficients_along(Y, omegas)
+    one = np.array([hb.full_coefficients(y, w) for y, w in zip(Y, omegas)])
+    assert along.shape == (len(omegas), hb.nh, hb.n)
+    assert np.abs(along - one).max() <= 1e-13 * np.abs(one).max()
     kw = rotor_like()
-    for hb, omegas in ((CondensedHarmonicBalance(M, C, K, 5, f_nl=f_nl, f_ex=f_ex, nl_dofs=[3]), [0.9, 1.1, 1.3]),
-                       (CondensedHarmonicBalance(H=4, n_time=33, **kw), [1.2, 1.3])):
-        Y = np.array([hb.unknowns(hb.solve(w)) for w in omegas])
-        along = hb.coefficients_along(Y, omegas)
-        one = np.array([hb.full_coefficients(y, w) for y, w in zip(Y, omegas)])
-        assert along.shape == (len(omegas), hb.nh, hb.n)
-        assert np.abs(along - one).max() <= 1e-13 * np.abs(one).max()
+    hb, omegas = CondensedHarmonicBalance(H=4, n_time=33, **kw), [1.2, 1.3]
+    full = HarmonicBalance(H=4, n_time=33, **kw)
+    Y = np.array([hb.unknowns(hb.solve(w)) for w in omegas])
+    along = hb.coefficients_along(Y, omegas)
+    reference = np.array([full.solve(w).coefficients for w in omegas])
+    assert along.shape == reference.shape == (len(omegas), hb.nh, hb.n)
+    assert np.abs(along - reference).max() <= 1e-11 * np.abs(reference).max()
 
 
 def test_jacobian_against_finite_differences_and_full_method_with_gyroscopic_damping():
@@ -176,7 +186,7 @@ def test_default_steps_double_while_liouvilles_check_fails(monkeypatch):
     """With the default steps the monodromy doubles them while |ln det Φ − ∮ tr A dt| > LIOUVILLE_TOL·max(1, |∮|),
     at most MAX_STEP_DOUBLINGS times: none on the Duffing orbit at the module's tolerance, all at an unreachable one;
     explicit steps are taken as given."""
-    import rotorgen.runtime.numerics.hb_condensed as hc
+    import rotorgen.runtime.numerics.lawson_monodromy as hc
 
     hb = duffing(9)
     a = closed_form_amplitudes(1.15)[-1]
@@ -194,7 +204,7 @@ def test_stage_jacobians_in_chunks_give_the_monodromy_of_one_call(monkeypatch):
     """The force Jacobians along the orbit evaluated 7 stage times per call (the last call padded: 2·152 + 1 = 305 =
     43·7 + 4), as they are STAGE_CHUNK at a time so that Ctrl-C takes effect between calls: the same monodromy as
     in one call, and the multipliers of the variational equations (DOP853)."""
-    import rotorgen.runtime.numerics.hb_condensed as hc
+    import rotorgen.runtime.numerics.lawson_monodromy as hc
 
     Omega = 1.15
     a = closed_form_amplitudes(Omega)[-1]
@@ -204,7 +214,7 @@ def test_stage_jacobians_in_chunks_give_the_monodromy_of_one_call(monkeypatch):
     monkeypatch.setattr(hc, "STAGE_CHUNK", 7)
     hb = duffing(9)
     chunked = hb.floquet(s, 152)
-    assert set(hb._stage_calls) == {7}  # seven at a time, not all at once
+    assert set(hb.lawson._stage_calls) == {7}  # seven at a time, not all at once
     np.testing.assert_allclose(chunked.monodromy, whole.monodromy, rtol=1e-13, atol=1e-13)
     assert chunked.liouville_error == pytest.approx(whole.liouville_error, rel=1e-9, abs=1e-15)
     ref = np.linalg.eigvals(monodromy(Omega, np.r_[s.q(0.0)[0], s.q(0.0, 1)[0]]))
@@ -227,7 +237,7 @@ def test_grouped_product_of_the_step_maps_equals_the_step_by_step_product(steps,
     """_product's grouping (D^k + Ũ P̃ for k steps at a time) and its real modal form are algebra, not
     approximations: equal to the plain product Π_j (D + Ut V_j), step by step in complex arithmetic, at round-off
     (a random real matrix's eigenpairs, including real eigenvalues, and a remainder group when k ∤ s)."""
-    from rotorgen.runtime.numerics.hb_condensed import _conjugate_pairs, _product, _to_real_columns, _to_real_rows
+    from rotorgen.runtime.numerics.lawson_monodromy import _conjugate_pairs, _product, _to_real_columns, _to_real_rows
 
     rng = np.random.default_rng(3)
     N, r = 12, 3
@@ -281,18 +291,20 @@ def chain_branch():
     M, C, K = chain(4)
     f_nl, f_ex = chain_functions(4)
     hb = CondensedHarmonicBalance(M, C, K, 7, f_nl=f_nl, f_ex=f_ex, nl_dofs=[3])
-    return hb, continue_omega(hb, 0.7, 1.6, ds=0.01, ds_max=0.05, stability=True)
+    return hb, hb.continue_branch((0.7, 1.6), h0=0.01, h_max=0.05, stability=True)
 
 
 def test_chain_folds_equal_the_full_methods_and_multiplier_one_there(chain_branch):
     hb, br = chain_branch
     M, C, K = chain(4)
     f_nl, f_ex = chain_functions(4)
-    full = continue_omega(HarmonicBalance(M, C, K, 7, f_nl=f_nl, f_ex=f_ex, nl_dofs=[3]), 0.7, 1.6, ds=0.01,
-                          ds_max=0.05, stability=False)
-    assert br.status == "completed" and len(br.folds) == 2
-    assert np.allclose(sorted(f.omega for f in br.folds), sorted(f.omega for f in full.folds), rtol=0, atol=1e-8)
-    for f in br.folds:  # a real multiplier through +1 at a fold
+    full_hb = HarmonicBalance(M, C, K, 7, f_nl=f_nl, f_ex=f_ex, nl_dofs=[3])
+    full = full_hb.continue_branch((0.7, 1.6), h0=0.01, h_max=0.05, stability=False)
+    folds = fold_solutions(hb, br)
+    assert br.status == "completed" and len(folds) == 2
+    assert np.allclose(sorted(f.omega for f in folds), sorted(f.omega for f in fold_solutions(full_hb, full)), rtol=0,
+                       atol=1e-8)
+    for f in folds:  # a real multiplier through +1 at a fold
         mu = hb.floquet(f).multipliers
         assert np.min(np.abs(mu - 1)) <= 1e-5
 
@@ -301,31 +313,32 @@ def test_chain_branch_unstable_between_folds_and_against_time_integration(chain_
     """Stable, then unstable from the first fold to the second, then stable (a saddle-node pair), and a stable
     orbit of the branch is periodic under an independent integration."""
     hb, br = chain_branch
-    lo, hi = sorted(f.omega for f in br.folds)
+    lo, hi = sorted(f.lam for f in br.points_of("fold"))
     changes = np.flatnonzero(np.diff(br.stable.astype(int)))
     assert len(changes) == 2 and br.stable[0] and br.stable[-1]
-    unstable = br.omega[changes[0] + 1 : changes[1] + 1]
+    unstable = br.lam[changes[0] + 1 : changes[1] + 1]
     assert np.all((unstable >= lo - 1e-9) & (unstable <= hi + 1e-9))
     M, C, K = chain(4)
-    i = int(np.flatnonzero(br.stable & (np.abs(br.omega - 1.0) < 0.05))[0])
-    s = hb.solution(br.coefficients[i][:, 3], br.omega[i])
+    i = int(np.flatnonzero(br.stable & (np.abs(br.lam - 1.0) < 0.05))[0])
+    s = hb.solution(hb.coefficients_along(br.u, br.lam)[i][:, 3], br.lam[i])
 
     def rhs(t, z):
         x, v = z[:4], z[4:]
         f = np.zeros(4)
-        f[3] = 0.3 * np.cos(br.omega[i] * t) - 0.1 * x[3] ** 3
+        f[3] = 0.3 * np.cos(br.lam[i] * t) - 0.1 * x[3] ** 3
         return np.r_[v, f - C @ v - K @ x]
 
-    T = 2 * np.pi / br.omega[i]
+    T = 2 * np.pi / br.lam[i]
     z0 = np.r_[s.q(0.0)[:, 0], s.q(0.0, 1)[:, 0]]
     z = solve_ivp(rhs, (0, T), z0, method="DOP853", rtol=1e-12, atol=1e-12).y[:, -1]
     assert np.abs(z - z0).max() <= 1e-7 * np.abs(z0).max()
 
 
 def test_duffing_folds_at_the_closed_form_for_H1():
-    br = continue_omega(duffing(1), 0.5, 2.0, ds=0.02, ds_max=0.1, stability=True)
+    hb = duffing(1)
+    br = hb.continue_branch((0.5, 2.0), h0=0.02, h_max=0.1, stability=True)
     expected = [w for w, _ in closed_form_folds()]
-    assert np.allclose(sorted(f.omega for f in br.folds), sorted(expected), rtol=0, atol=1e-9)
+    assert np.allclose(sorted(f.omega for f in fold_solutions(hb, br)), sorted(expected), rtol=0, atol=1e-9)
 
 
 def test_steady_state_orbit_is_the_stable_solution():
@@ -363,7 +376,7 @@ def test_bad_inputs_name_the_field():
 
 def van_der_pol(H):
     """ẍ − μ(1 − x²)ẋ + x = 0 in the condensed form: D + μ D_ω with D = 0, D_ω = −1, f_nl = μ x² ẋ (μ the speed)."""
-    from rotorgen.runtime.numerics.hb_condensed import CondensedLimitCycles
+    from rotorgen.runtime.numerics.hb_limit_cycles import CondensedLimitCycles
 
     q, qd, w = ca.SX.sym("q"), ca.SX.sym("qd"), ca.SX.sym("omega")
     f_nl = ca.Function("van_der_pol", [q, qd, w], [w * q**2 * qd], ["q", "qd", "omega"], ["f"])
@@ -405,7 +418,7 @@ def test_van_der_pol_branch_in_the_parameter():
     """Continued in μ from 0.5 to 1.5: the period at the branch's points against DOP853; stable throughout."""
     lc = van_der_pol(25)
     start = lc.solve(0.5, lc.guess(1.0, 2.0))
-    br = lc.continuation(start, 1.5, ds=0.05, ds_max=0.2)
+    br = lc.continue_branch(start, 1.5, h0=0.05, h_max=0.2)
     assert br.status == "completed" and br.lam[-1] >= 1.5 and np.all(br.stable)
     for i in (len(br.lam) // 2, len(br.lam) - 1):
         T = van_der_pol_reference(br.lam[i])[0]
@@ -417,7 +430,7 @@ def test_whirl_cycle_of_a_gyroscopic_rotor_against_shooting():
     speed (a seal's) and a nonlinear damping c₃ r² q̇: past its Hopf point a whirl cycle (an ellipse with
     harmonics), which the condensed harmonic balance must give as runtime/numerics/limit_cycles.py's shooting does
     (period, start point, multipliers)."""
-    from rotorgen.runtime.numerics.hb_condensed import CondensedLimitCycles
+    from rotorgen.runtime.numerics.hb_limit_cycles import CondensedLimitCycles
     from rotorgen.runtime.numerics.limit_cycles import LimitCycles
 
     M, K, D, g = np.eye(2), np.diag([1.0, 1.2]), 0.04 * np.eye(2), 0.1
@@ -455,7 +468,7 @@ def test_whirl_branch_shrinks_to_the_hopf_point_of_the_equilibrium():
     eigenvalues (Brent on max Re λ), independent of the harmonic balance."""
     from scipy.optimize import brentq
 
-    from rotorgen.runtime.numerics.hb_condensed import CondensedLimitCycles
+    from rotorgen.runtime.numerics.hb_limit_cycles import CondensedLimitCycles
 
     M, K, D, g, kc, c3 = np.eye(2), np.diag([1.0, 1.2]), 0.04 * np.eye(2), 0.1, 0.08, 0.2
     Dw = np.array([[0.0, g], [-g, 0.0]])
@@ -474,7 +487,7 @@ def test_whirl_branch_shrinks_to_the_hopf_point_of_the_equilibrium():
     p_h = brentq(lambda p: eig(p)[0].real, 0.1, 1.5, xtol=1e-14)
     w_h = eig(p_h)[0].imag
     start = lc.solve(1.5, lc.guess(eig(1.5)[0].imag, 0.5, shape=eig(1.5)[1]))
-    br = lc.continuation(start, p_h + 0.02, ds=0.02, ds_max=0.05)
+    br = lc.continue_branch(start, p_h + 0.02, h0=0.02, h_max=0.05)
     assert br.status == "completed" and np.all(br.stable)
     amp2 = np.array([(lc.hb.solution(u[:-1], u[-1], speed=p).amplitude[1] ** 2).sum() for u, p in zip(br.u, br.lam)])
     near = br.lam < p_h + 0.06

@@ -68,7 +68,7 @@ def test_van_der_pol_period_against_a_time_integration():
 def test_continuation_in_mu_follows_the_circle_with_its_multiplier():
     lc = hopf_normal_form()
     start = lc.solve([0.7, 0.0], 2 * np.pi)
-    branch = lc.continuation(start, "mu", (0.5, 1.5), h0=0.05, h_max=0.2)
+    branch = lc.continue_branch(start, "mu", (0.5, 1.5), h0=0.05, h_max=0.2)
     assert branch.status == "completed" and len(branch.lam) >= 5
     for i in range(len(branch.lam)):
         c = lc.cycle_on(branch, i)
@@ -96,34 +96,6 @@ def test_bad_inputs_name_the_field():
     with pytest.raises(ModelError, match="period = -1"):
         lc.solve([1.0, 0.0], -1.0)
     with pytest.raises(ModelError, match="parameter 'nu': allowed are 'mu'"):
-        lc.continuation(lc.solve([0.7, 0.0], 6.3), "nu", (0.5, 1.0))
+        lc.continue_branch(lc.solve([0.7, 0.0], 6.3), "nu", (0.5, 1.0))
     with pytest.raises(ModelError, match="z0 has 3 entries"):
         lc.solve([1.0, 0.0, 0.0], 6.0)
-
-
-def test_rotor_first_order_form_satisfies_the_autonomous_residual():
-    """The bundled turbocharger without unbalance (seal with its eccentricity-dependent added mass, averaged ball
-    bearings): at random states q̈ = f(z)[n:] makes the residual r(q, q̇, q̈, Ω) of the autonomous rotor vanish, i.e.
-    the Woodbury solve equals a direct solve with the state-dependent mass (rotorgen.runtime.nonlinear.equilibria)."""
-    from dataclasses import replace
-
-    from rotorgen.runtime.nonlinear import equilibria
-    from rotorgen.runtime.cli.commands import bundled_example
-    from rotorgen.runtime.numerics.limit_cycles import rotor_first_order
-    from rotorgen.runtime.model.toml_io import load
-    from rotorgen.runtime.system.system import System
-
-    system = System(replace(load(bundled_example()), unbalances=()))
-    auto = equilibria.autonomous(system, "averaged")
-    f = rotor_first_order(auto, system.M)
-    n = system.n
-    rng = np.random.default_rng(3)
-    for speed in (1000.0, 2000.0):
-        q, qd = rng.normal(scale=2e-5, size=n), rng.normal(scale=2e-2, size=n)
-        zdot = np.asarray(f(np.concatenate([q, qd]), [speed])).ravel()
-        assert zdot[:n] == pytest.approx(qd, abs=0)
-        r = np.asarray(auto.residual(q, qd, zdot[n:], speed)).ravel()
-        scale = np.max(np.abs(np.asarray(auto.residual(q, qd, np.zeros(n), speed))))
-        assert np.max(np.abs(r)) < 1e-10 * scale
-        M_q = np.asarray(auto.linearization(q, speed)[2])  # ∂r/∂q̈: M plus the seal's added mass at this q
-        assert np.max(np.abs(M_q - system.M)) > 0  # the seal's added mass is there: the test is not of M alone

@@ -9,7 +9,7 @@ import pytest
 import scipy.optimize
 from scipy.special import mathieu_a, mathieu_b
 
-from rotorgen.runtime.numerics.continuation import EvaluationFailure, continue_branch
+from rotorgen.runtime.numerics.continuation import EvaluationFailure
 from rotorgen.runtime.numerics.shooting import ForcedSystem, Shooting, ShootingConvergenceError, ShootingError
 
 DELTA, GAMMA, FORCE = 0.05, 0.1, 0.18  # NLvib's first example (Krack & Gross 2019, ch. 4; examples/01_Duffing)
@@ -46,7 +46,7 @@ def hb1_folds():
 @pytest.fixture(scope="module")
 def duffing_branch():
     sh = duffing()
-    return sh, sh.continuation([0.3, 0.0], "Omega", lam_range=(0.7, 2.0), h0=0.02, h_max=0.3)
+    return sh, sh.continue_branch([0.3, 0.0], "Omega", lam_range=(0.7, 2.0), h0=0.02, h_max=0.3)
 
 
 def test_duffing_two_folds_consistent_from_both_directions_and_step_sizes(duffing_branch):
@@ -54,13 +54,13 @@ def test_duffing_two_folds_consistent_from_both_directions_and_step_sizes(duffin
     assert b.status == "completed" and b.lam[-1] >= 2.0
     folds = sorted(f.lam for f in b.points_of("fold"))
     assert len(folds) == 2 and 1.1 < folds[0] < folds[1] < 1.3
-    back = sh.continuation([0.05, 0.0], "Omega", p=(2.0, FORCE), lam_range=(0.7, 2.0), h0=0.05, h_max=0.1, direction=-1)
+    back = sh.continue_branch([0.05, 0.0], "Omega", p=(2.0, FORCE), lam_range=(0.7, 2.0), h0=0.05, h_max=0.1, direction=-1)
     assert np.allclose(sorted(f.lam for f in back.points_of("fold")), folds, rtol=0, atol=1e-10)
     # a finer integrator (100 steps per period instead of 50) moves the folds by less than 1e-8
     fine = duffing(n_steps=100)
     for f in b.points_of("fold"):
         i, h = f.after, b.step[f.after + 1]  # restart from the point before the fold with the step that passed it
-        near = fine.continuation(b.u[i], "Omega", p=(b.lam[i], FORCE), h0=h, h_max=h, max_points=3,
+        near = fine.continue_branch(b.u[i], "Omega", p=(b.lam[i], FORCE), h0=h, h_max=h, max_points=3,
                                  direction=int(np.sign(b.tangent[i, -1])))
         assert [abs(g.lam - f.lam) < 1e-8 for g in near.points_of("fold")] == [True]
     # first-order harmonic balance has its folds close to, not at, the exact ones: 1e-4 < |difference| < 1e-2
@@ -104,7 +104,7 @@ def test_mathieu_transition_curves_from_floquet_multipliers():
     q = −2ε/Ω²; the first tongue's edges (multiplier −1) are a = a₁(q), b₁(q) (scipy's characteristic values; a₁(−q)
     = b₁(q)).  The period doublings of x = 0 must lie on them; to first order they are Ω = 2 ± ε/2."""
     eps = 0.2
-    b = mathieu_duffing(0.0, eps).continuation([0.0, 0.0], "Omega", lam_range=(1.6, 2.4), h0=0.05, h_max=0.1,
+    b = mathieu_duffing(0.0, eps).continue_branch([0.0, 0.0], "Omega", lam_range=(1.6, 2.4), h0=0.05, h_max=0.1,
                                                direction=-1, detect=("PD",))
     pd = sorted(s.lam for s in b.points_of("PD"))
     exact = sorted(scipy.optimize.brentq(lambda W: 4 / W**2 - fn(1, 2 * eps / W**2), 1.5, 2.5) for fn in (mathieu_a, mathieu_b))
@@ -119,7 +119,7 @@ def test_period_doubling_of_the_damped_parametric_oscillator_and_branch_switchin
     stable x = 0), from the lower edge the + sign (stable, inside the tongue where x = 0 is unstable)."""
     delta, eps, gamma = 0.02, 0.2, 0.5
     sh = mathieu_duffing(delta, eps, gamma)
-    b = sh.continuation([0.0, 0.0], "Omega", lam_range=(1.6, 2.4), h0=0.05, h_max=0.1, direction=-1)
+    b = sh.continue_branch([0.0, 0.0], "Omega", lam_range=(1.6, 2.4), h0=0.05, h_max=0.1, direction=-1)
     pds = sorted(b.points_of("PD"), key=lambda s: s.lam)
     w2 = np.roots([1, 0, -2 + delta**2, 0, 1 - eps**2 / 4])
     first_order = np.sort(2 * np.abs(w2[w2.real > 0]))
@@ -156,12 +156,12 @@ def test_duffing_fold_continued_in_the_forcing(duffing_branch):
     """The upper fold continued in (Ω, F) by the minimally extended system: every point is a fold of the periodic
     problem at its own F (a multiplier 1, Φ − I singular), and the fold moves down in Ω as F falls (the backbone
     ω² = 1 + ¾γa² at smaller amplitude; Krack & Gross 2019, ch. 4)."""
-    from rotorgen.runtime.numerics.continuation import continue_branch, fold_problem
+    from rotorgen.runtime.numerics.fold_continuation import fold_problem
 
     sh, b = duffing_branch
     upper = max(b.points_of("fold"), key=lambda f: f.lam)
     problem, U0, F0 = fold_problem(sh.residual, (upper.lam, FORCE), 0, 1, upper, names=("Omega", "F"))
-    curve = continue_branch(problem, U0, F0, h0=0.01, h_max=0.02, direction=-1, max_points=6, detect=())
+    curve = problem.continue_branch(U0, F0, h0=0.01, h_max=0.02, direction=-1, max_points=6, detect=())
     assert curve.status == "completed" and curve.lam[-1] < FORCE - 0.003
     assert np.all(np.diff(curve.u[:, -1]) < 0)
     for U, F in zip(curve.u, curve.lam):
@@ -196,7 +196,7 @@ def test_inner_solver_failure_says_where_and_continuation_recovers_from_it():
 
     start = sh.solve([2.0, 0.0], (1.2, FORCE))
     u0 = sh.segment_starts(start.z0, (1.2, FORCE))
-    b = continue_branch(dataclasses.replace(problem, evaluate=evaluate, residual=None), u0, 1.2, h0=2e3, h_max=2e3,
+    b = dataclasses.replace(problem, evaluate=evaluate, residual=None).continue_branch(u0, 1.2, h0=2e3, h_max=2e3,
                         max_points=3, detect=())
     assert failures and b.status == "completed" and b.rejected >= 1 and len(b.lam) == 3
     assert np.max(np.abs(np.array(sh.residual(b.u[-1], (b.lam[-1], FORCE))))) < 1e-8
@@ -213,7 +213,7 @@ def test_compiled_shooting_matches_the_interpreted_functions(tmp_path, monkeypat
         assert np.allclose(np.array(a), np.array(b), rtol=0, atol=1e-12)
     assert np.allclose(np.array(sh.residual(u, p)), np.array(shc.evaluate_residual(u, p)), rtol=0, atol=1e-12)
     kw = dict(lam_range=(0.7, 2.0), h0=0.02, h_max=0.3)
-    folds = [sorted(f.lam for f in s.continuation([0.3, 0.0], "Omega", **kw).points_of("fold")) for s in (sh, shc)]
+    folds = [sorted(f.lam for f in s.continue_branch([0.3, 0.0], "Omega", **kw).points_of("fold")) for s in (sh, shc)]
     assert len(folds[0]) == 2 and np.allclose(folds[0], folds[1], rtol=0, atol=1e-10)
     with pytest.raises(ShootingError, match="compile = True with integrator = 'cvodes'"):
         duffing(integrator="cvodes", compile=True)

@@ -1,0 +1,90 @@
+"""Spectra of periodic orbits and the products behind the bifurcation test functions of a continuation.
+
+The products of many factors (a determinant, the bialternate product ∏_{i<j}) are kept as their sign times their
+geometric mean, so that they change sign where the product does, without its overflow or underflow (a determinant of
+a few hundred rows overflows a double).  The monodromy of a problem whose multipliers come from elsewhere (Hill's
+method, the nontrivial ones of a limit cycle) is handed to the continuation as :func:`real_form`.
+"""
+
+import numpy as np
+import scipy.linalg
+
+from rotorgen.runtime.errors import ContinuationError
+
+
+def geometric_product(factors):
+    """sign(∏ f) · |∏ f|^(1/N) of N real or conjugate-closed factors (a real product): the product's sign and
+    zeros, without its overflow or underflow."""
+    f = np.asarray(factors)
+    if f.size == 0:
+        return 1.0
+    if np.any(f == 0):
+        return 0.0
+    sign = 1.0 if np.cos(np.sum(np.angle(f))) > 0 else -1.0  # the real product's phase is 0 or π
+    return float(sign * np.exp(np.mean(np.log(np.abs(f)))))
+
+
+def bialternate_product(values, combine):
+    """∏_{i<j} combine(v_i, v_j) (real for conjugate-closed sets), as its sign times its geometric mean."""
+    v = np.asarray(values)
+    i, j = np.triu_indices(v.size, 1)
+    return geometric_product(combine(v[i], v[j])) if v.size > 1 else 1.0
+
+
+def scaled_det(A):
+    """det A as its sign times |det A|^(1/n) (see :func:`geometric_product`)."""
+    sign, logabs = np.linalg.slogdet(A)
+    return float(sign * np.exp(logabs / len(A))) if sign != 0 else 0.0
+
+
+def split_trivial(mu):
+    """(trivial, others) of the Floquet multipliers ``mu`` of an autonomous orbit.
+
+    Parameters
+    ----------
+    mu : (n,) complex multipliers, closed under conjugation
+
+    Returns
+    -------
+    trivial : the real multiplier nearest to 1 (the phase shift's; real, as the monodromy is: a complex one nearer
+        to 1 would split its conjugate pair), or the nearest of all if none is real
+    others : (n − 1,) the rest, by decreasing modulus
+    """
+    mu = np.asarray(mu, complex)
+    real = np.abs(mu.imag) <= 1e-12 * np.maximum(1.0, np.abs(mu))
+    distance = np.abs(mu - 1)
+    k = int(np.argmin(np.where(real, distance, np.inf))) if np.any(real) else int(np.argmin(distance))
+    rest = np.delete(mu, k)
+    return mu[k], rest[np.argsort(-np.abs(rest), kind="stable")]
+
+
+def real_form(multipliers, what="Floquet multipliers"):
+    """A real block-diagonal matrix whose eigenvalues are the conjugate-closed ``multipliers``.
+
+    Parameters
+    ----------
+    multipliers : (n,) complex values closed under conjugation (within 1e-8 relative)
+    what : their name, for the message of the ContinuationError raised when a value has no conjugate
+
+    Returns
+    -------
+    (n, n) real matrix: 1×1 blocks for the real values, [[Re z, Im z], [−Im z, Re z]] for each pair z, z̄
+    """
+    mu = np.asarray(multipliers, complex).ravel()
+    used = np.zeros(len(mu), bool)
+    blocks = []
+    for i, z in enumerate(mu):
+        if used[i]:
+            continue
+        used[i] = True
+        if abs(z.imag) <= 1e-12 * max(1.0, abs(z)):
+            blocks.append(np.array([[z.real]]))
+            continue
+        free = np.flatnonzero(~used)
+        j = free[np.argmin(np.abs(mu[free] - np.conj(z)))] if len(free) else None
+        if j is None or abs(mu[j] - np.conj(z)) > 1e-8 * max(1.0, abs(z)):
+            raise ContinuationError(f"{what} {np.round(mu, 6)} are not closed under conjugation "
+                                    f"({complex(z):.6g} has no conjugate)")
+        used[j] = True
+        blocks.append(np.array([[z.real, z.imag], [-z.imag, z.real]]))
+    return scipy.linalg.block_diag(*blocks)
