@@ -1,30 +1,11 @@
 """Harmonic balance of the forced rotor, its Hill stability, speed continuation, and folds confirmed by shooting.
 
-The rotor's residual r(q, q̇, q̈, t, p) = M q̈ + (C + Ω G) q̇ + K q + Sᵀ f_nl(S q, S q̇, S q̈, t, Ω) − F(t, Ω)
-(:mod:`rotorgen.runtime.system.system`, p = (Ω, Ω̇ = 0)) is periodic with the common period of
-:func:`rotorgen.runtime.nonlinear.rotor_periodic.common_period`: L revolutions, base frequency ω = Ω/L.  It is handed to
-:class:`rotorgen.runtime.numerics.harmonic_balance.HarmonicBalance` unchanged: M, D = C, D_ω = L G (so D + ω D_ω = C + Ω G),
-K, the seal and ball-bearing forces f_nl on the nonlinear coordinates S (the seal's inertia −m_g(e) ÿ through the
-q̈ input), and the external force F (gravity in harmonic 0, unbalance in harmonic L, ball passing in harmonic
-νL).  Fourier coefficients of every coordinate are unknowns (n(2H + 1) of them); the forces are evaluated by AFT
-at ``n_time`` samples of the period, and R and its Jacobian come from CasADi's AD through the whole chain.
-
-Non-smooth terms.  The Hertz contact C_b max(δ, 0)^{3/2} is evaluated as written, without smoothing, at the
-AFT samples; the truncation to H harmonics and the finite sampling of a contact that opens and closes are the
-approximations, so a result is only as good as the check of ``n_time`` by doubling and of H against shooting.
-Truncation is known to produce false folds near contact (Krack & Gross 2019, ch. 4): every fold that the
-harmonic-balance continuation reports is therefore re-examined by shooting (:func:`confirm_folds`), which
-integrates the same equations in time with no truncation, and the branch carries the verdicts.
-
-Stability: Hill's method on the harmonic-balance Jacobian (:meth:`HarmonicBalance.hill_stability`), with
-Liouville's diagnostic; the shooting orbit's Floquet multipliers are the independent check (the tests).
-
-``condensed=True`` reduces the unknowns to the m nonlinear coordinates (the bearings' and seal's nodes) by the
-linear part's receptances (:mod:`rotorgen.runtime.numerics.hb_condensed`): m(2H + 1) unknowns instead of n(2H + 1), the
-same solutions.  The shaft on ball bearings alone is free (K has rigid-body modes), so the mean diagonal of K at
-the nonlinear coordinates is moved from the forces into the linear part (``stiffness_shift``, an identity).
-Stability is then the monodromy of the variational equation along the orbit (Lawson's RK4, the steps set by the
-contact stiffness), not Hill's method.
+The rotor's residual over its common period (:func:`rotorgen.runtime.nonlinear.rotor_periodic.common_period`, base
+frequency ω = Ω/L) is handed to :class:`rotorgen.runtime.numerics.harmonic_balance.HarmonicBalance` unchanged (D_ω =
+L G), or condensed onto the bearings' and seals' coordinates (:mod:`rotorgen.runtime.numerics.hb_condensed`, stability
+from the monodromy along the orbit).  The Hertz contact is sampled as written; truncation can make false folds near
+contact, so every fold of a continuation can be re-examined by shooting (:func:`confirm_folds`) and the branch
+carries the verdicts.  The reasoning: docs/periodic_orbits.md.
 """
 
 from dataclasses import dataclass, replace

@@ -1,33 +1,11 @@
 """Periodic orbits of the forced rotor by shooting, their Floquet stability, and their continuation in speed.
 
 The rotor's residual r(q, q̇, q̈, t, p) = 0 (:mod:`rotorgen.runtime.system.system`, p = (Ω, Ω̇ = 0)) becomes the
-first-order system ż = f(z, t, p), z = (q, q̇) of 2n states, with q̈ from a solve of the mass.  The mass is
-q-dependent: the seal's inertia −m_g(e) ẍ (paper Eq. 11) adds S^T D(y) S, D = ∂f_nl/∂ÿ (m × m on the nonlinear
-coordinates y = S q), to the constant M.  The residual is affine in q̈, r = r₀(q, q̇, t) + (M + Sᵀ D S) q̈, and q̈
-comes from the Sherman–Morrison–Woodbury identity with M⁻¹ a constant and one symbolic ``ca.solve`` of the m × m
-matrix I + D W, W = S M⁻¹ Sᵀ (the same identity the integrators use; a symbolic solve of the full n × n mass
-would make every entry of f depend on the seal's m_g(e)).
-
-Common period.  The rotor is forced at the unbalance (once per revolution, φ = Ω t) and, through the varying
-compliance of each ball bearing, at its ball-pass ratio ν = N_b r_i/(r_i + R) per revolution (paper Eq. 17; the
-bearing force is periodic in φ with period 2π/ν).  Each ν is written as the fraction p/q nearest to it with
-q ≤ ``max_denominator`` (``fractions.Fraction.limit_denominator``), accepted when |ν − p/q| ≤ ``tol``·ν and
-refused otherwise (incommensurate ratios give a quasi-periodic response, which shooting cannot find).  With all
-ratios ν_k = n_k/Q over a common denominator Q (and n = Q for the unbalance), the forcing is periodic with
-L = Q/gcd(n_k) revolutions: the paper's bearing, ν = 8 · 0.031/0.080 = 31/10, with unbalance gives L = 10, and
-without unbalance L = 10/31, one ball pass.  The ForcedSystem's frequency parameter is then ω = Ω/L, the angular
-frequency of the common period (T = 2π/ω; the harmonic-balance base frequency of the same problem), and the
-rotor's speed is Ω = L ω.  :meth:`RotorForced.continue_branch` returns its branch in Ω (rad/s).
-
-Non-smooth terms.  The Hertz contact C_b max(δ, 0)^{3/2} is C¹; the fixed-step Gauss–Legendre collocation of
-:class:`rotorgen.runtime.numerics.shooting.Shooting` integrates it exactly as written, without smoothing, so every result
-says "exact" in its ``nonsmooth`` note.  A fixed step keeps the shooting residual a smooth function of (z₀, Ω),
-but at a contact change the step is only as accurate as a C¹ right-hand side allows: the number of steps is
-checked by doubling (tests/runtime/nonlinear/test_rotor_periodic.py).
-
-Stability: the Floquet multipliers (eigenvalues of the monodromy matrix), stable when all |μ| < 1.  Without
-damping other than the seal's, modes that do not move the seal keep |μ| = 1 up to the integrator's accuracy: the
-largest modulus ``max |μ|`` is then the answer, and it is reported with Liouville's diagnostic beside it.
+first-order system ż = f(z, t, p), z = (q, q̇), q̈ from the Sherman–Morrison–Woodbury solve of the mass with the
+seal's added mass.  It is forced over the common period of the unbalance and the ball passes, L revolutions
+(:func:`common_period`), so the ForcedSystem's frequency is ω = Ω/L; :meth:`RotorForced.continue_branch` returns its
+branch in Ω (rad/s).  The Hertz contact is integrated exactly as written by fixed-step collocation (the steps
+checked by doubling); stable when all |μ| < 1.  The reasoning: docs/periodic_orbits.md.
 """
 
 import math

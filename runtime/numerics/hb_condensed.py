@@ -23,6 +23,7 @@ from rotorgen.runtime.numerics.fourier import (EXCITATION_INPUTS, FORCE_INPUTS, 
 from rotorgen.runtime.numerics.harmonic_balance import OmegaContinuation
 from rotorgen.runtime.numerics.hb_structured import with_jacobians
 from rotorgen.runtime.numerics.lawson_monodromy import FloquetResult, LawsonMonodromy
+from rotorgen.runtime.numerics.receptances import Receptances
 
 
 def _dense(f):
@@ -109,110 +110,8 @@ class CondensedHarmonicBalance(OmegaContinuation):
             # At fixed τ = ωt an excitation of ωt alone (F cos ωt) has the same harmonics at every ω: computed once
             self._g_fixed = not ca.depends_on(ca.substitute(out, t, gsym.sym("tau") / w), w)
             self._g_constant = not (ca.depends_on(out, t) or ca.depends_on(out, w))  # gravity: autonomous
-        self._cache, self._g_value = {}, None
         self.lawson = LawsonMonodromy(self)  # the monodromy along the orbits, and its caches
-        self._modes = self._modal()
-
-    # -- the linear part, per ω ----------------------------------------------------------------
-    def _modal(self):
-        """The state-space modes (λ, V) of the linear part, where it does not depend on ω (D_ω = 0) and they are
-        well conditioned: Z(iν)⁻¹ = [I 0] V (iν − Λ)⁻¹ V⁻¹ [0; M⁻¹], exact with all 2n modes.  None otherwise
-        (then the receptances come from direct solves, whose errors say what is singular)."""
-        if np.any(self.D_omega):
-            return None
-        try:
-            md = self.lawson.state_modes(0.0)  # the decomposition the monodromy uses too
-        except ModelError:
-            return None
-        lam = md["lam"]
-        if md["cond"] > 1e8 or np.min(np.abs(lam)) < 1e-12 * np.max(np.abs(lam)):
-            return None  # (nearly) defective, or a rigid-body mode
-        n, S = self.n, self.nl_dofs
-        return dict(lam=lam, top=md["V"][:n], left=md["V"][:n][S], right=md["right"], right_S=md["right"][:, S])
-
-    def _excitation(self, omega):
-        """f̂_ex and its total ω-derivative (at fixed τ) as complex harmonics (H+1, n); not to be modified (cached)."""
-        if self._g is None:
-            zero = np.zeros((self.H + 1, self.n), complex)
-            return zero, zero
-        if self._g_value is not None:
-            return self._g_value
-        t = self.tau / omega
-        g, gt, gw = self._g(t.reshape(1, -1), omega)
-        out = self._complex((g @ self.E_inv.T).T), self._complex(((gw - gt * t / omega) @ self.E_inv.T).T)
-        if self._g_fixed:
-            self._g_value = out
-        return out
-
-    def _linear(self, omega, speed=None):
-        """Receptances H_k (H+1, m, m) and the linear response Y_ex,k (H+1, m), with their ω-derivatives, at
-        ``omega`` (cached for two values).  ``speed``: the factor of D_ω when it is not ω (a limit cycle's speed
-        parameter); then the ω-derivatives are at fixed speed and sHc, sYex are the speed-derivatives."""
-        key = (float(omega), None if speed is None else float(speed))
-        if key in self._cache:
-            return self._cache[key]
-        F_ex, dF_ex = self._excitation(omega)
-        k = np.arange(self.H + 1)
-        if self._modes is not None:  # modal expansion: O((H + 1)·2n·m²)
-            md = self._modes
-            d = 1.0 / (1j * k[:, None] * omega - md["lam"])  # (H+1, 2n)
-            dd = -1j * k[:, None] * d**2
-            ex = F_ex @ md["right"].T  # (H+1, 2n): V⁻¹[0; M⁻¹] f̂_ex,k
-            dex = dF_ex @ md["right"].T
-            L, Rs = md["left"], md["right_S"]
-            data = dict(Hc=np.einsum("ar,kr,rb->kab", L, d, Rs), Yex=(d * ex) @ L.T,
-                        dHc=np.einsum("ar,kr,rb->kab", L, dd, Rs), dYex=(dd * ex + d * dex) @ L.T)
-            if speed is not None:  # D_ω = 0: the linear part does not depend on the speed
-                data.update(sHc=np.zeros_like(data["Hc"]), sYex=np.zeros_like(data["Yex"]))
-        else:
-            data = self._direct(omega, F_ex, dF_ex, speed)
-        if len(self._cache) > 1:
-            self._cache.clear()
-        self._cache[key] = data
-        return data
-
-    def _Z(self, omega, speed=None):
-        k = np.arange(self.H + 1)[:, None, None]
-        speed = omega if speed is None else speed
-        return self.K - (k * omega) ** 2 * self.M + 1j * k * omega * (self.D + speed * self.D_omega)
-
-    def _solve_Z(self, omega, rhs, speed=None):
-        """Z_k⁻¹ rhs_k for every harmonic, with a clear error where Z_k is singular."""
-        Z = self._Z(omega, speed)
-        try:
-            X = np.linalg.solve(Z, rhs)
-        except np.linalg.LinAlgError:
-            X = None
-        if X is None or not np.all(np.isfinite(X)) or np.max(np.abs(X)) * np.max(np.abs(Z)) > 1e13 * np.max(np.abs(rhs)):
-            raise ModelError(
-                f"condensed harmonic balance at ω = {omega:.8g} rad/s: the linear part Z_k = K − (kω)²M + ikωD is "
-                "singular (the linear system has an undamped mode there, or K a rigid-body mode); set stiffness_shift "
-                "(N/m) to a stiffness of the order of the nonlinear forces' (module docstring)"
-            )
-        return X
-
-    def _direct(self, omega, F_ex, dF_ex, speed=None):
-        """The receptances by H + 1 complex n × n solves (D_ω ≠ 0, or ill-conditioned modes); with ``speed``, the
-        ω-derivatives at fixed speed and the speed-derivatives too."""
-        n, m, S = self.n, self.m, self.nl_dofs
-        k = np.arange(self.H + 1)[:, None, None]
-        s = omega if speed is None else speed
-        dZ_w = -2 * k**2 * omega * self.M + 1j * k * (self.D + s * self.D_omega)  # ∂Z/∂ω at fixed speed
-        dZ_s = 1j * k * omega * self.D_omega  # ∂Z/∂speed
-        rhs = np.zeros((self.H + 1, n, m + 1), complex)
-        rhs[:, S, np.arange(m)] = 1.0
-        rhs[:, :, m] = F_ex
-        X = self._solve_Z(omega, rhs, speed)  # Z⁻¹[Sᵀ, f̂_ex]
-        if speed is None:  # the speed is ω: one total derivative
-            drhs = -(dZ_w + dZ_s) @ X
-            drhs[:, :, m] += dF_ex
-            dX = self._solve_Z(omega, drhs)
-            return dict(Hc=X[:, S, :m], Yex=X[:, S, m], dHc=dX[:, S, :m], dYex=dX[:, S, m])
-        drhs = np.concatenate([-dZ_w @ X, -dZ_s @ X], axis=2)
-        drhs[:, :, m] += dF_ex
-        dX = self._solve_Z(omega, drhs, speed)
-        return dict(Hc=X[:, S, :m], Yex=X[:, S, m], dHc=dX[:, S, :m], dYex=dX[:, S, m],
-                    sHc=dX[:, S, m + 1:2 * m + 1], sYex=dX[:, S, 2 * m + 1])
+        self.receptances = Receptances(self)  # the linear part per ω, and its caches
 
     def _complex(self, C):
         """Real coefficient rows (2H+1, k) → complex harmonics c_j = a_j − i b_j (H+1, k), c_0 = a_0."""
@@ -268,15 +167,15 @@ class CondensedHarmonicBalance(OmegaContinuation):
     def residual(self, Y, omega):
         """R(Y, ω) (N,), in the unit of the nonlinear coordinates (m, rad)."""
         omega = float(omega)
-        return self._R(Y, self._linear(omega), self._forces(Y, omega, False)[0]).ravel()
+        return self._R(Y, self.receptances.linear(omega), self._forces(Y, omega, False)[0]).ravel()
 
     def evaluate(self, Y, omega):
         """(R (N,), ∂R/∂Y (N, N), ∂R/∂ω (N,)) at (Y, ω)."""
         return self._evaluate(Y, float(omega))[:3]
 
     def _evaluate(self, Y, omega, speed=None):
-        """R, ∂R/∂Y, ∂R/∂ω and, with a ``speed`` apart from ω (:meth:`_linear`), ∂R/∂speed (else None)."""
-        L = self._linear(omega, speed)
+        """R, ∂R/∂Y, ∂R/∂ω and, with a ``speed`` apart from ω (:meth:`rotorgen.runtime.numerics.receptances.Receptances.linear`), ∂R/∂speed (else None)."""
+        L = self.receptances.linear(omega, speed)
         F, dF, dFw, dFs = self._forces(Y, omega, True, speed)
         R = self._R(Y, L, F)
         J = np.eye(self.N) + self._apply(L["Hc"], dF.reshape(self.nh, self.m, self.N)).reshape(self.N, self.N)
@@ -300,17 +199,17 @@ class CondensedHarmonicBalance(OmegaContinuation):
 
     def full_coefficients(self, Y, omega, F=None, speed=None):
         """The coefficients (2H+1, n) of every coordinate: q_k = Z_k⁻¹(f̂_ex,k − Sᵀ F̂'_k) (F̂' if known);
-        ``speed`` as in :meth:`_linear`."""
+        ``speed`` as in :meth:`rotorgen.runtime.numerics.receptances.Receptances.linear`."""
         omega = float(omega)
         if F is None:
             F = self._forces(Y, omega, False, speed)[0]
-        rhs = self._excitation(omega)[0].copy()
+        rhs = self.receptances.excitation(omega)[0].copy()
         rhs[:, self.nl_dofs] -= self._complex(F)
-        if self._modes is not None:
-            md = self._modes
+        if self.receptances.modes is not None:
+            md = self.receptances.modes
             d = 1.0 / (1j * np.arange(self.H + 1)[:, None] * omega - md["lam"])
             return self._real((d * (rhs @ md["right"].T)) @ md["top"].T)
-        return self._real(self._solve_Z(omega, rhs[:, :, None], speed)[:, :, 0])
+        return self._real(self.receptances.solve_Z(omega, rhs[:, :, None], speed)[:, :, 0])
 
     def coefficients_along(self, Y, omegas):
         """The coefficients (p, 2H+1, n) of every coordinate at p points (Y (p, N), ``omegas`` (p,)) of a branch,
@@ -319,23 +218,23 @@ class CondensedHarmonicBalance(OmegaContinuation):
         omegas = np.asarray(omegas, float).ravel()
         p, S = omegas.size, self.nl_dofs
         Y = np.asarray(Y, float).reshape(p, self.nh, self.m)
-        if self._modes is None or p == 0:
+        if self.receptances.modes is None or p == 0:
             return np.array([self.full_coefficients(y, w) for y, w in zip(Y, omegas)]).reshape(p, self.nh, self.n)
         rhs = np.empty((p, self.nh, self.n))
         for j in range(p):  # one buffered call each of the forces and the excitation (a map over all, slower)
-            rhs[j] = self._real(self._excitation(omegas[j])[0])
+            rhs[j] = self._real(self.receptances.excitation(omegas[j])[0])
             rhs[j][:, S] -= self._forces(Y[j], omegas[j], False)[0]
         c = self._complex(rhs.transpose(1, 0, 2))  # (H+1, p, n)
-        md = self._modes
+        md = self.receptances.modes
         d = 1.0 / (1j * np.arange(self.H + 1)[:, None, None] * omegas[None, :, None] - md["lam"])  # (H+1, p, 2n)
         return self._real((d * (c @ md["right"].T)) @ md["top"].T).transpose(1, 0, 2)
 
     def solution(self, Y, omega, iterations=0, speed=None):
         """The HBSolution (all n coordinates) of the unknowns ``Y`` (N,) at base frequency ``omega`` (rad/s);
-        its residual_norm is ‖R(Y, ω)‖₂ of the condensed residual (m, rad); ``speed`` as in :meth:`_linear`."""
+        its residual_norm is ‖R(Y, ω)‖₂ of the condensed residual (m, rad); ``speed`` as in :meth:`rotorgen.runtime.numerics.receptances.Receptances.linear`."""
         omega = float(omega)
         F = self._forces(Y, omega, False, speed)[0]
-        R = self._R(Y, self._linear(omega, speed), F)
+        R = self._R(Y, self.receptances.linear(omega, speed), F)
         C = self.full_coefficients(Y, omega, F, speed)
         amp = harmonic_amplitudes(C)
         return HBSolution(omega, self.H, self.n_time, C, amp, float(np.linalg.norm(R)), iterations, self.nonsmooth)
@@ -345,7 +244,7 @@ class CondensedHarmonicBalance(OmegaContinuation):
         response); converged when a full step is below ``tol``·(1 + ‖Y‖); a step that does not lower ‖R‖ is halved
         (up to 10 times).  Returns an HBSolution of all coordinates; raises ConvergenceError."""
         if Y0 is None:
-            Y = self._real(self._linear(float(omega))["Yex"]).ravel()
+            Y = self._real(self.receptances.linear(float(omega))["Yex"]).ravel()
         elif isinstance(Y0, HBSolution):
             Y = self.unknowns(Y0)
         else:

@@ -1,37 +1,13 @@
 """Periodic solutions of forced systems by shooting, with the monodromy matrix from CasADi's sensitivities.
 
-A forced first-order system ż = f(z, t, p), with forcing of angular frequency ω = p[omega_index] (rad/s), has the
-period T = n_periods · 2π/ω (``n_periods`` > 1 for the common period of commensurate excitations, or for the
-period-doubled orbit).  Time is scaled to τ = t/T ∈ [0, 1], dz/dτ = T f(z, Tτ, p), so that ω, and hence the period,
-is an ordinary parameter that continuation may vary with exact sensitivities.
+ż = f(z, t, p) with forcing of angular frequency ω = p[omega_index] has the period T = n_periods · 2π/ω; time is
+scaled to τ = t/T so that ω is an ordinary parameter.  Single or multiple shooting solves r_k = φ_k(u_k) − u_{k+1} = 0;
+the monodromy Φ = Φ_{N−1}⋯Φ_0 comes from the segments' Jacobians by AD through the integrator (fixed-step
+Gauss–Legendre collocation by default, or CVODES), and every orbit reports Liouville's check.  The choice of
+integrator, the cost and the compiled residual: docs/periodic_orbits.md.
 
-Shooting with N segments solves for the states u_k at τ_k = k/N:  r_k = φ_k(u_k) − u_{k+1 mod N} = 0, with φ_k
-the flow over segment k (single shooting: r = φ(z0) − z0).  The monodromy matrix Φ = ∂z(T)/∂z(0) = Φ_{N−1}⋯Φ_0
-comes from the segments' Jacobians by CasADi's AD through the integrator; its eigenvalues are the Floquet
-multipliers.  Alongside the state the integrator carries the quadrature ∮ tr ∂f/∂z dt, and every orbit reports
-Liouville's check |log det Φ − ∮ tr ∂f/∂z dt| (Liouville's formula, e.g. Hartman, *Ordinary Differential
-Equations*, IV.1; the accuracy diagnostic of the issue).
-
-Integrator choice.  The default is CasADi's fixed-step ``collocation`` integrator with the Gauss–Legendre scheme
-(``degree`` 4: an implicit, A-stable Runge–Kutta method of order 8): a fixed step makes the shooting residual a
-smooth function of (u, p), which the Newton corrector and the secant localisation of bifurcations rely on to
-reach 1e-10, and it does not stall on the C¹ contact terms (the Hertz max(δ, 0)^{3/2}) that make adaptive error
-control cut its step at every contact change.  ``integrator="cvodes"`` (BDF, adaptive, abstol = reltol = ``tol``,
-sensitivities in the error test) is the alternative when the step must adapt; on the Duffing example it is about
-5× slower for the same accuracy.  Autonomous systems (unknown period, phase condition) are not covered here.
-
-Cost.  The residual and its Jacobian are CasADi functions; ``compile=True`` generates them to C, compiles them
-once (cached on disk by content hash, :mod:`rotorgen.runtime.compile`) and halves their cost, at a compile time
-of seconds (10 states) to a minute (40 states).  Compiled code cannot report a failed inner solve (CasADi's
-generated Newton returns its last iterate), so every Jacobian the continuation uses and every converged orbit is
-checked once by the interpreted residual.  The continuation corrects with the residual alone (Broyden
-iterations, :mod:`rotorgen.runtime.numerics.continuation`), a fifth to a half of the Jacobian's cost, and evaluates the
-Jacobian, and so the monodromy matrix, once per converged point.  ``benchmarks/RESULTS_continuation.md`` compares
-the cost per point with AUTO-07p.
-
-A failure of the integrator's inner Newton solver (a collocation step that does not converge, typically far from
-any orbit) raises :class:`ShootingConvergenceError` naming the parameters, the Newton iteration, the segment and
-CasADi's message; inside a continuation it counts as a failed corrector, and the step is halved.
+A failure of the integrator's inner Newton solver raises :class:`ShootingConvergenceError` naming the parameters, the
+Newton iteration, the segment and CasADi's message; inside a continuation it counts as a failed corrector.
 """
 
 import time
