@@ -707,7 +707,7 @@ def continue_command(args):
 
 def whirl_command(args):
     """The seal-whirl limit cycles of the balanced rotor past the Hopf point of its equilibrium, continued in speed by
-    the condensed harmonic balance, with Floquet stability per point (rotor_hb.autonomous_hb)."""
+    the condensed harmonic balance, with Floquet stability per point (whirl.autonomous_hb)."""
     from dataclasses import replace
 
     from rotorgen.runtime.nonlinear import equilibria, whirl
