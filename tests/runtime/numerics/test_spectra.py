@@ -1,0 +1,28 @@
+"""The spectra of periodic orbits as a continuation sees them: real_form's eigenvalues are the multipliers it was
+given (by construction of 1×1 and 2×2 blocks), split_trivial leaves a conjugate pair together."""
+
+import numpy as np
+import pytest
+
+from rotorgen.runtime.errors import ContinuationError
+from rotorgen.runtime.numerics.spectra import real_form, split_trivial
+
+
+def test_real_form_has_the_multipliers_as_eigenvalues_and_refuses_a_lone_complex_one():
+    mu = np.array([0.5 + 0.2j, -0.3, 0.5 - 0.2j, 1.1, -0.7 + 0.1j, -0.7 - 0.1j])
+    Phi = real_form(mu)
+    assert Phi.dtype == float and Phi.shape == (6, 6)
+    assert np.sort_complex(np.linalg.eigvals(Phi)) == pytest.approx(np.sort_complex(mu), abs=1e-14)
+    with pytest.raises(ContinuationError, match="not closed under conjugation"):
+        real_form(np.array([0.5 + 0.2j, 0.5 + 0.2j]))
+
+
+def test_split_trivial_takes_the_real_multiplier_nearest_to_one():
+    """The phase shift's multiplier of a real monodromy is real: a complex one nearer to 1 must stay with its
+    conjugate (else real_form, and the stability tests after it, see an unpaired value)."""
+    trivial, rest = split_trivial([0.5, 0.96, 0.99 + 0.001j, 0.99 - 0.001j, -0.2])
+    assert trivial == 0.96
+    assert sorted(rest, key=lambda z: (z.real, z.imag)) == [-0.2, 0.5, 0.99 - 0.001j, 0.99 + 0.001j]
+    assert np.all(np.diff(np.abs(rest)) <= 0)  # by decreasing modulus
+    assert real_form(rest).shape == (4, 4)
+    assert split_trivial([0.3 + 0.1j, 0.3 - 0.1j])[0] in (0.3 + 0.1j, 0.3 - 0.1j)  # no real one: the nearest
