@@ -138,7 +138,7 @@ def harmonic_balance(rotor, H: int, n_time: Optional[int] = None, samples_per_cy
 
     ``n_time`` AFT samples per period; default the larger of 4H + 1 (exact for a cubic) and ``samples_per_cycle``
     per cycle of the fastest excitation, rounded up to a power of two.  ``condensed``: unknowns on the nonlinear
-    coordinates only (module docstring), with ``stiffness_shift`` (N/m; default the mean diagonal of K there) and
+    coordinates only (docs/periodic_orbits.md), with ``stiffness_shift`` (N/m; default the mean diagonal of K there) and
     ``floquet_steps`` (default from the contact stiffness) of :class:`CondensedHarmonicBalance`.
     """
     if isinstance(rotor, RotorForced):

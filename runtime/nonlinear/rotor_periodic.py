@@ -76,7 +76,7 @@ class CommonPeriod:
 
 
 def common_period(rotor: Rotor, max_denominator: int = MAX_DENOMINATOR, tol: float = RATIO_TOL) -> CommonPeriod:
-    """The common period of the unbalance (if any) and the ball passes of the ball bearings (module docstring).
+    """The common period of the unbalance (if any) and the ball passes of the ball bearings (docs/periodic_orbits.md).
 
     Raises ModelError for a rotor with neither (it is autonomous: see :mod:`rotorgen.runtime.nonlinear.equilibria`) and for
     a ball-pass ratio that is not within ``tol`` (relative) of a fraction with denominator ≤ ``max_denominator``.

@@ -20,7 +20,7 @@ from rotorgen.runtime.errors import ContinuationError, EvaluationFailure
 from rotorgen.runtime.interrupts import raise_pending, reason
 from rotorgen.runtime.numerics.spectra import bialternate_product, scaled_det
 
-#: The bifurcations a continuation detects by default (module docstring of docs/continuation.md).
+#: The bifurcations a continuation detects by default (their test functions: docs/continuation.md).
 DETECT = ("fold", "BP", "PD", "NS", "Hopf")
 
 

@@ -46,7 +46,7 @@ class CondensedHarmonicBalance(OmegaContinuation):
     nl_dofs : indices (m,) of the nonlinear coordinates
     n_time : AFT samples per period; default ``default_n_time(H, degree)``
     nonsmooth : the note carried into results: what was done with non-smooth forces
-    stiffness_shift : K_s, scalar or (m, m), N/m, moved from the force to the linear part (module docstring)
+    stiffness_shift : K_s, scalar or (m, m), N/m, moved from the force to the linear part (docs/harmonic_balance.md)
     floquet_steps : Lawson RK4 steps per period for the monodromy; default (None) at least max(8(2H + 1), 64), which
         gives the multipliers of the 40-state Duffing chain of benchmarks/continuation_vs_auto.py (H = 9) to 4e-6
         (error ∝ steps⁻⁴; Liouville's check tells; the steps cost little beside the rest of a point), and at least

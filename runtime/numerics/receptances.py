@@ -99,7 +99,7 @@ class Receptances:
             raise ModelError(
                 f"condensed harmonic balance at ω = {omega:.8g} rad/s: the linear part Z_k = K − (kω)²M + ikωD is "
                 "singular (the linear system has an undamped mode there, or K a rigid-body mode); set stiffness_shift "
-                "(N/m) to a stiffness of the order of the nonlinear forces' (module docstring)"
+                "(N/m) to a stiffness of the order of the nonlinear forces' (docs/harmonic_balance.md)"
             )
         return X
 

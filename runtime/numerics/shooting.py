@@ -123,7 +123,7 @@ class Shooting:
     """Single (n_segments = 1) or multiple shooting for a ForcedSystem, built once.
 
     ``integrator`` "collocation" (default; ``n_steps`` Gauss–Legendre steps of ``degree`` stages per forcing period)
-    or "cvodes" (adaptive, abstol = reltol = ``tol``); see the module docstring for the choice.  ``compile``
+    or "cvodes" (adaptive, abstol = reltol = ``tol``); see docs/periodic_orbits.md for the choice.  ``compile``
     evaluates the residual and the Jacobian as compiled C (collocation only; CVODES is a library call already).
 
     Attributes
