@@ -15,6 +15,7 @@ from rotorgen.runtime.interrupts import say_kept
 from rotorgen.runtime.nonlinear import equilibria
 from rotorgen.runtime.present import files_nonlinear
 from rotorgen.runtime.units import RPM_PER_RAD_S
+from rotorgen.runtime.system.static import linear_guess
 
 #: The time step of run's transient (s).
 RUN_STEP = 1e-4
@@ -69,7 +70,7 @@ def _stability(job, speeds):
     """The stability map of the autonomous rotor (no unbalance): equilibria and Hopf points against speed."""
     system = job.system
     auto = equilibria.autonomous(system)
-    eq = equilibria.equilibria(auto, speeds, equilibria.linear_guess(system))
+    eq = equilibria.equilibria(auto, speeds, linear_guess(system))
     files_nonlinear.save_equilibria(eq, job.file("stability.nc"))
     if job.plots:
         from rotorgen.runtime.present.plots_linear import stability_map

@@ -46,7 +46,6 @@ from rotorgen.runtime.errors import EquilibriumError, ModelError
 from rotorgen.runtime.forces import registry
 from rotorgen.runtime.linear.whirl import orbits, whirl_direction
 from rotorgen.runtime.model.rotor import DOFS_PER_NODE
-from rotorgen.runtime.system.static import linear_guess
 
 BEARING_MODELS = ("averaged", "linear")
 #: Points of the periodic trapezoidal rule over one ball-pass period (the averaged bearing).  The force is

@@ -1,37 +1,13 @@
 """Periodic solutions of forced systems by shooting, with the monodromy matrix from CasADi's sensitivities.
 
-A forced first-order system ż = f(z, t, p), with forcing of angular frequency ω = p[omega_index] (rad/s), has the
-period T = n_periods · 2π/ω (``n_periods`` > 1 for the common period of commensurate excitations, or for the
-period-doubled orbit).  Time is scaled to τ = t/T ∈ [0, 1], dz/dτ = T f(z, Tτ, p), so that ω, and hence the period,
-is an ordinary parameter that continuation may vary with exact sensitivities.
+ż = f(z, t, p) with forcing of angular frequency ω = p[omega_index] has the period T = n_periods · 2π/ω; time is
+scaled to τ = t/T so that ω is an ordinary parameter.  Single or multiple shooting solves r_k = φ_k(u_k) − u_{k+1} = 0;
+the monodromy Φ = Φ_{N−1}⋯Φ_0 comes from the segments' Jacobians by AD through the integrator (fixed-step
+Gauss–Legendre collocation by default, or CVODES), and every orbit reports Liouville's check.  The choice of
+integrator, the cost and the compiled residual: docs/periodic_orbits.md.
 
-Shooting with N segments solves for the states u_k at τ_k = k/N:  r_k = φ_k(u_k) − u_{k+1 mod N} = 0, with φ_k
-the flow over segment k (single shooting: r = φ(z0) − z0).  The monodromy matrix Φ = ∂z(T)/∂z(0) = Φ_{N−1}⋯Φ_0
-comes from the segments' Jacobians by CasADi's AD through the integrator; its eigenvalues are the Floquet
-multipliers.  Alongside the state the integrator carries the quadrature ∮ tr ∂f/∂z dt, and every orbit reports
-Liouville's check |log det Φ − ∮ tr ∂f/∂z dt| (Liouville's formula, e.g. Hartman, *Ordinary Differential
-Equations*, IV.1; the accuracy diagnostic of the issue).
-
-Integrator choice.  The default is CasADi's fixed-step ``collocation`` integrator with the Gauss–Legendre scheme
-(``degree`` 4: an implicit, A-stable Runge–Kutta method of order 8): a fixed step makes the shooting residual a
-smooth function of (u, p), which the Newton corrector and the secant localisation of bifurcations rely on to
-reach 1e-10, and it does not stall on the C¹ contact terms (the Hertz max(δ, 0)^{3/2}) that make adaptive error
-control cut its step at every contact change.  ``integrator="cvodes"`` (BDF, adaptive, abstol = reltol = ``tol``,
-sensitivities in the error test) is the alternative when the step must adapt; on the Duffing example it is about
-5× slower for the same accuracy.  Autonomous systems (unknown period, phase condition) are not covered here.
-
-Cost.  The residual and its Jacobian are CasADi functions; ``compile=True`` generates them to C, compiles them
-once (cached on disk by content hash, :mod:`rotorgen.runtime.compile`) and halves their cost, at a compile time
-of seconds (10 states) to a minute (40 states).  Compiled code cannot report a failed inner solve (CasADi's
-generated Newton returns its last iterate), so every Jacobian the continuation uses and every converged orbit is
-checked once by the interpreted residual.  The continuation corrects with the residual alone (Broyden
-iterations, :mod:`rotorgen.runtime.numerics.continuation`), a fifth to a half of the Jacobian's cost, and evaluates the
-Jacobian, and so the monodromy matrix, once per converged point.  ``benchmarks/RESULTS_continuation.md`` compares
-the cost per point with AUTO-07p.
-
-A failure of the integrator's inner Newton solver (a collocation step that does not converge, typically far from
-any orbit) raises :class:`ShootingConvergenceError` naming the parameters, the Newton iteration, the segment and
-CasADi's message; inside a continuation it counts as a failed corrector, and the step is halved.
+A failure of the integrator's inner Newton solver raises :class:`ShootingConvergenceError` naming the parameters, the
+Newton iteration, the segment and CasADi's message; inside a continuation it counts as a failed corrector.
 """
 
 import time
@@ -41,7 +17,7 @@ import casadi as ca
 import numpy as np
 
 from rotorgen.runtime.compile import compiled
-from rotorgen.runtime.numerics.continuation import Branch, SpecialPoint, ZeroProblem, continue_branch
+from rotorgen.runtime.numerics.continuation import Branch, SpecialPoint, ZeroProblem
 from rotorgen.runtime.errors import ShootingConvergenceError, ShootingError
 from rotorgen.runtime.interrupts import raise_pending
 
@@ -147,7 +123,7 @@ class Shooting:
     """Single (n_segments = 1) or multiple shooting for a ForcedSystem, built once.
 
     ``integrator`` "collocation" (default; ``n_steps`` Gauss–Legendre steps of ``degree`` stages per forcing period)
-    or "cvodes" (adaptive, abstol = reltol = ``tol``); see the module docstring for the choice.  ``compile``
+    or "cvodes" (adaptive, abstol = reltol = ``tol``); see docs/periodic_orbits.md for the choice.  ``compile``
     evaluates the residual and the Jacobian as compiled C (collocation only; CVODES is a library call already).
 
     Attributes
@@ -331,15 +307,27 @@ class Shooting:
                            parameter=self.system.parameter_names[k], nonsmooth=self.system.nonsmooth,
                            residual=residual)
 
-    def continuation(self, z0, parameter, p=None, **kw) -> Branch:
-        """Continue the periodic orbit through the guess z0 at p in ``parameter``; ``kw`` go to continue_branch."""
+    def continue_branch(self, z0, parameter, p=None, **options) -> Branch:
+        """Continue the periodic orbit through the guess ``z0`` (n,) at ``p`` in ``parameter`` (name or index).
+
+        Parameters
+        ----------
+        z0 : (n,) guess of the orbit's start at p, solved by :meth:`solve` first
+        parameter : the λ of the continuation, a name or an index of p
+        p : the parameters, default the system's
+        options : for :meth:`rotorgen.runtime.numerics.continuation.ZeroProblem.continue_branch` (lam_range, h0, …)
+
+        Returns
+        -------
+        Branch : its ``u`` rows the shooting unknowns (n·N), its spectrum the Floquet multipliers
+        """
         p, k = self._p(p), self.system.index(parameter)
         start = self.solve(z0, p)
         u0 = self.segment_starts(start.z0, p)
-        return continue_branch(self.zero_problem(k, p), u0, p[k], **kw)
+        return self.zero_problem(k, p).continue_branch(u0, p[k], **options)
 
     def orbit_on(self, branch: Branch, i: int, p=None, n_samples: int = 101) -> PeriodicOrbit:
-        """The PeriodicOrbit at point i of a branch continued in this problem."""
+        """The PeriodicOrbit at point i of a branch of :meth:`continue_branch`."""
         p = self._p(p)
         p[self.system.index(branch.parameter)] = branch.lam[i]
         return self.orbit(branch.u[i], p, n_samples)
@@ -356,7 +344,7 @@ class Shooting:
         The period-doubled problem has the T-orbit as a solution and a branch point at the PD; the new branch leaves
         it along the Floquet eigenvector v of the multiplier −1 (Kuznetsov §10.3.2), so the first predictor is
         (u*, λ*) + h (v, 0), with v carried to the 2N segment starts by the segment matrices (and v → −v after one
-        period).  Returns (doubled Shooting, Branch); ``kw`` go to continue_branch.
+        period).  Returns (doubled Shooting, Branch); ``kw`` go to ZeroProblem.continue_branch.
         """
         if pd.kind != "PD" or pd.vector is None:
             raise ShootingError(f"switch_period_doubling needs a 'PD' special point with its eigenvector; got {pd.kind!r}")
@@ -374,6 +362,6 @@ class Shooting:
         u2, v2 = np.concatenate(us), np.concatenate(vs)
         doubled = self.period_doubled()
         tangent = np.append(direction * v2 / np.linalg.norm(v2), 0.0)
-        branch = continue_branch(doubled.zero_problem(k, p), u2, pd.lam, tangent=tangent, h0=h, **kw)
+        branch = doubled.zero_problem(k, p).continue_branch(u2, pd.lam, tangent=tangent, h0=h, **kw)
         return doubled, branch
 

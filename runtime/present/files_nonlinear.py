@@ -84,7 +84,7 @@ def save_shooting_branch(rf, branch, path, amplitude=None):
     rf : :class:`~rotorgen.runtime.nonlinear.rotor_periodic.RotorForced`, the problem continued
     branch : :class:`~rotorgen.runtime.numerics.continuation.Branch` in speed (``lam`` Ω in rad/s)
     path : path of the file
-    amplitude : :class:`~rotorgen.runtime.nonlinear.rotor_periodic.BranchMeasure` along it, or None
+    amplitude : :class:`~rotorgen.runtime.nonlinear.measure.BranchMeasure` along it, or None
     """
     variables = {
         "u": (("point", "unknown"), branch.u, {"units": "m, rad, m/s, rad/s", "long_name": "shooting unknowns (q, qdot) per segment"}),
@@ -103,12 +103,12 @@ def save_hb_branch(rhb, branch, path, amplitude=None):
     Parameters
     ----------
     rhb : :class:`~rotorgen.runtime.nonlinear.rotor_hb.RotorHB`, the harmonic balance continued
-    branch : :class:`~rotorgen.runtime.nonlinear.rotor_hb.RotorHBBranch`
+    branch : :class:`~rotorgen.runtime.numerics.continuation.Branch` of its continue_branch (parameter the speed)
     path : path of the file
-    amplitude : :class:`~rotorgen.runtime.nonlinear.rotor_periodic.BranchMeasure` along it, or None
+    amplitude : :class:`~rotorgen.runtime.nonlinear.measure.BranchMeasure` along it, or None
     """
-    C = np.array([s.coefficients for s in branch.solutions])
-    checks = branch.fold_checks
+    C = rhb.hb.coefficients_along(branch.u, rhb.omega(branch.lam))
+    checks = branch.checks
     variables = {
         "coefficients": (("point", "harmonic_row", "dof"), C,
                          {"units": "m, rad", "long_name": "Fourier coefficients (a0, a1, b1, ..., aH, bH) of each coordinate"}),
@@ -119,12 +119,12 @@ def save_hb_branch(rhb, branch, path, amplitude=None):
         "fold_confirmed": (("fold",), np.array([int(c.confirmed) for c in checks], np.int32), {}),
     }
     stability = None
-    if branch.stable is not None:
+    if branch.kind == "periodic":
         how = "monodromy along the orbit (Lawson RK4)" if rhb.condensed else "Hill's method"
-        stability = (branch.stable, branch.max_multiplier, how)
+        stability = (branch.stable, np.abs(branch.spectrum[:, 0]), how)
     method = "harmonic balance condensed onto the nonlinear coordinates" if rhb.condensed else "harmonic balance"
     attrs = {"method": method, "H": rhb.H, "n_time": rhb.hb.n_time, **_period_attrs(rhb.common)}
-    _save_branch(path, "speed_continuation_hb", rhb.rotor, branch, branch.speed, branch.branch.special, amplitude,
+    _save_branch(path, "speed_continuation_hb", rhb.rotor, branch, branch.lam, branch.special, amplitude,
                  stability=stability, variables=variables,
                  dims={"harmonic_row": C.shape[1], "dof": C.shape[2], "fold": len(checks)}, attrs=attrs)
 
@@ -135,10 +135,10 @@ def save_cycles(rc, branch, path, amplitude, attrs=None):
 
     Parameters
     ----------
-    rc : :class:`~rotorgen.runtime.nonlinear.rotor_hb.RotorCycles`, the limit cycles continued
+    rc : :class:`~rotorgen.runtime.nonlinear.whirl.RotorCycles`, the limit cycles continued
     branch : :class:`~rotorgen.runtime.numerics.continuation.Branch` in speed, rows u = (Y, ω)
     path : path of the file
-    amplitude : :class:`~rotorgen.runtime.nonlinear.rotor_periodic.BranchMeasure` along it
+    amplitude : :class:`~rotorgen.runtime.nonlinear.measure.BranchMeasure` along it
     attrs : more attributes of the file (e.g. the Hopf point's speed)
     """
     variables = {

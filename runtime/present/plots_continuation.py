@@ -2,7 +2,7 @@
 multipliers in the complex plane.
 
 Plotting only reads results (a :class:`~rotorgen.runtime.numerics.continuation.Branch` continued in speed, a
-:class:`~rotorgen.runtime.nonlinear.rotor_periodic.BranchMeasure`, a :class:`~rotorgen.runtime.numerics.shooting.PeriodicOrbit`); it
+:class:`~rotorgen.runtime.nonlinear.measure.BranchMeasure`, a :class:`~rotorgen.runtime.numerics.shooting.PeriodicOrbit`); it
 never computes.  Figures are built on the Agg canvas as in :mod:`rotorgen.runtime.present.plots`; speeds in rpm, amplitudes
 in µm.
 """
@@ -42,7 +42,7 @@ def branch_plot(branch, measure, path=None, ax=None, title=None):
     if values.shape != branch.lam.shape:
         raise PlotError(f"measure: {values.size} values for a branch of {branch.lam.size} points; allowed: one per point")
     if branch.parameter != "speed":
-        raise PlotError(f"branch: continued in {branch.parameter!r}; allowed: a branch in 'speed' (rotor_periodic.continue_speed)")
+        raise PlotError(f"branch: continued in {branch.parameter!r}; allowed: a branch in 'speed' (a rotor problem's continue_branch)")
     fig = ax.figure if ax is not None else new_figure()
     ax = ax or fig.add_subplot()
     x, y = rpm(branch.lam), values * _MICRO

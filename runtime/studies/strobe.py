@@ -23,6 +23,7 @@ from rotorgen.runtime.errors import ModelError
 from rotorgen.runtime.nonlinear import equilibria
 from rotorgen.runtime.system.system import System
 from rotorgen.runtime.transient import integrate
+from rotorgen.runtime.system.static import linear_guess
 
 SAMPLINGS = ("revolution", "ball_pass")
 #: Runs of more steps than this are compiled to C (see the module docstring).
@@ -117,7 +118,7 @@ def _start_state(system, speed, start):
         return np.zeros(n), np.zeros(n)
     # The averaged-bearing equilibrium without unbalance (16 points suffice for a start).
     auto = equilibria.autonomous(system, "averaged", quadrature=16)
-    return equilibria.solve(auto, speed, equilibria.linear_guess(system))[0], np.zeros(n)
+    return equilibria.solve(auto, speed, linear_guess(system))[0], np.zeros(n)
 
 
 def run_point(system_or_rotor, speed, state, opts):

@@ -87,10 +87,6 @@ def violations():
     return bad
 
 
-IN_PROGRESS = pytest.mark.xfail(reason="issue 13: the redesign is being merged", strict=True)
-
-
-@IN_PROGRESS
 def test_imports_follow_the_pipeline():
     bad = violations()
     assert not bad, "\n".join(bad)
@@ -113,7 +109,6 @@ def sizes():
     return out
 
 
-@IN_PROGRESS
 def test_modules_classes_and_functions_are_short():
     bad = sizes()
     assert not bad, "\n".join(bad)

@@ -14,6 +14,7 @@ from rotorgen.runtime.model.toml_io import load
 from rotorgen.runtime.nonlinear import equilibria
 from rotorgen.runtime.present.results import read_netcdf
 from rotorgen.runtime.system.system import System
+from rotorgen.runtime.system.static import linear_guess
 
 
 @pytest.fixture(scope="module")
@@ -100,7 +101,7 @@ def test_stability_map_plot_marks_the_hopf_points(tmp_path):
 
     system = System(load(bundled_example()))
     speeds = np.linspace(1000, 12000, 40) / (30 / np.pi)
-    eq = equilibria.equilibria(equilibria.autonomous(system), speeds, equilibria.linear_guess(system))
+    eq = equilibria.equilibria(equilibria.autonomous(system), speeds, linear_guess(system))
     fig = plots_linear.stability_map(eq, path=tmp_path / "stability.png")
     texts = [t.get_text() for t in fig.axes[0].texts]
     assert len(texts) == len(eq.hopf) and all(plots.rpm_text(h.speed) in t for h, t in zip(eq.hopf, texts))
@@ -126,7 +127,7 @@ def hopf_speed_by_bisection(lo_rpm=1000.0, hi_rpm=8000.0, grid_step_rpm=500.0, t
         lam = scipy.linalg.eigvals(np.block([[zero, identity], [-K, -C]]), np.block([[identity, zero], [zero, M]]))
         return lam[np.isfinite(lam)].real.max(), q
 
-    q = equilibria.linear_guess(system)
+    q = linear_guess(system)
     grid = np.arange(lo_rpm, hi_rpm + grid_step_rpm / 2, grid_step_rpm)
     for k, speed in enumerate(grid):  # each equilibrium from the one before
         value, q_next = abscissa(speed, q)

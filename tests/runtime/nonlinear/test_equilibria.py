@@ -29,6 +29,7 @@ from rotorgen.runtime.model.rotor import Damping, Disc, Material, Rotor, ShaftSe
 from rotorgen.runtime.model.toml_io import load
 from rotorgen.runtime.forces.seal import muszynska_matrices
 from rotorgen.runtime.system.system import System
+from rotorgen.runtime.system.static import linear_guess
 
 E, G = 2.1e11, 8.1e10  # Pa
 L, D_SHAFT = 0.6, 0.04  # m
@@ -71,7 +72,7 @@ def jeffcott_equilibria(alpha):
     auto = eq.autonomous(system, extra_forces=(eq.NodeForce(1, linear_muszynska, "linear Muszynska"),))
     omega = np.sqrt((shaft_stiffness() + K_SEAL) / M_DISC)
     speeds = np.linspace(0.5, 2.0, 16) * omega / TAU * (1 + alpha * M_DISC / D_SEAL)
-    return eq.equilibria(auto, speeds, eq.linear_guess(system))
+    return eq.equilibria(auto, speeds, linear_guess(system))
 
 
 def test_hopf_point_is_muszynskas_threshold():
@@ -141,7 +142,7 @@ def turbocharger():
     rotor = load(bundled_example())
     system = System(dataclasses.replace(rotor, unbalances=()))
     auto = eq.autonomous(system, "averaged")
-    return system, eq.equilibria(auto, np.linspace(500, 30000, 60) / RPM, eq.linear_guess(system))
+    return system, eq.equilibria(auto, np.linspace(500, 30000, 60) / RPM, linear_guess(system))
 
 
 def test_turbocharger_hopf_point_is_a_located_crossing(turbocharger):
@@ -179,12 +180,12 @@ def test_bad_bearing_model():
 
 
 def test_seal_whirl_cycle_is_born_at_the_hopf_point(turbocharger):
-    """The autonomous rotor's limit cycles by the condensed harmonic balance (runtime/rotor_hb.autonomous_hb):
+    """The autonomous rotor's limit cycles by the condensed harmonic balance (runtime/nonlinear/whirl.autonomous_hb):
     its split into the linear part and f_nl on the nonlinear coordinates is the autonomous residual itself (at a
     random state); and at 1 % and 2 % past the Hopf point the whirl cycles' amplitude² and frequency, extrapolated
     linearly to zero amplitude (Hopf normal form), give the Hopf speed and frequency that the equilibria give
     (Brent on Re λ, independent of the harmonic balance; measured 6e-4 and 5e-5 relative)."""
-    from rotorgen.runtime.nonlinear.rotor_hb import autonomous_hb, whirl_cycle
+    from rotorgen.runtime.nonlinear.whirl import autonomous_hb, whirl_cycle
 
     system, result = turbocharger
     rc = autonomous_hb(system, 5)
