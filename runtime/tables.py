@@ -94,7 +94,7 @@ def nonnegative(meaning, **kw):
 
 
 
-# Sane bounds (module docstring): far beyond any real machine, and narrow enough that no product
+# Sane bounds (docs/model-format.md, "What is refused"): far beyond any real machine, and narrow enough that no product
 # or quotient the assembly forms from them overflows or underflows.
 LENGTH = (1e-6, 1e3)  # m: shaft lengths and diameters, disc and race radii, seal radius and length
 SMALL_LENGTH = (1e-9, 1.0)  # m: clearances, eccentricities, deflections

@@ -1,54 +1,10 @@
-"""The Muszynska seal: paper Eqs. 11–13 and its Appendix, as CasADi functions with exact Jacobians.
+"""The Muszynska seal (paper Eqs. 11–13 and its Appendix) as a force kind, with exact Jacobians by AD.
 
-The force (paper Eq. 11, Muszynska 1986, J. Sound Vib. 110; Bently & Hatch 2002, *Fundamentals of
-Rotating Machinery Diagnostics*) is, in the complex form z = w + i v (the spin turns from w to v):
-
-    F_w + i F_v = −[K_g z + D_g (ż − i τ_g Ω z) + m_g (d/dt − i τ_g Ω)² z].
-
-Its real part is Eq. 11's first row (force on w), its imaginary part the second (force on v).  On
-the project's coordinates x = (v, w) the same force is ``F = −(K x + C ẋ + M ẍ)`` with (see
-:func:`muszynska_matrices`)
-
-    K = [[k, −k_c], [k_c, k]],   C = [[D_g, −c_c], [c_c, D_g]],   M = m_g I,
-    k = K_g − m_g τ_g² Ω²,   k_c = τ_g Ω D_g,   c_c = 2 τ_g Ω m_g.
-
-The coefficients depend on the relative eccentricity e = |x| / c_g (paper, after Eq. 11):
-
-    K_g = K0 (1 − e²)^(−n),   D_g = D0 (1 − e²)^(−n),   τ_g = τ0 (1 − e)^b,   m_g = μ2 μ3 T_g²,
-    K0 = μ3 μ0,   D0 = μ1 μ3 T_g                                             (Eq. 12)
-
-with μ0..μ3 of Eq. 13 and λ, σ, E_g, B, R_v, R_a of the Appendix.  Two closures (``Seal.closure``):
-
-``"paper"`` — exactly as printed: the axial velocity v_a = ω R_g with ω the rotor speed Ω,
-    E_g = (1 + ξ) / (2 (1 + ξ + 2σ)), and the printed ``T_f`` of m_g read as T_g (docs/paper-notes.md).  The
-    viscosity μ is used as a kinematic viscosity (m²/s), the only reading under which R_v and R_a
-    are dimensionless.  Since R_a = 2 R_v here, R_v/R_a = 1/2 at every speed.  v_a → 0 as Ω → 0:
-    D0 ∝ 1/Ω and m_g ∝ Ω^(−7/4) grow without bound, and at Ω = 0 the coefficients are undefined
-    (a numeric Ω ≤ 0 raises; a symbolic one gives inf/NaN).
-``"childs"`` — Childs 1983 (ASME J. Lubr. Technol. 105, 429–436) and Childs 1993
-    (*Turbomachinery Rotordynamics*, ch. 4): v_a is the mean axial velocity that the pressure drop
-    drives through the seal, Δp = (1 + ξ + 2σ) ρ v_a² / 2, solved together with σ(λ(R_a(v_a)))
-    (:func:`axial_velocity`); E_g = (1 + ξ) / (2 (1 + ξ + B σ)).  Everything else is as printed:
-    Childs' λ = n0 R_a^m0 (1 + (R_v/R_a)²)^((1+m0)/2) is the Blasius friction factor of the
-    resultant of the axial velocity and the mean swirl R_g ω / 2 (the paper's Appendix form; Childs
-    writes it with b = R_a / R_c, R_c = 2 R_v), and his B = 1 + (1 + m0)/(1 + (R_v/R_a)²) equals
-    the Appendix's B.  It needs the fluid's density ``Seal.fluid_density`` (default 1.2 kg/m³,
-    air) and is defined at Ω = 0.  It is an incompressible-flow model: for a gas it is only
-    meaningful well below sonic v_a (the baseline Δp = 0.6 MPa in air gives v_a ≈ 700 m/s).
-
-The singularity at e → 1
-------------------------
-K_g and D_g grow as (1 − e²)^(−n) and τ_g needs e ≤ 1: the force is smooth and finite for e < 1
-and blows up as e → 1 (the rotor touching the seal).  The force function therefore also returns
-``gap`` = 1 − e; the integrator (:mod:`rotorgen.runtime.transient.integrate`) treats ``gap`` ≤ 0 as an event
-and stops with "the rotor reached the seal clearance at node N: eccentricity e = ..." at time t,
-instead of producing NaN.  For e ≥ 1 the force itself is not defined (inf or NaN).
-
-Evaluation
-----------
-:func:`coefficients` is plain arithmetic: it evaluates on floats, NumPy arrays and CasADi SX/MX
-(through :func:`_ops`, the one place that picks NumPy or CasADi for sqrt).  Jacobians of the force
-come from CasADi's AD (:meth:`Seal.linearization`), never from finite differences.
+F = −(K(e) x + C(e) ẋ + M ẍ) on x = (v, w), the coefficients K_g, D_g, τ_g, m_g depending on the relative
+eccentricity e = |x| / c_g and, through the axial velocity of one of two closures ("paper": as printed;
+"childs": Childs 1983/1993, driven by the pressure drop), on the speed.  The force, the coefficients, the closures
+and the singularity at e → 1 (where the transient stops, naming the node and eccentricity, rather than return NaN)
+are derived in docs/seal.md.  :func:`coefficients` is plain arithmetic on floats, NumPy arrays and CasADi SX/MX.
 """
 
 import math
@@ -167,7 +123,7 @@ def coefficients(seal, Omega, e):
     """(K_g, D_g, tau_g, m_g) of the seal at speed ``Omega`` (rad/s) and relative eccentricity ``e``.
 
     K_g (N/m), D_g (N·s/m), τ_g (1), m_g (kg): paper Eqs. 12–13 and the Appendix with the seal's
-    closure (module docstring).  Plain arithmetic: floats, NumPy arrays or CasADi SX/MX.
+    closure (docs/seal.md).  Plain arithmetic: floats, NumPy arrays or CasADi SX/MX.
     """
     return eccentric_coefficients(seal, speed_coefficients(seal, Omega), e)
 

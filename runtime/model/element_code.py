@@ -11,7 +11,6 @@ from rotorgen.runtime.model.element_text import MatrixFileError
 from rotorgen.runtime.errors import ModelError
 
 BUILTIN_SHAFT_ELEMENTS = ("timoshenko_shaft",)
-_cache = {}
 
 
 def element_module(name):
@@ -20,10 +19,10 @@ def element_module(name):
     ``name`` is a built-in ("timoshenko_shaft"), the path of an element data file (``.element``, written by
     ``rotorgen derive --energies FILE --out DIR``; parsed, never run) or the path of a Python module written
     beside it (``.py``: executed; model files name one only with ``allow_python_elements``, see
-    :func:`rotorgen.runtime.model.toml_io.load`).
+    :func:`rotorgen.runtime.model.toml_io.load`).  Each call reads the file again (a data file: about 10 ms), so
+    that an edited file is never served stale; a caller that needs an element many times keeps what it got (the
+    assembly, one per element name).
     """
-    if name in _cache:
-        return _cache[name]
     if name.endswith(DATA_SUFFIX):
         try:
             module = read_element(name)
@@ -45,7 +44,6 @@ def element_module(name):
     for attr in ("PARAMETERS", "DOFS", "MATRICES", "M", "K"):
         if not hasattr(module, attr):
             raise ModelError(f"element {name!r}: {attr} missing; is it a module written by `rotorgen derive`?")
-    _cache[name] = module
     return module
 
 

@@ -101,6 +101,7 @@ class Reader:
     def __init__(self, source, base_dir, allow_python_elements=False):
         self.source, self.base_dir = source, Path(base_dir)
         self.allow_python_elements = allow_python_elements
+        self.elements = {}  # element name or path -> its module, read once per document
 
     def where(self, table):
         return f"{table} of {self.source}"
@@ -217,7 +218,9 @@ class Reader:
                 raise bad(where, "element", element, f"'timoshenko_shaft' or an existing {DATA_SUFFIX} file written by `rotorgen derive --out` (no file {path.resolve()}; paths are relative to the TOML file's folder)")
             element = str(path.resolve())
         try:
-            module = element_module(element)
+            if element not in self.elements:
+                self.elements[element] = element_module(element)
+            module = self.elements[element]
         except ModelError as exc:
             raise ModelError(f"key 'element' in {where}: {exc}") from None
         if len(module.DOFS) != 8:

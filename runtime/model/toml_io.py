@@ -1,101 +1,12 @@
 """Rotor models in TOML: :func:`load`, :func:`loads`, :func:`to_toml`, and the checks of :func:`validate`.
 
-The file format
----------------
-SI units throughout (m, kg, s, N, Pa, rad); the unit is in the key name where it is not SI
-(``speed_rpm``, ``phase_deg``).  Nodes are numbered 0, 1, ... along the shaft: each ``[[shaft]]``
-section of ``elements`` equal elements adds that many nodes after its first.  Tables::
-
-    [rotor]                 name = "...", description = "..."                      (optional)
-    [gravity]               g = 9.81, direction = "-v"  (one of "+v", "-v", "+w", "-w")
-                            or components g_v, g_w (m/s²)                           (optional; none if absent)
-    [materials.NAME]        E (Pa), rho (kg/m³), and G (Pa) or nu (one of the two)
-    [[shaft]]               length, outer_diameter (m); inner_diameter = 0; material = "steel";
-                            elements = 1; kappa = "hutchinson" | "cowper" | number; shear = true;
-                            element = "timoshenko_shaft" | "path/to/name.element" (the data file
-                            `rotorgen derive --out` writes, relative to this file; a .py module
-                            only with allow_python_elements); element_parameters = {P = 1e4}
-    [[disc]]                node, and mass (kg), J_d, J_p (kg·m²), or the geometry outer_radius,
-                            inner_radius = 0, thickness (m), density (kg/m³); name = ""
-    [[unbalance]]           node (a disc's), me (kg·m) or eccentricity (m) with mass (kg, default
-                            the disc's), phase_deg = 0 (or phase_rad)
-    [[bearing]]             node, type = "linear" | "ball" | a registered kind's (docs/forces.md), name = ""
-        linear:             kvv, kww, kvw, kwv (N/m), cvv, cww, cvw, cwv (N·s/m), each 0 if absent
-                            (v is the paper's y, w its z; force on v is −(kvv v + kvw w) − ...);
-                            tabulated: speed_rpm = [...] (or speed_rad_s) increasing, and each
-                            coefficient an array of that length (or a number: constant)
-        ball:               n_balls, contact_stiffness (N/m^1.5), clearance, inner_race_radius,
-                            outer_race_radius (m); damping = 0 (N·s/m); linear_stiffness (N/m,
-                            for the linear analyses); max_deflection (m: the largest ball deflection
-                            a transient accepts, its stop otherwise)
-    [[seal]]                node, type = "muszynska" (the default); radius, length, clearance (m), pressure_drop (Pa); viscosity =
-                            1.5e-5 (m²/s), n = 2.5, b = 0.5, tau0 = 0.49, xi = 0.1, n0 = 0.079,
-                            m0 = -0.25, closure = "paper" | "childs"; fluid_density = 1.2
-                            (kg/m³, used by "childs" only); name = ""
-    [damping]               alpha (1/s), beta (s): C = alpha M + beta K; modal_ratios = [...]
-    [node_labels]           0 = "paper node 1", ...
-
-A short example::
-
-    [materials.steel]
-    E = 2.1e11
-    rho = 7800
-    nu = 0.3
-
-    [[shaft]]
-    length = 0.5
-    outer_diameter = 0.02
-    elements = 4
-
-    [[disc]]
-    node = 2
-    outer_radius = 0.1
-    thickness = 0.02
-    density = 7800
-
-    [[bearing]]
-    node = 0
-    type = "linear"
-    kvv = 1e7
-    kww = 1e7
-
-The disc geometry gives, for a hollow cylinder of radii r_i < r_o and thickness t (Lalanne &
-Ferraris, *Rotordynamics Prediction in Engineering*, 2nd ed., the disc's mass and inertias;
-any table of mass moments of inertia of a hollow circular cylinder):
-
-    m = ρ π (r_o² − r_i²) t,    J_p = m (r_o² + r_i²) / 2,    J_d = m (3 (r_o² + r_i²) + t²) / 12.
-
-Every bad input raises :class:`ModelError` naming the file, the table, the key, the value and what
-is allowed; allowed but implausible values (usually a unit slip) give a
-:class:`PlausibilityWarning`.  Python models (the dataclasses of :mod:`rotorgen.runtime.model.rotor`)
-are checked by :func:`validate`, which runs the same reader on the model's TOML form, so its
-messages use the names of this format.
-
-What is refused
----------------
-- Numbers: ``nan``, ``inf`` and ``-inf`` anywhere; outside each key's allowed range (above); and
-  outside its *sane bounds*, on the magnitude of a non-zero value, chosen far beyond any real machine
-  and narrow enough that no product or quotient the assembly forms overflows or underflows:
-  lengths, diameters and radii 1e-6 to 1e3 m; clearances, eccentricities and deflections 1e-9 to 1 m;
-  E and G 1e3 to 1e13 Pa; densities 1e-4 to 1e6 kg/m³; masses 1e-6 to 1e6 kg; inertias 1e-18 to
-  1e12 kg·m²; stiffnesses up to 1e15 N/m; damping up to 1e12 N·s/m; gravity up to 1e4 m/s²; speeds up
-  to 1e7 rpm; phases up to 100 turns; element parameters up to 1e20 (each key's message gives its
-  bounds).  The quantities derived from them (element length, area, second moments, Φ, element and
-  disc masses and inertias, G from ν) must be finite and positive, and the derived masses,
-  inertias and G within the bounds of their keys.
-- Consistency: inner diameter or radius below the outer; a ball bearing's outer race radius above
-  the inner one, its clearance below the ball's diameter (R − r_i) and below r_i, 3 to 100 balls;
-  a seal's clearance below its radius; discs, unbalances, bearings and seals at existing nodes;
-  one disc and one bearing per node (two bearings at a node are refused, not combined: a ball
-  bearing's contact forces are no coefficients to add, and two linear tables at one node are more
-  likely a slip; sum their coefficients in one table); at most 1,000 shaft elements in all (the
-  assembly's dense matrices of 4004 DOFs take 128 MB each; node positions then strictly increase:
-  an element is at least 1e-6 m long, the shaft at most 1e6 m);
-  at most one modal damping ratio per degree of freedom.
-- Files (:func:`load`): anything but a regular file (a folder, FIFO, device or socket is refused
-  after ``stat``, never opened for reading), more than 1 MiB, not UTF-8 (UTF-16, binary; a UTF-8
-  byte order mark is accepted), TOML syntax errors (with line and column), and tables or arrays
-  nested more than 8 deep.
+The file format — its tables and keys, units, the disc geometry, and everything that is refused (numbers out of
+their sane bounds, inconsistent parts, files that are no regular UTF-8 TOML of at most 1 MiB) — is described in
+docs/model-format.md.  Every bad input raises :class:`ModelError` naming the file, the table, the key, the value
+and what is allowed; allowed but implausible values (usually a unit slip) give a :class:`PlausibilityWarning`.
+Python models (the dataclasses of :mod:`rotorgen.runtime.model.rotor`) are checked by :func:`validate`, which runs
+the same reader (:mod:`rotorgen.runtime.model.reader`) on the model's TOML form, so its messages use the names of
+the format.
 """
 
 import codecs

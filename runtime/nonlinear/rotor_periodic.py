@@ -307,14 +307,11 @@ def _scaled(problem: ZeroProblem, su, sl, name):
     def monodromy(us, ls, Gu):
         return problem.monodromy(us * su, ls * sl, Gu)
 
-    residual = None
-    if problem.residual is not None:  # the residual alone, for the continuation's Broyden corrector
+    def residual(us, ls):  # the residual alone, for the continuation's Broyden corrector
+        return np.asarray(problem.residual(us * su, ls * sl)).ravel() / su
 
-        def residual(us, ls):
-            return np.asarray(problem.residual(us * su, ls * sl)).ravel() / su
-
-    return ZeroProblem(evaluate=evaluate, n=problem.n, kind=problem.kind, monodromy=monodromy,
-                       parameter=name, nonsmooth=problem.nonsmooth, residual=residual)
+    return ZeroProblem(evaluate=evaluate, n=problem.n, kind=problem.kind, monodromy=monodromy, parameter=name,
+                       nonsmooth=problem.nonsmooth, residual=residual if problem.residual is not None else None)
 
 
 def _unscale(branch: Branch, su, sl, to_speed, parameter):

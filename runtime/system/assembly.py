@@ -118,8 +118,11 @@ def assemble(rotor: Rotor) -> Assembly:
     K_shaft = dense.zeros(n, n)
     Fg = dense.zeros(n, 1) if symbolic else np.zeros(n)
     node = 0
+    modules = {}  # element name -> its module, read once per assembly
     for index, sec in enumerate(rotor.sections):
-        module = element_module(sec.element)
+        if sec.element not in modules:
+            modules[sec.element] = element_module(sec.element)
+        module = modules[sec.element]
         args = ordered(module, shaft_arguments(sec, rotor.gravity), f"sections[{index}]")
         blocks = {name: getattr(module, name)(*args) for name in ("M", "G", "K", "K_Omega_dot") if name in module.MATRICES}
         extra = set(module.MATRICES) - {"M", "G", "K", "K_Omega_dot"}

@@ -14,3 +14,19 @@ def short_rotor_shooting():
 
     rf = rp.forced_system(short_rotor(), n_steps=128)
     return rf, rp.periodic_orbit(rf, 3000 / RPM)
+
+
+@pytest.fixture
+def drawn(monkeypatch):
+    """{file name: matplotlib Figure} of every plot a command draws in this test: the command line's Job.plot keeps
+    the figure its plot function returns, so that a test can check what was drawn against the command's results."""
+    from rotorgen.runtime.cli.common import Job
+
+    figures = {}
+
+    def plot(job, name, draw, *args, **kwargs):
+        figures[name] = draw(*args, path=job.file(name), **kwargs)
+
+    monkeypatch.setattr(Job, "plot", plot)
+    return figures
+

@@ -8,6 +8,7 @@ import pytest
 import scipy.linalg
 import xarray
 
+from figure_files import assert_figure_file, branch_points
 from rotorgen.runtime.cli.main import main
 from rotorgen.runtime.cli.common import bundled_example
 from rotorgen.runtime.model.toml_io import load
@@ -105,7 +106,7 @@ def test_stability_map_plot_marks_the_hopf_points(tmp_path):
     fig = plots_linear.stability_map(eq, path=tmp_path / "stability.png")
     texts = [t.get_text() for t in fig.axes[0].texts]
     assert len(texts) == len(eq.hopf) and all(plots.rpm_text(h.speed) in t for h, t in zip(eq.hopf, texts))
-    assert (tmp_path / "stability.png").stat().st_size > 10_000
+    assert_figure_file(tmp_path / "stability.png", fig)
 
 
 def hopf_speed_by_bisection(lo_rpm=1000.0, hi_rpm=8000.0, grid_step_rpm=500.0, tol_rpm=1e-4):
@@ -143,7 +144,7 @@ def hopf_speed_by_bisection(lo_rpm=1000.0, hi_rpm=8000.0, grid_step_rpm=500.0, t
     return 0.5 * (lo + hi)
 
 
-def test_whirl_command_continues_the_seal_whirl_cycle_with_files(tmp_path, capsys, monkeypatch):
+def test_whirl_command_continues_the_seal_whirl_cycle_with_files(tmp_path, capsys, monkeypatch, drawn):
     """`rotorgen whirl` on the bundled turbocharger: the Hopf point of the equilibrium, the whirl cycle past it and
     the branch with stability; the Hopf speed is where a second method (:func:`hopf_speed_by_bisection`) finds the
     equilibrium losing stability, the netCDF (xarray) and the JSON agree, the trivial multiplier is within 1e-4 of 1
@@ -166,7 +167,11 @@ def test_whirl_command_continues_the_seal_whirl_cycle_with_files(tmp_path, capsy
     assert np.allclose(ds["whirl_frequency"].values / (2 * np.pi), [p["whirl_frequency_hz"] for p in points])
     assert ds["stable"].values.tolist() == [1, 1]
     ds.close()
-    assert (tmp_path / "whirl.png").stat().st_size > 10_000
+    # the branch drawn is the one the summary lists: every cycle at its speed (rpm) and amplitude (µm)
+    x, y = branch_points(drawn["whirl.png"])
+    np.testing.assert_allclose(x, [p["speed_rpm"] for p in points], rtol=1e-12)
+    np.testing.assert_allclose(y, [p["amplitude_m"] * 1e6 for p in points], rtol=1e-12)
+    assert_figure_file(tmp_path / "whirl.png", drawn["whirl.png"])
 
     from rotorgen.runtime.cli import nonlinear
 
@@ -196,7 +201,7 @@ def test_whirl_command_refuses_a_start_below_the_hopf_point(tmp_path, capsys):
     assert "must lie between the Hopf point" in capsys.readouterr().err
 
 
-def test_transient_run_up_tracks_the_1x_amplitude_against_speed(tmp_path, capsys):
+def test_transient_run_up_tracks_the_1x_amplitude_against_speed(tmp_path, capsys, drawn):
     """`rotorgen transient --ramp-to-rpm`: a run-up 1000 → 3000 rpm over 0.3 s.  The results file holds the
     speed ramp; the summary's largest 1× amplitude at each node equals a second discretisation of the order
     coefficient (1/π) ∫ x e^{−iφ} dφ over that revolution — the history resampled at 8192 equal steps of φ and
@@ -226,5 +231,17 @@ def test_transient_run_up_tracks_the_1x_amplitude_against_speed(tmp_path, capsys
             f = 2 * np.pi * (k + np.arange(8192) / 8192)
             coefficient = 2 / 8192 * np.sum(np.interp(f, phi, q[:, 4 * entry["node"] + offset]) * np.exp(-1j * f))
             assert entry[f"largest_1x_{d}_m"] == pytest.approx(abs(coefficient), rel=1e-3)
-    assert (tmp_path / "run_up.png").stat().st_size > 10_000 and not (tmp_path / "spectrum.png").exists()
-    assert (tmp_path / "waterfall.png").stat().st_size > 10_000  # short-time spectra against speed
+    # run_up.png draws each node's 1× amplitude (µm) against speed (rpm): its largest is the summary's, at its speed
+    from rotorgen.runtime.present.plots import node_name
+
+    top, rotor = drawn["run_up.png"].axes[0], load(bundled_example())
+    for entry in summary["run_up"]:
+        for d in ("v", "w"):
+            (line,) = [ln for ln in top.get_lines() if ln.get_label() == f"{node_name(rotor, entry['node'])}: {d}"]
+            k = int(np.argmax(line.get_ydata()))
+            assert line.get_ydata()[k] == pytest.approx(entry[f"largest_1x_{d}_m"] * 1e6, rel=1e-12)
+            assert line.get_xdata()[k] == pytest.approx(entry[f"at_rpm_{d}"], rel=1e-12)
+    assert top.get_ylabel() == "1× amplitude (µm)" and drawn["run_up.png"].axes[1].get_xlabel() == "speed (rpm)"
+    assert_figure_file(tmp_path / "run_up.png", drawn["run_up.png"])
+    assert "spectrum.png" not in drawn and not (tmp_path / "spectrum.png").exists()  # no steady spectrum of a ramp
+    assert_figure_file(tmp_path / "waterfall.png", drawn["waterfall.png"])  # short-time spectra against speed

@@ -189,7 +189,7 @@ def test_a_python_element_is_refused_without_running_it(tmp_path, capsys):
     with pytest.raises(ModelError, match="a Python element file is executed"):
         model_io.loads(model_io.to_toml(rotor))
     assert main(["modal", str(model), "--no-plots", "--modes", "2", "--out", out, "--allow-python-elements"]) == 0
-    assert not marker.exists()  # cached from the load above: imported once per process
+    assert marker.exists()  # run again: no process-wide cache keeps an element (an edited file is read anew)
     capsys.readouterr()
 
 

@@ -5,7 +5,6 @@ import json
 import math
 import os
 import shutil
-import textwrap
 import threading
 import time
 import warnings
@@ -149,10 +148,10 @@ def test_validate_accepts_casadi_symbols():
 
 
 def test_the_documented_example_loads():
-    """The short example in model_io's docstring is a valid model."""
-    doc = model_io.__doc__
-    example = doc[doc.index("A short example::") + len("A short example::") : doc.index("The disc geometry")]
-    rotor = load_quietly(textwrap.dedent(example))
+    """The short example of docs/model-format.md is a valid model."""
+    doc = (ROOT / "docs" / "model-format.md").read_text(encoding="utf-8")
+    example = doc[doc.index("A short example:") :].split("```")[1]
+    rotor = load_quietly(example)
     assert (rotor.n_nodes, rotor.discs[0].node, rotor.bearings[0].node) == (5, 2, 0)
 
 

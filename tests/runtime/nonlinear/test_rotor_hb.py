@@ -16,6 +16,7 @@ from rotorgen.runtime.nonlinear import rotor_periodic as rp
 from rotorgen.runtime.errors import ModelError
 from rotorgen.runtime.model.rotor import Unbalance
 
+from figure_files import assert_figure_file, branch_points
 from rotors import RPM, short_rotor
 
 SPEED = 3000 / RPM
@@ -172,7 +173,7 @@ def test_bad_inputs_name_the_field(short_rotor_shooting):
 
 
 @pytest.mark.parametrize("condensed", [False, True])
-def test_rotorgen_continue_by_harmonic_balance_writes_branch_and_folds(tmp_path, condensed, short_rotor_shooting):
+def test_rotorgen_continue_by_harmonic_balance_writes_branch_and_folds(tmp_path, condensed, short_rotor_shooting, drawn):
     """`rotorgen continue --method hb [--condensed]` on the short rotor from a TOML file: the branch with Hill's
     (or the monodromy's) stability in JSON and in a netCDF file xarray opens, the plot, and the same stability as
     shooting gives at the start speed (the second method: the 128-step shooting orbit at 3000 rpm of
@@ -202,4 +203,8 @@ def test_rotorgen_continue_by_harmonic_balance_writes_branch_and_folds(tmp_path,
     assert ds["speed"].size == len(summary["points"]) and ds.attrs["H"] == 8
     assert ds["coefficients"].dims == ("point", "harmonic_row", "dof")
     ds.close()
-    assert (out / "branch_hb.png").stat().st_size > 10_000
+    # the branch drawn is the one the summary lists: every point at its speed (rpm) and amplitude (µm)
+    x, y = branch_points(drawn["branch_hb.png"])
+    np.testing.assert_allclose(x, [p["speed_rpm"] for p in summary["points"]], rtol=1e-12)
+    np.testing.assert_allclose(y, [p["amplitude_m"] * 1e6 for p in summary["points"]], rtol=1e-12)
+    assert_figure_file(out / "branch_hb.png", drawn["branch_hb.png"])

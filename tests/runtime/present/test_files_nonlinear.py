@@ -64,9 +64,9 @@ def test_a_harmonic_balance_branch_without_special_points_or_stability_leaves_th
     """netCDF-3 allows one zero-length dimension: no special point and no fold are named, not written; continued
     without stability, the file has no stability variables."""
     coefficients = [np.full((5, 8), k) for k in (1.0, 2.0, 3.0)]  # 2H + 1 = 5 rows (H = 2), 8 coordinates
-    branch = SimpleNamespace(speed=SPEEDS, solutions=[SimpleNamespace(coefficients=c) for c in coefficients], stable=None,
-                             max_multiplier=None, fold_checks=[], branch=SimpleNamespace(special=[]), **status())
-    rhb = SimpleNamespace(rotor=ROTOR, common=COMMON, condensed=False, H=2, hb=SimpleNamespace(n_time=64))
+    branch = SimpleNamespace(lam=SPEEDS, u=np.zeros((3, 40)), kind="algebraic", checks=[], special=[], **status())
+    rhb = SimpleNamespace(rotor=ROTOR, common=COMMON, condensed=False, H=2, omega=lambda speed: speed / 2,
+                          hb=SimpleNamespace(n_time=64, coefficients_along=lambda u, omega: np.array(coefficients)))
     save_hb_branch(rhb, branch, tmp_path / "hb.nc")
     data, attrs = read_netcdf(tmp_path / "hb.nc")
     assert set(data) == {"speed", "coefficients"}
@@ -78,11 +78,11 @@ def test_a_harmonic_balance_branch_without_special_points_or_stability_leaves_th
 def test_a_harmonic_balance_branch_file_holds_the_fold_verdicts(tmp_path):
     checks = [SimpleNamespace(hb_speed=312.0, shooting_speed=312.5, confirmed=True),
               SimpleNamespace(hb_speed=318.0, shooting_speed=None, confirmed=False)]
-    branch = SimpleNamespace(speed=SPEEDS, solutions=[SimpleNamespace(coefficients=np.zeros((3, 4)))] * 3,
-                             stable=np.array([True, False, True]), max_multiplier=np.array([0.9, 1.2, 0.8]),
-                             fold_checks=checks, branch=SimpleNamespace(special=[point("fold", 312.0, 0), point("fold", 318.0, 1)]),
-                             **status())
-    rhb = SimpleNamespace(rotor=ROTOR, common=COMMON, condensed=True, H=1, hb=SimpleNamespace(n_time=16))
+    branch = SimpleNamespace(lam=SPEEDS, u=np.zeros((3, 12)), kind="periodic", stable=np.array([True, False, True]),
+                             spectrum=np.array([[0.9j, 0.1], [-1.2, 0.5], [0.8, 0.2]]),  # by decreasing modulus
+                             checks=checks, special=[point("fold", 312.0, 0), point("fold", 318.0, 1)], **status())
+    rhb = SimpleNamespace(rotor=ROTOR, common=COMMON, condensed=True, H=1, omega=lambda speed: speed,
+                          hb=SimpleNamespace(n_time=16, coefficients_along=lambda u, omega: np.zeros((3, 3, 4))))
     save_hb_branch(rhb, branch, tmp_path / "hb.nc", AMPLITUDE)
     with xarray.open_dataset(tmp_path / "hb.nc", engine="scipy") as ds:
         np.testing.assert_array_equal(ds["fold_speed"], [312.0, 318.0])
