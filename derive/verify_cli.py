@@ -74,32 +74,33 @@ def _read_early(args):
 
     from rotorgen.runtime.model.element_text import parse_statements
 
-    from . import verify as V
+    from . import verify_inputs as VI
 
     element = importlib.import_module(f"rotorgen.generated.{args.element}")
-    fmt = V.detect_format(args.file) if args.format == "auto" else args.format
+    fmt = VI.detect_format(args.file) if args.format == "auto" else args.format
     if fmt == "text":
-        parse_statements(V.read_input(args.file, "matrix file"), element.PARAMETERS, source=str(args.file))
+        parse_statements(VI.read_input(args.file, "matrix file"), element.PARAMETERS, source=str(args.file))
         return None
     if fmt == "python":
         return None
     if not args.matrix:
-        raise V.VerifyInputError(f"{args.file}: a {fmt} file holds one matrix; name it with --matrix (M, G, K, ...)")
-    return {args.matrix: V.load_numeric(args.file, fmt, size=len(element.DOFS))}
+        raise VI.VerifyInputError(f"{args.file}: a {fmt} file holds one matrix; name it with --matrix (M, G, K, ...)")
+    return {args.matrix: VI.load_numeric(args.file, fmt, size=len(element.DOFS))}
 
 
 def _load(args, reference):
-    from . import verify as V
+    from . import verify_inputs as VI
 
-    fmt = V.detect_format(args.file) if args.format == "auto" else args.format
+    fmt = VI.detect_format(args.file) if args.format == "auto" else args.format
     if fmt == "python":
-        return V.load_python(args.file)
-    return V.load_text(args.file, reference)
+        return VI.load_python(args.file)
+    return VI.load_text(args.file, reference)
 
 
 def run(args):
     """Run ``rotorgen verify`` with parsed ``args``; returns the exit status (0, 1 or 2)."""
     from . import verify as V
+    from . import verify_inputs as VI
     from .reference import element_reference
     from .textmatrix import MatrixFileError
 
@@ -108,14 +109,14 @@ def run(args):
             raise ValueError(f"--rtol {args.rtol!r}: allowed is a positive finite number, e.g. 1e-6")
         values = None
         if args.values is not None:
-            values = V.check_values(parse_values(args.values), "--values")
+            values = VI.check_values(parse_values(args.values), "--values")
         elif args.values_file is not None:
-            values = V.check_values(read_values_file(args.values_file), f"--values-file {args.values_file}")
+            values = VI.check_values(read_values_file(args.values_file), f"--values-file {args.values_file}")
         user = _read_early(args)
         reference = V.Reference.from_element(element_reference(args.element))
         user = user if user is not None else _load(args, reference)
         report = V.verify(user, reference, values=values, rtol=args.rtol)
-    except (V.VerifyInputError, MatrixFileError, ValueError, OSError) as exc:
+    except (VI.VerifyInputError, MatrixFileError, ValueError, OSError) as exc:
         if args.json:
             print(json.dumps({"status": "input error", "ok": False, "error": str(exc)}))
         else:

@@ -50,7 +50,7 @@ def _status(exc):
     numerical = (errors.ConvergenceError, errors.EquilibriumError, errors.ContinuationError, errors.EvaluationFailure,
                  errors.IntegrationError, errors.SingularSystemError)
     derive = [_loaded(f"rotorgen.derive.{m}", n) for m, n in
-              (("errors", "DerivationError"), ("textmatrix", "MatrixFileError"), ("verify", "VerifyInputError"))]
+              (("errors", "DerivationError"), ("textmatrix", "MatrixFileError"), ("verify_inputs", "VerifyInputError"))]
     bad_input = (errors.ModelError, errors.OptionError, errors.PlotError, errors.ShootingError, errors.SweepError,
                  *filter(None, derive))
     if isinstance(exc, numerical):

@@ -19,6 +19,7 @@ import scipy.io
 import sympy as sp
 
 from rotorgen.derive import verify as V
+from rotorgen.derive import verify_inputs as VI
 from rotorgen.derive import verify_cli
 from rotorgen.derive.reference import element_reference
 
@@ -48,7 +49,7 @@ def ref():
 @pytest.fixture(scope="module")
 def nelson(ref):
     """The published matrices, Nelson's order."""
-    return V.load_text(NELSON_FILE, ref)
+    return VI.load_text(NELSON_FILE, ref)
 
 
 def permutation():
@@ -158,7 +159,7 @@ def test_numeric_csv_at_section_values(ref, ours_order, tmp_path):
     mats = numeric(ours_order, element_values())
     path = tmp_path / "M.csv"
     np.savetxt(path, mats["M"], delimiter=",", fmt="%.17g")
-    user = {"M": V.load_numeric(path)}
+    user = {"M": VI.load_numeric(path)}
     report = V.verify(user, ref, values=SECTION)
     assert report.ok and report.status == "equal" and report.mode == "numeric"
 
@@ -166,7 +167,7 @@ def test_numeric_csv_at_section_values(ref, ours_order, tmp_path):
     perturbed[0, 4] *= 1.001
     path2 = tmp_path / "M_bad.csv"
     np.savetxt(path2, perturbed, delimiter=";", fmt="%.17g")
-    report = V.verify({"M": V.load_numeric(path2)}, ref, values=element_values(), rtol=1e-6)
+    report = V.verify({"M": VI.load_numeric(path2)}, ref, values=element_values(), rtol=1e-6)
     (diff,) = report.differences()
     assert (diff.matrix, diff.row, diff.col) == ("M", 1, 5)
     expected = abs(mats["M"][0, 4]) * 1e-3 / np.max(np.abs(mats["M"]))
@@ -177,7 +178,7 @@ def test_numeric_matrix_market_in_nelsons_order(ref, nelson, tmp_path):
     mats = numeric(nelson, element_values())
     path = tmp_path / "K.mtx"
     scipy.io.mmwrite(str(path), mats["K"], precision=17)
-    report = V.verify({"K": V.load_numeric(path)}, ref, values=element_values())
+    report = V.verify({"K": VI.load_numeric(path)}, ref, values=element_values())
     assert report.status == "equal under mapping"
     assert "your order is (w, v, θ_z, θ_y)" in descriptions(report.mapping)
 
@@ -190,18 +191,18 @@ def test_python_file_input(ref, ours_order, tmp_path):
         lines.append(f"{k} = Matrix({m.tolist()!r})")
     path = tmp_path / "mine.py"
     path.write_text("\n".join(lines) + "\n", encoding="utf-8")
-    report = V.verify(V.load_python(path), ref)
+    report = V.verify(VI.load_python(path), ref)
     assert report.status == "equal"
 
 
 def test_input_errors(ref, nelson):
-    with pytest.raises(V.VerifyInputError, match="shape"):
+    with pytest.raises(VI.VerifyInputError, match="shape"):
         V.verify({"M": sp.zeros(4, 4)}, ref)
-    with pytest.raises(V.VerifyInputError, match="unknown symbol 'x'"):
+    with pytest.raises(VI.VerifyInputError, match="unknown symbol 'x'"):
         V.verify({"M": sp.ones(8, 8) * sp.Symbol("x")}, ref)
-    with pytest.raises(V.VerifyInputError, match="missing"):
+    with pytest.raises(VI.VerifyInputError, match="missing"):
         V.verify({"M": np.zeros((8, 8))}, ref, values={"L": 1.0})
-    with pytest.raises(V.VerifyInputError, match="not in timoshenko_shaft"):
+    with pytest.raises(VI.VerifyInputError, match="not in timoshenko_shaft"):
         V.verify({"X": nelson["M"]}, ref)
 
 
