@@ -1,37 +1,10 @@
 """Equilibria of the autonomous rotor against speed, their linear stability, and the Hopf points of seal whirl.
 
-The autonomous rotor is the rotor without unbalance: gravity, shaft, linear bearings, seals and ball
-bearings, at constant speed Ω (Ω̇ = 0),
-
-    r(q, q̇, q̈; Ω) = M q̈ + (C + Ω G) q̇ + K q − F_g − F_seal(q, q̇, q̈; Ω) − F̄_ball(q, q̇) = 0.
-
-The Hertzian ball bearing (paper Eqs. 14–17) is not autonomous: its force depends on the ball angles
-θ_j = c φ + 2π (j − 1)/N_b, periodic in φ with the ball-pass period 2π/(N_b c) (the varying
-compliance).  For the autonomous analysis it is replaced by one of (``bearings``):
-
-``"averaged"`` (default) — the cage-averaged Hertz force F̄(x, ẋ) = (1/Q) Σ_k F(x, ẋ, φ_k),
-    φ_k = 2π k/(N_b c Q), k = 0..Q−1: the mean over one ball-pass period by the Q-point periodic
-    trapezoidal rule (``quadrature`` = Q).  It keeps the clearance and the Hertz law's hardening;
-    it is C¹ (max(δ, 0)^{3/2} exactly, no smoothing).  The equilibria and eigenvalues are those of
-    the averaged system: the varying compliance itself (a parametric excitation at N_b c Ω) is left
-    out, and with it the parametric resonances that the periodic analyses see.
-``"linear"`` — each ball bearing by its ``linear_stiffness`` k (K_b = k I, as the linear analyses),
-    plus its viscous damping: no clearance.
-
-An equilibrium q*(Ω) solves r(q, 0, 0; Ω) = 0 (Newton with the AD Jacobian ∂r/∂q, backtracking on
-‖r‖∞, continued in speed from the previous solution with a secant predictor).  Its linearisation
-M* δq̈ + C* δq̇ + K* δq = 0 has M* = ∂r/∂q̈, C* = ∂r/∂q̇, K* = ∂r/∂q at (q*, 0, 0; Ω), all by CasADi's
-AD; the seal's added mass m_g, its cross-coupled stiffness τ_g Ω D_g and the averaged bearings'
-tangent stiffness enter there.  The eigenvalues of the state matrix
-A = [[0, I], [−M*⁻¹ K*, −M*⁻¹ C*]] decide stability (time dependence e^{λt}).
-
-A Hopf point is a speed where a complex pair λ = σ ± iω crosses the imaginary axis: bracketed where
-a tracked eigenvalue's σ changes sign between grid speeds, then located by Brent's method on σ(Ω)
-(each evaluation re-solves the equilibrium).  Its whirl is that of the critical mode's orbits at the
-nodes that move (:func:`rotorgen.runtime.linear.whirl.whirl_direction`; forward = in the sense of the spin,
-w → v).  Seal cross-coupling makes the forward mode go unstable at the speed where the fluid's
-average swirl τ Ω outruns the mode's frequency (Muszynska 1986, J. Sound Vib. 110; Bently & Hatch
-2002, ch. 11): the analytic check is in ``tests/runtime/nonlinear/test_equilibria.py``.
+The autonomous rotor is the rotor without unbalance at constant speed; each force kind gives its autonomous form
+(:meth:`~rotorgen.runtime.forces.base.Force.averaged_force`: the ball bearings averaged over a ball pass, or at
+their linear stiffness).  Equilibria by Newton with AD Jacobians, continued in speed; stability from the
+eigenvalues of the linearisation (all by AD); Hopf points located by Brent's method on the critical real part.
+The equations, the bearing models and the whirl test are in docs/equilibria.md.
 """
 
 from dataclasses import dataclass

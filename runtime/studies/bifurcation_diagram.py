@@ -1,38 +1,12 @@
 """Brute-force bifurcation diagrams: a parameter swept with transient runs, stroboscopic samples against it.
 
-At each value of the parameter (the speed, or any model parameter through ``model(value) -> Rotor``)
-the rotor is integrated (:func:`rotorgen.runtime.transient.integrate.run`) for ``t_end``, the first ``skip``
-fraction of the run is discarded as the start-up, and one coordinate of one node is sampled once per
-sampling period T: once per revolution (T = 2π/Ω, the Poincaré section of the unbalance-forced rotor,
-as :func:`rotorgen.runtime.transient.post.poincare`), once per ball pass (T = 2π/(N_b c Ω), the
-period of the varying compliance), or any T(Ω) (the run and its sampling: :mod:`rotorgen.runtime.studies.strobe`).
-A motion of period T gives one
-point per parameter value, period 2T two, a quasi-periodic or chaotic motion a cloud: the classic
-figure of the ball-bearing rotor papers (e.g. Harsha 2005, Chaos Solitons Fractals 26; Tiwari,
-Gupta & Prakash 2000, J. Sound Vib. 238).
-
-Continuation or independent points
-----------------------------------
-``continuation=True`` (the default) starts each run from the previous run's end state, so the sweep
-follows one attractor as the parameter moves and, swept up and then down (``down=True``), shows
-hysteresis (coexisting attractors, jumps).  Each run's length is rounded up to a whole number of
-sampling periods, so that its end state is in phase with the forcing at the next run's start (both
-at φ = 0 modulo T).  The runs then depend on each other and go one after the other.
-``continuation=False`` starts every run from the same start state (the averaged-bearing equilibrium,
-or rest): the points are independent and run on ``workers`` local processes
-(:class:`concurrent.futures.ProcessPoolExecutor`), about ``workers`` times faster, but each run must
-then be long enough to settle from the start state, and where attractors coexist the diagram shows
-whichever the start state falls to.  With ``results_path`` (a folder) or ``scheduler`` (a Dask
-scheduler's address or ``distributed.Client``) the independent points of a speed sweep run through
-:func:`rotorgen.runtime.studies.sweep.sweep` instead, one :class:`rotorgen.runtime.studies.tasks.PoincarePoint` per
-speed: on ``workers`` local processes or the cluster, streamed into the folder and resumed from it
-(a second call computes only the points it lacks).  A diagram against a model parameter runs through
-the sweep by giving ``PoincarePoint`` tasks with a parameter path (``grid_tasks``) directly.
-
-Every point has a status: "completed"; "stopped" (an event of the integrator, e.g. the rotor reached
-a seal's clearance: ``messages`` says when and where; the samples before it are kept); "failed" (an
-exception: its message is kept); "interrupted" (Ctrl-C or SIGTERM during the run) or "not run" (after an
-interruption).  An interruption keeps every finished point, and the diagram says so (``interrupted_by``).
+At each value of the parameter (the speed, or any model parameter through ``model(value) -> Rotor``) the rotor
+is integrated, the start-up discarded, and one coordinate sampled once per revolution, per ball pass or per any
+period (:mod:`rotorgen.runtime.studies.strobe`): one point per value for a periodic motion, a cloud for a chaotic
+one.  With continuation (the default) each run starts from the previous one's end, so that a sweep up and down
+shows hysteresis; independent points run in parallel, or through :func:`rotorgen.runtime.studies.sweep.sweep`
+into a resumable folder.  Every point has a status and an interruption keeps the finished ones.  The choices and
+their trade-offs are in docs/bifurcation-diagrams.md.
 """
 
 import multiprocessing
