@@ -33,24 +33,73 @@ from rotorgen.runtime.tables import LENGTH, SMALL_LENGTH, STIFFNESS, VISCOUS_DAM
 
 
 def cage_ratio(bearing):
-    """c = ω_cage / Ω = r_i / (r_i + R) (fixed outer race, rolling without slip)."""
+    """c = ω_cage / Ω = r_i / (r_i + R) (fixed outer race, rolling without slip).
+
+    Parameters
+    ----------
+    bearing : BallBearing
+
+    Returns
+    -------
+    float
+        the cage ratio c (dimensionless).
+    """
     return bearing.inner_race_radius / (bearing.inner_race_radius + bearing.outer_race_radius)
 
 
 def varying_compliance_frequency(bearing, Omega):
-    """N_b c Ω / (2π), in Hz, at shaft speed ``Omega`` (rad/s): the rate at which balls pass a fixed direction."""
+    """N_b c Ω / (2π): the rate at which balls pass a fixed direction.
+
+    Parameters
+    ----------
+    bearing : BallBearing
+    Omega : float
+        shaft speed (rad/s).
+
+    Returns
+    -------
+    float
+        the varying-compliance frequency (Hz).
+    """
     return bearing.n_balls * cage_ratio(bearing) * Omega / (2 * math.pi)
 
 
 def ball_angles(bearing, phi):
-    """θ_j = c φ + 2π (j − 1)/N_b, j = 1..N_b (Eq. 17), at the spin angle ``phi`` (rad): a list."""
+    """θ_j = c φ + 2π (j − 1)/N_b, j = 1..N_b (Eq. 17).
+
+    Parameters
+    ----------
+    bearing : BallBearing
+    phi : float or casadi.SX
+        spin angle (rad).
+
+    Returns
+    -------
+    list
+        the N_b ball angles θ_j (rad).
+    """
     c = cage_ratio(bearing)
     return [c * phi + 2 * math.pi * j / bearing.n_balls for j in range(bearing.n_balls)]
 
 
 def deflection(bearing, v, w, theta):
-    """Ball deflection δ = w cos θ + v sin θ − r0 (Eq. 16) at the ball angle ``theta``, for numbers, NumPy
-    arrays (NumPy's cos, sin) or CasADi symbols (CasADi's)."""
+    """Ball deflection δ = w cos θ + v sin θ − r0 (Eq. 16).
+
+    For numbers, NumPy arrays (NumPy's cos, sin) or CasADi symbols (CasADi's).
+
+    Parameters
+    ----------
+    bearing : BallBearing
+    v, w : float, ndarray or casadi.SX
+        displacement (m).
+    theta : float, ndarray or casadi.SX
+        ball angle (rad).
+
+    Returns
+    -------
+    float, ndarray or casadi.SX
+        δ (m); positive where the ball carries load.
+    """
     ops = ca if isinstance(theta, (ca.SX, ca.MX)) or isinstance(v, (ca.SX, ca.MX)) else np
     return w * ops.cos(theta) + v * ops.sin(theta) - bearing.clearance
 
@@ -95,8 +144,25 @@ class BallBearing(Force):
 
     @classmethod
     def from_values(cls, values, where):
-        """The bearing; its races checked: the outer outside the inner one, the clearance less than the ball
-        (diameter R − r_i) and than the inner race."""
+        """The bearing; its races checked: the outer outside the inner one, the clearance less than the ball (diameter
+        R − r_i) and than the inner race.
+
+        Parameters
+        ----------
+        values : dict
+            {key: value} of the checked table.
+        where : str
+            names the table in messages.
+
+        Returns
+        -------
+        BallBearing
+
+        Raises
+        ------
+        ModelError
+            where outer_race_radius <= inner_race_radius, or the clearance is not less than R − r_i and r_i.
+        """
         r_i, R, r_0 = values["inner_race_radius"], values["outer_race_radius"], values["clearance"]
         if not any(map(tables.is_symbol, (r_i, R, r_0))):
             if R <= r_i:
@@ -113,6 +179,15 @@ class BallBearing(Force):
         w; N), Eqs. 14–17 plus −c ẋ; ``n_contact`` (1: the number of balls with δ_j > 0); ``deflection`` (1: the
         largest δ_j, m, negative while no ball touches); ``margin`` (1: 1 − max δ_j / max_deflection, the
         bearing's limit value that must stay positive; +inf where the bearing has no ``max_deflection``).
+
+        Parameters
+        ----------
+        name : str
+            the suffix of the function's name.
+
+        Returns
+        -------
+        casadi.Function
         """
         x, xd, xdd, phi, Omega = symbols()
         v, w = x[0], x[1]
@@ -140,14 +215,42 @@ class BallBearing(Force):
         return "margin" if self.max_deflection else None
 
     def largest_deflection(self, x, phi):
-        """(δ, j): the largest ball deflection δ (m, Eq. 16) at the displacement x = (v, w) (m) and spin angle
-        ``phi`` (rad), and that ball's number j (1..N_b)."""
+        """(δ, j): the largest ball deflection and that ball's number.
+
+        Parameters
+        ----------
+        x : array_like of shape (2,)
+            displacement (v, w) (m).
+        phi : float
+            spin angle (rad).
+
+        Returns
+        -------
+        delta : float
+            the largest ball deflection δ (m, Eq. 16).
+        j : int
+            that ball's number (1..N_b).
+        """
         delta = deflection(self, float(x[0]), float(x[1]), np.array(ball_angles(self, phi)))
         j = int(np.argmax(delta))
         return float(delta[j]), j + 1
 
     def limit_exceeded(self, x, phi):
-        """Beyond max_deflection: which ball, by how much."""
+        """Beyond max_deflection: which ball, by how much.
+
+        Parameters
+        ----------
+        x : array_like of shape (2,)
+            displacement (v, w) (m).
+        phi : float
+            spin angle (rad).
+
+        Returns
+        -------
+        str or None
+            the message (ball, δ and max_deflection in µm, v, w, clearance in m), None where the bearing has no
+            max_deflection or δ is below it.
+        """
         if not self.max_deflection:
             return None
         d, j = self.largest_deflection(x, phi)
@@ -162,7 +265,23 @@ class BallBearing(Force):
     in_linear_analyses = True
 
     def linear_coefficients(self, speed):
-        """``linear_stiffness`` k I and the viscous damping c I; a ModelError where no linear_stiffness is given."""
+        """``linear_stiffness`` k I and the viscous damping c I.
+
+        Parameters
+        ----------
+        speed : float
+            rotor speed (rad/s; unused).
+
+        Returns
+        -------
+        K, C : ndarray of shape (2, 2)
+            (N/m, N·s/m).
+
+        Raises
+        ------
+        ModelError
+            where no linear_stiffness is given.
+        """
         if self.linear_stiffness is None:
             raise ModelError(
                 f"ball bearing at node {self.node}: the linear analyses need its linear_stiffness (N/m); "
@@ -171,8 +290,32 @@ class BallBearing(Force):
         return self.linear_stiffness * np.eye(2), self.damping * np.eye(2)
 
     def averaged_force(self, function, x, xd, xdd, Omega, bearings, quadrature):
-        """The Hertz force averaged over a ball pass 2π/(N_b c) of φ by the ``quadrature``-point periodic
-        trapezoidal rule, or (bearings = "linear") −k x − c ẋ with its linear_stiffness k."""
+        """The Hertz force averaged over a ball pass 2π/(N_b c) of φ, or (bearings = "linear") −k x − c ẋ with its
+        linear_stiffness k.
+
+        Parameters
+        ----------
+        function : casadi.Function
+            its :meth:`function`.
+        x, xd, xdd : casadi.SX of shape (2,)
+            x = (v, w) (m), ẋ (m/s), ẍ (m/s²; unused).
+        Omega : casadi.SX or float
+            speed (rad/s; unused).
+        bearings : str
+            "averaged" or "linear".
+        quadrature : int
+            the number of points of the periodic trapezoidal rule.
+
+        Returns
+        -------
+        casadi.SX of shape (2,)
+            the force (N).
+
+        Raises
+        ------
+        ModelError
+            for bearings = "linear" where no linear_stiffness is given.
+        """
         if bearings == "linear":
             if self.linear_stiffness is None:
                 raise ModelError(f"ball bearing at node {self.node}: bearings = 'linear' needs its linear_stiffness (N/m); "
@@ -197,7 +340,18 @@ class BallBearing(Force):
         return k, self.clearance
 
     def longest_step(self, x, dx):
-        """The journal moved by at most the radial clearance (within which its balls come into or out of contact)."""
+        """The journal moved by at most the radial clearance (within which its balls come into or out of contact).
+
+        Parameters
+        ----------
+        x, dx : ndarray of shape (2,)
+            displacement (v, w) and the step (m).
+
+        Returns
+        -------
+        float
+            α <= 1: clearance / |dx| where the step is longer than a positive clearance, else 1.
+        """
         moved = np.hypot(*dx)
         return self.clearance / moved if self.clearance > 0 and moved > self.clearance else 1.0
 
@@ -211,7 +365,18 @@ class BallBearing(Force):
         return False  # the Hertz contact max(δ, 0)^1.5 is C¹ only
 
     def frequency_lines(self, speed):
-        """The cage line c Ω/(2π) and the varying-compliance line N_b c Ω/(2π) (Hz)."""
+        """The cage line c Ω/(2π) and the varying-compliance line N_b c Ω/(2π).
+
+        Parameters
+        ----------
+        speed : float
+            rotor speed Ω (rad/s).
+
+        Returns
+        -------
+        dict
+            {"cage": Hz, "N_b·cage": Hz}.
+        """
         ratio = self.inner_race_radius / (self.inner_race_radius + self.outer_race_radius)
         return {"cage": ratio * speed / (2 * np.pi), "N_b·cage": self.n_balls * ratio * speed / (2 * np.pi)}
 

@@ -49,8 +49,19 @@ class Force(ABC):
     # -- the model file ------------------------------------------------------------------------
     @classmethod
     def from_values(cls, values, where):
-        """The instance of the checked ``values`` of its table (node, name and :attr:`keys`); ``where`` names
-        the table in messages.  Kinds with checks across keys override it."""
+        """The instance of the checked ``values`` of its table; kinds with checks across keys override it.
+
+        Parameters
+        ----------
+        values : dict
+            {key: value} of the table, checked (node, name and :attr:`keys`).
+        where : str
+            names the table in messages.
+
+        Returns
+        -------
+        Force
+        """
         return cls(**values)
 
     def to_table(self, where):
@@ -67,6 +78,14 @@ class Force(ABC):
 
         Inputs :data:`INPUTS`, then ``speed_factors`` (n_speed_factors) where the kind has any.  Outputs
         ``F`` (2: on v, on w; N) first, then the kind's own (its :attr:`limit` among them).
+
+        Parameters
+        ----------
+        name : str
+
+        Returns
+        -------
+        casadi.Function
         """
 
     @property
@@ -81,8 +100,18 @@ class Force(ABC):
         return True
 
     def speed_factors(self, Omega):
-        """Its n_speed_factors factors at the speed ``Omega`` (rad/s; floats, or SX for a symbol): what a
-        constant-speed run computes once and passes to :meth:`function`."""
+        """Its n_speed_factors factors at the speed ``Omega``.
+
+        Parameters
+        ----------
+        Omega : float or casadi.SX
+            speed (rad/s; floats, or SX for a symbol).
+
+        Returns
+        -------
+        list
+            what a constant-speed run computes once and passes to :meth:`function`.
+        """
         return []
 
     def values(self):
@@ -98,8 +127,18 @@ class Force(ABC):
     linear_in_state = False
 
     def linear_coefficients(self, speed):
-        """(K, C), each a 2×2 NumPy array on (v, w) (N/m, N·s/m), that the linear analyses put in its place at
-        ``speed`` (rad/s), force = −(K x + C ẋ), where :attr:`in_linear_analyses`."""
+        """(K, C) that the linear analyses put in its place, force = −(K x + C ẋ), where :attr:`in_linear_analyses`.
+
+        Parameters
+        ----------
+        speed : float
+            rotor speed (rad/s).
+
+        Returns
+        -------
+        K, C : ndarray of shape (2, 2)
+            on (v, w) (N/m, N·s/m).
+        """
         raise NotImplementedError(f"{type(self).__name__} takes no part in the linear analyses")
 
     @property
@@ -108,9 +147,20 @@ class Force(ABC):
         return False
 
     def linearization(self, x, Omega, phi=0.0):
-        """(K, C, M), each a 2×2 NumPy array on (v, w), of the force about the displacement ``x`` (m) at rest
-        (ẋ = ẍ = 0), speed ``Omega`` (rad/s) and spin angle ``phi`` (rad), by AD of :meth:`function`:
-        F(x + dx, dẋ, dẍ) ≈ F(x) − (K dx + C dẋ + M dẍ)."""
+        """(K, C, M) of the force about ``x`` at rest (ẋ = ẍ = 0), by AD of :meth:`function`.
+
+        Parameters
+        ----------
+        x : array_like of shape (2,)
+            displacement (v, w) (m).
+        Omega, phi : float
+            speed (rad/s) and spin angle (rad; default 0).
+
+        Returns
+        -------
+        K, C, M : ndarray of shape (2, 2)
+            on (v, w): F(x + dx, dẋ, dẍ) ≈ F(x) − (K dx + C dẋ + M dẍ).
+        """
         X, XD, XDD, PHI, OMEGA = symbols()
         F = self.call(self.function("linearization"), X, XD, XDD, PHI, OMEGA)["F"]
         jac = ca.Function("linearization", [X, XD, XDD, PHI, OMEGA],
@@ -120,8 +170,21 @@ class Force(ABC):
         return tuple(np.array(m, dtype=float) for m in jac(np.asarray(x, float), zero, zero, phi, Omega))
 
     def call(self, function, x, xd, xdd, phi, Omega, factors=None):
-        """:meth:`function`'s outputs ({name: value}) at these inputs; ``factors`` its speed factors (default:
-        :meth:`speed_factors` of ``Omega``, computed in the expression)."""
+        """:meth:`function`'s outputs ({name: value}) at these inputs.
+
+        Parameters
+        ----------
+        function : casadi.Function
+            its :meth:`function`.
+        x, xd, xdd, phi, Omega : casadi.SX, casadi.MX or numbers
+            x = (v, w) (m), ẋ (m/s), ẍ (m/s²), spin angle (rad), speed (rad/s).
+        factors : optional
+            its speed factors (default: :meth:`speed_factors` of ``Omega``, computed in the expression).
+
+        Returns
+        -------
+        dict
+        """
         inputs = dict(x=x, xd=xd, xdd=xdd, phi=phi, Omega=Omega)
         if self.n_speed_factors:
             inputs["speed_factors"] = ca.vertcat(*self.speed_factors(Omega)) if factors is None else factors
@@ -129,15 +192,39 @@ class Force(ABC):
 
     # -- the autonomous analyses (equilibria, whirl) -------------------------------------------
     def averaged_force(self, function, x, xd, xdd, Omega, bearings, quadrature):
-        """The force (SX, 2) in the autonomous rotor (no time in it) at speed ``Omega``: by default the force
-        itself at φ = 0; a kind that depends on φ averages it.  ``function`` is its :meth:`function`;
-        ``bearings`` ("averaged" or "linear") and ``quadrature`` (points a period) how the ball bearings are
-        taken (:func:`rotorgen.runtime.nonlinear.equilibria.autonomous`)."""
+        """The force in the autonomous rotor (no time in it).
+
+        Parameters
+        ----------
+        function : casadi.Function
+            its :meth:`function`.
+        x, xd, xdd, Omega : casadi.SX
+            x = (v, w) (m), ẋ (m/s), ẍ (m/s²), speed (rad/s).
+        bearings, quadrature : str, int
+            "averaged" or "linear", and points a period: how the ball bearings are taken
+            (:func:`rotorgen.runtime.nonlinear.equilibria.autonomous`).
+
+        Returns
+        -------
+        casadi.SX of shape (2,)
+            the force (N): by default the force itself at φ = 0; a kind that depends on φ averages it.
+        """
         return self.call(function, x, xd, xdd, 0, Omega)["F"]
 
     @classmethod
     def averaged_note(cls, forces, bearings, quadrature):
-        """What the autonomous analyses did with the kind's ``forces`` of a rotor, in words, or None."""
+        """What the autonomous analyses did with the kind's ``forces`` of a rotor, in words, or None.
+
+        Parameters
+        ----------
+        forces : sequence of Force
+        bearings, quadrature : str, int
+            as :meth:`averaged_force` takes them.
+
+        Returns
+        -------
+        str or None
+        """
         return None
 
     # -- the static equilibrium ----------------------------------------------------------------
@@ -157,19 +244,53 @@ class Force(ABC):
     # -- the integrator's events -------------------------------------------------------------
     # What stopped a transient, in the force's words (without the "t = ...: " the integrator puts first).
     def limit_exceeded(self, x, phi):
-        """Where the displacement x (m) at spin angle ``phi`` (rad) is beyond a limit the user set on the force
-        (a ball bearing's max_deflection): what it is, with the values, else None.  Checked first."""
+        """Where x is beyond a limit the user set on the force (a ball bearing's max_deflection).  Checked first.
+
+        Parameters
+        ----------
+        x : array_like of shape (2,)
+            displacement (v, w) (m).
+        phi : float
+            spin angle (rad).
+
+        Returns
+        -------
+        str or None
+            what it is, with the values, else None.
+        """
         return None
 
     def non_finite_cause(self, x_before, near):
-        """Where a step from x_before (m) ended non-finite: whether this force made it so (a seal whose
-        eccentricity was already above ``near`` of its clearance), in words, else None."""
+        """Where a step from x_before ended non-finite: whether this force made it so, in words, else None.
+
+        Parameters
+        ----------
+        x_before : array_like of shape (2,)
+            displacement (v, w) (m).
+        near : float
+            e.g. a seal whose eccentricity was already above ``near`` of its clearance.
+
+        Returns
+        -------
+        str or None
+        """
         return None
 
     def wall_reached(self, x_before, x, near, newton_residual):
-        """Where the step from x_before to x (m) reached the force's wall (:meth:`wall_ratio` >= 1, or >= ``near``
-        where Newton did not converge: ``newton_residual`` (N) is then its final residual, else None): in
-        words, else None."""
+        """Where the step from x_before to x (m) reached the force's wall, in words, else None.
+
+        Parameters
+        ----------
+        x_before, x : array_like of shape (2,)
+        near : float
+            the wall is :meth:`wall_ratio` >= 1, or >= ``near`` where Newton did not converge.
+        newton_residual : float or None
+            then its final residual (N), else None.
+
+        Returns
+        -------
+        str or None
+        """
         return None
 
     # -- periodic analyses ---------------------------------------------------------------------

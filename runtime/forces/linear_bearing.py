@@ -64,7 +64,18 @@ class LinearBearing(Force):
     }
 
     def coefficients(self, speed):
-        """(K, C) at ``speed`` (rad/s), each 2×2."""
+        """(K, C) at ``speed``, each 2×2; a tabulated bearing's interpolated linearly between its speeds.
+
+        Parameters
+        ----------
+        speed : float
+            rotor speed (rad/s).
+
+        Returns
+        -------
+        K, C : ndarray of shape (2, 2)
+            on (v, w) (N/m, N·s/m).
+        """
         if self.speeds is None:
             return np.asarray(self.K, float), np.asarray(self.C, float)
         K = np.asarray(self.K, float).reshape(len(self.speeds), 4)
@@ -91,8 +102,28 @@ class LinearBearing(Force):
     # -- the model file ------------------------------------------------------------------------
     @classmethod
     def from_values(cls, values, where):
-        """The bearing of a checked table: constant coefficients, or arrays of one entry per speed of
-        ``speed_rpm`` (or ``speed_rad_s``), strictly increasing; a coefficient left out is 0."""
+        """The bearing of a checked table.
+
+        Constant coefficients, or arrays of one entry per speed of ``speed_rpm`` (or ``speed_rad_s``), strictly
+        increasing; a coefficient left out is 0.
+
+        Parameters
+        ----------
+        values : dict
+            {key: value} of the checked table.
+        where : str
+            names the table in messages.
+
+        Returns
+        -------
+        LinearBearing
+
+        Raises
+        ------
+        ModelError
+            for an array without the speeds of the table, speeds not strictly increasing, or an array whose length is
+            not the number of speeds.
+        """
         speed_key = tables.one_of(values, ("speed_rpm", "speed_rad_s"), where, required=False)
         table = values.get(speed_key)
         if table is None:
@@ -150,7 +181,18 @@ class LinearBearing(Force):
         return self.coefficients(speed)
 
     def symbolic_coefficients(self, Omega):
-        """(K, C) of the bearing at speed ``Omega`` (rad/s or SX): 2×2 CasADi matrices on (v, w)."""
+        """(K, C) of the bearing at speed ``Omega``: 2×2 CasADi matrices on (v, w).
+
+        Parameters
+        ----------
+        Omega : float or casadi.SX
+            speed (rad/s).
+
+        Returns
+        -------
+        K, C : casadi.DM or casadi.SX of shape (2, 2)
+            (N/m, N·s/m).
+        """
         if self.speeds is None:
             return ca.DM(np.asarray(self.K, float)), ca.DM(np.asarray(self.C, float))
         n = len(self.speeds)
@@ -163,6 +205,15 @@ class LinearBearing(Force):
 
         Inputs :data:`~rotorgen.runtime.forces.base.INPUTS` (ẍ and φ unused).  Output: ``F`` (2: force on v, on w;
         N) = −(K(Ω) x + C(Ω) ẋ).
+
+        Parameters
+        ----------
+        name : str
+            the suffix of the function's name.
+
+        Returns
+        -------
+        casadi.Function
         """
         x, xd, xdd, phi, Omega = symbols()
         K, C = self.symbolic_coefficients(Omega)

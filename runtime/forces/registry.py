@@ -15,8 +15,17 @@ _KINDS = {}  # (table, type) -> class, in the order of registration
 
 
 def register(cls):
-    """Register the force kind ``cls`` (a subclass of :class:`~rotorgen.runtime.forces.base.Force`) under its
-    ``(table, type)``; returns it (usable as a class decorator).
+    """Register the force kind ``cls`` under its ``(table, type)``; returns it (usable as a class decorator).
+
+    Parameters
+    ----------
+    cls : type
+        a subclass of :class:`~rotorgen.runtime.forces.base.Force`.
+
+    Returns
+    -------
+    type
+        ``cls``.
 
     Raises
     ------
@@ -42,7 +51,17 @@ def registered():
 
 
 def types(table):
-    """The registered ``type``s of ``[[table]]``, in the order of registration."""
+    """The registered ``type``s of ``[[table]]``, in the order of registration.
+
+    Parameters
+    ----------
+    table : str
+        the model file's table ("bearing", "seal").
+
+    Returns
+    -------
+    tuple of str
+    """
     return tuple(t for name, t in _KINDS if name == table)
 
 
@@ -68,7 +87,18 @@ def kind(table, type):
 
 
 def head_keys(table):
-    """The keys every kind of ``[[table]]`` has: node, type (required where the table has no default) and name."""
+    """The keys every kind of ``[[table]]`` has: node, type (required where the table has no default) and name.
+
+    Parameters
+    ----------
+    table : str
+        the model file's table ("bearing", "seal").
+
+    Returns
+    -------
+    dict
+        {key: :class:`~rotorgen.runtime.tables.Key`}.
+    """
     default = DEFAULT_TYPES[table]
     return {"node": tables.NODE,
             "type": tables.Key("string", f"the {table} model", choices=types(table), required=default is None),

@@ -69,10 +69,23 @@ def _check_closure(seal):
 
 
 def friction(seal, Omega, v_a):
-    """(λ, σ, B) of the Appendix at rotor speed ``Omega`` (rad/s) and axial velocity ``v_a`` (m/s).
+    """(λ, σ, B) of the Appendix.
 
     R_v = R_g ω c_g / μ, R_a = 2 v_a c_g / μ (μ kinematic, m²/s), λ = n0 R_a^m0 (1 + (R_v/R_a)²)^((1+m0)/2),
     σ = λ ℓ_g / c_g, B = 2 − ((R_v/R_a)² − m0) / ((R_v/R_a)² + 1).
+
+    Parameters
+    ----------
+    seal : Seal
+    Omega : float, ndarray or casadi.SX/MX
+        rotor speed (rad/s).
+    v_a : float, ndarray or casadi.SX/MX
+        axial velocity (m/s).
+
+    Returns
+    -------
+    lam, sigma, B
+        λ, σ and B (dimensionless), of the inputs' kind.
     """
     R_v = seal.radius * Omega * seal.clearance / seal.viscosity
     R_a = 2 * v_a * seal.clearance / seal.viscosity
@@ -84,12 +97,29 @@ def friction(seal, Omega, v_a):
 
 
 def axial_velocity(seal, Omega):
-    """Mean axial velocity v_a (m/s) of the fluid in the seal at rotor speed ``Omega`` (rad/s).
+    """Mean axial velocity v_a of the fluid in the seal.
 
     "paper": v_a = Ω R_g as printed.  "childs": the root of Δp = (1 + ξ + 2σ(v_a)) ρ v_a² / 2
     (Childs 1993, ch. 4), by CHILDS_ITERATIONS steps of the contracting fixed point
     v_a ← √(2Δp / (ρ (1 + ξ + 2σ(v_a)))) from σ = 0; numeric calls check the relative residual
-    (≤ 1e-12) and raise ModelError if it is not met.  Symbolic ``Omega`` gives the unrolled steps.
+    (≤ 1e-12).  Symbolic ``Omega`` gives the unrolled steps.
+
+    Parameters
+    ----------
+    seal : Seal
+    Omega : float, ndarray or casadi.SX/MX
+        rotor speed (rad/s).
+
+    Returns
+    -------
+    float, ndarray or casadi.SX/MX
+        v_a (m/s).
+
+    Raises
+    ------
+    ModelError
+        for an unknown closure; for closure "paper" at a numeric speed <= 0; for closure "childs" where
+        pressure_drop is not > 0 or the residual is not met.
     """
     _check_closure(seal)
     if seal.closure == "paper":
@@ -120,26 +150,72 @@ def axial_velocity(seal, Omega):
 
 
 def coefficients(seal, Omega, e):
-    """(K_g, D_g, tau_g, m_g) of the seal at speed ``Omega`` (rad/s) and relative eccentricity ``e``.
+    """(K_g, D_g, tau_g, m_g) of the seal at speed ``Omega`` and relative eccentricity ``e``.
 
-    K_g (N/m), D_g (N·s/m), τ_g (1), m_g (kg): paper Eqs. 12–13 and the Appendix with the seal's
-    closure (docs/seal.md).  Plain arithmetic: floats, NumPy arrays or CasADi SX/MX.
+    Paper Eqs. 12–13 and the Appendix with the seal's closure (docs/seal.md).  Plain arithmetic: floats, NumPy
+    arrays or CasADi SX/MX.
+
+    Parameters
+    ----------
+    seal : Seal
+    Omega : float, ndarray or casadi.SX/MX
+        rotor speed (rad/s).
+    e : float, ndarray or casadi.SX/MX
+        relative eccentricity (1).
+
+    Returns
+    -------
+    K_g, D_g, tau_g, m_g
+        K_g (N/m), D_g (N·s/m), τ_g (1), m_g (kg).
     """
     return eccentric_coefficients(seal, speed_coefficients(seal, Omega), e)
 
 
 def eccentric_coefficients(seal, speed_factors, e):
-    """(K_g, D_g, tau_g, m_g) from the speed's factors (K0, D0, m_g) (:func:`speed_coefficients`) and
-    the eccentricity: K_g = K0 (1 − e²)^(−n), D_g = D0 (1 − e²)^(−n), τ_g = τ0 (1 − e)^b (Eq. 12)."""
+    """(K_g, D_g, tau_g, m_g) from the speed's factors and the eccentricity.
+
+    K_g = K0 (1 − e²)^(−n), D_g = D0 (1 − e²)^(−n), τ_g = τ0 (1 − e)^b (Eq. 12).
+
+    Parameters
+    ----------
+    seal : Seal
+    speed_factors : sequence of 3
+        (K0, D0, m_g) (:func:`speed_coefficients`; N/m, N·s/m, kg).
+    e : float, ndarray or casadi.SX/MX
+        relative eccentricity (1).
+
+    Returns
+    -------
+    K_g, D_g, tau_g, m_g
+        K_g (N/m), D_g (N·s/m), τ_g (1), m_g (kg).
+    """
     K0, D0, m_g = speed_factors
     growth = _power(1 - e**2, -seal.n)
     return K0 * growth, D0 * growth, seal.tau0 * _power(1 - e, seal.b), m_g
 
 
 def speed_coefficients(seal, Omega):
-    """(K0, D0, m_g): the factors of Eq. 12 that depend on the speed ``Omega`` (rad/s) alone, μ3 μ0,
-    μ1 μ3 T_g and μ2 μ3 T_g² (Eq. 13, the Appendix, the seal's closure).  A transient at constant
-    speed computes them once (for the "childs" closure they are CHILDS_ITERATIONS fixed-point steps)."""
+    """(K0, D0, m_g): the factors of Eq. 12 that depend on the speed ``Omega`` alone.
+
+    μ3 μ0, μ1 μ3 T_g and μ2 μ3 T_g² (Eq. 13, the Appendix, the seal's closure).  A transient at constant
+    speed computes them once (for the "childs" closure they are CHILDS_ITERATIONS fixed-point steps).
+
+    Parameters
+    ----------
+    seal : Seal
+    Omega : float, ndarray or casadi.SX/MX
+        rotor speed (rad/s).
+
+    Returns
+    -------
+    K0, D0, m_g
+        (N/m, N·s/m, kg).
+
+    Raises
+    ------
+    ModelError
+        as :func:`axial_velocity`.
+    """
     v_a = axial_velocity(seal, Omega)
     lam, sigma, B = friction(seal, Omega, v_a)
     xi, m0 = seal.xi, seal.m0
@@ -158,7 +234,19 @@ def muszynska_matrices(K_g, D_g, tau_g, m_g, Omega):
 
     Eq. 11 is written on (w, v); in (v, w) its off-diagonal terms change sides: K = [[k, −k_c],
     [k_c, k]], C = [[D_g, −c_c], [c_c, D_g]], M = m_g I with k = K_g − m_g τ_g² Ω², k_c = τ_g Ω D_g,
-    c_c = 2 τ_g Ω m_g.  NumPy arrays for numbers, CasADi matrices for symbols.
+    c_c = 2 τ_g Ω m_g.
+
+    Parameters
+    ----------
+    K_g, D_g, tau_g, m_g : float or casadi.SX/MX
+        the coefficients (N/m, N·s/m, 1, kg).
+    Omega : float or casadi.SX/MX
+        rotor speed (rad/s).
+
+    Returns
+    -------
+    K, C, M : ndarray or casadi.SX/MX of shape (2, 2)
+        (N/m, N·s/m, kg): NumPy arrays for numbers, CasADi matrices for symbols.
     """
     k = K_g - m_g * tau_g**2 * Omega**2
     kc = tau_g * Omega * D_g
@@ -232,7 +320,18 @@ class Seal(Force):
         return "gap"
 
     def speed_factors(self, Omega):
-        """(K0, D0, m_g) at ``Omega`` (:func:`speed_coefficients`)."""
+        """(K0, D0, m_g) at ``Omega`` (:func:`speed_coefficients`).
+
+        Parameters
+        ----------
+        Omega : float or casadi.SX
+            rotor speed (rad/s).
+
+        Returns
+        -------
+        list
+            [K0, D0, m_g] (N/m, N·s/m, kg).
+        """
         return list(speed_coefficients(self, Omega))
 
     def function(self, name):
@@ -248,6 +347,15 @@ class Seal(Force):
         Jacobian at the centre is finite and equals Eq. 11's matrices with K0, D0, τ0 and m_g: at e = 0 the
         coefficients' dependence on e does not enter to first order ((1 − e²)^(−n) has zero gradient there,
         and τ_g(e) Ω D_g x − τ0 Ω D0 x is O(|x|²)).
+
+        Parameters
+        ----------
+        name : str
+            the suffix of the function's name.
+
+        Returns
+        -------
+        casadi.Function
         """
         x, xd, xdd, phi, Omega = symbols()
         factors = ca.SX.sym("speed_factors", 3)
@@ -260,7 +368,17 @@ class Seal(Force):
                            [*INPUTS, "speed_factors"], ["F", "e", "gap"])
 
     def wall_ratio(self, x):
-        """The eccentricity e = |x| / c_g."""
+        """The eccentricity e = |x| / c_g.
+
+        Parameters
+        ----------
+        x : array_like of shape (2,)
+            displacement (v, w) (m).
+
+        Returns
+        -------
+        float
+        """
         return float(np.hypot(*x) / self.clearance)
 
     def non_finite_cause(self, x_before, near):
@@ -283,7 +401,18 @@ class Seal(Force):
                 f"at the step's start, {e:.4f} at its end (v = {v:.4e} m, w = {w:.4e} m, clearance {self.clearance:.4e} m){why}")
 
     def longest_step(self, x, dx):
-        """No further than TO_WALL of the way from the eccentricity to the clearance."""
+        """No further than TO_WALL of the way from the eccentricity to the clearance.
+
+        Parameters
+        ----------
+        x, dx : ndarray of shape (2,)
+            displacement (v, w) and the step (m).
+
+        Returns
+        -------
+        float
+            α: the step's fraction that reaches that radius (1 for dx = 0).
+        """
         reach = (np.hypot(*x) + TO_WALL * (self.clearance - np.hypot(*x)))  # the radius the step may reach
         a, b, e = dx @ dx, 2 * x @ dx, x @ x - reach**2  # |x + α dx|² = reach² (e < 0: one positive root)
         return (-b + np.sqrt(b * b - 4 * a * e)) / (2 * a) if a > 0 else 1.0
