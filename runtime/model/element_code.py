@@ -22,6 +22,22 @@ def element_module(name):
     :func:`rotorgen.runtime.model.toml_io.load`).  Each call reads the file again (a data file: about 10 ms), so
     that an edited file is never served stale; a caller that needs an element many times keeps what it got (the
     assembly, one per element name).
+
+    Parameters
+    ----------
+    name : str
+        a built-in element's name or the path of a ``.element`` or ``.py`` file.
+
+    Returns
+    -------
+    module or ElementData
+        the generated or user module, or the :class:`~rotorgen.runtime.model.element_data.ElementData` of a data file.
+
+    Raises
+    ------
+    ModelError
+        for a data file that does not parse, a ``.py`` file that does not exist, a name that is none of these, or
+        a module without PARAMETERS, DOFS, MATRICES, M or K.
     """
     if name.endswith(DATA_SUFFIX):
         try:
@@ -48,7 +64,22 @@ def element_module(name):
 
 
 def shear_coefficient(sec):
-    """κ of a section: its number, or its formula evaluated for its diameters and ν."""
+    """κ of a section: its number, or its formula evaluated for its diameters and ν.
+
+    Parameters
+    ----------
+    sec : ShaftSection
+
+    Returns
+    -------
+    float
+        κ (dimensionless).
+
+    Raises
+    ------
+    ModelError
+        where ``sec.kappa`` is a string other than "hutchinson" or "cowper".
+    """
     if isinstance(sec.kappa, str):
         formula = {"hutchinson": section.kappa_hutchinson, "cowper": section.kappa_cowper}.get(sec.kappa)
         if formula is None:
@@ -58,7 +89,20 @@ def shear_coefficient(sec):
 
 
 def shaft_arguments(sec, gravity):
-    """Values of the standard shaft-element parameters for one element of section ``sec``."""
+    """Values of the standard shaft-element parameters for one element of section ``sec``.
+
+    Parameters
+    ----------
+    sec : ShaftSection
+    gravity : sequence of 2 floats
+        (g_v, g_w), the gravity acceleration along v and w (m/s²).
+
+    Returns
+    -------
+    dict
+        {parameter: value}: L (m), rho (kg/m³), A (m²), I_d, I_p (m⁴), E (Pa), Phi (1; 0 without shear), g_v,
+        g_w (m/s²), then the section's ``element_parameters``.
+    """
     L = sec.length / sec.n_elements
     D_o, D_i = sec.outer_diameter, sec.inner_diameter
     mat = sec.material
@@ -79,7 +123,26 @@ def shaft_arguments(sec, gravity):
 
 
 def ordered(module, values, where):
-    """The arguments of ``module``'s functions, in its PARAMETERS order."""
+    """The arguments of ``module``'s functions, in its PARAMETERS order.
+
+    Parameters
+    ----------
+    module : module or ElementData
+        the element (:func:`element_module`).
+    values : dict
+        {parameter: value} (:func:`shaft_arguments`).
+    where : str
+        names the place in messages.
+
+    Returns
+    -------
+    list
+
+    Raises
+    ------
+    ModelError
+        naming the parameters ``values`` lacks.
+    """
     missing = [p for p in module.PARAMETERS if p not in values]
     if missing:
         raise ModelError(f"{where}: element {module.NAME!r} needs {', '.join(missing)}; give them in element_parameters")

@@ -104,7 +104,25 @@ class ElementData:
         return lambda *args: self.evaluate(name, args)
 
     def evaluate(self, name, args):
-        """The matrix (or F) ``name`` at the arguments ``args`` (floats, NumPy arrays, CasADi or SymPy symbols)."""
+        """The matrix (or F) ``name`` at the arguments ``args``.
+
+        Parameters
+        ----------
+        name : str
+            a matrix of MATRICES, or "F".
+        args : sequence
+            its arguments in order (PARAMETERS, for F then TIME), floats, NumPy arrays, CasADi or SymPy symbols.
+
+        Returns
+        -------
+        matrix or vector of the arguments' backend
+            shape (..., n, n), or (..., n) for F.
+
+        Raises
+        ------
+        TypeError
+            where the number of arguments is wrong.
+        """
         out = self._outputs[name]
         if len(args) != len(out.arguments):
             raise TypeError(f"{self.NAME}.{name}() takes {len(out.arguments)} arguments ({', '.join(out.arguments)}), {len(args)} given")
@@ -121,12 +139,42 @@ class ElementData:
 
 
 def read_element(path):
-    """The :class:`ElementData` of the data file ``path``; a :class:`MatrixFileError` naming file and line."""
+    """The :class:`ElementData` of the data file ``path``.
+
+    Parameters
+    ----------
+    path : str or Path
+
+    Returns
+    -------
+    ElementData
+
+    Raises
+    ------
+    MatrixFileError
+        naming file and line.
+    """
     return parse_element(read_text_file(path), str(path))
 
 
 def parse_element(text, source="<text>"):
-    """The :class:`ElementData` of the text of an element data file (see the module docstring)."""
+    """The :class:`ElementData` of the text of an element data file (see the module docstring).
+
+    Parameters
+    ----------
+    text : str
+    source : str, optional
+        names the text in messages; default "<text>".
+
+    Returns
+    -------
+    ElementData
+
+    Raises
+    ------
+    MatrixFileError
+        naming source and line, where the text does not follow the format.
+    """
     statements = parse_statements(text, source=source)
     header = _header(statements)
     name, parameters, dofs, matrices = (header[k] for k in ("element", "parameters", "dofs", "matrices"))

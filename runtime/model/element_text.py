@@ -309,7 +309,25 @@ class _Line:
 
 
 def parse_statements(text, symbols=(), source="<text>"):
-    """The :class:`Statements` of ``text``; ``symbols`` are the names known from the start."""
+    """The :class:`Statements` of ``text``.
+
+    Parameters
+    ----------
+    text : str
+    symbols : iterable of str, optional
+        the names known from the start; default none.
+    source : str, optional
+        names the text in messages; default "<text>".
+
+    Returns
+    -------
+    Statements
+
+    Raises
+    ------
+    MatrixFileError
+        naming source, line and column, where the text is longer than MAX_TEXT_LENGTH or does not follow the grammar.
+    """
     if len(text) > MAX_TEXT_LENGTH:
         line = text.count("\n", 0, MAX_TEXT_LENGTH) + 1
         column = MAX_TEXT_LENGTH - text.rfind("\n", 0, MAX_TEXT_LENGTH)
@@ -396,8 +414,19 @@ def _entry(p, head, out):
 def read_text_file(path):
     """The text of the UTF-8 file ``path`` (a BOM is dropped).
 
-    Refused with a :class:`MatrixFileError` naming the file, without blocking and before reading more than
-    MAX_TEXT_LENGTH bytes: a missing file, a FIFO, device or folder, a larger file, bytes that are not UTF-8.
+    Parameters
+    ----------
+    path : str or Path
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    MatrixFileError
+        naming the file, without blocking and before reading more than MAX_TEXT_LENGTH bytes: a missing file, a
+        FIFO, device or folder, a larger file, bytes that are not UTF-8.
     """
     limit = MAX_TEXT_LENGTH
     source = str(path)

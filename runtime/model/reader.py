@@ -107,7 +107,24 @@ class Reader:
         return f"{table} of {self.source}"
 
     def tables(self, doc, name):
-        """The tables of the array ``[[name]]`` with their places in messages."""
+        """The tables of the array ``[[name]]`` with their places in messages.
+
+        Parameters
+        ----------
+        doc : dict
+            the TOML document.
+        name : str
+
+        Returns
+        -------
+        list of (dict, str)
+            (table, where) each.
+
+        Raises
+        ------
+        ModelError
+            where ``doc[name]`` is not an array of tables.
+        """
         entries = doc.get(name, [])
         if not isinstance(entries, list) or not all(isinstance(e, dict) for e in entries):
             raise ModelError(f"'{name}' in {self.source} is {show(entries)}; allowed: an array of tables, written [[{name}]]")
@@ -203,8 +220,28 @@ class Reader:
         )
 
     def element(self, element, parameters, where):
-        """The element's name or absolute path; a Python module (it would run) only where allowed; its extra
-        parameters must be those given."""
+        """The element's name or absolute path; a Python module (it would run) only where allowed; its extra parameters
+        must be those given.
+
+        Parameters
+        ----------
+        element : str
+            the ``element`` key's value (a path is relative to ``base_dir``).
+        parameters : dict
+            the ``element_parameters`` given.
+        where : str
+            names the table in messages.
+
+        Returns
+        -------
+        str
+
+        Raises
+        ------
+        ModelError
+            for a refused Python file, a missing file, an element that does not load or has not 8 coordinates, and
+            extra parameters unknown or missing.
+        """
         if element.endswith((".py", DATA_SUFFIX)) or "/" in element or "\\" in element:
             path = Path(element) if Path(element).is_absolute() else self.base_dir / element
             if path.suffix == ".py" and not self.allow_python_elements:
@@ -291,12 +328,25 @@ class Reader:
         return Unbalance(node=node, me=me, phase=phase)
 
     def forces(self, doc, n_nodes):
-        """{place: tuple of forces} of the ``[[bearing]]`` and ``[[seal]]`` tables, each read by its kind
-        (:func:`rotorgen.runtime.forces.registry.read`) and placed in the Rotor's tuple the kind names.
+        """{place: tuple of forces} of the ``[[bearing]]`` and ``[[seal]]`` tables, each read by its kind.
 
-        One bearing per node: two at a node are refused rather than combined, since a ball bearing's contact
-        forces cannot be added to another model's as coefficients, and two linear tables at a node are more
-        likely a typing slip than meant (their coefficients, summed, go in one table)."""
+        Read by :func:`rotorgen.runtime.forces.registry.read` and placed in the Rotor's tuple the kind names.  One
+        bearing per node: two at a node are refused rather than combined, since a ball bearing's contact forces cannot
+        be added to another model's as coefficients, and two linear tables at a node are more likely a typing slip than
+        meant (their coefficients, summed, go in one table).
+
+        Parameters
+        ----------
+        doc : dict
+            the TOML document.
+        n_nodes : int
+            the model's number of nodes.
+
+        Returns
+        -------
+        dict
+            {"bearings": tuple, "seals": tuple}.
+        """
         placed, at = {"bearings": [], "seals": []}, {}
         for table_name in DEFAULT_TYPES:
             for number, (table, where) in enumerate(self.tables(doc, table_name), 1):
@@ -352,6 +402,18 @@ def disc_mass_properties(outer_radius, inner_radius, thickness, density):
     m = ρ π (r_o² − r_i²) t, J_p = m (r_o² + r_i²) / 2, J_d = m (3 (r_o² + r_i²) + t²) / 12: the
     hollow circular cylinder about its axis and about a diameter through its centre (Lalanne &
     Ferraris, *Rotordynamics Prediction in Engineering*, the disc of their single-rotor model).
+
+    Parameters
+    ----------
+    outer_radius, inner_radius, thickness : float
+        r_o, r_i, t (m).
+    density : float
+        ρ (kg/m³).
+
+    Returns
+    -------
+    m, J_d, J_p : float
+        (kg, kg·m², kg·m²).
     """
     r2 = outer_radius**2 + inner_radius**2
     # (r_o − r_i)(r_o + r_i), not r_o² − r_i²: a thin ring's squares may round to equal

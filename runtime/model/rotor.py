@@ -32,6 +32,15 @@ def path_component(name):
     Windows device name, and is 1 to MAX_COMPONENT_BYTES bytes in UTF-8.  Each such character becomes
     ``_``; letters of any script stay (``rötor``, NFC-normalised); an empty result is ``rotor``.  The
     name itself, in results and plots, stays as written: this is only its place on disc.
+
+    Parameters
+    ----------
+    name : str
+        the rotor's name (anything else is taken as ``str(name)``).
+
+    Returns
+    -------
+    str
     """
     text = unicodedata.normalize("NFC", str(name))
     text = "".join("_" if (unicodedata.category(c)[0] in "CZ" and c != " ") or c in '/\\:*?"<>|' else c for c in text)
@@ -177,5 +186,16 @@ class Rotor:
 
     @staticmethod
     def dof(node, name):
-        """Global index of coordinate ``name`` ("v", "w", "theta_y", "theta_z") of ``node``."""
+        """Global index of coordinate ``name`` of ``node``: 4 node + k.
+
+        Parameters
+        ----------
+        node : int
+        name : str
+            "v", "w", "theta_y" or "theta_z".
+
+        Returns
+        -------
+        int
+        """
         return DOFS_PER_NODE * node + DOF_NAMES.index(name)

@@ -36,12 +36,32 @@ MAX_NESTING = 8  # levels of tables and arrays in a model document
 
 
 def loads(text, source_name="<string>", base_dir=None, allow_python_elements=False):
-    """The Rotor described by TOML ``text``; ``source_name`` names it in messages, ``base_dir``
-    (default: the current folder) is where relative element paths start.  ``Rotor.source`` is ``text``
-    (without a leading byte order mark).
+    """The Rotor described by TOML ``text``.
 
-    A model is data: an element named as a ``.py`` module, which would be executed, is refused unless
-    ``allow_python_elements`` (for a file you trust); element data files (``.element``) are read, never run."""
+    ``Rotor.source`` is ``text`` (without a leading byte order mark).  A model is data: an element named as a
+    ``.py`` module, which would be executed, is refused unless ``allow_python_elements`` (for a file you trust);
+    element data files (``.element``) are read, never run.
+
+    Parameters
+    ----------
+    text : str
+        the TOML text, at most MAX_MODEL_SIZE (1 MiB) characters.
+    source_name : str, optional
+        names it in messages; default "<string>".
+    base_dir : str or Path, optional
+        where relative element paths start; default the current folder.
+    allow_python_elements : bool, optional
+        default False.
+
+    Returns
+    -------
+    Rotor
+
+    Raises
+    ------
+    ModelError
+        for text that is no str, is too long, is not valid TOML, is nested too deep, or describes no valid model.
+    """
     if not isinstance(text, str):
         raise ModelError(f"{source_name} is {type(text).__name__}; allowed: TOML text, a str (bytes: decode them as UTF-8)")
     if len(text) > MAX_MODEL_SIZE:
@@ -54,11 +74,27 @@ def loads(text, source_name="<string>", base_dir=None, allow_python_elements=Fal
 
 
 def load(path_or_text, allow_python_elements=False):
-    """The Rotor of a TOML file (a ``Path``, or a string without ``=`` or a newline), or of TOML text;
-    ``allow_python_elements``: see :func:`loads`.
+    """The Rotor of a TOML file, or of TOML text.
 
     The file must be a regular file (checked before it is opened: a FIFO or a device is never read) of at
-    most 1 MiB in UTF-8 (a byte order mark is accepted)."""
+    most 1 MiB in UTF-8 (a byte order mark is accepted).
+
+    Parameters
+    ----------
+    path_or_text : str or Path
+        a ``Path``, or a string without ``=`` or a newline: the file; a string with either: TOML text.
+    allow_python_elements : bool, optional
+        see :func:`loads`; default False.
+
+    Returns
+    -------
+    Rotor
+
+    Raises
+    ------
+    ModelError
+        naming the file, where it cannot be read or is no model (:func:`loads`).
+    """
     if isinstance(path_or_text, str) and ("\n" in path_or_text or "=" in path_or_text):
         return loads(path_or_text, allow_python_elements=allow_python_elements)
     path = Path(path_or_text)
@@ -133,10 +169,26 @@ def _check_nesting(doc, source_name):
 
 
 def validate(rotor, source="<python>"):
-    """Check a Rotor built in Python with the loader's checks; returns it, or raises ModelError.
+    """Check a Rotor built in Python with the loader's checks.
 
     Messages name the tables and keys of the TOML format (``[[shaft]] #2`` is ``rotor.sections[1]``;
     see this module's docstring).  Relative element paths start at the current folder.
+
+    Parameters
+    ----------
+    rotor : Rotor
+    source : str, optional
+        names it in messages; default "<python>".
+
+    Returns
+    -------
+    Rotor
+        ``rotor`` itself.
+
+    Raises
+    ------
+    ModelError
+        where a check fails, or ``rotor`` is no Rotor.
     """
     # A Rotor built in Python names its element modules in the caller's own code, which assembly imports.
     Reader(source, Path.cwd(), allow_python_elements=True).rotor(_document(rotor, source))
@@ -144,7 +196,22 @@ def validate(rotor, source="<python>"):
 
 
 def to_toml(rotor):
-    """TOML text of ``rotor`` in the format of this module; ``loads(to_toml(rotor)) == rotor``."""
+    """TOML text of ``rotor`` in the format of this module; ``loads(to_toml(rotor)) == rotor``.
+
+    Parameters
+    ----------
+    rotor : Rotor
+
+    Returns
+    -------
+    str
+        the TOML text (SI units).
+
+    Raises
+    ------
+    ModelError
+        where ``rotor`` is no Rotor or holds a force that is no Force kind.
+    """
     doc = _document(rotor, "<python>")
     lines = ["# rotorgen rotor model, written by rotorgen.runtime.model.toml_io.to_toml (SI units)"]
     for name, kind in TABLES.items():
