@@ -80,16 +80,48 @@ class Assembly:
     F_unbalance: np.ndarray
 
     def bearing_matrices(self, speed):
-        """(K_b, C_b) of the bearings at ``speed`` (rad/s), each (n_dofs, n_dofs) NumPy."""
+        """(K_b, C_b) of the bearings at ``speed``, each (n_dofs, n_dofs) NumPy.
+
+        Parameters
+        ----------
+        speed : float
+            rotor speed (rad/s).
+
+        Returns
+        -------
+        K_b, C_b : ndarray of shape (n_dofs, n_dofs)
+            (N/m, N·s/m).
+        """
         return _bearings(self.rotor, speed, np.zeros((self.rotor.n_dofs,) * 2), np.zeros((self.rotor.n_dofs,) * 2))
 
     def at(self, speed):
-        """(M, C_total, G, K_total) at constant ``speed`` (rad/s), NumPy: bearings added."""
+        """(M, C_total, G, K_total) at constant ``speed``, NumPy: bearings added.
+
+        Parameters
+        ----------
+        speed : float
+            rotor speed (rad/s).
+
+        Returns
+        -------
+        M, C_total, G, K_total : ndarray of shape (n_dofs, n_dofs)
+        """
         Kb, Cb = self.bearing_matrices(speed)
         return self.M, self.C + Cb, self.G, self.K + Kb
 
     def sparse(self, speed=0.0):
-        """{"M", "C", "G", "K", "K_Omega_dot"} at ``speed`` (bearings added) as scipy.sparse CSR matrices."""
+        """{"M", "C", "G", "K", "K_Omega_dot"} at ``speed`` (bearings added) as scipy.sparse CSR matrices.
+
+        Parameters
+        ----------
+        speed : float, optional
+            rotor speed (rad/s); default 0.
+
+        Returns
+        -------
+        dict
+            {name: scipy.sparse.csr_matrix}.
+        """
         import scipy.sparse
 
         M, C, G, K = self.at(speed)
@@ -110,7 +142,22 @@ def _bearings(rotor, speed, K, C):
 
 
 def assemble(rotor: Rotor) -> Assembly:
-    """Global matrices and force vectors of ``rotor`` (CasADi where the model holds CasADi symbols)."""
+    """Global matrices and force vectors of ``rotor`` (CasADi where the model holds CasADi symbols).
+
+    Parameters
+    ----------
+    rotor : Rotor
+
+    Returns
+    -------
+    Assembly
+
+    Raises
+    ------
+    ModelError
+        for an element with matrices the assembly does not place, an unbalance at a node without a disc, or
+        modal damping on a model with symbols.
+    """
     symbolic = _is_symbolic(*_rotor_values(rotor))
     dense = _Dense(symbolic)
     n = rotor.n_dofs
@@ -164,7 +211,16 @@ def assemble(rotor: Rotor) -> Assembly:
 
 
 def linear_model_note(rotor):
-    """What the linear analyses leave out of ``rotor`` (the forces without linear coefficients), as a sentence, or None."""
+    """What the linear analyses leave out of ``rotor`` (the forces without linear coefficients), as a sentence, or None.
+
+    Parameters
+    ----------
+    rotor : Rotor
+
+    Returns
+    -------
+    str or None
+    """
     left_out = {}  # label -> nodes
     for f in rotor.forces:
         if not f.in_linear_analyses:

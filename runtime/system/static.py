@@ -14,7 +14,7 @@ from rotorgen.runtime.model.rotor import DOF_NAMES, DOFS_PER_NODE
 
 
 def static_equilibrium(system, speed=0.0, tol=1e-10, max_iter=50, guess=None):
-    """q with K q + F_nl(q) = F_g: the rotor under gravity alone at ``speed`` (rad/s), q̇ = q̈ = 0.
+    """q with K q + F_nl(q) = F_g: the rotor under gravity alone at ``speed``, q̇ = q̈ = 0.
 
     The unbalance is left out and the balls stand at φ = 0; the seal's coefficients are those of
     ``speed`` (the paper's closure has none at rest: its axial velocity is ω R_g, ModelError).
@@ -27,8 +27,30 @@ def static_equilibrium(system, speed=0.0, tol=1e-10, max_iter=50, guess=None):
     fails).  Converged when ‖r‖∞ <= ``tol`` × the force scale (the largest gravity load, at least
     1 N) plus the round-off of K q; ``max_iter`` Newton iterations in all.
 
-    Raises EquilibriumError naming the speed, the residual, the tolerance and the coordinate (node,
-    and what is there) where the residual is largest.
+    Parameters
+    ----------
+    system : System
+    speed : float, optional
+        rotor speed (rad/s); default 0.
+    tol : float, optional
+        tolerance on ‖r‖∞, relative to the force scale (N); default 1e-10.
+    max_iter : int, optional
+        Newton iterations in all; default 50.
+    guess : array_like of shape (n,), optional
+        the start (m, rad); default :func:`linear_guess`.
+
+    Returns
+    -------
+    ndarray of shape (n,)
+        q (m, rad).
+
+    Raises
+    ------
+    ModelError
+        for a seal of the paper's closure at speed 0.
+    EquilibriumError
+        naming the speed, the residual, the tolerance and the coordinate (node, and what is there) where the
+        residual is largest.
     """
     problem = _StaticProblem(system, float(speed), tol)
     q_lin, A = _linear_model(system)
@@ -78,10 +100,21 @@ def _linear_bearings(system):
 
 
 def linear_guess(system):
-    """A start for Newton: the linear model's deflection under gravity (ball bearings at their linear
-    stiffness, or at C_b √r0 if none is given), with each ball bearing's journal moved on by its clearance
-    r0 in the direction it deflects (so that its balls are in contact, where the Hertz force has a
-    stiffness), scaled back inside the seals' clearances."""
+    """A start for Newton: the linear model's deflection under gravity.
+
+    Ball bearings at their linear stiffness, or at C_b √r0 if none is given, with each ball bearing's journal moved
+    on by its clearance r0 in the direction it deflects (so that its balls are in contact, where the Hertz force has
+    a stiffness), scaled back inside the seals' clearances.
+
+    Parameters
+    ----------
+    system : System
+
+    Returns
+    -------
+    ndarray of shape (n,)
+        q (m, rad).
+    """
     return _linear_model(system)[0]
 
 

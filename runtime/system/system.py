@@ -102,12 +102,36 @@ class System:
     # -- speed programme -------------------------------------------------------------------
     @staticmethod
     def speed(t, p):
-        """Ω(t) = Ω₀ + Ω̇ t (rad/s)."""
+        """Ω(t) = Ω₀ + Ω̇ t (rad/s).
+
+        Parameters
+        ----------
+        t : float or casadi.SX
+            time (s).
+        p : sequence of 2
+            (Ω₀ (rad/s), Ω̇ (rad/s²)).
+
+        Returns
+        -------
+        float or casadi.SX
+        """
         return p[0] + p[1] * t
 
     @staticmethod
     def angle(t, p):
-        """φ(t) = Ω₀ t + ½ Ω̇ t² (rad)."""
+        """φ(t) = Ω₀ t + ½ Ω̇ t² (rad).
+
+        Parameters
+        ----------
+        t : float or casadi.SX
+            time (s).
+        p : sequence of 2
+            (Ω₀ (rad/s), Ω̇ (rad/s²)).
+
+        Returns
+        -------
+        float or casadi.SX
+        """
         return p[0] * t + 0.5 * p[1] * t**2
 
     def _unbalance(self, t, p):
@@ -165,22 +189,58 @@ class System:
         self.residual = ca.Function("residual", [q, qd, qdd, t, p], [r], ["q", "qd", "qdd", "t", "p"], ["r"])
 
     def evaluate(self, function, *args):
-        """``function(*args)`` on NumPy inputs, as NumPy outputs, through a cached BufferedCall: none of
-        CasADi's DM conversions (a few hundred µs a call), for the functions a run calls at its start."""
+        """``function(*args)`` on NumPy inputs, as NumPy outputs, through a cached BufferedCall.
+
+        None of CasADi's DM conversions (a few hundred µs a call), for the functions a run calls at its start.
+
+        Parameters
+        ----------
+        function : casadi.Function
+        *args : ndarray
+            its inputs.
+
+        Returns
+        -------
+        list of ndarray
+            its outputs, in their shapes.
+        """
         entry = self._buffered.get(id(function))
         if entry is None or entry[0] is not function:
             entry = self._buffered[id(function)] = (function, buffered(function))
         return entry[1](*args)
 
     def speed_factors(self, speed):
-        """The forces' speed factors (the seals' K0, D0, m_g) at ``speed`` (rad/s), one after the other: NumPy
-        (n_speed_factors,)."""
+        """The forces' speed factors (the seals' K0, D0, m_g) at ``speed``, one after the other.
+
+        Parameters
+        ----------
+        speed : float
+            rotor speed (rad/s).
+
+        Returns
+        -------
+        ndarray of shape (n_speed_factors,)
+        """
         return np.array([float(x) for e in self.elements for x in e.model.speed_factors(float(speed))])
 
     def effective_mass(self, q, qd, t, p):
-        """∂r/∂q̈ = M + Sᵀ ∂f/∂ÿ S (NumPy (n, n), kg): the seals' inertia added to M (r is affine in q̈).
+        """∂r/∂q̈ = M + Sᵀ ∂f/∂ÿ S: the seals' inertia added to M (r is affine in q̈).
 
         Only the m × m Jacobian of the nonlinear forces is differentiated (built once), not r.
+
+        Parameters
+        ----------
+        q, qd : array_like of shape (n,)
+            coordinates (m, rad) and their rates (m/s, rad/s).
+        t : float
+            time (s).
+        p : array_like of shape (2,)
+            (Ω₀ (rad/s), Ω̇ (rad/s²)).
+
+        Returns
+        -------
+        ndarray of shape (n, n)
+            (kg).
         """
         if self._mass_jacobian is None:
             m = self.m
@@ -215,5 +275,18 @@ class System:
         }
 
     def static_equilibrium(self, speed=0.0, tol=1e-10, max_iter=50, guess=None):
-        """q with K q + F_nl(q) = F_g at ``speed`` (rad/s): :func:`rotorgen.runtime.system.static.static_equilibrium`."""
+        """q with K q + F_nl(q) = F_g at ``speed``: :func:`rotorgen.runtime.system.static.static_equilibrium`.
+
+        Parameters
+        ----------
+        speed : float, optional
+            rotor speed (rad/s); default 0.
+        tol, max_iter, guess : optional
+            as there (defaults 1e-10, 50, None).
+
+        Returns
+        -------
+        ndarray of shape (n,)
+            q (m, rad).
+        """
         return static.static_equilibrium(self, speed, tol, max_iter, guess)
