@@ -135,9 +135,20 @@ def _loader_reason(message):
 def compiled(f: ca.Function, flags=None) -> ca.Function:
     """``f`` compiled to a shared library (cached), or ``f`` itself where that is not possible.
 
-    ``flags``: the compiler's options (None: :data:`FLAGS`, and if the compiler rejects those the
-    portable :data:`PORTABLE_FLAGS` before giving up).  A cached library that is damaged is compiled
-    again (module docstring)."""
+    A cached library that is damaged is compiled again (module docstring).
+
+    Parameters
+    ----------
+    f : casadi.Function
+    flags : sequence of str, optional
+        the compiler's options (None: :data:`FLAGS`, and if the compiler rejects those the portable
+        :data:`PORTABLE_FLAGS` before giving up).
+
+    Returns
+    -------
+    casadi.Function
+        the compiled function, or ``f``.
+    """
     cc = compiler()
     if cc is None:
         _once("nocc", "rotorgen: no C compiler found (set CC); CasADi functions run in CasADi's virtual machine")
@@ -224,8 +235,17 @@ class BufferedCall:
 
 
 def buffered(function):
-    """A :class:`BufferedCall` of ``function``, its outputs made dense first where they are not
-    (a wrapper with the same inputs): for functions called from NumPy a few times a run."""
+    """A :class:`BufferedCall` of ``function``, its outputs made dense first where they are not (a wrapper with the
+    same inputs): for functions called from NumPy a few times a run.
+
+    Parameters
+    ----------
+    function : casadi.Function
+
+    Returns
+    -------
+    BufferedCall
+    """
     if any(function.nnz_out(i) != function.numel_out(i) for i in range(function.n_out())):
         args = [ca.MX.sym(function.name_in(i), function.sparsity_in(i)) for i in range(function.n_in())]
         outs = function.call(args)

@@ -77,6 +77,13 @@ def _running(pid):
 
 
 def write_text(path, text):
-    """Write ``text`` (UTF-8) to ``path`` through :func:`atomic_path`."""
+    """Write ``text`` (UTF-8) to ``path`` through :func:`atomic_path`.
+
+    Parameters
+    ----------
+    path : str or Path
+        its folder must exist.
+    text : str
+    """
     with atomic_path(path) as partial:
         partial.write_text(text, encoding="utf-8")

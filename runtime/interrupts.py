@@ -27,13 +27,35 @@ class Terminated(KeyboardInterrupt):
 
 
 def reason(exc):
-    """What interrupted: "SIGTERM" for :class:`Terminated`, else "Ctrl-C" (a KeyboardInterrupt has no text)."""
+    """What interrupted: "SIGTERM" for :class:`Terminated`, else "Ctrl-C" (a KeyboardInterrupt has no text).
+
+    Parameters
+    ----------
+    exc : KeyboardInterrupt
+
+    Returns
+    -------
+    str
+    """
     return str(exc) or "Ctrl-C"
 
 
 def interruption(by):
-    """The exception that :func:`reason` names ``by`` ("SIGTERM" or "Ctrl-C"): to pass on an interruption that a
-    loop inside took as its end (its result says ``interrupted_by``), to the loop around it."""
+    """The exception that :func:`reason` names ``by``.
+
+    To pass on an interruption that a loop inside took as its end (its result says ``interrupted_by``), to the loop
+    around it.
+
+    Parameters
+    ----------
+    by : str
+        "SIGTERM" or "Ctrl-C".
+
+    Returns
+    -------
+    KeyboardInterrupt
+        :class:`Terminated` for "SIGTERM".
+    """
     return Terminated() if by == "SIGTERM" else KeyboardInterrupt()
 
 
@@ -79,8 +101,22 @@ def terminate_as_interrupt():
 
 
 def say_kept(command, what, files):
-    """The line on stderr that says what an interrupted command kept: ``what`` (where it stopped, after how
-    many points) and the names of ``files``; returns :data:`EXIT_INTERRUPTED`."""
+    """The line on stderr that says what an interrupted command kept.
+
+    Parameters
+    ----------
+    command : str
+        the command's name.
+    what : str
+        where it stopped, after how many points.
+    files : iterable of str or Path
+        the files kept (their names are printed).
+
+    Returns
+    -------
+    int
+        :data:`EXIT_INTERRUPTED`.
+    """
     names = ", ".join(Path(f).name for f in files)
     print(f"rotorgen {command}: {what}; kept in {names}", file=sys.stderr, flush=True)
     return EXIT_INTERRUPTED

@@ -112,7 +112,17 @@ NAME = Key("string", "a label")
 
 
 def is_symbol(value):
-    """A CasADi symbol (a model may hold them for sensitivities): accepted, not range-checked."""
+    """A CasADi symbol (a model may hold them for sensitivities): accepted, not range-checked.
+
+    Parameters
+    ----------
+    value : object
+
+    Returns
+    -------
+    bool
+        whether ``value``'s type is from the casadi package.
+    """
     return type(value).__module__.split(".")[0] == "casadi"
 
 
@@ -124,7 +134,16 @@ SHOWN = 160  # characters of a value that a message shows
 
 
 def show(value):
-    """``value`` as a message shows it: its TOML text and what it is, at most about SHOWN characters."""
+    """``value`` as a message shows it: its TOML text and what it is, at most about SHOWN characters.
+
+    Parameters
+    ----------
+    value : object
+
+    Returns
+    -------
+    str
+    """
     return clip(describe(value))
 
 
@@ -153,8 +172,13 @@ def describe(value):
 
 
 def warn(message):
-    """A PlausibilityWarning attributed to the first caller outside the runtime's readers (this module, the
-    model's and the force kinds' tables)."""
+    """A PlausibilityWarning attributed to the first caller outside the runtime's readers (this module, the model's
+    and the force kinds' tables).
+
+    Parameters
+    ----------
+    message : str
+    """
     frame, level = sys._getframe(1), 2
     while frame is not None and Path(frame.f_code.co_filename).parent in _READERS:
         frame, level = frame.f_back, level + 1
@@ -198,7 +222,28 @@ def check_number(value, spec, key, where, entry=None):
 
 
 def check_value(value, spec, key, where):
-    """The checked value of ``key`` (numbers as float), or a ModelError."""
+    """The checked value of ``key`` (numbers as float).
+
+    Parameters
+    ----------
+    value : object
+        the value as TOML read it.
+    spec : Key
+        what the key may hold.
+    key : str
+    where : str
+        the table's place in messages.
+
+    Returns
+    -------
+    float, int, bool, str, list or dict
+        by ``spec.kind``: numbers as float, an array as a list, ``parameters`` as {name: float}.
+
+    Raises
+    ------
+    ModelError
+        naming key, table, value and what is allowed, where ``value`` is not allowed.
+    """
     kind = spec.kind
     if kind == "number" or (kind == "number_or_numbers" and not isinstance(value, (list, tuple, np.ndarray))):
         return check_number(value, spec, key, where)
@@ -274,7 +319,26 @@ def check_node(values, where, n_nodes):
 
 
 def one_of(values, keys, where, required=True):
-    """The one key of ``keys`` present in ``values`` (None if none and not required)."""
+    """The one key of ``keys`` present in ``values`` (None if none and not required).
+
+    Parameters
+    ----------
+    values : dict
+    keys : sequence of str
+    where : str
+        the table's place in messages.
+    required : bool, optional
+        default True.
+
+    Returns
+    -------
+    str or None
+
+    Raises
+    ------
+    ModelError
+        where more than one is present, or none and ``required``.
+    """
     given = [k for k in keys if k in values]
     if len(given) > 1:
         raise ModelError(f"keys {' and '.join(repr(k) for k in given)} in {where}: give only one of them")
@@ -289,14 +353,54 @@ def one_of(values, keys, where, required=True):
 
 
 def claim(at, node, kind, number, where, rule):
-    """Record [[kind]] #number at ``node`` in ``at``; a second one there raises, naming the first."""
+    """Record [[kind]] #number at ``node`` in ``at``; a second one there raises, naming the first.
+
+    Parameters
+    ----------
+    at : dict
+        {node: number} recorded so far; updated.
+    node : int
+    kind : str
+        the table's name ("disc", "bearing").
+    number : int
+        the table's number in its array (1-based).
+    where : str
+        the table's place in messages.
+    rule : str
+        added to the message.
+
+    Raises
+    ------
+    ModelError
+        where ``node`` is already in ``at``.
+    """
     if node in at:
         raise bad(where, "node", node, f"a node without a {kind} (node {node} already has the {kind} of [[{kind}]] #{at[node]}){rule}")
     at[node] = number
 
 
 def derived(where, quantity, value, unit, keys, bounds):
-    """A quantity derived from ``keys`` of one table: finite, positive and within ``bounds``, or a ModelError."""
+    """A quantity derived from ``keys`` of one table: finite, positive and within ``bounds``, or a ModelError.
+
+    Parameters
+    ----------
+    where : str
+        the table's place in messages.
+    quantity : str
+        what it is, in words.
+    value : float
+    unit : str
+        its unit, for the message.
+    keys : sequence of str
+        the keys it is derived from.
+    bounds : (float, float)
+        (lo, hi).
+
+    Raises
+    ------
+    ModelError
+        where ``value`` is not finite, not > 0 or outside ``bounds``.
+    """
     lo, hi = bounds
     if not (math.isfinite(value) and value > 0 and lo <= value <= hi):
         raise ModelError(
@@ -311,7 +415,21 @@ def named(obj):
 
 
 def typed_or_si(value, factor, typed_key, si_key):
-    """{typed_key: value / factor} (rpm, degrees) if that reads back exactly, else {si_key: value}."""
+    """{typed_key: value / factor} (rpm, degrees) if that reads back exactly, else {si_key: value}.
+
+    Parameters
+    ----------
+    value : float or sequence of float
+        in SI (rad/s, rad); CasADi symbols are written under ``si_key``.
+    factor : float
+        SI per typed unit (e.g. RAD_S_PER_RPM).
+    typed_key, si_key : str
+
+    Returns
+    -------
+    dict
+        one key.
+    """
     values = np.atleast_1d(np.asarray(value, dtype=object))
     if any(map(is_symbol, values)):
         return {si_key: value}
