@@ -268,7 +268,7 @@ class Force(ABC):
         x_before : array_like of shape (2,)
             displacement (v, w) (m).
         near : float
-            e.g. a seal whose eccentricity was already above ``near`` of its clearance.
+            fraction of the clearance: e.g. a seal whose eccentricity was already above ``near`` of it made it so.
 
         Returns
         -------
@@ -305,7 +305,16 @@ class Force(ABC):
 
     # -- what is told and drawn ----------------------------------------------------------------
     def frequency_lines(self, speed):
-        """{name: Hz} of the lines it puts in a spectrum at ``speed`` (rad/s)."""
+        """{name: Hz} of the lines it puts in a spectrum at ``speed`` (rad/s).
+
+        Parameters
+        ----------
+        speed : float
+
+        Returns
+        -------
+        dict
+        """
         return {}
 
     def clearance_circles(self):
