@@ -48,12 +48,34 @@ MICRO = 1e6
 
 
 def rpm(speed):
-    """Speed in rpm of ``speed`` in rad/s."""
+    """Speed in rpm of ``speed`` in rad/s.
+
+    Parameters
+    ----------
+    speed : float or array_like
+        speed (rad/s).
+
+    Returns
+    -------
+    ndarray
+        the speed (rpm), of the shape of ``speed``.
+    """
     return np.asarray(speed) * RPM_PER_RAD_S
 
 
 def rpm_text(speed):
-    """``speed`` (rad/s) as people read it, e.g. "9,711 rpm" (the text the critical speeds are annotated with)."""
+    """``speed`` (rad/s) as people read it, e.g. "9,711 rpm" (the text the critical speeds are annotated with).
+
+    Parameters
+    ----------
+    speed : float
+        speed (rad/s).
+
+    Returns
+    -------
+    str
+        the speed in whole rpm with thousands separators.
+    """
     return f"{float(speed) * RPM_PER_RAD_S:,.0f} rpm"
 
 
@@ -61,15 +83,36 @@ def rpm_text(speed):
 
 
 def new_figure(figsize=FIGURE_SIZE):
-    """A new Figure of ``figsize`` (inches) at :data:`DPI`, with constrained layout, on the Agg canvas (no pyplot)."""
+    """A new Figure of ``figsize`` (inches) at :data:`DPI`, with constrained layout, on the Agg canvas (no pyplot).
+
+    Parameters
+    ----------
+    figsize : (float, float), optional
+        width and height (inches); default :data:`FIGURE_SIZE`.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     fig = Figure(figsize=figsize, dpi=DPI, layout="constrained")
     FigureCanvasAgg(fig)
     return fig
 
 
 def style_axes(ax, log=False, rpm_axis=False):
-    """Style ``ax`` as every figure here: major grid behind the data, minor grid too if ``log``, and whole numbers
-    with thousands separators on the x tick labels if ``rpm_axis``."""
+    """Style ``ax`` as every figure here.
+
+    Major grid behind the data, minor grid too if ``log``, and whole numbers with thousands separators on the x tick
+    labels if ``rpm_axis``.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+    log : bool, optional
+        draw the minor grid too; default False.
+    rpm_axis : bool, optional
+        x tick labels as whole numbers with thousands separators; default False.
+    """
     if rpm_axis:
         ax.xaxis.set_major_formatter(StrMethodFormatter("{x:,.0f}"))
     ax.grid(True, which="major", color="0.85", linewidth=0.8)
@@ -79,9 +122,21 @@ def style_axes(ax, log=False, rpm_axis=False):
 
 
 def save_figure(fig, path):
-    """Save ``fig`` to ``path`` in the format of its extension (one of :data:`SAVE_FORMATS`), complete or not at
-    all (:func:`rotorgen.runtime.files.atomic_path`); nothing if ``path`` is None.  Raises
-    :class:`PlotError` for another extension."""
+    """Save ``fig`` to ``path`` in the format of its extension (one of :data:`SAVE_FORMATS`).
+
+    Complete or not at all (:func:`rotorgen.runtime.files.atomic_path`); nothing if ``path`` is None.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+    path : str, Path or None
+        the file; its extension (.png, .pdf, .svg) gives the format.
+
+    Raises
+    ------
+    PlotError
+        for another extension.
+    """
     if path is None:
         return
     path = Path(path)
@@ -93,20 +148,60 @@ def save_figure(fig, path):
 
 
 def plain(text):
-    """``text`` (a name the user wrote) shown as written: matplotlib reads text between two ``$`` as mathematics,
-    and a name such as ``a$\\frac$b`` would break the figure."""
+    """``text`` (a name the user wrote) shown as written.
+
+    matplotlib reads text between two ``$`` as mathematics, and a name such as ``a$\\frac$b`` would break the figure.
+
+    Parameters
+    ----------
+    text : object
+        the name; converted with ``str``.
+
+    Returns
+    -------
+    str
+        the text with every ``$`` escaped.
+    """
     return str(text).replace("$", r"\$")
 
 
 def node_name(rotor, node):
-    """``node`` as the figures name it: "node 3", or "node 3 (disc)" when ``rotor`` labels it."""
+    """``node`` as the figures name it: "node 3", or "node 3 (disc)" when ``rotor`` labels it.
+
+    Parameters
+    ----------
+    rotor : Rotor
+    node : int
+        node number (from 0).
+
+    Returns
+    -------
+    str
+    """
     label = rotor.node_labels.get(node)
     return f"node {node} ({plain(label)})" if label else f"node {node}"
 
 
 def check_nodes(rotor, nodes, argument):
-    """``nodes`` as a list of ints after checking each is a node of ``rotor``; else :class:`PlotError` naming
-    ``argument``."""
+    """``nodes`` as a list of ints after checking each is a node of ``rotor``.
+
+    Parameters
+    ----------
+    rotor : Rotor
+    nodes : iterable of int
+        node numbers (from 0).
+    argument : str
+        the name of the argument, for the message.
+
+    Returns
+    -------
+    list of int
+
+    Raises
+    ------
+    PlotError
+        naming ``argument``, where an entry is not an int from 0 to ``rotor.n_nodes - 1``.
+    """
     for n in nodes:
         if not (isinstance(n, (int, np.integer)) and 0 <= n < rotor.n_nodes):
             raise PlotError(f"{argument}: {n!r} is not a node of rotor {rotor.name!r}; allowed: 0 to {rotor.n_nodes - 1}")
@@ -117,23 +212,69 @@ def check_nodes(rotor, nodes, argument):
 
 
 def whirl_kind(label):
-    """``label`` if it is a whirl of :data:`WHIRL_STYLES`, else "mixed"."""
+    """``label`` if it is a whirl of :data:`WHIRL_STYLES`, else "mixed".
+
+    Parameters
+    ----------
+    label : str or None
+        a whirl ("forward", "backward", "mixed") or anything else.
+
+    Returns
+    -------
+    str
+    """
     # A speed where the tracking could not name the whirl is drawn as mixed.
     return label if label in WHIRL_STYLES else "mixed"
 
 
 def whirl_style(label):
-    """The line style (colour, dashes) of whirl ``label``."""
+    """The line style (colour, dashes) of whirl ``label``.
+
+    Parameters
+    ----------
+    label : str or None
+        a whirl; another value is drawn as "mixed".
+
+    Returns
+    -------
+    dict
+        ``color`` and ``linestyle`` keyword arguments of matplotlib.
+    """
     return WHIRL_STYLES[whirl_kind(label)]
 
 
 def whirl_legend(kinds, linewidth=1.6):
-    """Legend handles of the whirl styles of ``kinds``, in the order of :data:`WHIRL_STYLES`."""
+    """Legend handles of the whirl styles of ``kinds``, in the order of :data:`WHIRL_STYLES`.
+
+    Parameters
+    ----------
+    kinds : collection of str
+        the whirls to show.
+    linewidth : float, optional
+        line width (points); default 1.6.
+
+    Returns
+    -------
+    list of matplotlib.lines.Line2D
+    """
     return [Line2D([], [], linewidth=linewidth, label=f"{k} whirl", **WHIRL_STYLES[k]) for k in WHIRL_STYLES if k in kinds]
 
 
 def whirl_arrow(ax, w, v, color, transform=None, size=11):
-    """An arrowhead on the orbit (w, v) in its sense of motion, a quarter period after θ = 0."""
+    """An arrowhead on the orbit (w, v) in its sense of motion, a quarter period after θ = 0.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+    w, v : ndarray of shape (n,)
+        the orbit's points, one period, in the units of the axes.
+    color : str
+        matplotlib colour of the arrow.
+    transform : matplotlib.transforms.Transform, optional
+        coordinates of ``w`` and ``v``; default the data's.
+    size : float, optional
+        arrowhead size (``mutation_scale``, points); default 11.
+    """
     k = len(w) // 4
     ax.annotate(
         "", xy=(w[k + 3], v[k + 3]), xytext=(w[k], v[k]), xycoords=transform or "data", textcoords=transform or "data",
@@ -143,8 +284,18 @@ def whirl_arrow(ax, w, v, color, transform=None, size=11):
 
 
 def orbit_sense(minor):
-    """The whirl of an orbit from the sign of its signed minor semi-axis (or area): "forward" (> 0), "backward"
-    (< 0) or "mixed" (0)."""
+    """The whirl of an orbit from the sign of its signed minor semi-axis (or area).
+
+    Parameters
+    ----------
+    minor : float
+        the signed minor semi-axis or area.
+
+    Returns
+    -------
+    str
+        "forward" (> 0), "backward" (< 0) or "mixed" (0).
+    """
     return "forward" if minor > 0 else "backward" if minor < 0 else "mixed"
 
 
@@ -160,9 +311,22 @@ def _label_offsets(first_up_left):
 
 
 def place_labels(ax, items, markers=(), fontsize=8):
-    """Annotate each (xy, text, color) of ``items`` near its point, inside the axes and clear of the other
-    points and ``markers`` (data xy), of the texts already in the axes and of the legend; labels
-    alternate above-left and below-right of their points first (either side of a rising excitation line)."""
+    """Annotate each (xy, text, color) of ``items`` near its point, clear of the data.
+
+    Inside the axes and clear of the other points and ``markers`` (data xy), of the texts already in the axes and of
+    the legend; labels alternate above-left and below-right of their points first (either side of a rising excitation
+    line).
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+    items : sequence of (xy, str, color)
+        the labels: point in data coordinates, text and matplotlib colour.
+    markers : sequence of (float, float), optional
+        further points (data coordinates) to keep clear of; default none.
+    fontsize : float, optional
+        font size (points); default 8.
+    """
     fig = ax.figure
     fig.draw_without_rendering()  # lay the figure out; the extents below use its own renderer, on any canvas
     frame = ax.get_window_extent()
@@ -210,7 +374,17 @@ def _annotate(ax, text, xy, dx, dy, color, fontsize, leader=False):
 
 
 def window_text(t):
-    """The time window of the samples at times ``t`` (s), as the titles give it: "t = 0.5 to 1 s"."""
+    """The time window of the samples at times ``t`` (s), as the titles give it: "t = 0.5 to 1 s".
+
+    Parameters
+    ----------
+    t : ndarray of shape (n,)
+        sample times (s), increasing.
+
+    Returns
+    -------
+    str
+    """
     return f"t = {t[0]:.3g} to {t[-1]:.3g} s"
 
 
@@ -218,11 +392,32 @@ def window_text(t):
 
 
 def micron_text(length):
-    """``length`` (m) in µm, three significant figures and no exponent: "57.8 µm", "1,910 µm"."""
+    """``length`` (m) in µm, three significant figures and no exponent: "57.8 µm", "1,910 µm".
+
+    Parameters
+    ----------
+    length : float
+        length (m).
+
+    Returns
+    -------
+    str
+    """
     um = float(length) * MICRO
     return f"{um:,.0f} µm" if um >= 100 else f"{um:.3g} µm"
 
 
 def dof_unit(dof):
-    """(unit, factor from SI) of coordinate ``dof`` in the figures: µm for v and w, µrad for the rotations."""
+    """(unit, factor from SI) of coordinate ``dof`` in the figures: µm for v and w, µrad for the rotations.
+
+    Parameters
+    ----------
+    dof : str
+        the coordinate: "v", "w" or a rotation.
+
+    Returns
+    -------
+    (str, float)
+        the unit's name and the factor from m or rad to it.
+    """
     return ("µm", MICRO) if dof in ("v", "w") else ("µrad", MICRO)

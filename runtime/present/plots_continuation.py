@@ -36,8 +36,32 @@ def _runs(stable):
 
 
 def branch_plot(branch, measure, path=None, ax=None, title=None):
-    """Amplitude ``measure`` (BranchMeasure, metres) against the speed of ``branch`` (rad/s, shown in rpm): stable
-    parts solid, unstable dashed, special points marked and labelled with their speed."""
+    """Amplitude ``measure`` against the speed of ``branch`` (rad/s, shown in rpm).
+
+    Stable parts solid, unstable dashed, special points marked and labelled with their speed.
+
+    Parameters
+    ----------
+    branch : :class:`~rotorgen.runtime.numerics.continuation.Branch`
+        a branch continued in the speed (a rotor problem's ``continue_branch``).
+    measure : :class:`~rotorgen.runtime.nonlinear.measure.BranchMeasure`
+        one amplitude (m) per point of ``branch``, and one per special point.
+    path : str or Path, optional
+        file to save the figure to; default none.
+    ax : matplotlib.axes.Axes, optional
+        axes to draw in; default a new figure.
+    title : str, optional
+        default "periodic orbits against speed (<branch status>)".
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Raises
+    ------
+    PlotError
+        where ``measure`` has not one value per point, or ``branch`` was not continued in the speed.
+    """
     values = np.asarray(measure.values, float)
     if values.shape != branch.lam.shape:
         raise PlotError(f"measure: {values.size} values for a branch of {branch.lam.size} points; allowed: one per point")
@@ -73,8 +97,29 @@ def branch_plot(branch, measure, path=None, ax=None, title=None):
 
 
 def floquet_plot(orbit_or_multipliers, path=None, ax=None, title=None):
-    """Floquet multipliers (of a PeriodicOrbit, or an array) in the complex plane with the unit circle; those outside
-    it in red."""
+    """Floquet multipliers in the complex plane with the unit circle; those outside it in red.
+
+    Parameters
+    ----------
+    orbit_or_multipliers : PeriodicOrbit or array_like of complex
+        an object with ``multipliers`` (a :class:`~rotorgen.runtime.numerics.shooting.PeriodicOrbit`), or the
+        multipliers.
+    path : str or Path, optional
+        file to save the figure to; default none.
+    ax : matplotlib.axes.Axes, optional
+        axes to draw in; default a new figure.
+    title : str, optional
+        default "Floquet multipliers, max |μ| = ...".
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Raises
+    ------
+    PlotError
+        where there are no multipliers.
+    """
     mu = np.asarray(getattr(orbit_or_multipliers, "multipliers", orbit_or_multipliers), complex).ravel()
     if mu.size == 0:
         raise PlotError("orbit_or_multipliers: no multipliers; allowed: a PeriodicOrbit or a non-empty array")

@@ -76,10 +76,28 @@ def spectrum_plot(spectrum, path=None, max_hz=None, *, rotor_name=None):
 
     Each of ``spectrum.lines`` (1×, each ball bearing's cage and N_b·cage lines) is a vertical line
     labelled with its name and frequency; lines that coincide within the resolution share one
-    label.  The subtitle gives the analysed window and the resolution Δf.  ``max_hz``: the
-    frequency axis' end (default: 3 × the highest line, or further to include every component
-    above 1 % of the peak).  The amplitude axis spans five decades below the peak.
-    ``rotor_name``: named in the title.  Returns the Figure.
+    label.  The subtitle gives the analysed window and the resolution Δf.  The amplitude axis spans five decades
+    below the peak.
+
+    Parameters
+    ----------
+    spectrum : :class:`~rotorgen.runtime.transient.post.Spectrum`
+    path : str or Path, optional
+        file to save the figure to; default none.
+    max_hz : float, optional
+        the frequency axis' end (Hz) (default: 3 × the highest line, or further to include every component
+        above 1 % of the peak).
+    rotor_name : str, optional
+        named in the title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Raises
+    ------
+    PlotError
+        where ``max_hz`` is not positive.
     """
     _check_max_hz(max_hz)
     s = spectrum
@@ -118,11 +136,28 @@ def spectrum_plot(spectrum, path=None, max_hz=None, *, rotor_name=None):
 
 
 def poincare_plot(p, path=None, *, rotor_name=None):
-    """Poincaré section of ``p`` (:class:`~rotorgen.runtime.transient.post.Poincare`): v against w (µm), equal axes.
+    """Poincaré section of ``p``: v against w (µm), equal axes.
 
     One dot per revolution, coloured by its time (s): a periodic 1× response is one point, a
     subharmonic of order 1/k is k points, a quasi-periodic response fills a closed curve and a
-    chaotic one a scattered set.  ``rotor_name``: named in the title.  Returns the Figure.
+    chaotic one a scattered set.
+
+    Parameters
+    ----------
+    p : :class:`~rotorgen.runtime.transient.post.Poincare`
+    path : str or Path, optional
+        file to save the figure to; default none.
+    rotor_name : str, optional
+        named in the title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Raises
+    ------
+    PlotError
+        where ``p`` has no samples.
     """
     if len(p.t) == 0:
         raise PlotError(f"p: the Poincaré section of node {p.node} has no samples; run longer or skip less")

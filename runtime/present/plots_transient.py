@@ -124,10 +124,28 @@ def _panel_grid(n, ncols, panel_in):
 def time_histories(tr, nodes=None, dofs=("w", "v"), path=None):
     """Time histories of ``tr``: one row per node, one column per coordinate (paper Fig. 2: z = w, y = v).
 
-    ``nodes``: default the disc nodes (the bearings' if there are no discs).  ``dofs``: the
-    coordinates, in µm (translations) or µrad (rotations), against time (s).  The title gives the
+    The coordinates are shown in µm (translations) or µrad (rotations), against time (s).  The title gives the
     rotor, speed and scheme; a run that stopped or was interrupted has its last kept time marked
-    (red dashed) and its message written in red under the panels.  Returns the Figure.
+    (red dashed) and its message written in red under the panels.
+
+    Parameters
+    ----------
+    tr : :class:`~rotorgen.runtime.transient.integrate.Transient`
+    nodes : list of int, optional
+        default the disc nodes (the bearings' if there are no discs).
+    dofs : sequence of str, optional
+        the coordinates ("v", "w", "theta_y", "theta_z"); default ("w", "v").
+    path : str or Path, optional
+        file to save the figure to; default none.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Raises
+    ------
+    PlotError
+        where ``nodes`` or ``dofs`` is empty or names no node or coordinate.
     """
     rotor = tr.system.rotor
     nodes = _nodes(tr, nodes, ("discs",), ("bearings",))
@@ -257,12 +275,30 @@ def _clearances(rotor, node):
 def orbits(tr, nodes=None, skip=0.5, path=None):
     """Orbits (w across, v up, µm, equal axes) of the steady part of ``tr``, one panel per node.
 
-    ``nodes``: default the bearing and disc nodes.  ``skip``: the fraction of the run discarded as
-    start-up.  Each orbit is coloured by its overall sense (:data:`plots.WHIRL_STYLES`: forward,
+    Each orbit is coloured by its overall sense (:data:`plots.WHIRL_STYLES`: forward,
     counter-clockwise, blue; backward orange), from the sign of the area it sweeps about its centre;
     an arrow shows that sense and a dot the first steady point.  Around ball-bearing nodes the
     radial clearance r₀ is drawn dashed, around seal nodes the seal clearance c_g: displacements
-    beyond r₀ are Hertzian contact deflections.  Returns the Figure.
+    beyond r₀ are Hertzian contact deflections.
+
+    Parameters
+    ----------
+    tr : :class:`~rotorgen.runtime.transient.integrate.Transient`
+    nodes : list of int, optional
+        default the bearing and disc nodes.
+    skip : float, optional
+        the fraction of the run discarded as start-up, 0 <= skip < 1; default 0.5.
+    path : str or Path, optional
+        file to save the figure to; default none.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Raises
+    ------
+    PlotError
+        where ``nodes`` is empty or names no node, or ``skip`` is not in [0, 1).
     """
     rotor = tr.system.rotor
     nodes = _nodes(tr, nodes, ("bearings", "discs"))

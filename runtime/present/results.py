@@ -31,7 +31,18 @@ STABLE_ATTRS = {"flag_values": np.array([0, 1], np.int32), "flag_meanings": "uns
 
 
 def whirl_codes(labels):
-    """The whirl labels ("forward", "backward", "mixed") as the integer codes of :data:`WHIRL_ATTRS`."""
+    """The whirl labels ("forward", "backward", "mixed") as the integer codes of :data:`WHIRL_ATTRS`.
+
+    Parameters
+    ----------
+    labels : array_like of str
+        whirl labels; any other value is coded 0 (mixed).
+
+    Returns
+    -------
+    ndarray of int32
+        1 forward, -1 backward, 0 mixed; of the shape of ``labels``.
+    """
     return np.vectorize(lambda w: WHIRL_CODES.get(w, 0), otypes=[np.int32])(np.asarray(labels, object))
 
 
@@ -43,17 +54,48 @@ def _version():
 
 
 def model_text(rotor):
-    """The TOML of the model, as loaded, or written out from the Python objects."""
+    """The TOML of the model, as loaded, or written out from the Python objects.
+
+    Parameters
+    ----------
+    rotor : Rotor
+
+    Returns
+    -------
+    str
+    """
     return rotor.source or to_toml(rotor)
 
 
 def node_variables(rotor):
-    """The variable every rotor results file carries: the nodes' axial positions (m)."""
+    """The variable every rotor results file carries: the nodes' axial positions (m).
+
+    Parameters
+    ----------
+    rotor : Rotor
+
+    Returns
+    -------
+    dict
+        {"node_position": (dims, array, attrs)}, as :func:`write_netcdf` takes variables.
+    """
     return {"node_position": (("node",), rotor.node_positions, {"units": "m", "long_name": "axial position of the node"})}
 
 
 def rotor_dims(rotor, **more):
-    """The dimensions ``node`` and ``dof`` of ``rotor``, and ``more``."""
+    """The dimensions ``node`` and ``dof`` of ``rotor``, and ``more``.
+
+    Parameters
+    ----------
+    rotor : Rotor
+    **more : int
+        further dimensions, name = size.
+
+    Returns
+    -------
+    dict
+        {name: size}.
+    """
     return {"node": rotor.n_nodes, "dof": rotor.n_dofs, **more}
 
 
@@ -69,8 +111,23 @@ def _text(value):
 
 
 def write_netcdf(path, analysis, rotor, dims, variables, attrs=None):
-    """Write ``variables`` {name: (dims, array, {attr: value})} with ``dims`` {name: size} to ``path``
-    (through :func:`atomic_path`: complete or not at all)."""
+    """Write ``variables`` with ``dims`` to ``path`` (through :func:`atomic_path`: complete or not at all).
+
+    Parameters
+    ----------
+    path : str or Path
+        the netCDF-3 file.
+    analysis : str
+        the analysis' name, in the attributes ``title`` and ``analysis``.
+    rotor : Rotor
+        its name and TOML (:func:`model_text`) are written as attributes.
+    dims : dict
+        {name: size}.
+    variables : dict
+        {name: (dims, array, {attr: value})}; a complex array is written as ``<name>_real`` and ``<name>_imag``.
+    attrs : dict, optional
+        further global attributes.
+    """
     with atomic_path(path) as partial, scipy.io.netcdf_file(str(partial), "w", version=2) as f:
         header = {"title": f"rotorgen {analysis}", "analysis": analysis, "rotorgen_version": _version(),
                   "model_name": rotor.name, "model_toml": model_text(rotor), **(attrs or {})}
@@ -97,7 +154,19 @@ def _attrs(target, attrs):
 
 
 def read_netcdf(path):
-    """{name: array} and {attr: value} of a results file (complex parts joined again)."""
+    """{name: array} and {attr: value} of a results file (complex parts joined again).
+
+    Parameters
+    ----------
+    path : str or Path
+
+    Returns
+    -------
+    data : dict
+        {name: ndarray}; ``<name>_real`` and ``<name>_imag`` joined into the complex ``<name>``.
+    attrs : dict
+        {attr: value}, text decoded from UTF-8.
+    """
     with scipy.io.netcdf_file(str(path), "r", mmap=False) as f:
         data = {name: np.array(var[:]) for name, var in f.variables.items()}
         attrs = {k: (v.decode("utf-8") if isinstance(v, bytes) else v) for k, v in f._attributes.items()}
@@ -108,7 +177,17 @@ def read_netcdf(path):
 
 
 def to_jsonable(value):
-    """NumPy arrays and complex numbers as JSON-friendly lists and {"re", "im"} pairs."""
+    """NumPy arrays and complex numbers as JSON-friendly lists and {"re", "im"} pairs.
+
+    Parameters
+    ----------
+    value : object
+        dicts, lists and tuples are converted entry by entry; NumPy scalars become Python numbers.
+
+    Returns
+    -------
+    object
+    """
     if isinstance(value, dict):
         return {k: to_jsonable(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
@@ -123,8 +202,18 @@ def to_jsonable(value):
 
 
 def strict_json(value):
-    """``value`` as :func:`to_jsonable` makes it, with every number that is not finite (NaN, ±inf) as None:
-    JSON has no such numbers, and a value that is not defined is not written as one."""
+    """``value`` as :func:`to_jsonable` makes it, with every number that is not finite (NaN, ±inf) as None.
+
+    JSON has no such numbers, and a value that is not defined is not written as one.
+
+    Parameters
+    ----------
+    value : object
+
+    Returns
+    -------
+    object
+    """
     return _finite_or_none(to_jsonable(value))
 
 
@@ -139,5 +228,14 @@ def _finite_or_none(value):
 
 
 def dumps(value):
-    """``value`` as strict JSON text (:func:`strict_json`), indented."""
+    """``value`` as strict JSON text (:func:`strict_json`), indented.
+
+    Parameters
+    ----------
+    value : object
+
+    Returns
+    -------
+    str
+    """
     return json.dumps(strict_json(value), indent=2, allow_nan=False)
