@@ -113,14 +113,49 @@ def _run_in_worker(rotor, speed, opts):
 
 
 def speed_sweep(rotor, speeds, node, dof="v", **options) -> BifurcationDiagram:
-    """Bifurcation diagram of ``rotor`` against its speed: ``speeds`` (rad/s, > 0); options as :func:`sweep`."""
+    """Bifurcation diagram of ``rotor`` against its speed; options as :func:`sweep`.
+
+    Parameters
+    ----------
+    rotor : Rotor
+    speeds : array_like of float, shape (n,)
+        the speeds (rad/s, > 0).
+    node : int
+    dof : str, optional
+        with ``node`` the sampled coordinate; default "v".
+    **options
+        as :func:`sweep`.
+
+    Returns
+    -------
+    BifurcationDiagram
+    """
     speeds = np.asarray(speeds, float)
     return sweep(lambda value: rotor, speeds, speeds, node, dof, parameter="speed", unit="rad/s", **options)
 
 
 def parameter_sweep(model, values, speed, node, dof="v", name="parameter", unit="", **options) -> BifurcationDiagram:
-    """Bifurcation diagram against a model parameter: ``model(value) -> Rotor`` for each of ``values``, at
-    constant ``speed`` (rad/s); options as :func:`sweep`."""
+    """Bifurcation diagram against a model parameter, at constant ``speed``; options as :func:`sweep`.
+
+    Parameters
+    ----------
+    model : callable
+        ``model(value) -> Rotor`` for each of ``values``.
+    values : array_like of float, shape (n,)
+    speed : float
+        the constant speed (rad/s).
+    node : int
+    dof : str, optional
+        with ``node`` the sampled coordinate; default "v".
+    name, unit : str, optional
+        the parameter's name and unit, as the result gives them; default "parameter", "".
+    **options
+        as :func:`sweep`.
+
+    Returns
+    -------
+    BifurcationDiagram
+    """
     values = np.asarray(values, float)
     return sweep(model, values, np.full(len(values), float(speed)), node, dof, parameter=name, unit=unit, **options)
 
@@ -277,6 +312,18 @@ def _through_sweep(model, values, speeds, order, opts, workers, out, progress, r
 
 
 def distinct_points(samples, tol):
-    """Number of clusters of ``samples`` (1-D), points closer than ``tol`` to a neighbour counting as one."""
+    """Number of clusters of ``samples`` (1-D), points closer than ``tol`` to a neighbour counting as one.
+
+    Parameters
+    ----------
+    samples : array_like of float, shape (n,)
+        values that are not finite are left out.
+    tol : float
+        in the unit of ``samples``.
+
+    Returns
+    -------
+    int
+    """
     x = np.sort(np.asarray(samples, float)[np.isfinite(samples)])
     return int(len(x) and 1 + np.count_nonzero(np.diff(x) > tol))

@@ -153,7 +153,23 @@ class ResultsFolder:
         self.index = open(_heal_tail(self.path / "index.jsonl"), "a", encoding="utf-8")
 
     def append(self, key, params, record):
-        """Write the point's arrays and its index line (flushed to disk); the record as the index now reads it."""
+        """Write the point's arrays and its index line (flushed to disk); the record as the index now reads it.
+
+        Parameters
+        ----------
+        key : str
+            the point's key (:func:`task_key`); its arrays go to ``points/<key>.npz``.
+        params : dict
+            the point's parameters, as the index line holds them.
+        record : dict
+            the point's record; its ``"arrays"`` ({name: ndarray}) is taken out and replaced by the file's name in the
+            folder, or None when there are none.
+
+        Returns
+        -------
+        dict
+            the index line as read back (strict JSON: numbers that are not finite as None).
+        """
         arrays = record.pop("arrays")
         record["arrays"] = None
         if arrays:

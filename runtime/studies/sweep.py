@@ -72,6 +72,18 @@ class WorkerCache:
         self.items, self.max_items, self.builds = OrderedDict(), max_items, 0
 
     def get(self, key, build):
+        """The object stored under ``key``, calling ``build()`` the first time.
+
+        Parameters
+        ----------
+        key : hashable
+        build : callable
+            ``build()`` makes the object; counted in ``builds``.
+
+        Returns
+        -------
+        object
+        """
         if key in self.items:
             self.items.move_to_end(key)
             return self.items[key]
@@ -83,6 +95,16 @@ class WorkerCache:
         return value
 
     def system(self, rotor):
+        """The CasADi System of ``rotor``, keyed by the SHA-256 of its TOML.
+
+        Parameters
+        ----------
+        rotor : Rotor
+
+        Returns
+        -------
+        System
+        """
         digest = hashlib.sha256(to_toml(rotor).encode()).hexdigest()
         return self.get(("system", digest), lambda: System(rotor))
 
@@ -130,7 +152,18 @@ def _failure(exc, wall_time, where):
 
 
 def describe(run_one):
-    """What identifies the runner in ``sweep.json``: ``run_one.describe()`` if it has one, else its qualified name."""
+    """What identifies the runner in ``sweep.json``: ``run_one.describe()`` if it has one, else its qualified name.
+
+    Parameters
+    ----------
+    run_one : callable
+        the sweep's runner.
+
+    Returns
+    -------
+    object
+        ``run_one.describe()`` as JSON-friendly values, or the text "<module>.<qualified name>".
+    """
     if hasattr(run_one, "describe"):
         return to_jsonable(run_one.describe())
     return f"{getattr(run_one, '__module__', '?')}.{getattr(run_one, '__qualname__', type(run_one).__qualname__)}"
@@ -163,12 +196,34 @@ class SweepResult:
     wall_time: float
 
     def values(self, name):
-        """Result ``name`` of every point as an array (NaN where the point has none, or the index has null)."""
+        """Result ``name`` of every point as an array (NaN where the point has none, or the index has null).
+
+        Parameters
+        ----------
+        name : str
+            a value the runner returned.
+
+        Returns
+        -------
+        ndarray of shape (n_points,)
+            NaN also where the point is not done.
+        """
         return np.array([_nan_for_null(r["values"].get(name)) if r and r["status"] == "done" else np.nan
                          for r in self.records])
 
     def arrays(self, k):
-        """{name: array} of point ``k`` (empty when it has none)."""
+        """{name: array} of point ``k`` (empty when it has none).
+
+        Parameters
+        ----------
+        k : int
+            the point's index in task order.
+
+        Returns
+        -------
+        dict
+            {name: ndarray}, read from the point's file in the folder.
+        """
         r = self.records[k]
         if not r or not r["arrays"]:
             return {}

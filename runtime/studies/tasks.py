@@ -367,6 +367,18 @@ class CampbellPoint:
                 "orders": [float(o) for o in self.orders], "changes": dict(self.changes)}
 
     def check(self, tasks):
+        """Refuse bad tasks before any runs: every parameter path must name a value of the model.
+
+        Parameters
+        ----------
+        tasks : sequence of dict
+            the points' parameter paths and values.
+
+        Raises
+        ------
+        SweepError
+            for a path that names no value of the model, or one that is both in ``changes`` and swept.
+        """
         check_paths(self.model_toml, set(self.changes) | {p for t in tasks for p in t}, self.allow_python_elements)
         for t in tasks:
             _merged(self.changes, t)
@@ -428,6 +440,19 @@ class PoincarePoint:
                 **config, "changes": dict(self.changes)}
 
     def check(self, tasks):
+        """Refuse bad tasks before any runs: the sampling, each task's speed and the parameter paths.
+
+        Parameters
+        ----------
+        tasks : sequence of dict
+            the points' parameters: one of ``"speed_rpm"`` or ``"speed_rad_s"`` and optionally parameter paths.
+
+        Raises
+        ------
+        SweepError
+            for a sampling not in SAMPLINGS, a task without exactly one speed, a path that is both in ``changes``
+            and swept, or a path that names no value of the model.
+        """
         if self.sampling not in SAMPLINGS:
             raise SweepError(f"PoincarePoint: sampling = {self.sampling!r}; allowed: {', '.join(map(repr, SAMPLINGS))}")
         for k, t in enumerate(tasks):
