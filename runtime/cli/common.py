@@ -33,7 +33,13 @@ def bundled_example():
 
 
 def add_common(parser):
-    """The model file and the output options of every command but derive and verify."""
+    """The model file and the output options of every command but derive and verify.
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        the command's parser; gains ``model``, ``--out``, ``--json``, ``--no-plots`` and ``--allow-python-elements``.
+    """
     parser.add_argument("model", nargs="?", help="rotor model (TOML); default: the bundled turbocharger")
     parser.add_argument("--out", metavar="DIR", help="output folder (default: rotorgen-output/<model name>)")
     parser.add_argument("--json", action="store_true", help="print the summary as JSON")
@@ -44,7 +50,15 @@ def add_common(parser):
 
 
 def add_integration(p, scheme):
-    """--step, --scheme (default ``scheme``), --alpha, --start: the transient's options, shared by its commands."""
+    """--step, --scheme (default ``scheme``), --alpha, --start: the transient's options, shared by its commands.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        the command's parser.
+    scheme : str
+        the default of --scheme, one of SCHEMES.
+    """
     p.add_argument("--step", type=options.positive_float, default=1e-4, help="time step h (s), default 1e-4")
     p.add_argument("--scheme", choices=SCHEMES, default=scheme,
                    help=f"integrator (default {scheme}; sdirk: 5-stage SDIRK of order 4, fewer steps at equal accuracy)")
@@ -77,7 +91,17 @@ class Job:
         return self._system
 
     def file(self, name):
-        """The path of the output file ``name``, listed in the summary's files."""
+        """The path of the output file ``name``, listed in the summary's files.
+
+        Parameters
+        ----------
+        name : str
+            the file's name in the output folder.
+
+        Returns
+        -------
+        Path
+        """
         path = self.out / name
         self.summary["files"].append(str(path))
         return path
@@ -89,12 +113,34 @@ class Job:
         return not self.args.no_plots
 
     def plot(self, name, draw, *args, **kwargs):
-        """``draw(*args, path=<output folder>/<name>, **kwargs)``, the file listed in the summary; called where
-        :attr:`plots`."""
+        """``draw(*args, path=<output folder>/<name>, **kwargs)``, the file listed in the summary.
+
+        Called where :attr:`plots`.
+
+        Parameters
+        ----------
+        name : str
+            the figure file's name in the output folder.
+        draw : callable
+            the plot function.
+        *args, **kwargs
+            passed to ``draw``.
+        """
         draw(*args, path=self.file(name), **kwargs)
 
     def finish(self, text_lines):
-        """Write summary.json and print the summary (JSON with --json, else ``text_lines`` and the files); returns 0."""
+        """Write summary.json and print the summary (JSON with --json, else ``text_lines`` and the files).
+
+        Parameters
+        ----------
+        text_lines : list of str
+            the text summary.
+
+        Returns
+        -------
+        int
+            0, the command's exit status.
+        """
         write_text(self.file("summary.json"), dumps(self.summary) + "\n")
         if self.args.json:
             print(dumps(self.summary))

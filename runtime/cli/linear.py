@@ -19,14 +19,26 @@ from rotorgen.runtime.units import RPM_PER_RAD_S
 
 
 def add_modal(p):
-    """Options of ``rotorgen modal``."""
+    """Options of ``rotorgen modal``.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        the command's parser.
+    """
     add_common(p)
     p.add_argument("--speed-rpm", type=options.speed_rpm, default=0.0, help="rotor speed (rpm), default 0")
     p.add_argument("--modes", type=options.positive_int, default=8, help="number of modes (default 8)")
 
 
 def add_campbell(p):
-    """Options of ``rotorgen campbell``."""
+    """Options of ``rotorgen campbell``.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        the command's parser.
+    """
     add_common(p)
     p.add_argument("--min-rpm", type=options.speed_rpm, default=0.0, help="lowest speed (rpm), default 0")
     p.add_argument("--max-rpm", type=options.speed_rpm, default=30000.0, help="highest speed (rpm), default 30000")
@@ -38,7 +50,13 @@ def add_campbell(p):
 
 
 def add_unbalance(p):
-    """Options of ``rotorgen unbalance``."""
+    """Options of ``rotorgen unbalance``.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        the command's parser.
+    """
     add_common(p)
     p.add_argument("--min-rpm", type=options.speed_rpm, default=100.0, help="lowest speed (rpm), default 100")
     p.add_argument("--max-rpm", type=options.speed_rpm, default=30000.0, help="highest speed (rpm), default 30000")
@@ -49,7 +67,18 @@ def add_unbalance(p):
 
 
 def check_speed_range(args):
-    """campbell, unbalance: --min-rpm < --max-rpm."""
+    """campbell, unbalance: --min-rpm < --max-rpm.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        the parsed options.
+
+    Raises
+    ------
+    OptionError
+        unless --min-rpm < --max-rpm.
+    """
     options.ordered(args, "min_rpm", "max_rpm", strict=True)
 
 
@@ -62,13 +91,45 @@ def _modes_option(rotor, n_modes):
 
 
 def modal_command(args):
-    """``rotorgen modal``: the complex modes at one speed."""
+    """``rotorgen modal``: the complex modes at one speed.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        the parsed options.
+
+    Returns
+    -------
+    int
+        the exit status (:data:`~rotorgen.runtime.cli.main.EXIT_STATUSES`).
+
+    Raises
+    ------
+    OptionError
+        for --modes beyond the model's number of coordinates.
+    """
     job = Job(args)
     return job.finish(modal_part(job, args.speed_rpm, _modes_option(job.rotor, args.modes), f"{args.speed_rpm:g}rpm"))
 
 
 def campbell_command(args):
-    """``rotorgen campbell``: the Campbell diagram, its critical speeds and stability thresholds."""
+    """``rotorgen campbell``: the Campbell diagram, its critical speeds and stability thresholds.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        the parsed options.
+
+    Returns
+    -------
+    int
+        0, or the exit status of an interruption (the finished part kept).
+
+    Raises
+    ------
+    OptionError
+        for --modes beyond the model's number of coordinates.
+    """
     job = Job(args)
     speeds = speed_grid(args.min_rpm, args.max_rpm, args.speeds, "campbell")
     lines, c = campbell_part(job, speeds, _modes_option(job.rotor, args.modes), args.orders)
@@ -79,7 +140,23 @@ def campbell_command(args):
 
 
 def unbalance_command(args):
-    """``rotorgen unbalance``: the steady-state unbalance response over speed."""
+    """``rotorgen unbalance``: the steady-state unbalance response over speed.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        the parsed options.
+
+    Returns
+    -------
+    int
+        the exit status (:data:`~rotorgen.runtime.cli.main.EXIT_STATUSES`).
+
+    Raises
+    ------
+    ModelError
+        where the model has no unbalance.
+    """
     job = Job(args)
     if not np.any(job.assembly.F_unbalance):
         raise ModelError(f"{job.path}: the model has no unbalance, so no unbalance response; add [[unbalance]] entries")

@@ -191,8 +191,18 @@ def build_parser():
 
 
 def main(argv=None):
-    """Run ``rotorgen`` with the arguments ``argv`` (default: the command line); returns the exit status
-    (:data:`EXIT_STATUSES`; argparse exits with 2 itself for an option it refuses)."""
+    """Run ``rotorgen`` with the arguments ``argv`` (default: the command line).
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        the arguments after the program's name; default ``sys.argv[1:]``.
+
+    Returns
+    -------
+    int
+        the exit status (:data:`EXIT_STATUSES`; argparse exits with 2 itself for an option it refuses).
+    """
     return _run(build_parser().parse_args(argv))
 
 

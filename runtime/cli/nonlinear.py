@@ -25,7 +25,13 @@ from rotorgen.runtime.system.static import linear_guess
 
 
 def add_continue(p):
-    """Options of ``rotorgen continue``."""
+    """Options of ``rotorgen continue``.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        the command's parser.
+    """
     add_common(p)
     p.add_argument("--min-rpm", type=options.positive_speed_rpm, default=10000.0,
                    help="start speed of the continuation (rpm), default 10000")
@@ -54,7 +60,18 @@ def add_continue(p):
 
 
 def check_continue(args):
-    """continue: two different speeds; the harmonic balance's options only with --method hb, samples >= 2H + 1."""
+    """continue: two different speeds; the harmonic balance's options only with --method hb, samples >= 2H + 1.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        the parsed options.
+
+    Raises
+    ------
+    OptionError
+        where one of these does not hold.
+    """
     if args.min_rpm == args.max_rpm:
         raise OptionError(f"--min-rpm {args.min_rpm:g} and --max-rpm {args.max_rpm:g}: allowed are two different speeds")
     if args.method != "hb":
@@ -68,7 +85,13 @@ def check_continue(args):
 
 
 def add_whirl(p):
-    """Options of ``rotorgen whirl``."""
+    """Options of ``rotorgen whirl``.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        the command's parser.
+    """
     add_common(p)
     p.add_argument("--min-rpm", type=options.positive_speed_rpm, default=None,
                    help="start speed (rpm), past the Hopf point of the seal whirl (default: 1.04 × that speed)")
@@ -87,12 +110,34 @@ def add_whirl(p):
 
 
 def check_whirl(args):
-    """whirl: --min-rpm, if given, below --max-rpm."""
+    """whirl: --min-rpm, if given, below --max-rpm.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        the parsed options.
+
+    Raises
+    ------
+    OptionError
+        unless --min-rpm < --max-rpm.
+    """
     options.ordered(args, "min_rpm", "max_rpm", strict=True)
 
 
 def continue_command(args):
-    """Periodic orbits of the forced rotor continued in speed by shooting, with Floquet stability per point."""
+    """Periodic orbits of the forced rotor continued in speed by shooting, with Floquet stability per point.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        the parsed options.
+
+    Returns
+    -------
+    int
+        0 for a completed branch, 1 for one not completed, or the exit status of an interruption (the points kept).
+    """
     job = Job(args)
     node = node_option(job.rotor, args.node, job.rotor.discs[-1].node if job.rotor.discs else 0)
     common = rp.common_period(job.rotor)
@@ -186,8 +231,28 @@ def _continue_hb(args, job, rf, start, node, common):
 
 
 def whirl_command(args):
-    """The seal-whirl limit cycles of the balanced rotor past the Hopf point of its equilibrium, continued in speed by
-    the condensed harmonic balance, with Floquet stability per point (whirl.autonomous_hb)."""
+    """The seal-whirl limit cycles of the balanced rotor past the Hopf point of its equilibrium.
+
+    Continued in speed by the condensed harmonic balance, with Floquet stability per point (whirl.autonomous_hb).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        the parsed options.
+
+    Returns
+    -------
+    int
+        0 for a completed branch, 1 for one not completed, or the exit status of an interruption (the points kept).
+
+    Raises
+    ------
+    ModelError
+        where the rotor has no seal, the equilibrium has no Hopf point below --max-rpm, or --min-rpm does not lie
+        between the Hopf point and --max-rpm.
+    ConvergenceError
+        where no whirl cycle is found at the start speed.
+    """
     job = Job(args)
     system = System(replace(job.rotor, unbalances=()))
     if not system.rotor.seals:

@@ -28,8 +28,20 @@ def _refuse(text, need):
 
 
 def real(need, ok):
-    """A ``type=`` function: the finite number of the text for which ``ok(x)`` holds, else argparse's error
-    saying that it needs ``need``."""
+    """A ``type=`` function: the finite number of the text for which ``ok(x)`` holds.
+
+    Parameters
+    ----------
+    need : str
+        what the option needs, for argparse's error.
+    ok : callable
+        ``ok(x) -> bool`` of the number.
+
+    Returns
+    -------
+    callable
+        ``check(text) -> float``; raises argparse's error saying that it needs ``need`` otherwise.
+    """
 
     def check(text):
         try:
@@ -44,7 +56,19 @@ def real(need, ok):
 
 
 def whole(minimum, maximum=None):
-    """A ``type=`` function: a whole number from ``minimum`` to ``maximum`` (no upper limit if None)."""
+    """A ``type=`` function: a whole number from ``minimum`` to ``maximum`` (no upper limit if None).
+
+    Parameters
+    ----------
+    minimum : int
+    maximum : int, optional
+        default None, no upper limit.
+
+    Returns
+    -------
+    callable
+        ``check(text) -> int``; raises argparse's error otherwise.
+    """
     need = f"a whole number >= {minimum}" + ("" if maximum is None else f" and <= {maximum:,}")
 
     def check(text):
@@ -60,7 +84,20 @@ def whole(minimum, maximum=None):
 
 
 def listed(item, what):
-    """A ``type=`` function: comma-separated values, each checked by the ``type=`` function ``item``; a tuple."""
+    """A ``type=`` function: comma-separated values, each checked by the ``type=`` function ``item``; a tuple.
+
+    Parameters
+    ----------
+    item : callable
+        the ``type=`` function of one value.
+    what : str
+        what the values are, for argparse's error.
+
+    Returns
+    -------
+    callable
+        ``check(text) -> tuple``.
+    """
 
     def check(text):
         parts = [p.strip() for p in text.split(",")]
@@ -95,8 +132,26 @@ nodes = listed(nonnegative_int, "node numbers >= 0")
 
 
 def speeds_rpm(text):
-    """``--speeds-rpm``: LOW:HIGH:N (N evenly spaced speeds) or a comma-separated list of distinct speeds, each
-    in (0, MAX_RPM] rpm; an array (rpm)."""
+    """``--speeds-rpm``: LOW:HIGH:N (N evenly spaced speeds) or a comma-separated list of distinct speeds.
+
+    Each in (0, MAX_RPM] rpm.
+
+    Parameters
+    ----------
+    text : str
+        the option's value.
+
+    Returns
+    -------
+    ndarray of shape (n,)
+        the speeds (rpm).
+
+    Raises
+    ------
+    argparse.ArgumentTypeError
+        for a value of another form, LOW > HIGH (or LOW = HIGH with N > 1), speeds that repeat, or more than
+        MAX_POINTS.
+    """
     if ":" in text:
         parts = text.split(":")
         if len(parts) != 3:
@@ -112,12 +167,34 @@ def speeds_rpm(text):
 
 
 def flag(dest):
-    """The option of an argparse destination: ``t_end`` -> ``--t-end``."""
+    """The option of an argparse destination: ``t_end`` -> ``--t-end``.
+
+    Parameters
+    ----------
+    dest : str
+
+    Returns
+    -------
+    str
+    """
     return "--" + dest.replace("_", "-")
 
 
 def ordered(args, low, high, strict=False):
-    """OptionError unless option ``low`` <= ``high`` (< with ``strict``); an option left at None is not checked."""
+    """OptionError unless option ``low`` <= ``high`` (< with ``strict``); an option left at None is not checked.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+    low, high : str
+        the options' destinations.
+    strict : bool, optional
+        require ``low`` < ``high``; default False.
+
+    Raises
+    ------
+    OptionError
+    """
     lo, hi = getattr(args, low), getattr(args, high)
     if lo is not None and hi is not None and not (lo < hi if strict else lo <= hi):
         raise OptionError(f"{flag(low)} {lo:g} and {flag(high)} {hi:g}: allowed is {flag(low)} "
@@ -125,7 +202,18 @@ def ordered(args, low, high, strict=False):
 
 
 def step_within(args, step="step", length="t_end"):
-    """OptionError unless the time step ``step`` (s) is no longer than the run ``length`` (s)."""
+    """OptionError unless the time step ``step`` (s) is no longer than the run ``length`` (s).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+    step, length : str, optional
+        the destinations of the step (s) and of the run's length (s); default "step", "t_end".
+
+    Raises
+    ------
+    OptionError
+    """
     h, t = getattr(args, step), getattr(args, length)
     if h > t:
         raise OptionError(f"{flag(step)} {h:g} s is longer than {flag(length)} {t:g} s; allowed: a step no "
@@ -133,8 +221,20 @@ def step_within(args, step="step", length="t_end"):
 
 
 def whole_steps(args, step="step", length="t_end"):
-    """OptionError unless the run ``length`` (s) is a whole number of steps ``step`` (s), to round-off: the
-    integrator takes round(length / step) steps, so another length would end the run early or late, unsaid."""
+    """OptionError unless the run ``length`` (s) is a whole number of steps ``step`` (s), to round-off.
+
+    The integrator takes round(length / step) steps, so another length would end the run early or late, unsaid.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+    step, length : str, optional
+        the destinations of the step (s) and of the run's length (s); default "step", "t_end".
+
+    Raises
+    ------
+    OptionError
+    """
     h, t = getattr(args, step), getattr(args, length)
     steps = round(t / h)
     if abs(t / h - steps) > 1e-6 * max(1, steps):

@@ -22,7 +22,13 @@ RUN_STEP = 1e-4
 
 
 def add_run(p):
-    """Options of ``rotorgen run``."""
+    """Options of ``rotorgen run``.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        the command's parser.
+    """
     add_common(p)
     p.add_argument("--speed-rpm", type=options.speed_rpm, default=1000.0,
                    help="speed of the modal analysis at speed and of the transient (rpm), default 1000")
@@ -33,15 +39,38 @@ def add_run(p):
 
 
 def check_run(args):
-    """run: a transient, if any, at least one step long."""
+    """run: a transient, if any, at least one step long.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        the parsed options.
+
+    Raises
+    ------
+    OptionError
+        for 0 < --t-end < :data:`RUN_STEP` (s).
+    """
     if 0 < args.t_end < RUN_STEP:
         raise OptionError(f"--t-end {args.t_end:g} s is shorter than the transient's step {RUN_STEP:g} s; allowed: 0 (no "
                           f"transient) or at least {RUN_STEP:g} s")
 
 
 def run_command(args):
-    """The main job: modes at rest and at speed, the Campbell diagram, the unbalance response and, for a
-    rotor with seals or ball bearings, the nonlinear transient at ``--speed-rpm``."""
+    """The main job: modes at rest and at speed, the Campbell diagram, the unbalance response, the transient.
+
+    The nonlinear transient at ``--speed-rpm`` is run for a rotor with seals or ball bearings.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        the parsed options.
+
+    Returns
+    -------
+    int
+        0, or the exit status of an interruption (the finished part kept).
+    """
     job = Job(args)
     lines = modal_part(job, 0.0, 8, "0rpm") + modal_part(job, args.speed_rpm, 8, f"{args.speed_rpm:g}rpm")
     more, c = campbell_part(job, speed_grid(0.0, args.max_rpm, 200, "run"), 8, (1.0,))

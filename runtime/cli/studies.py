@@ -24,7 +24,13 @@ from rotorgen.runtime.units import RPM_PER_RAD_S
 
 
 def add_sweep(p):
-    """Options of ``rotorgen sweep``."""
+    """Options of ``rotorgen sweep``.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        the command's parser.
+    """
     add_common(p)
     p.add_argument("--speeds-rpm", type=options.speeds_rpm, default="1000:15000:8",
                    help="speeds (rpm): LOW:HIGH:N (N evenly spaced) or a comma-separated list; default 1000:15000:8")
@@ -45,7 +51,18 @@ def add_sweep(p):
 
 
 def check_sweep(args):
-    """sweep: a step within each run and a whole number of them, at most MAX_POINTS points in all."""
+    """sweep: a step within each run and a whole number of them, at most MAX_POINTS points in all.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        the parsed options.
+
+    Raises
+    ------
+    OptionError
+        where one of these does not hold.
+    """
     options.step_within(args)
     options.whole_steps(args)
     total = len(args.speeds_rpm) * max(1, args.monte_carlo)
@@ -55,7 +72,18 @@ def check_sweep(args):
 
 
 def sweep_command(args):
-    """Transients over speeds (and Monte Carlo draws), on local processes or a Dask cluster, resumable in --out."""
+    """Transients over speeds (and Monte Carlo draws), on local processes or a Dask cluster, resumable in --out.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        the parsed options.
+
+    Returns
+    -------
+    int
+        0 when every point's transient completed, else 1; the exit status of an interruption (the points kept).
+    """
     job = Job(args)
     history_fits(job.rotor, args.t_end, args.step)
     speeds = args.speeds_rpm
@@ -131,7 +159,13 @@ class _SweepProgress:
 
 
 def add_bifurcation(parser):
-    """Options of ``rotorgen bifurcation``."""
+    """Options of ``rotorgen bifurcation``.
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        the command's parser.
+    """
     add_common(parser)
     parser.add_argument("--min-rpm", type=options.positive_speed_rpm, default=1000.0, help="lowest speed (rpm), default 1000")
     parser.add_argument("--max-rpm", type=options.positive_speed_rpm, default=30000.0, help="highest speed (rpm), default 30000")
@@ -152,7 +186,18 @@ def add_bifurcation(parser):
 
 
 def check_bifurcation(args):
-    """bifurcation: --min-rpm <= --max-rpm, one speed where they are equal, a step within each run."""
+    """bifurcation: --min-rpm <= --max-rpm, one speed where they are equal, a step within each run.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        the parsed options.
+
+    Raises
+    ------
+    OptionError
+        where one of these does not hold.
+    """
     options.ordered(args, "min_rpm", "max_rpm")
     if args.min_rpm == args.max_rpm and args.points > 1:
         raise OptionError(f"--points {args.points} between equal --min-rpm and --max-rpm {args.min_rpm:g}: allowed --points 1")
@@ -172,7 +217,18 @@ class _PointProgress:
 
 
 def bifurcation_command(args):
-    """``rotorgen bifurcation``: the speed sweep of the model, results file, plot and summary."""
+    """``rotorgen bifurcation``: the speed sweep of the model, results file, plot and summary.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        the parsed options.
+
+    Returns
+    -------
+    int
+        0 when every point completed, else 1; the exit status of an interruption (the points kept).
+    """
     job = Job(args)
     history_fits(job.rotor, args.t_end, args.step)
     node = node_option(job.rotor, args.node, job.rotor.discs[-1].node if job.rotor.discs else 0)

@@ -17,7 +17,13 @@ from rotorgen.runtime.units import RPM_PER_RAD_S
 
 
 def add_transient(p):
-    """Options of ``rotorgen transient``."""
+    """Options of ``rotorgen transient``.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        the command's parser.
+    """
     add_common(p)
     p.add_argument("--speed-rpm", type=options.speed_rpm, default=1000.0,
                    help="constant rotor speed (rpm), default 1000 (the paper's)")
@@ -35,8 +41,20 @@ def add_transient(p):
 
 
 def check_transient(args):
-    """transient: a step within the run and a whole number of them, --output-every within its steps, a ramp from a
-    speed > 0."""
+    """transient: a step within the run and a whole number of them, --output-every within its steps, a ramp.
+
+    The ramp must start from a speed > 0.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        the parsed options.
+
+    Raises
+    ------
+    OptionError
+        where one of these does not hold.
+    """
     options.step_within(args)
     options.whole_steps(args)
     steps = round(args.t_end / args.step)
@@ -49,7 +67,18 @@ def check_transient(args):
 
 
 def transient_command(args):
-    """``rotorgen transient``: the time integration, its results file, plots and summary."""
+    """``rotorgen transient``: the time integration, its results file, plots and summary.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        the parsed options.
+
+    Returns
+    -------
+    int
+        0 for a completed run, else 1; the exit status of an interruption (the part kept).
+    """
     job = Job(args)
     lines, tr = transient_part(job, args)
     job.finish(lines)
