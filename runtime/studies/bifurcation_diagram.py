@@ -165,14 +165,35 @@ def sweep(model, values, speeds, node, dof="v", parameter="parameter", unit="", 
           start="equilibrium", compile="auto", progress=None, results_path=None, scheduler=None) -> BifurcationDiagram:
     """The sweep behind :func:`speed_sweep` and :func:`parameter_sweep` (module docstring).
 
-    ``model(value) -> Rotor`` and ``speeds`` (rad/s) per value; ``node``, ``dof`` (one of DOF_NAMES) the
-    sampled coordinate; ``t_end`` (s) each run's length (rounded up to whole sampling periods); ``h``
-    (s) the step; ``skip`` the discarded fraction of each run; ``sampling`` "revolution", "ball_pass" or
-    a function speed -> period (s); ``scheme`` the integrator; ``continuation`` start each run from the
-    previous end state (else all from ``start``, "equilibrium" or "rest", on ``workers`` processes);
-    ``down`` sweep back down as well (after the upward sweep, continued); ``compile`` "auto", True or
-    False; ``progress(done, total, value, status)`` after each point; ``results_path``, ``scheduler``:
-    independent points through :func:`rotorgen.runtime.studies.sweep.sweep` (module docstring).
+    Parameters
+    ----------
+    model : callable
+        ``model(value) -> Rotor``.
+    values, speeds : array_like of float, shape (n,)
+        the parameter values and the speed (rad/s, > 0) per value.
+    node : int
+    dof : str, optional
+        with ``node`` the sampled coordinate, one of DOF_NAMES.
+    parameter, unit : str, optional
+    t_end, h, skip : float, optional
+        each run's length (s, rounded up to whole sampling periods); the step (s); the discarded fraction of each run.
+    sampling : str or callable, optional
+        "revolution", "ball_pass" or a function speed -> period (s).
+    scheme : Scheme, optional
+        the integrator.
+    continuation, down : bool, optional
+        start each run from the previous end state (else all from ``start``, "equilibrium" or "rest", on ``workers``
+        processes); sweep back down as well (after the upward sweep, continued).
+    start, workers, compile : optional
+        see ``continuation``; ``compile`` "auto", True or False.
+    progress : callable, optional
+        ``progress(done, total, value, status)`` after each point.
+    results_path, scheduler : optional
+        independent points through :func:`rotorgen.runtime.studies.sweep.sweep` (module docstring).
+
+    Returns
+    -------
+    BifurcationDiagram
     """
     values, speeds = np.asarray(values, float), np.asarray(speeds, float)
     if values.ndim != 1 or len(values) < 1 or speeds.shape != values.shape:
