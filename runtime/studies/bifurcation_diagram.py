@@ -87,14 +87,49 @@ def _run_in_worker(rotor, speed, opts):
 
 
 def speed_sweep(rotor, speeds, node, dof="v", **options) -> BifurcationDiagram:
-    """Bifurcation diagram of ``rotor`` against its speed: ``speeds`` (rad/s, > 0); options as :func:`sweep`."""
+    """Bifurcation diagram of ``rotor`` against its speed; options as :func:`sweep`.
+
+    Parameters
+    ----------
+    rotor : Rotor
+    speeds : array_like of float, shape (n,)
+        the speeds (rad/s, > 0).
+    node : int
+    dof : str, optional
+        with ``node`` the sampled coordinate; default "v".
+    **options
+        as :func:`sweep`.
+
+    Returns
+    -------
+    BifurcationDiagram
+    """
     speeds = np.asarray(speeds, float)
     return sweep(lambda value: rotor, speeds, speeds, node, dof, parameter="speed", unit="rad/s", **options)
 
 
 def parameter_sweep(model, values, speed, node, dof="v", name="parameter", unit="", **options) -> BifurcationDiagram:
-    """Bifurcation diagram against a model parameter: ``model(value) -> Rotor`` for each of ``values``, at
-    constant ``speed`` (rad/s); options as :func:`sweep`."""
+    """Bifurcation diagram against a model parameter, at constant ``speed``; options as :func:`sweep`.
+
+    Parameters
+    ----------
+    model : callable
+        ``model(value) -> Rotor`` for each of ``values``.
+    values : array_like of float, shape (n,)
+    speed : float
+        the constant speed (rad/s).
+    node : int
+    dof : str, optional
+        with ``node`` the sampled coordinate; default "v".
+    name, unit : str, optional
+        the parameter's name and unit, as the result gives them; default "parameter", "".
+    **options
+        as :func:`sweep`.
+
+    Returns
+    -------
+    BifurcationDiagram
+    """
     values = np.asarray(values, float)
     return sweep(model, values, np.full(len(values), float(speed)), node, dof, parameter=name, unit=unit, **options)
 
@@ -104,14 +139,35 @@ def sweep(model, values, speeds, node, dof="v", parameter="parameter", unit="", 
           start="equilibrium", compile="auto", progress=None, results_path=None, scheduler=None) -> BifurcationDiagram:
     """The sweep behind :func:`speed_sweep` and :func:`parameter_sweep` (module docstring).
 
-    ``model(value) -> Rotor`` and ``speeds`` (rad/s) per value; ``node``, ``dof`` (one of DOF_NAMES) the
-    sampled coordinate; ``t_end`` (s) each run's length (rounded up to whole sampling periods); ``h``
-    (s) the step; ``skip`` the discarded fraction of each run; ``sampling`` "revolution", "ball_pass" or
-    a function speed -> period (s); ``scheme`` the integrator; ``continuation`` start each run from the
-    previous end state (else all from ``start``, "equilibrium" or "rest", on ``workers`` processes);
-    ``down`` sweep back down as well (after the upward sweep, continued); ``compile`` "auto", True or
-    False; ``progress(done, total, value, status)`` after each point; ``results_path``, ``scheduler``:
-    independent points through :func:`rotorgen.runtime.studies.sweep.sweep` (module docstring).
+    Parameters
+    ----------
+    model : callable
+        ``model(value) -> Rotor``.
+    values, speeds : array_like of float, shape (n,)
+        the parameter values and the speed (rad/s, > 0) per value.
+    node : int
+    dof : str, optional
+        with ``node`` the sampled coordinate, one of DOF_NAMES.
+    parameter, unit : str, optional
+    t_end, h, skip : float, optional
+        each run's length (s, rounded up to whole sampling periods); the step (s); the discarded fraction of each run.
+    sampling : str or callable, optional
+        "revolution", "ball_pass" or a function speed -> period (s).
+    scheme : Scheme, optional
+        the integrator.
+    continuation, down : bool, optional
+        start each run from the previous end state (else all from ``start``, "equilibrium" or "rest", on ``workers``
+        processes); sweep back down as well (after the upward sweep, continued).
+    start, workers, compile : optional
+        see ``continuation``; ``compile`` "auto", True or False.
+    progress : callable, optional
+        ``progress(done, total, value, status)`` after each point.
+    results_path, scheduler : optional
+        independent points through :func:`rotorgen.runtime.studies.sweep.sweep` (module docstring).
+
+    Returns
+    -------
+    BifurcationDiagram
     """
     values, speeds = np.asarray(values, float), np.asarray(speeds, float)
     if values.ndim != 1 or len(values) < 1 or speeds.shape != values.shape:
@@ -251,6 +307,18 @@ def _through_sweep(model, values, speeds, order, opts, workers, out, progress, r
 
 
 def distinct_points(samples, tol):
-    """Number of clusters of ``samples`` (1-D), points closer than ``tol`` to a neighbour counting as one."""
+    """Number of clusters of ``samples`` (1-D), points closer than ``tol`` to a neighbour counting as one.
+
+    Parameters
+    ----------
+    samples : array_like of float, shape (n,)
+        values that are not finite are left out.
+    tol : float
+        in the unit of ``samples``.
+
+    Returns
+    -------
+    int
+    """
     x = np.sort(np.asarray(samples, float)[np.isfinite(samples)])
     return int(len(x) and 1 + np.count_nonzero(np.diff(x) > tol))
