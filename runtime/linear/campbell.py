@@ -111,13 +111,36 @@ def _mac(a, b):
 
 
 def campbell(assembly: Assembly, speeds, n_modes=8, orders=(1.0,), progress=None, blas_threads=1) -> Campbell:
-    """Campbell diagram of the ``n_modes`` lowest modes over ``speeds`` (rad/s, increasing).
+    """Campbell diagram of the ``n_modes`` lowest modes over ``speeds``.
 
-    ``progress(done, total)``, if given, is called as the speeds are settled (see :func:`_track`).
-    ``blas_threads``: BLAS threads during the sweep (threadpoolctl).  Default 1: the sweep is many small LAPACK
-    calls (banded factorisations, batched 40 × 40 eigen-solves), which lose more to thread hand-offs than they
-    gain (benchmarks/RESULTS_campbell.md: 0.14 s single-threaded against 0.28 s with two threads on 40 elements);
-    None leaves BLAS as it is.
+    ``blas_threads``: default 1: the sweep is many small LAPACK calls (banded factorisations, batched 40 × 40
+    eigen-solves), which lose more to thread hand-offs than they gain (benchmarks/RESULTS_campbell.md: 0.14 s
+    single-threaded against 0.28 s with two threads on 40 elements).
+
+    Parameters
+    ----------
+    assembly : Assembly
+        the assembled rotor.
+    speeds : array_like of shape (n_speeds,)
+        rotor speeds Ω (rad/s), increasing (at least two).
+    n_modes : int, optional
+        number of lowest modes tracked; default 8.
+    orders : tuple of float, optional
+        excitation orders whose critical speeds are located (1 = synchronous); default (1.0,).
+    progress : callable, optional
+        ``progress(done, total)``, if given, is called as the speeds are settled (see :func:`_track`).
+    blas_threads : int or None, optional
+        BLAS threads during the sweep (threadpoolctl); None leaves BLAS as it is.
+
+    Returns
+    -------
+    Campbell
+        the tracked modes, critical speeds and stability thresholds.
+
+    Raises
+    ------
+    ValueError
+        where ``blas_threads`` is not an integer >= 1 or None, or ``speeds`` are not at least two strictly increasing.
     """
     if blas_threads is None:
         return _campbell(assembly, speeds, n_modes, orders, progress)

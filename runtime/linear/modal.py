@@ -398,9 +398,23 @@ def _residual_of(lam, MX, DX, KX):
 
 
 def modes(assembly: Assembly, speed=0.0, n_modes=None) -> Modes:
-    """Complex modes of the rotor at constant ``speed`` (rad/s); the ``n_modes`` lowest (all by default).
+    """Complex modes of the rotor at constant ``speed``; the ``n_modes`` lowest.
 
     Overdamped (real) eigenvalues are not modes and are left out.
+
+    Parameters
+    ----------
+    assembly : Assembly
+        the assembled rotor.
+    speed : float, optional
+        rotor speed Ω (rad/s); default 0.
+    n_modes : int, optional
+        number of lowest modes; default all.
+
+    Returns
+    -------
+    Modes
+        the modes by increasing undamped natural frequency.
     """
     return StateSpace(assembly).modes(speed, n_modes)
 

@@ -21,7 +21,7 @@ SWEEP_RESIDUAL_TARGET = 1e-11
 
 
 def sweep_basis(space, speeds, n_candidates):
-    """A real orthonormal basis (n_dofs, m) for the ``n_candidates`` lowest modes over ``speeds``, or None.
+    """A real orthonormal basis for the ``n_candidates`` lowest modes over ``speeds``, or None.
 
     Its first ``n_candidates`` columns span the lowest undamped modes at the first speed (K and M
     symmetrised, the bearings at that speed): at rest these are the rotor's modes, exactly so
@@ -30,7 +30,20 @@ def sweep_basis(space, speeds, n_candidates):
     them: the leading left singular vectors of their real and imaginary parts, with the first
     columns projected out.  At speed the gyroscopic moments turn the modes at rest into
     combinations of themselves and of higher modes, which the top speed's modes hold.
-    None where m would be :data:`MAX_FRACTION` of the model or more: the full model is then as cheap.
+
+    Parameters
+    ----------
+    space : StateSpace
+        the full model.
+    speeds : ndarray of shape (n_speeds,)
+        rotor speeds Ω (rad/s).
+    n_candidates : int
+        number of lowest modes the basis is for.
+
+    Returns
+    -------
+    ndarray of shape (n_dofs, m) or None
+        the basis; None where m would be :data:`MAX_FRACTION` of the model or more: the full model is then as cheap.
     """
     n = space.n
     m = n_candidates + BASIS_EXTRA
@@ -146,23 +159,66 @@ class Sweep:
         return out_lam, out_y, count
 
     def eigenvalues(self, k):
-        """Candidate eigenvalues at speed ``k`` (refined ones where refined), shape (count[k],)."""
+        """Candidate eigenvalues at speed ``k`` (refined ones where refined).
+
+        Parameters
+        ----------
+        k : int
+            index of the speed.
+
+        Returns
+        -------
+        ndarray of shape (count[k],), complex
+            λ (rad/s).
+        """
         return self._lam[k, : self.count[k]]
 
     def shapes(self, k):
-        """Candidate unit shapes at speed ``k``: full vectors (count, n_dofs) if exact, else reduced coordinates (count, m)."""
+        """Candidate unit shapes at speed ``k``.
+
+        Parameters
+        ----------
+        k : int
+            index of the speed.
+
+        Returns
+        -------
+        ndarray
+            full vectors (count, n_dofs) if exact, else reduced coordinates (count, m).
+        """
         return self._x[k, : self.count[k]] if self.exact[k] else self.y[k, : self.count[k]]
 
     def modes_of(self, ks, cs):
-        """(λ, full unit shapes, ok) of candidates ``cs`` at speeds ``ks`` (broadcast), refined or exact."""
+        """(λ, full unit shapes, ok) of candidates ``cs`` at speeds ``ks`` (broadcast), refined or exact.
+
+        Parameters
+        ----------
+        ks, cs : int or int arrays
+            indices of the speeds and of the candidates, broadcast against each other.
+
+        Returns
+        -------
+        tuple of ndarray
+            λ (rad/s), full unit shapes (..., n_dofs), ok (bool).
+        """
         return self._lam[ks, cs], self._x[ks, cs], self._ok[ks, cs]
 
     def refine(self, ks, cs):
-        """Make candidates ``cs`` at speeds ``ks`` (index arrays) modes of the full model, where not yet done.
+        """Make candidates ``cs`` at speeds ``ks`` modes of the full model, where not yet done.
 
         Refined towards :data:`SWEEP_RESIDUAL_TARGET`; ok when the residual reaches :data:`RESIDUAL_TOL`
         and the shape keeps a correlation (MAC) of :data:`REFINED_MAC` with the reduced one (it refined
         that mode, not a neighbour).
+
+        Parameters
+        ----------
+        ks, cs : int arrays
+            index arrays of the speeds and of the candidates (broadcast).
+
+        Returns
+        -------
+        None
+            the results are kept in the sweep (:meth:`modes_of`).
         """
         ks, cs = np.broadcast_arrays(np.asarray(ks, int), np.asarray(cs, int))
         todo = ~self._done[ks, cs]
@@ -177,7 +233,17 @@ class Sweep:
         self._done[ks, cs] = True
 
     def solve_full(self, k):
-        """Replace the candidates at speed ``k`` by the full model's (:meth:`StateSpace.modes`)."""
+        """Replace the candidates at speed ``k`` by the full model's (:meth:`StateSpace.modes`).
+
+        Parameters
+        ----------
+        k : int
+            index of the speed.
+
+        Returns
+        -------
+        None
+        """
         found = self.space.modes(self.speeds[k], self.n_candidates)
         c = len(found.eigenvalues)
         self._lam[k], self._x[k] = np.nan, np.nan

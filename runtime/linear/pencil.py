@@ -8,7 +8,19 @@ import scipy.linalg
 
 
 def band_storage(X, l, u):
-    """X (n, n) with lower and upper bandwidths l, u in LAPACK's ?gbsv storage, transposed: (n, 2l + u + 1)."""
+    """X with lower and upper bandwidths l, u in LAPACK's ?gbsv storage, transposed.
+
+    Parameters
+    ----------
+    X : ndarray of shape (n, n)
+        the banded matrix.
+    l, u : int
+        its lower and upper bandwidths.
+
+    Returns
+    -------
+    ndarray of shape (n, 2l + u + 1)
+    """
     n = X.shape[0]
     ab = np.zeros((2 * l + u + 1, n))
     for d in range(-l, u + 1):  # diagonal d: X[i, i + d], row l + u - d of the storage
@@ -62,7 +74,20 @@ def solve_banded(bands, shape, band, sigmas, speeds, rhs, rows, blocks):
 
 
 def solve_dense(dense, sigmas, speeds, rhs, rows, blocks):
-    """:func:`solve_banded` with the matrices dense: ``dense`` (4, n²) complex, M, C, G, K flattened one a row."""
+    """:func:`solve_banded` with the matrices dense.
+
+    Parameters
+    ----------
+    dense : (4, n²) complex
+        M, C, G, K flattened, one a row.
+    sigmas, speeds, rhs, rows, blocks
+        as for :func:`solve_banded` (speeds in rad/s).
+
+    Returns
+    -------
+    (n_dofs, N) complex
+        the solutions, NaN where Q(σᵢ) is singular.
+    """
     out = np.empty(rhs.shape, complex)
     n = rhs.shape[0]
     coefficients = np.stack([sigmas * sigmas, sigmas, sigmas * speeds, np.ones(len(sigmas))], axis=1)

@@ -39,16 +39,64 @@ class UnbalanceResponse:
     orbit: Orbit
 
     def amplitude(self, node, dof="v"):
-        """|Q| of coordinate ``dof`` at ``node`` over speed (m or rad)."""
+        """|Q| of coordinate ``dof`` at ``node`` over speed.
+
+        Parameters
+        ----------
+        node : int
+            the node.
+        dof : str, optional
+            the coordinate's name ("v", "w", ...); default "v".
+
+        Returns
+        -------
+        ndarray of shape (n_speeds,)
+            the amplitude (m or rad).
+        """
         return np.abs(self.Q[:, self.assembly.rotor.dof(node, dof)])
 
     def phase(self, node, dof="v"):
-        """arg Q of coordinate ``dof`` at ``node`` over speed (rad)."""
+        """arg Q of coordinate ``dof`` at ``node`` over speed.
+
+        Parameters
+        ----------
+        node : int
+            the node.
+        dof : str, optional
+            the coordinate's name ("v", "w", ...); default "v".
+
+        Returns
+        -------
+        ndarray of shape (n_speeds,)
+            the phase (rad).
+        """
         return np.angle(self.Q[:, self.assembly.rotor.dof(node, dof)])
 
 
 def unbalance_response(assembly: Assembly, speeds, progress=None) -> UnbalanceResponse:
-    """Steady-state response to the model's unbalances at each of ``speeds`` (rad/s)."""
+    """Steady-state response to the model's unbalances at each of ``speeds``.
+
+    Parameters
+    ----------
+    assembly : Assembly
+        the assembled rotor.
+    speeds : array_like of shape (n_speeds,)
+        rotor speeds Ω (rad/s).
+    progress : callable, optional
+        ``progress(done, total)``, called after each speed.
+
+    Returns
+    -------
+    UnbalanceResponse
+        complex amplitudes (m and rad) and node orbits at each speed.
+
+    Raises
+    ------
+    ModelError
+        where the model has no unbalance.
+    SingularSystemError
+        where the dynamic stiffness is singular at a speed (an undamped critical speed or a free rigid-body mode).
+    """
     speeds = np.asarray(speeds, float)
     if not np.any(assembly.F_unbalance):
         raise ModelError("unbalance response: the model has no unbalance; add [[unbalance]] entries")
