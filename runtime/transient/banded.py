@@ -12,7 +12,18 @@ from rotorgen.runtime.errors import IntegrationError
 
 
 def bandwidth(system):
-    """Largest |i − j| over the nonzeros of M, C, G, K, K_Omega_dot: the half-bandwidth of J_lin."""
+    """Largest |i − j| over the nonzeros of M, C, G, K, K_Omega_dot: the half-bandwidth of J_lin.
+
+    Parameters
+    ----------
+    system : System
+        the system whose matrices are read.
+
+    Returns
+    -------
+    int
+        the half-bandwidth (0 for diagonal matrices).
+    """
     pattern = sum(np.abs(A) for A in (system.M, system.C, system.G, system.K, system.K_Omega_dot)) != 0
     i, j = np.nonzero(pattern)
     return int(np.abs(i - j).max()) if len(i) else 0
@@ -100,8 +111,18 @@ def band_solve(Lb, Ub, r, b):
 
 
 def small_lu(A):
-    """LU of the small SX matrix A without pivoting (it is I + W D, close to the identity): packed,
-    unit L below the diagonal, U above it, the pivots' inverses on it."""
+    """LU of the small SX matrix A without pivoting (it is I + W D, close to the identity).
+
+    Parameters
+    ----------
+    A : casadi.SX of shape (m, m)
+        the matrix.
+
+    Returns
+    -------
+    casadi.SX of shape (m, m)
+        packed: unit L below the diagonal, U above it, the pivots' inverses on it.
+    """
     m = A.shape[0]
     a = [[A[i, j] for j in range(m)] for i in range(m)]
     for k in range(m):
@@ -114,7 +135,20 @@ def small_lu(A):
 
 
 def small_lu_solve(lu, r):
-    """x with L U x = r from :func:`small_lu`'s packed factors: the band solve with the full band."""
+    """x with L U x = r from :func:`small_lu`'s packed factors: the band solve with the full band.
+
+    Parameters
+    ----------
+    lu : casadi.SX of shape (m, m)
+        :func:`small_lu`'s packed factors.
+    r : casadi.SX of shape (m, 1)
+        the right-hand side.
+
+    Returns
+    -------
+    casadi.SX of shape (m, 1)
+        x.
+    """
     b = r.numel() - 1
     return band_solve(lambda i, k: lu[i, i - b + k], lambda i, k: lu[i, i + k], r, b)
 

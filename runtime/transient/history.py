@@ -31,14 +31,46 @@ class History:
         return np.arange(j, count, self.every), (first + j) // self.every
 
     def add(self, first, rows, iterations=()):
-        """``rows`` (q, q̇, q̈) of the steps ``first``, ``first`` + 1, ..., and their Newton iterations."""
+        """Keep ``rows`` (q, q̇, q̈) of the steps ``first``, ``first`` + 1, ..., and their Newton iterations.
+
+        Parameters
+        ----------
+        first : int
+            the number of the first step (from 1).
+        rows : ndarray of shape (count, 3n)
+            (q, q̇, q̈) of each step (m, rad; /s; /s²).
+        iterations : array_like of int, optional
+            the Newton iterations of each step; default none.
+
+        Returns
+        -------
+        None
+        """
         idx, row = self._kept(first, len(rows))
         self.rows[row : row + len(idx)] = rows[idx]
         self.iterations[first - 1 : first - 1 + len(iterations)] = iterations
 
     def add_states(self, first, states, before, iterations):
-        """The states X of the steps ``first``, ...: (q, q̇, q̈), but for Houbolt (q_j, q_{j−1}, q_{j−2}), which
-        gives them by Houbolt's formulas with q_{j−3} from the state before (``before`` for the first step)."""
+        """Keep the states X of the steps ``first``, ...: (q, q̇, q̈), but for Houbolt (q_j, q_{j−1}, q_{j−2}).
+
+        For Houbolt the rows are given by Houbolt's formulas with q_{j−3} from the state before (``before`` for the
+        first step).
+
+        Parameters
+        ----------
+        first : int
+            the number of the first step (from 1).
+        states : ndarray of shape (count, 3n)
+            the states X of the steps.
+        before : ndarray of shape (3n,)
+            the state before the first step.
+        iterations : array_like of int
+            the Newton iterations of each step.
+
+        Returns
+        -------
+        None
+        """
         if not self.houbolt:
             return self.add(first, states, iterations)
         n, h = self.n, self.h
@@ -55,7 +87,18 @@ class History:
         self.iterations[first - 1 : first - 1 + len(iterations)] = iterations
 
     def upto(self, k):
-        """(t, q, q̇, q̈, iterations) of the steps 0..k kept."""
+        """(t, q, q̇, q̈, iterations) of the steps 0..k kept.
+
+        Parameters
+        ----------
+        k : int
+            the last step.
+
+        Returns
+        -------
+        tuple of ndarray
+            t (s), shape (n_kept,); q, q̇, q̈, shape (n_kept, n) (m, rad; /s; /s²); iterations, shape (k,).
+        """
         rows, n = self.rows[: k // self.every + 1], self.n
         t = np.arange(0, k + 1, self.every) * self.h
         return t, rows[:, :n], rows[:, n : 2 * n], rows[:, 2 * n :], self.iterations[:k]

@@ -251,7 +251,20 @@ class Transient:
         return self.p[0] + self.p[1] * self.t
 
     def dof(self, node, name):
-        """History of coordinate ``name`` ("v", "w", "theta_y", "theta_z") at ``node``."""
+        """History of coordinate ``name`` at ``node``.
+
+        Parameters
+        ----------
+        node : int
+            the node.
+        name : str
+            the coordinate: "v", "w", "theta_y" or "theta_z".
+
+        Returns
+        -------
+        ndarray of shape (n_out,)
+            its values at the output times (m or rad).
+        """
         return self.q[:, self.system.rotor.dof(node, name)]
 
 

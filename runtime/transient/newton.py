@@ -83,7 +83,20 @@ class NewtonStep:
                                     ["Fy", "Fyd", "Fydd"], SX_OPTIONS)
 
     def context(self, scheme, X, A, t, p, L):
-        """The step's SX quantities from its inputs: maps, predictor, linear data, residual parts."""
+        """The step's SX quantities from its inputs: maps, predictor, linear data, residual parts.
+
+        Parameters
+        ----------
+        scheme : Scheme
+            the step's scheme.
+        X, A, t, p, L : casadi.SX
+            the step's inputs (see :class:`Stepper`).
+
+        Returns
+        -------
+        dict
+            the quantities by name (``R_lin``, ``solve``, ``q_pred``, ``c_v``, ``c_a``, ...).
+        """
         s, n, h, b = self.system, self.n, self.h, self.b
         S = s.S.tolist()
         alpha = scheme.alpha
@@ -147,7 +160,22 @@ class NewtonStep:
         return q_lin - (1 + ctx["alpha"]) * ca.mtimes(P, c)
 
     def iterate(self, ctx, I, tol):
-        """One Newton iteration from the iterate I (dict), and its check against the tolerance."""
+        """One Newton iteration from the iterate I (dict), and its check against the tolerance.
+
+        Parameters
+        ----------
+        ctx : dict
+            :meth:`context`'s quantities.
+        I : dict
+            the iterate (``I_layout``'s parts).
+        tol : casadi.SX
+            (force tolerance N, floor N/m).
+
+        Returns
+        -------
+        dict
+            the next iterate.
+        """
         alpha, c_v, c_a, S = ctx["alpha"], ctx["c_v"], ctx["c_a"], ctx["S"]
         y, f, q_lin = I["y"], I["f"], I["q_lin"]
         Fy, Fyd, Fydd = self.partials(y, c_v * y + ctx["yd0"], c_a * y + ctx["ydd0"], ctx["t1"], ctx["p"], ctx["factors"])
@@ -182,7 +210,20 @@ class NewtonStep:
         return dict(q_lin=q_lin, q=q, y=y, f=f, c=c, lowest=lowest, residual=residual, more=more, **rest)
 
     def start(self, scheme, X, A, t, p, L, tol):
-        """The linear solve, the predictor and the first ``first_check`` iterations."""
+        """The linear solve, the predictor and the first ``first_check`` iterations.
+
+        Parameters
+        ----------
+        scheme : Scheme
+            the step's scheme.
+        X, A, t, p, L, tol : casadi.SX
+            the step's inputs (see :class:`Stepper`).
+
+        Returns
+        -------
+        dict
+            the iterate after them.
+        """
         ctx = self.context(scheme, X, A, t, p, L)
         alpha, c_v, c_a, S = ctx["alpha"], ctx["c_v"], ctx["c_a"], ctx["S"]
         q_pred = ctx["q_pred"]
@@ -210,7 +251,22 @@ class NewtonStep:
         return I
 
     def finish(self, ctx, X, I):
-        """The new state, A and diag from the final iterate I (dict)."""
+        """The new state, A and diag from the final iterate I (dict).
+
+        Parameters
+        ----------
+        ctx : dict
+            :meth:`context`'s quantities.
+        X : casadi.SX
+            the step's state.
+        I : dict
+            the final iterate.
+
+        Returns
+        -------
+        list of casadi.SX
+            [X_next, A_next, diag] (see :class:`Stepper`).
+        """
         n, S = self.n, ctx["S"]
         q = I["q"] if self.ramp else self._q(ctx, I["q_lin"], I["c"]) if self.m else I["q_lin"]
         # v, a by the maps written from the predictor, v = v(q_p) + c_v (q − q_p) (exact, and without
@@ -223,7 +279,18 @@ class NewtonStep:
         return [Xn, A_next, diag]
 
     def linearization(self, scheme):
-        """A at a state: f(y, ẏ, ÿ, t), its partial Jacobians and the LU of I + (1 + α) W D."""
+        """A at a state: f(y, ẏ, ÿ, t), its partial Jacobians and the LU of I + (1 + α) W D.
+
+        Parameters
+        ----------
+        scheme : Scheme
+            the scheme whose coefficients and α enter the LU.
+
+        Returns
+        -------
+        casadi.Function
+            ``linearize(y, yd, ydd, t, p, L) -> A``.
+        """
         m = self.m
         y, yd, ydd, t, p = ca.SX.sym("y", m), ca.SX.sym("yd", m), ca.SX.sym("ydd", m), ca.SX.sym("t"), ca.SX.sym("p", 2)
         L = ca.SX.sym("L", self.L_layout.size)

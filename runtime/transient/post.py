@@ -30,8 +30,23 @@ class Spectrum:
 
 
 def rotor_lines(rotor, speed):
-    """{name: frequency in Hz}: 1× and the lines of each force (:meth:`Force.frequency_lines`: a ball bearing's
-    cage and N_b ω_cage lines) at ``speed`` (rad/s), tagged with the node where more than one force has lines."""
+    """{name: frequency in Hz}: 1× and the lines of each force at ``speed``.
+
+    The lines of each force are :meth:`Force.frequency_lines`: a ball bearing's cage and N_b ω_cage lines; each is
+    tagged with the node where more than one force has lines.
+
+    Parameters
+    ----------
+    rotor : Rotor
+        the model.
+    speed : float
+        rotor speed Ω (rad/s).
+
+    Returns
+    -------
+    dict of str to float
+        the lines' frequencies (Hz).
+    """
     lines = {"1×": speed / (2 * np.pi)}
     own = [(f.node, f.frequency_lines(speed)) for f in rotor.forces]
     own = [(node, found) for node, found in own if found]
@@ -42,7 +57,29 @@ def rotor_lines(rotor, speed):
 
 
 def spectrum(tr, node, dof="v", skip=0.5):
-    """Amplitude spectrum of coordinate ``dof`` at ``node``, discarding the first ``skip`` fraction (the start-up)."""
+    """Amplitude spectrum of coordinate ``dof`` at ``node``, discarding the first ``skip`` fraction (the start-up).
+
+    Parameters
+    ----------
+    tr : Transient
+        the run.
+    node : int
+        the node.
+    dof : str, optional
+        the coordinate ("v", "w", "theta_y", "theta_z"); default "v".
+    skip : float, optional
+        fraction of the run discarded, 0 <= skip < 1; default 0.5.
+
+    Returns
+    -------
+    Spectrum
+        with the rotor lines at the last speed.
+
+    Raises
+    ------
+    ValueError
+        where ``skip`` is not in [0, 1).
+    """
     if not 0 <= skip < 1:
         raise ValueError(f"skip = {skip}: allowed 0 <= skip < 1 (the fraction of the run to discard)")
     t = tr.t
@@ -65,9 +102,32 @@ def _window_spectrum(tr, node, dof, keep, speed):
 
 
 def run_up_spectra(tr, node, dof="v", windows=None):
-    """Short-time spectra of a run-up or coast-down for a waterfall: the run cut into ``windows`` equal,
-    non-overlapping time windows (default: one per 8 revolutions, 4 to 30), each spectrum with the rotor
-    lines at its window's mean speed.  Returns (spectra, speeds in rpm), as plots_spectra.waterfall takes."""
+    """Short-time spectra of a run-up or coast-down for a waterfall.
+
+    The run is cut into ``windows`` equal, non-overlapping time windows, each spectrum with the rotor lines at its
+    window's mean speed.
+
+    Parameters
+    ----------
+    tr : Transient
+        the run.
+    node : int
+        the node.
+    dof : str, optional
+        the coordinate ("v", "w", "theta_y", "theta_z"); default "v".
+    windows : int, optional
+        number of windows; default one per 8 revolutions, 4 to 30.
+
+    Returns
+    -------
+    (list of Spectrum, ndarray of shape (windows,))
+        the spectra and the windows' mean speeds in rpm, as plots_spectra.waterfall takes.
+
+    Raises
+    ------
+    ValueError
+        where ``windows`` is below 1.
+    """
     t = tr.t
     revolutions = (System.angle(t[-1], tr.p) - System.angle(t[0], tr.p)) / (2 * np.pi)
     n = int(np.clip(revolutions // 8, 4, 30)) if windows is None else int(windows)
@@ -96,7 +156,27 @@ class Poincare:
 
 
 def poincare(tr, node, skip=0.5):
-    """Once-per-revolution samples at ``node`` (constant speed), linearly interpolated between steps."""
+    """Once-per-revolution samples at ``node`` (constant speed), linearly interpolated between steps.
+
+    Parameters
+    ----------
+    tr : Transient
+        the run, at a constant, positive speed.
+    node : int
+        the node.
+    skip : float, optional
+        fraction of the run discarded before the first sample; default 0.5.
+
+    Returns
+    -------
+    Poincare
+        the samples' times (s) and v, w, v̇, ẇ.
+
+    Raises
+    ------
+    ValueError
+        where the speed is not constant and positive.
+    """
     speed = float(tr.p[0])
     if speed <= 0 or tr.p[1] != 0:
         raise ValueError("Poincaré samples need a constant, positive speed")
@@ -130,14 +210,33 @@ class RunUp:
 
 
 def run_up(tr, node):
-    """The 1× amplitude, phase and peak-to-peak of v and w at ``node``, revolution by revolution, against the
-    speed: the order tracking of a run-up or coast-down (also of a constant-speed run).  Over each complete
+    """The 1× amplitude, phase and peak-to-peak of v and w at ``node``, revolution by revolution, against the speed.
+
+    The order tracking of a run-up or coast-down (also of a constant-speed run).  Over each complete
     revolution φ ∈ [2πk, 2π(k + 1)] of the spin angle φ(t) = Ω₀ t + ½ Ω̇ t² the 1× coefficient
     (1/π) ∫ x e^{−iφ} dφ = A e^{iβ} (for x = a₀ + A cos(φ + β) + other orders) is integrated by the
     trapezoidal rule in φ over every recorded sample (the revolution's ends interpolated), so that content far
-    above 1× (contact impacts, ball passes) is not aliased onto it.  Needs a positive speed throughout and at
-    least 8 recorded samples a revolution.  For an amplitude varying along the revolution the coefficient is
-    that of its mean, within ½ |dA/dφ|."""
+    above 1× (contact impacts, ball passes) is not aliased onto it.  For an amplitude varying along the revolution
+    the coefficient is that of its mean, within ½ |dA/dφ|.
+
+    Parameters
+    ----------
+    tr : Transient
+        the run.
+    node : int
+        the node.
+
+    Returns
+    -------
+    RunUp
+        per revolution: speed (rpm), time (s), amplitudes and peak-to-peak (m), phases (rad).
+
+    Raises
+    ------
+    ValueError
+        where the speed is not positive throughout, the run covers no whole revolution, or it has fewer than 8
+        recorded samples a revolution.
+    """
     t = tr.t
     speed = tr.p[0] + tr.p[1] * t
     if len(t) < 2 or np.any(speed <= 0):

@@ -67,13 +67,38 @@ class Stepper:
             self.starter_linearize = self.newton.linearization(Scheme("newmark"))
 
     def jacobian_linear(self, scheme, speed):
-        """J_lin (NumPy (n, n)) of ``scheme`` at the speed ``speed`` (rad/s), with this stepper's Ω̇."""
+        """J_lin of ``scheme`` at the speed ``speed``, with this stepper's Ω̇.
+
+        Parameters
+        ----------
+        scheme : Scheme
+            the scheme whose coefficients and α enter J_lin.
+        speed : float
+            rotor speed Ω (rad/s).
+
+        Returns
+        -------
+        ndarray of shape (n, n)
+        """
         s = self.system
         c_v, c_a = scheme.coefficients(self.h)
         return c_a * s.M + (1 + scheme.alpha) * (s.K + self.p[1] * s.K_Omega_dot + c_v * (s.C + speed * s.G))
 
     def linear_data(self, scheme, speed):
-        """The input L at ``speed``: J_lin's band LU and P = J_lin⁻¹ Sᵀ (cached for a few speeds)."""
+        """The input L at ``speed``: J_lin's band LU and P = J_lin⁻¹ Sᵀ (cached for a few speeds).
+
+        Parameters
+        ----------
+        scheme : Scheme
+            the scheme.
+        speed : float
+            rotor speed Ω (rad/s).
+
+        Returns
+        -------
+        ndarray
+            L, flat (``newton.L_layout``); at constant speed with the seals' speed factors.
+        """
         key = (scheme.name, scheme.alpha, float(speed), float(self.p[1]))
         if key not in self._data:
             if len(self._data) > 4:
@@ -157,20 +182,69 @@ class Stepper:
 
     # -- calling ------------------------------------------------------------------------------
     def speed_of(self, t_row):
-        """The speed at which a call over the times t_row takes J_lin: its middle (rad/s)."""
+        """The speed at which a call over the times t_row takes J_lin: its middle.
+
+        Parameters
+        ----------
+        t_row : ndarray
+            the call's step start times (s).
+
+        Returns
+        -------
+        float
+            Ω (rad/s).
+        """
         return self.p[0] + self.p[1] * (float(np.mean(t_row)) + self.h / 2)
 
     def initial_linearization(self, scheme, q, v, a, t, t_row):
-        """A at the state (q, v, a) at time t, for a call over t_row."""
+        """A at the state (q, v, a) at time t, for a call over t_row.
+
+        Parameters
+        ----------
+        scheme : Scheme
+            the scheme of the call.
+        q, v, a : ndarray of shape (n,)
+            the state (m, rad; /s; /s²).
+        t : float
+            its time (s).
+        t_row : ndarray
+            the call's step start times (s).
+
+        Returns
+        -------
+        ndarray
+            A, flat (``newton.A_layout``).
+        """
         S = self.system.S
         fn = self.starter_linearize if scheme.name == "newmark" and self.scheme.name == "houbolt" else self.linearize
         L = self.linear_data(scheme, self.speed_of(t_row))
         return self.system.evaluate(fn, q[S], v[S], a[S], t, self.p, L)[0].ravel()
 
     def advance(self, function, X, A, t_row, tol, scheme=None, out=None):
-        """One call of ``function`` (a block or the starter) from state X and linearisation A at the
-        times t_row (a row): (every state (3n, N), every diag (5, N), the last A).  ``out``, a
-        C-contiguous (N, 3n) array, receives the states (returned as its transpose)."""
+        """One call of ``function`` (a block or the starter) from state X and linearisation A at the times t_row.
+
+        Parameters
+        ----------
+        function : casadi.Function
+            the block or the starter.
+        X : ndarray of shape (3n,)
+            the state.
+        A : ndarray
+            the linearisation.
+        t_row : ndarray
+            the steps' start times (s), a row.
+        tol : tuple
+            (force tolerance N, floor N/m).
+        scheme : Scheme, optional
+            the scheme of ``function``; default this stepper's.
+        out : ndarray of shape (N, 3n), optional
+            a C-contiguous array that receives the states (returned as its transpose).
+
+        Returns
+        -------
+        tuple
+            (every state (3n, N), every diag (5, N), the last A).
+        """
         scheme = scheme or self.scheme
         L = self.linear_data(scheme, self.speed_of(t_row))
         call = next((c for f, c in self._calls if f is function), None)
