@@ -96,9 +96,29 @@ class Autonomous:
 
 
 def autonomous(system, bearings="averaged", quadrature=DEFAULT_QUADRATURE, extra_forces=()) -> Autonomous:
-    """The autonomous rotor of ``system`` (a :class:`~rotorgen.runtime.system.system.System`): no unbalance, Ω̇ = 0,
-    ball bearings ``"averaged"`` over a ball-pass period by ``quadrature`` points or ``"linear"``; plus
-    ``extra_forces`` (tuple of :class:`NodeForce`)."""
+    """The autonomous rotor of ``system``: no unbalance, Ω̇ = 0, the ball bearings averaged or linear.
+
+    Parameters
+    ----------
+    system : System
+        the rotor's :class:`~rotorgen.runtime.system.system.System`.
+    bearings : str, optional
+        ball bearings ``"averaged"`` over a ball-pass period (default) or ``"linear"``.
+    quadrature : int, optional
+        points per ball-pass period of the averaged bearings; default ``DEFAULT_QUADRATURE``.
+    extra_forces : tuple of NodeForce, optional
+        forces added at nodes; default none.
+
+    Returns
+    -------
+    Autonomous
+        its residual and linearisation as casadi.Functions.
+
+    Raises
+    ------
+    ModelError
+        where ``bearings`` is not one of the models, or ``quadrature`` is not an integer >= 1.
+    """
     if bearings not in BEARING_MODELS:
         raise ModelError(f"bearings = {bearings!r}; allowed: one of {', '.join(map(repr, BEARING_MODELS))}")
     if bearings == "averaged" and not (isinstance(quadrature, int) and quadrature >= 1):
@@ -189,7 +209,29 @@ def solve(auto: Autonomous, speed, q0, rtol=1e-10, max_iter=60):
 
     Converged when ‖r‖∞ <= ``rtol`` × the force scale (the largest gravity load, at least 1 N).
     Each step is halved until ‖r‖∞ decreases and stays finite (a seal's force is undefined at e >= 1).
-    Raises EquilibriumError if that fails.
+
+    Parameters
+    ----------
+    auto : Autonomous
+        the autonomous rotor.
+    speed : float
+        rotor speed Ω (rad/s).
+    q0 : array_like of shape (n,)
+        the start (m, rad).
+    rtol : float, optional
+        tolerance relative to the force scale; default 1e-10.
+    max_iter : int, optional
+        most Newton steps; default 60.
+
+    Returns
+    -------
+    (ndarray of shape (n,), float)
+        the equilibrium q (m, rad) and ‖r‖∞ (N).
+
+    Raises
+    ------
+    EquilibriumError
+        where Newton does not converge.
     """
     zero = np.zeros(auto.n)
     tol = rtol * auto.force_scale
@@ -226,7 +268,22 @@ def solve(auto: Autonomous, speed, q0, rtol=1e-10, max_iter=60):
 
 
 def linearize(auto: Autonomous, q, speed):
-    """(eigenvalues, eigenvectors) of the state matrix at the equilibrium q, sorted by Im λ; vectors (2n, 2n), columns."""
+    """(eigenvalues, eigenvectors) of the state matrix at the equilibrium q, sorted by Im λ.
+
+    Parameters
+    ----------
+    auto : Autonomous
+        the autonomous rotor.
+    q : array_like of shape (n,)
+        the equilibrium (m, rad).
+    speed : float
+        rotor speed Ω (rad/s).
+
+    Returns
+    -------
+    (ndarray of shape (2n,), ndarray of shape (2n, 2n))
+        λ (1/s) and the eigenvectors, as columns.
+    """
     K, C, M = (np.asarray(x) for x in auto.linearization(q, speed))
     n = auto.n
     MK, MC = np.linalg.solve(M, K), np.linalg.solve(M, C)
@@ -246,11 +303,32 @@ def _stability(lam):
 
 
 def equilibria(auto: Autonomous, speeds, q0, progress=None, rtol=1e-10) -> Equilibria:
-    """Equilibria, eigenvalues and Hopf points of ``auto`` over ``speeds`` (rad/s, increasing), Newton from
-    ``q0`` at the first speed and continued from speed to speed.  ``progress(k, n_speeds)`` after each speed.
+    """Equilibria, eigenvalues and Hopf points of ``auto`` over ``speeds``.
 
-    A speed where Newton fails is recorded (NaN, ``converged`` False, its message) and the
-    continuation goes on from the last equilibrium found.
+    Newton from ``q0`` at the first speed, continued from speed to speed.  A speed where Newton fails is recorded
+    (NaN, ``converged`` False, its message) and the continuation goes on from the last equilibrium found.
+
+    Parameters
+    ----------
+    auto : Autonomous
+        the autonomous rotor.
+    speeds : array_like of shape (n_s,)
+        rotor speeds Ω (rad/s), increasing (at least two).
+    q0 : array_like of shape (n,)
+        the start at the first speed (m, rad).
+    progress : callable, optional
+        ``progress(k, n_speeds)`` after each speed.
+    rtol : float, optional
+        Newton's tolerance, as for :func:`solve`; default 1e-10.
+
+    Returns
+    -------
+    Equilibria
+
+    Raises
+    ------
+    ValueError
+        where ``speeds`` are not at least two increasing speeds.
     """
     speeds = np.asarray(speeds, float)
     if speeds.ndim != 1 or len(speeds) < 2 or np.any(np.diff(speeds) <= 0):

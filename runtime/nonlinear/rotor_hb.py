@@ -56,7 +56,17 @@ class RotorHB:
         return self.hb.H
 
     def omega(self, speed):
-        """Base frequency ω = Ω/L (rad/s) at speed Ω (rad/s)."""
+        """Base frequency ω = Ω/L (rad/s) at speed Ω.
+
+        Parameters
+        ----------
+        speed : float
+            Ω (rad/s).
+
+        Returns
+        -------
+        float
+        """
         return self.common.omega(speed)
 
     def speed_of(self, solution: HBSolution):
@@ -70,12 +80,37 @@ class RotorHB:
     period_samples = 256
 
     def solution(self, u, speed):
-        """The HBSolution of the unknowns ``u`` (a row of a branch's ``u``) at ``speed`` Ω (rad/s)."""
+        """The HBSolution of the unknowns ``u`` at ``speed`` Ω.
+
+        Parameters
+        ----------
+        u : ndarray
+            the unknowns (a row of a branch's ``u``).
+        speed : float
+            Ω (rad/s).
+
+        Returns
+        -------
+        HBSolution
+        """
         return self.hb.solution(u, self.omega(speed))
 
     def over_period(self, u, speed, k, n_samples):
-        """Coordinate ``k`` of the orbit of unknowns ``u`` at ``speed`` (rad/s), from its series at ``n_samples``
-        equidistant times of one period (the end left out)."""
+        """Coordinate ``k`` of the orbit of unknowns ``u`` at ``speed`` over one period.
+
+        Parameters
+        ----------
+        u : ndarray
+            the unknowns (a row of a branch's ``u``).
+        speed : float
+            Ω (rad/s).
+        k, n_samples : int
+            the coordinate; its series is evaluated at ``n_samples`` equidistant times of one period (the end left out).
+
+        Returns
+        -------
+        ndarray of shape (n_samples,)
+        """
         s = self.solution(u, speed)
         return s.q(np.linspace(0, s.period, n_samples, endpoint=False))[k]
 
@@ -131,12 +166,32 @@ def _nonsmooth_note(rotor, n_time):
 
 def harmonic_balance(rotor, H: int, n_time: Optional[int] = None, samples_per_cycle: int = SAMPLES_PER_CYCLE,
                      condensed: bool = False, stiffness_shift=None, floquet_steps: Optional[int] = None) -> RotorHB:
-    """The rotor (a Rotor, System or RotorForced) as a harmonic-balance problem of ``H`` harmonics of ω = Ω/L.
+    """The rotor as a harmonic-balance problem of ``H`` harmonics of ω = Ω/L.
 
-    ``n_time`` AFT samples per period; default the larger of 4H + 1 (exact for a cubic) and ``samples_per_cycle``
-    per cycle of the fastest excitation, rounded up to a power of two.  ``condensed``: unknowns on the nonlinear
-    coordinates only (docs/periodic_orbits.md), with ``stiffness_shift`` (N/m; default the mean diagonal of K there) and
-    ``floquet_steps`` (default from the contact stiffness) of :class:`CondensedHarmonicBalance`.
+    Parameters
+    ----------
+    rotor : Rotor, System or RotorForced
+    H : int
+        number of harmonics, at least the fastest excitation's harmonic of the common period.
+    n_time : int, optional
+        AFT samples per period; default the larger of 4H + 1 (exact for a cubic) and ``samples_per_cycle`` per
+        cycle of the fastest excitation, rounded up to a power of two.
+    samples_per_cycle : int, default SAMPLES_PER_CYCLE
+    condensed : bool, default False
+        unknowns on the nonlinear coordinates only (docs/periodic_orbits.md).
+    stiffness_shift : float, optional
+        of :class:`CondensedHarmonicBalance` (N/m); default the mean diagonal of K there.
+    floquet_steps : int, optional
+        of :class:`CondensedHarmonicBalance`; default from the contact stiffness.
+
+    Returns
+    -------
+    RotorHB
+
+    Raises
+    ------
+    ModelError
+        where ``H`` is not an integer >= 1 or below the fastest excitation, or ``condensed`` with no nonlinear element.
     """
     if isinstance(rotor, RotorForced):
         rotor = rotor.system
@@ -179,7 +234,24 @@ def harmonic_balance(rotor, H: int, n_time: Optional[int] = None, samples_per_cy
 
 
 def coefficients_of_samples(q, H):
-    """Fourier coefficients (2H+1, n), rows (a₀, a₁, b₁, …), of ``q`` (N_t, n) sampled at t_m = mT/N_t, m < N_t."""
+    """Fourier coefficients, rows (a₀, a₁, b₁, …), of ``q`` sampled at t_m = mT/N_t, m < N_t.
+
+    Parameters
+    ----------
+    q : array_like of shape (N_t, n)
+    H : int
+        number of harmonics.
+
+    Returns
+    -------
+    ndarray of shape (2H+1, n)
+        in the unit of ``q``.
+
+    Raises
+    ------
+    ModelError
+        where N_t < 2H + 1.
+    """
     q = np.asarray(q, float)
     N_t = q.shape[0]
     if N_t < 2 * H + 1:
@@ -194,7 +266,19 @@ def coefficients_of_samples(q, H):
 
 
 def guess_from_orbit(rhb: RotorHB, orbit: PeriodicOrbit, n_samples: int = 512):
-    """The harmonic-balance unknowns Q (n(2H+1),) of a shooting orbit, by the DFT of the orbit resampled in time."""
+    """The harmonic-balance unknowns Q of a shooting orbit, by the DFT of the orbit resampled in time.
+
+    Parameters
+    ----------
+    rhb : RotorHB
+    orbit : PeriodicOrbit
+    n_samples : int, default 512
+        samples per period of the resampled orbit.
+
+    Returns
+    -------
+    ndarray of shape (n(2H+1),)
+    """
     n = rhb.system.n
     t = np.arange(n_samples) * orbit.period / n_samples
     q = np.column_stack([np.interp(t, orbit.t, orbit.z[:, i]) for i in range(n)])
@@ -202,7 +286,20 @@ def guess_from_orbit(rhb: RotorHB, orbit: PeriodicOrbit, n_samples: int = 512):
 
 
 def guess_from_transient(rhb: RotorHB, speed, periods: int = 20):
-    """Q from the last common period of a transient from the cage-averaged equilibrium (the default start)."""
+    """Q from the last common period of a transient from the cage-averaged equilibrium (the default start).
+
+    Parameters
+    ----------
+    rhb : RotorHB
+    speed : float
+        Ω (rad/s).
+    periods : int, default 20
+        common periods of the transient.
+
+    Returns
+    -------
+    ndarray of shape (n(2H+1),)
+    """
     per = max(16 * max(c for _, c in rhb.common.cycles), 4 * rhb.H + 4)
     _, tr = settled_transient(rhb.system, rhb.common, speed, periods, steps_per_period=per)
     return coefficients_of_samples(tr.q[-per - 1 : -1], rhb.H).ravel()
@@ -232,8 +329,28 @@ class HBOrbit:
 
 
 def hb_orbit(rhb: RotorHB, speed, start=None, stability: bool = True, tol: float = 1e-10, max_iter: int = 40) -> HBOrbit:
-    """The harmonic-balance orbit at ``speed`` Ω (rad/s) from ``start`` (a PeriodicOrbit, an HBSolution, a Q vector,
-    or None: the last period of a transient), by Newton; with Hill's stability when ``stability``."""
+    """The harmonic-balance orbit at ``speed`` Ω from ``start``, by Newton; with Hill's stability when ``stability``.
+
+    Parameters
+    ----------
+    rhb : RotorHB
+    speed : float
+        Ω (rad/s), positive.
+    start : PeriodicOrbit, HBSolution, ndarray or None, optional
+        a PeriodicOrbit, an HBSolution, a Q vector, or None (default): the last period of a transient.
+    stability : bool, default True
+    tol, max_iter : float, int
+        Newton's tolerance and most iterations; default 1e-10, 40.
+
+    Returns
+    -------
+    HBOrbit
+
+    Raises
+    ------
+    ModelError
+        where ``speed`` is not positive.
+    """
     if not speed > 0:
         raise ModelError(f"speed = {speed!r} rad/s; allowed: > 0")
     if start is None:
@@ -307,16 +424,34 @@ def _orbit_start(solution: HBSolution):
 
 def confirm_folds(rhb: RotorHB, rf: RotorForced, branch: Branch, window: float = 0.01, tolerance: float = 0.01,
                   max_points: int = 200) -> list:
-    """Re-examine the harmonic-balance folds of ``branch`` (of :meth:`RotorHB.continue_branch`, in speed) by
-    shooting; one FoldCheck per fold, in the order of ``branch.points_of("fold")``.
+    """Re-examine the harmonic-balance folds of ``branch`` by shooting.
 
-    Folds closer together than ``window``
-    (relative speed) are examined by one shooting continuation.  Shooting starts from the harmonic-balance point
-    at least ``window``/2 before the first fold of a group (at a fold the fixed-speed problem is singular) and is
-    continued in speed through the group to ``window`` beyond its last fold; each harmonic-balance fold is
-    confirmed when shooting found a fold within ``tolerance`` (relative) of it.  Ctrl-C or SIGTERM during the
-    shooting raises KeyboardInterrupt (:class:`rotorgen.runtime.interrupts.Terminated`): a window not crossed has
-    no verdict.
+    Folds closer together than ``window`` (relative speed) are examined by one shooting continuation.  Shooting
+    starts from the harmonic-balance point at least ``window``/2 before the first fold of a group (at a fold the
+    fixed-speed problem is singular) and is continued in speed through the group to ``window`` beyond its last fold;
+    each harmonic-balance fold is confirmed when shooting found a fold within ``tolerance`` (relative) of it.
+
+    Parameters
+    ----------
+    rhb : RotorHB
+    rf : RotorForced
+        the shooting problem.
+    branch : Branch
+        of :meth:`RotorHB.continue_branch`, in speed.
+    window, tolerance : float, default 0.01
+    max_points : int, default 200
+        most points of each shooting continuation.
+
+    Returns
+    -------
+    list of FoldCheck
+        one per fold, in the order of ``branch.points_of("fold")``.
+
+    Raises
+    ------
+    KeyboardInterrupt
+        Ctrl-C or SIGTERM during the shooting (:class:`rotorgen.runtime.interrupts.Terminated`): a window not
+        crossed has no verdict.
     """
     folds = sorted(((f.after, f.lam) for f in branch.points_of("fold")), key=lambda x: x[0])
     groups = []

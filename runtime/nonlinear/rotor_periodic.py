@@ -58,7 +58,17 @@ class CommonPeriod:
     note: str
 
     def period(self, speed):
-        """T (s) at the speed Ω (rad/s)."""
+        """T (s) at the speed Ω.
+
+        Parameters
+        ----------
+        speed : float
+            Ω (rad/s).
+
+        Returns
+        -------
+        float
+        """
         return 2 * math.pi * float(self.revolutions) / speed
 
     def omega(self, speed):
@@ -78,8 +88,22 @@ class CommonPeriod:
 def common_period(rotor: Rotor, max_denominator: int = MAX_DENOMINATOR, tol: float = RATIO_TOL) -> CommonPeriod:
     """The common period of the unbalance (if any) and the ball passes of the ball bearings (docs/periodic_orbits.md).
 
-    Raises ModelError for a rotor with neither (it is autonomous: see :mod:`rotorgen.runtime.nonlinear.equilibria`) and for
-    a ball-pass ratio that is not within ``tol`` (relative) of a fraction with denominator ≤ ``max_denominator``.
+    Parameters
+    ----------
+    rotor : Rotor
+    max_denominator : int, default MAX_DENOMINATOR
+    tol : float, default RATIO_TOL
+        a ball-pass ratio must be within ``tol`` (relative) of a fraction with denominator ≤ ``max_denominator``.
+
+    Returns
+    -------
+    CommonPeriod
+
+    Raises
+    ------
+    ModelError
+        for a rotor with neither (it is autonomous: see :mod:`rotorgen.runtime.nonlinear.equilibria`) and for
+        a ball-pass ratio that is not within ``tol`` (relative) of a fraction with denominator ≤ ``max_denominator``.
     """
     excitations, notes = [], []
     if rotor.unbalances:
@@ -134,7 +158,19 @@ class RotorForced:
         return self.system.rotor
 
     def p(self, speed, value=None):
-        """The ForcedSystem's p at the speed Ω (rad/s) and parameter ``value`` (default: the model's, 1)."""
+        """The ForcedSystem's p = (ω (rad/s), [value]) at the speed Ω.
+
+        Parameters
+        ----------
+        speed : float
+            Ω (rad/s).
+        value : float, optional
+            the model parameter; default the model's, 1.
+
+        Returns
+        -------
+        ndarray of shape (1,) or (2,)
+        """
         p = [self.common.omega(speed)]
         if self.parameter:
             p.append(1.0 if value is None else float(value))
@@ -144,12 +180,34 @@ class RotorForced:
     period_samples = 101
 
     def speed_of(self, orbit: PeriodicOrbit):
-        """Ω (rad/s) of an orbit of this problem."""
+        """Ω (rad/s) of an orbit of this problem.
+
+        Parameters
+        ----------
+        orbit : PeriodicOrbit
+
+        Returns
+        -------
+        float
+        """
         return self.common.speed(orbit.p[0])
 
     def over_period(self, u, speed, k, n_samples):
-        """Coordinate ``k`` of the state z = (q, q̇) at ``n_samples`` times over one period (ends included) of the
-        orbit with shooting unknowns ``u`` at ``speed`` (rad/s)."""
+        """Coordinate ``k`` of the state z = (q, q̇) over one period of the orbit of shooting unknowns ``u``.
+
+        Parameters
+        ----------
+        u : ndarray
+            the shooting unknowns.
+        speed : float
+            Ω (rad/s).
+        k, n_samples : int
+            the coordinate of z; the number of times over one period (ends included).
+
+        Returns
+        -------
+        ndarray of shape (n_samples,)
+        """
         return self.shooting.orbit(u, self.p(speed), n_samples).z[:, k]
 
     def continue_branch(self, speed_range, start=None, z0=None, value=None, h0: float = 0.02, h_max: float = 0.05,
@@ -213,10 +271,32 @@ def _rhs(system: System, parameter, revolutions):
 def forced_system(rotor, parameter: Optional[str] = None, n_steps: Optional[int] = None, n_segments: int = 1,
                   steps_per_cycle: int = STEPS_PER_CYCLE, max_denominator: int = MAX_DENOMINATOR,
                   tol: float = RATIO_TOL, degree: int = 4) -> RotorForced:
-    """The rotor (a Rotor or its System) as a ForcedSystem with the common period, and its Shooting.
+    """The rotor as a ForcedSystem with the common period, and its Shooting.
 
-    ``n_steps`` collocation steps per period (default ``steps_per_cycle`` per cycle of the fastest excitation,
-    e.g. 32 × 31 ball passes for the paper's bearing with unbalance); ``parameter`` None or "unbalance_scale".
+    Parameters
+    ----------
+    rotor : Rotor or System
+    parameter : str, optional
+        None (default) or "unbalance_scale".
+    n_steps : int, optional
+        collocation steps per period; default ``steps_per_cycle`` per cycle of the fastest excitation,
+        e.g. 32 × 31 ball passes for the paper's bearing with unbalance.
+    n_segments : int, default 1
+    steps_per_cycle : int, default STEPS_PER_CYCLE
+    max_denominator, tol : int, float
+        of :func:`common_period`.
+    degree : int, default 4
+        the collocation degree.
+
+    Returns
+    -------
+    RotorForced
+
+    Raises
+    ------
+    ModelError
+        where ``parameter`` is not allowed, "unbalance_scale" has no unbalance to scale, or ``n_steps`` is not an
+        integer >= 1; and as :func:`common_period`.
     """
     system = rotor if isinstance(rotor, System) else System(rotor)
     if parameter not in (None,) + PARAMETERS:
@@ -242,15 +322,57 @@ def _as_forced(rotor, kw):
 
 def transient_start(rf: RotorForced, speed, periods: int = 20, steps_per_period: Optional[int] = None, value=None,
                     compile=False):
-    """z = (q, q̇) after ``periods`` common periods of a Newmark transient from the static equilibrium at ``speed``
-    (rad/s), sampled on a step (the step is T / ``steps_per_period``, default 16 per cycle of the fastest
-    excitation), from the cage-averaged equilibrium (:mod:`rotorgen.runtime.nonlinear.equilibria`): the start of shooting, and the independent reference of the tests.  Returns (z, Transient)."""
+    """z = (q, q̇) after ``periods`` common periods of a Newmark transient from the static equilibrium at ``speed``.
+
+    Sampled on a step, from the cage-averaged equilibrium (:mod:`rotorgen.runtime.nonlinear.equilibria`): the start of
+    shooting, and the independent reference of the tests.
+
+    Parameters
+    ----------
+    rf : RotorForced
+    speed : float
+        Ω (rad/s).
+    periods : int, default 20
+    steps_per_period : int, optional
+        the step is T / ``steps_per_period``; default 16 per cycle of the fastest excitation.
+    value : float, optional
+        the model parameter (it scales the unbalances); default the model's.
+    compile : bool, default False
+        whether the transient is compiled.
+
+    Returns
+    -------
+    (ndarray of shape (2n,), Transient)
+        (z, Transient).
+
+    Raises
+    ------
+    ShootingError
+        where the transient does not complete.
+    """
     return settled_transient(rf.system, rf.common, speed, periods, steps_per_period, value, compile)
 
 
 def settled_transient(system: System, common: CommonPeriod, speed, periods: int = 20,
                       steps_per_period: Optional[int] = None, value=None, compile=False):
-    """:func:`transient_start` for a System and its CommonPeriod (no shooting problem needed)."""
+    """:func:`transient_start` for a System and its CommonPeriod (no shooting problem needed).
+
+    Parameters
+    ----------
+    system : System
+    common : CommonPeriod
+    speed, periods, steps_per_period, value, compile
+        as for :func:`transient_start` (speed in rad/s).
+
+    Returns
+    -------
+    (ndarray of shape (2n,), Transient)
+
+    Raises
+    ------
+    ShootingError
+        where the transient does not complete.
+    """
     if value is not None and float(value) != 1.0:  # the transient runs the model with its unbalances scaled
         rotor = system.rotor
         system = System(replace(rotor, unbalances=tuple(replace(u, me=u.me * float(value)) for u in rotor.unbalances)))
@@ -268,13 +390,34 @@ def settled_transient(system: System, common: CommonPeriod, speed, periods: int 
 
 def periodic_orbit(rotor, speed, z0=None, value=None, transient_periods: int = 20, tol: float = 1e-10,
                    max_iter: int = 30, n_samples: int = 201, **kw) -> PeriodicOrbit:
-    """The periodic orbit of the forced rotor at ``speed`` Ω (rad/s) over the common period, by shooting (by harmonic
-    balance: :func:`rotorgen.runtime.nonlinear.rotor_hb.hb_orbit`).
+    """The periodic orbit of the forced rotor at ``speed`` Ω over the common period, by shooting.
 
-    ``rotor`` a Rotor, System or RotorForced (``kw`` go to :func:`forced_system` for the first two); ``z0`` the
-    start (2n,) or, by default, the end of a transient of ``transient_periods`` periods (:func:`transient_start`);
-    ``value`` the model parameter, if the problem has one.  The PeriodicOrbit's p is (ω, ...), ω = Ω/L; its
-    ``nonsmooth`` says what was done with the Hertz term.
+    By harmonic balance: :func:`rotorgen.runtime.nonlinear.rotor_hb.hb_orbit`.
+
+    Parameters
+    ----------
+    rotor : Rotor, System or RotorForced
+    speed : float
+        Ω (rad/s), positive.
+    z0 : ndarray of shape (2n,), optional
+        the start; by default the end of a transient of ``transient_periods`` periods (:func:`transient_start`).
+    value : float, optional
+        the model parameter, if the problem has one.
+    transient_periods : int, default 20
+    tol, max_iter, n_samples : float, int, int
+        Newton's tolerance and most iterations (default 1e-10, 30); samples of the orbit (default 201).
+    **kw
+        go to :func:`forced_system` for a Rotor or System.
+
+    Returns
+    -------
+    PeriodicOrbit
+        its p is (ω, ...), ω = Ω/L; its ``nonsmooth`` says what was done with the Hertz term.
+
+    Raises
+    ------
+    ModelError
+        where ``speed`` is not positive.
     """
     if not speed > 0:
         raise ModelError(f"speed = {speed!r} rad/s; allowed: > 0")
@@ -330,7 +473,22 @@ def _unscale(branch: Branch, su, sl, to_speed, parameter):
 
 
 def orbit_at(rf: RotorForced, branch: Branch, i: int, value=None, n_samples: int = 201) -> PeriodicOrbit:
-    """The PeriodicOrbit at point ``i`` of a speed branch (``i`` an index, or a SpecialPoint)."""
+    """The PeriodicOrbit at point ``i`` of a speed branch.
+
+    Parameters
+    ----------
+    rf : RotorForced
+    branch : Branch
+    i : int or SpecialPoint
+        an index, or a SpecialPoint.
+    value : float, optional
+        the model parameter.
+    n_samples : int, default 201
+
+    Returns
+    -------
+    PeriodicOrbit
+    """
     if isinstance(i, SpecialPoint):
         u, speed = i.u, i.lam
     else:

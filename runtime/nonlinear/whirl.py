@@ -44,21 +44,60 @@ class RotorCycles:
         return self.system.rotor
 
     def over_period(self, u, speed, k, n_samples):
-        """Coordinate ``k`` of the cycle of unknowns ``u`` = (Y, ω) (a row of a branch of
-        :meth:`CondensedLimitCycles.continue_branch`) at ``speed`` (rad/s), from its series at ``n_samples``
-        equidistant times of one period (the end left out)."""
+        """Coordinate ``k`` of the cycle of unknowns ``u`` at ``speed`` over one period.
+
+        Parameters
+        ----------
+        u : ndarray
+            the unknowns (Y, ω) (a row of a branch of :meth:`CondensedLimitCycles.continue_branch`).
+        speed : float
+            Ω (rad/s).
+        k : int
+            the coordinate.
+        n_samples : int
+            the series is evaluated at ``n_samples`` equidistant times of one period (the end left out).
+
+        Returns
+        -------
+        ndarray of shape (n_samples,)
+        """
         s = self.cycles.hb.solution(u[:-1], u[-1], speed=speed)
         return s.q(np.linspace(0, s.period, n_samples, endpoint=False))[k]
 
 
 def autonomous_hb(rotor, H: int, bearings: str = "averaged", stiffness_shift=None, n_time: Optional[int] = None,
                   **autonomous_options) -> RotorCycles:
-    """The rotor without unbalance (:func:`rotorgen.runtime.nonlinear.equilibria.autonomous`: gravity, seals, ball bearings
-    ``"averaged"`` over a ball pass or ``"linear"``) as a condensed harmonic balance of its limit cycles, ω unknown:
-    the seal-whirl cycles born at a Hopf point of the equilibrium.  M, C, K, D_ω = G (the speed Ω the parameter),
-    gravity as the constant force, and f_nl the rest of the autonomous residual on the nonlinear coordinates S
-    (the seals' forces with their inertia, the averaged Hertz contacts); ``stiffness_shift`` as in
-    :func:`rotorgen.runtime.nonlinear.rotor_hb.harmonic_balance` (default the mean diagonal of K at S)."""
+    """The rotor without unbalance as a condensed harmonic balance of its limit cycles, ω unknown.
+
+    The rotor is that of :func:`rotorgen.runtime.nonlinear.equilibria.autonomous` (gravity, seals, ball bearings
+    averaged or linear); its limit cycles are the seal-whirl cycles born at a Hopf point of the equilibrium.
+    M, C, K, D_ω = G (the speed Ω the parameter), gravity as the constant force, and f_nl the rest of the autonomous
+    residual on the nonlinear coordinates S (the seals' forces with their inertia, the averaged Hertz contacts).
+
+    Parameters
+    ----------
+    rotor : Rotor, System or RotorForced
+        the rotor.
+    H : int
+        number of harmonics.
+    bearings : str, optional
+        ``"averaged"`` over a ball pass (default) or ``"linear"``.
+    stiffness_shift : float, optional
+        as in :func:`rotorgen.runtime.nonlinear.rotor_hb.harmonic_balance` (N/m); default the mean diagonal of K at S.
+    n_time : int, optional
+        AFT samples per period.
+    **autonomous_options
+        go to :func:`~rotorgen.runtime.nonlinear.equilibria.autonomous`.
+
+    Returns
+    -------
+    RotorCycles
+
+    Raises
+    ------
+    ModelError
+        where ``H`` is not an integer >= 1, or the rotor has no nonlinear element (seal or ball bearing).
+    """
     system = rotor.system if isinstance(rotor, RotorForced) else rotor if isinstance(rotor, System) else System(rotor)
     if int(H) != H or H < 1:
         raise ModelError(f"H = {H!r}; allowed: an integer >= 1")
@@ -86,10 +125,38 @@ def autonomous_hb(rotor, H: int, bearings: str = "averaged", stiffness_shift=Non
 
 def whirl_cycle(rc: RotorCycles, speed, amplitude: float, tol: float = 1e-10, max_iter: int = 60,
                 stability: bool = True):
-    """The limit cycle at ``speed`` (rad/s) past a Hopf point, by Newton from the equilibrium plus ``amplitude`` (m)
-    times the critical mode (the eigenpair with the largest growth rate); a CondensedCycle (with its multipliers if
-    ``stability``: seconds on the turbocharger, whose averaged contacts make the Lawson steps many).  Raises
-    ConvergenceError (e.g. Newton back on the equilibrium: a larger amplitude) or EquilibriumError."""
+    """The limit cycle at ``speed`` past a Hopf point, by Newton.
+
+    Newton starts from the equilibrium plus ``amplitude`` times the critical mode (the eigenpair with the largest
+    growth rate).
+
+    Parameters
+    ----------
+    rc : RotorCycles
+        the problem.
+    speed : float
+        Ω (rad/s).
+    amplitude : float
+        of the critical mode in the start (m).
+    tol : float, optional
+        Newton's tolerance; default 1e-10.
+    max_iter : int, optional
+        most Newton iterations; default 60.
+    stability : bool, optional
+        with the multipliers (default True): seconds on the turbocharger, whose averaged contacts make the Lawson
+        steps many.
+
+    Returns
+    -------
+    CondensedCycle
+
+    Raises
+    ------
+    ConvergenceError
+        e.g. Newton back on the equilibrium: a larger amplitude.
+    EquilibriumError
+        where the equilibrium is not found.
+    """
     qe, _ = equilibria.solve(rc.auto, speed, linear_guess(rc.system))
     lam, vec = equilibria.linearize(rc.auto, qe, speed)
     j = int(np.argmax(np.where(lam.imag > 0, lam.real, -np.inf)))
@@ -104,6 +171,18 @@ def rotor_first_order(auto, M):
     Its residual r(q, q̇, q̈, Ω) is affine in q̈ with the mass M + D(q), D nonzero on the seals' coordinates only
     (the added mass m_g(e)); q̈ = u − M⁻¹ Sᵀ (I + D_S W)⁻¹ D_S u[S], u = −M⁻¹ r(q, q̇, 0, Ω), W = S M⁻¹ Sᵀ (the
     Sherman–Morrison–Woodbury identity, M⁻¹ a constant), so no symbolic solve of the full mass.
+
+    Parameters
+    ----------
+    auto : Autonomous
+        the autonomous rotor.
+    M : array_like of shape (n, n)
+        the mass matrix.
+
+    Returns
+    -------
+    casadi.Function
+        ``autonomous_rotor(z, p) -> zdot``.
     """
     n = auto.n
     q, qd, qdd, Om = ca.SX.sym("q", n), ca.SX.sym("qd", n), ca.SX.sym("qdd", n), ca.SX.sym("Omega")
@@ -124,14 +203,30 @@ def rotor_first_order(auto, M):
 
 
 def rotor_limit_cycles(system, bearings: str = "averaged", n_steps: int = 200, degree: int = 4, **kw) -> LimitCycles:
-    """Limit cycles of the autonomous rotor of ``system`` (no unbalance; ball bearings "averaged" or "linear", as
-    :func:`rotorgen.runtime.nonlinear.equilibria.autonomous`), in the speed p = (Ω,) rad/s.
+    """Limit cycles of the autonomous rotor of ``system``, in the speed p = (Ω,) rad/s.
 
     Cost, measured on the bundled turbocharger (40 states, 100 steps): about 16 s per Newton iteration on a loaded
     2-core machine, and from the Hopf guess of :func:`from_hopf` at 1.01 Ω_H (ε = 1e-6 m) Newton did not converge
     in 40 iterations.  The condensed harmonic balance (:func:`whirl_cycle`) finds the
     seal-whirl cycle in about a second; started from it at 5,800 rpm, this shooting converges (200 steps, 160 s)
     to the same period within 4e-8.
+
+    Parameters
+    ----------
+    system : System
+        the rotor's system (no unbalance is used).
+    bearings : str, optional
+        ball bearings "averaged" (default) or "linear", as :func:`rotorgen.runtime.nonlinear.equilibria.autonomous`.
+    n_steps : int, optional
+        collocation steps per period; default 200.
+    degree : int, optional
+        collocation degree; default 4.
+    **kw
+        go to :func:`~rotorgen.runtime.nonlinear.equilibria.autonomous`.
+
+    Returns
+    -------
+    LimitCycles
     """
     auto = equilibria.autonomous(system, bearings, **kw)
     return LimitCycles(rotor_first_order(auto, system.M), [0.0], ("speed",), n_steps=n_steps, degree=degree,
