@@ -61,9 +61,24 @@ class ZeroProblem:
 
     @classmethod
     def from_casadi(cls, G, p, index, **kw):
-        """A zero problem from a named ``casadi.Function`` ``G(u, p) -> r`` with λ = p[index].
+        """A zero problem from a named casadi.Function ``G(u, p) -> r`` with λ = p[index]; Jacobians by CasADi's AD.
 
-        The Jacobians come from CasADi's AD; ``p`` (array) holds the values of the other parameters.
+        Parameters
+        ----------
+        G : casadi.Function
+        p, index : array_like, int
+            ``p`` holds the values of the other parameters; λ is p[index].
+        **kw
+            the other fields of the ZeroProblem (kind, parameter, nonsmooth, ...).
+
+        Returns
+        -------
+        ZeroProblem
+
+        Raises
+        ------
+        ContinuationError
+            where ``G`` has not two inputs and one output, or ``index`` is outside ``p``.
         """
         if G.n_in() != 2 or G.n_out() != 1:
             raise ContinuationError(f"G must be a casadi.Function G(u, p) -> r; got {G.n_in()} inputs, {G.n_out()} outputs")

@@ -12,9 +12,28 @@ def fold_problem(G, p, lam_index: int, mu_index: int, fold: SpecialPoint, names=
     """The minimally extended system of a fold, for continuation in a second parameter μ = p[mu_index].
 
     Unknowns U = (u, v, λ), n + n + 1; equations G(u, p) = 0, G_u v = 0, cᵀv − 1 = 0 with c the null vector at the
-    detected fold (Kuznetsov, *Elements of Applied Bifurcation Theory*, §10.2.1).  ``G`` is the named
-    ``casadi.Function`` ``G(u, p) -> r``; Jacobians (second derivatives of G included) by CasADi's AD.
-    Returns (ZeroProblem, U0, mu0) for :meth:`ZeroProblem.continue_branch`; along the result, λ is ``branch.u[:, -1]``.
+    detected fold (Kuznetsov, *Elements of Applied Bifurcation Theory*, §10.2.1).  Jacobians (second derivatives of
+    G included) by CasADi's AD.
+
+    Parameters
+    ----------
+    G : casadi.Function
+        the named ``casadi.Function`` ``G(u, p) -> r``.
+    p : array_like
+        the parameter values.
+    lam_index, mu_index : int
+        the indices of λ and μ in ``p``.
+    fold : SpecialPoint
+        the detected fold (its u, λ and null vector).
+    names : tuple of str, optional
+        names of λ and μ; default ("lambda", "mu").
+    nonsmooth : str, optional
+        copied into the ZeroProblem; default "smooth".
+
+    Returns
+    -------
+    (ZeroProblem, ndarray of shape (2n + 1,), float)
+        (ZeroProblem, U0, mu0) for :meth:`ZeroProblem.continue_branch`; along the result, λ is ``branch.u[:, -1]``.
     """
     p = np.array(p, dtype=float).ravel()
     n = G.size1_in(0)

@@ -23,16 +23,40 @@ EXCITATION_INPUTS = ("t", "omega")
 
 
 def default_n_time(H, degree=3):
-    """Number of time samples per period that resolves every harmonic of a degree-``degree`` force: 2·degree·H + 1."""
+    """Number of time samples per period that resolves every harmonic of a degree-``degree`` force: 2·degree·H + 1.
+
+    Parameters
+    ----------
+    H : int
+        number of harmonics.
+    degree : int, optional
+        the force's polynomial degree; default 3.
+
+    Returns
+    -------
+    int
+    """
     return 2 * degree * H + 1
 
 
 def fourier_matrices(H, n_time):
     """The real DFT pair and derivative of the basis (1, cos τ, sin τ, …, cos Hτ, sin Hτ), τ = ωt.
 
-    Returns ``E`` (n_time, 2H+1): basis at τ_m = 2πm/n_time (inverse DFT, coefficients → samples);
-    ``E_inv`` (2H+1, n_time): its left inverse (DFT, samples → coefficients), exact for
-    trigonometric polynomials of degree < n_time − H; ``nabla`` (2H+1, 2H+1): d/dτ on the coefficients.
+    Parameters
+    ----------
+    H : int
+        number of harmonics.
+    n_time : int
+        time samples per period.
+
+    Returns
+    -------
+    E : ndarray of shape (n_time, 2H+1)
+        basis at τ_m = 2πm/n_time (inverse DFT, coefficients → samples).
+    E_inv : ndarray of shape (2H+1, n_time)
+        its left inverse (DFT, samples → coefficients), exact for trigonometric polynomials of degree < n_time − H.
+    nabla : ndarray of shape (2H+1, 2H+1)
+        d/dτ on the coefficients.
     """
     tau = 2 * np.pi * np.arange(n_time) / n_time
     k = np.arange(1, H + 1)
@@ -50,9 +74,33 @@ def fourier_matrices(H, n_time):
 
 
 def checked_inputs(role, M, D, K, D_omega, H, n_time, degree):
-    """(M, D, K, D_ω, H, n_time) of a harmonic-balance system as arrays and integers, or a ModelError naming the
-    input (``role`` starts the message): square matrices of one size, H ≥ 0, n_time ≥ 2H + 1 (default
-    :func:`default_n_time`)."""
+    """(M, D, K, D_ω, H, n_time) of a harmonic-balance system as arrays and integers.
+
+    Parameters
+    ----------
+    role : str
+        starts the error message.
+    M, D, K : array_like of shape (n, n)
+        square matrices of one size.
+    D_omega : array_like of shape (n, n) or None
+        None: zeros.
+    H : int
+        H ≥ 0.
+    n_time : int or None
+        n_time ≥ 2H + 1; None: :func:`default_n_time`.
+    degree : int
+        the degree passed to :func:`default_n_time`.
+
+    Returns
+    -------
+    tuple
+        (M, D, K, D_ω) as float ndarrays of shape (n, n), H and n_time as int.
+
+    Raises
+    ------
+    ModelError
+        naming the input where one is not as above.
+    """
     M, D, K = (np.atleast_2d(np.asarray(a, float)) for a in (M, D, K))
     n = M.shape[0]
     for name, a in (("M", M), ("D", D), ("K", K)):
@@ -71,10 +119,36 @@ def checked_inputs(role, M, D, K, D_omega, H, n_time, degree):
 
 
 def damped_newton(residual_and_jacobian, residual, x, tol, max_iter, what, start_name):
-    """Newton's method from ``x`` with step halving far from the solution: (x, iterations) of the first full step
-    below ``tol``·(1 + ‖x‖); a step that does not lower ‖R‖ is halved (up to 10 times) while it is above
-    √tol·(1 + ‖x‖).  ``residual_and_jacobian(x) -> (R, J)``, ``residual(x) -> R``; raises ConvergenceError naming
-    ``what`` and the start ``start_name`` otherwise."""
+    """Newton's method from ``x`` with step halving far from the solution.
+
+    Returns (x, iterations) of the first full step below ``tol``·(1 + ‖x‖); a step that does not lower ‖R‖ is
+    halved (up to 10 times) while it is above √tol·(1 + ‖x‖).
+
+    Parameters
+    ----------
+    residual_and_jacobian : callable
+        ``residual_and_jacobian(x) -> (R, J)``.
+    residual : callable
+        ``residual(x) -> R``.
+    x : ndarray
+        the start.
+    tol : float
+        the relative tolerance on the step.
+    max_iter : int
+        the most iterations.
+    what, start_name : str
+        what is solved and the name of its start, for the message.
+
+    Returns
+    -------
+    (ndarray, int)
+        (x, iterations).
+
+    Raises
+    ------
+    ConvergenceError
+        naming ``what`` and the start ``start_name`` otherwise.
+    """
     size = np.inf
     for it in range(1, max_iter + 1):
         R, J = residual_and_jacobian(x)
@@ -95,8 +169,25 @@ def damped_newton(residual_and_jacobian, residual, x, tol, max_iter, what, start
 
 
 def input_names(function, allowed, role):
-    """The input names of the casadi.Function ``function`` after checking each is in ``allowed``; else
-    :class:`ModelError` naming it as ``role``."""
+    """The input names of the casadi.Function ``function`` after checking each is in ``allowed``.
+
+    Parameters
+    ----------
+    function : casadi.Function
+    allowed : collection of str
+        the allowed input names.
+    role : str
+        the name of ``function`` in the message.
+
+    Returns
+    -------
+    list of str
+
+    Raises
+    ------
+    ModelError
+        naming it as ``role`` where an input name is not in ``allowed``.
+    """
     names = function.name_in()
     bad = [s for s in names if s not in allowed]
     if bad:
@@ -110,7 +201,18 @@ def input_names(function, allowed, role):
 
 
 def harmonic_amplitudes(C):
-    """|a₀| and √(a_k² + b_k²) (…, H+1, n) of coefficient rows C (…, 2H+1, n) (HBSolution's layout)."""
+    """|a₀| and √(a_k² + b_k²) of coefficient rows C (HBSolution's layout).
+
+    Parameters
+    ----------
+    C : array_like of shape (…, 2H+1, n)
+        coefficient rows (a₀, a₁, b₁, …).
+
+    Returns
+    -------
+    ndarray of shape (…, H+1, n)
+        in the unit of ``C``.
+    """
     C = np.asarray(C)
     return np.concatenate([np.abs(C[..., :1, :]), np.hypot(C[..., 1::2, :], C[..., 2::2, :])], axis=-2)
 
@@ -150,7 +252,20 @@ class HBSolution:
         return 2 * np.pi / self.omega
 
     def q(self, t, derivative=0):
-        """The time-domain reconstruction: q(t) or its ``derivative``-th time derivative, shape (n, len(t))."""
+        """The time-domain reconstruction: q(t) or its ``derivative``-th time derivative.
+
+        Parameters
+        ----------
+        t : float or array_like
+            times (s).
+        derivative : int, optional
+            order of the time derivative; default 0.
+
+        Returns
+        -------
+        ndarray of shape (n, len(t))
+            in the coordinates' units (m, rad) per s^derivative.
+        """
         t = np.atleast_1d(np.asarray(t, float))
         k = np.arange(1, self.H + 1)
         c, s = self.coefficients[1::2], self.coefficients[2::2]

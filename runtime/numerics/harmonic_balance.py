@@ -225,7 +225,16 @@ class HarmonicBalance(OmegaContinuation):
 
     # -- solutions --------------------------------------------------------------------------
     def guess(self, solution):
-        """Q of an HBSolution (of any H and the same n) padded with zeros or truncated to this H, shape (N,)."""
+        """Q of an HBSolution (of any H and the same n) padded with zeros or truncated to this H.
+
+        Parameters
+        ----------
+        solution : HBSolution
+
+        Returns
+        -------
+        ndarray of shape (N,)
+        """
         C = np.zeros((2 * self.H + 1, self.n))
         rows = min(C.shape[0], solution.coefficients.shape[0])
         C[:rows] = solution.coefficients[:rows]
@@ -243,21 +252,61 @@ class HarmonicBalance(OmegaContinuation):
         return Q0
 
     def solution(self, Q, omega, iterations=0):
-        """The HBSolution of coefficient vector ``Q`` (N,) at base frequency ``omega`` (rad/s)."""
+        """The HBSolution of coefficient vector ``Q`` at base frequency ``omega``.
+
+        Parameters
+        ----------
+        Q, omega : ndarray of shape (N,), float
+            the coefficients; ω (rad/s).
+        iterations : int, default 0
+            the Newton iterations recorded.
+
+        Returns
+        -------
+        HBSolution
+        """
         C = np.asarray(Q, float).reshape(2 * self.H + 1, self.n)
         amp = harmonic_amplitudes(C)
         res = float(np.linalg.norm(np.asarray(self.residual(Q, omega)).ravel()))
         return HBSolution(float(omega), self.H, self.n_time, C, amp, res, iterations, self.nonsmooth)
 
     def coefficients_along(self, Q, omegas):
-        """The coefficients (p, 2H+1, n) at p points (Q (p, N), ``omegas`` (p,)) of a branch: Q itself."""
+        """The coefficients at p points of a branch: Q itself.
+
+        Parameters
+        ----------
+        Q, omegas : ndarray of shape (p, N), (p,)
+            the unknowns and ω (rad/s) of the points.
+
+        Returns
+        -------
+        ndarray of shape (p, 2H+1, n)
+        """
         return np.asarray(Q, float).reshape(len(np.atleast_1d(omegas)), 2 * self.H + 1, self.n)
 
     def solve(self, omega, Q0=None, tol=1e-12, max_iter=40):
-        """Newton on R(Q, ω) = 0 at fixed ``omega`` (rad/s) from ``Q0`` (vector, HBSolution, or None: the linear response).
+        """Newton on R(Q, ω) = 0 at fixed ``omega`` from ``Q0``.
 
         Far from the solution a step that does not lower ‖R‖ is halved (up to 10 times); converged when a
-        full Newton step is below ``tol``·(1 + ‖Q‖); raises ConvergenceError otherwise.
+        full Newton step is below ``tol``·(1 + ‖Q‖).
+
+        Parameters
+        ----------
+        omega : float
+            ω (rad/s).
+        Q0 : ndarray of shape (N,), HBSolution or None
+            a vector, an HBSolution, or None (default): the linear response.
+        tol, max_iter : float, int
+            default 1e-12, 40.
+
+        Returns
+        -------
+        HBSolution
+
+        Raises
+        ------
+        ConvergenceError, ModelError
+            where Newton does not converge; where ``Q0`` has another size.
         """
         Q = self._as_Q(Q0, omega)
 
@@ -269,7 +318,16 @@ class HarmonicBalance(OmegaContinuation):
         return self.solution(Q, omega, it)
 
     def unknowns(self, solution):
-        """The unknown vector of an HBSolution (:meth:`guess`), the u of a continuation."""
+        """The unknown vector of an HBSolution (:meth:`guess`), the u of a continuation.
+
+        Parameters
+        ----------
+        solution : HBSolution
+
+        Returns
+        -------
+        ndarray of shape (N,)
+        """
         return self.guess(solution)
 
     def zero_problem(self, stability=True, sorting="imag"):
@@ -280,8 +338,21 @@ class HarmonicBalance(OmegaContinuation):
     def hill_stability(self, solution, sorting="imag"):
         """Floquet exponents and multipliers of ``solution`` by Hill's method (module docstring), as a HillResult.
 
-        ``sorting`` "imag": the 2n eigenvalues of least |Im λ| (Lazarus & Thomas 2010); "symmetric": the 2n
-        whose eigenvectors' spectrum is centred on harmonic 0 (Guillot, Lazarus, Thomas, Vergez & Cochelin 2020).
+        Parameters
+        ----------
+        solution : HBSolution
+        sorting : str, default "imag"
+            "imag": the 2n eigenvalues of least |Im λ| (Lazarus & Thomas 2010); "symmetric": the 2n whose
+            eigenvectors' spectrum is centred on harmonic 0 (Guillot, Lazarus, Thomas, Vergez & Cochelin 2020).
+
+        Returns
+        -------
+        HillResult
+
+        Raises
+        ------
+        ModelError
+            where ``sorting`` is neither.
         """
         if sorting not in ("imag", "symmetric"):
             raise ModelError(f"hill_stability: sorting = {sorting!r}; allowed are 'imag' and 'symmetric'")
@@ -372,6 +443,18 @@ def zero_problem(hb, stability=True, sorting="imag"):
     With ``stability`` the problem is "periodic": its monodromy is a real matrix with Hill's multipliers as
     eigenvalues (:meth:`HarmonicBalance.hill_stability`), so the continuation's stability, period-doubling
     and Neimark–Sacker tests run on Hill's spectrum.
+
+    Parameters
+    ----------
+    hb : HarmonicBalance
+    stability : bool, default True
+    sorting : str, default "imag"
+        of :meth:`HarmonicBalance.hill_stability`.
+
+    Returns
+    -------
+    ZeroProblem
+        its monodromy raises ConvergenceError where Hill's selection cut through a pair.
     """
     def evaluate(Q, omega):
         R = np.asarray(hb.residual(Q, omega)).ravel()

@@ -198,8 +198,19 @@ class CondensedHarmonicBalance(OmegaContinuation):
         return C.ravel()
 
     def full_coefficients(self, Y, omega, F=None, speed=None):
-        """The coefficients (2H+1, n) of every coordinate: q_k = Z_k⁻¹(f̂_ex,k − Sᵀ F̂'_k) (F̂' if known);
-        ``speed`` as in :meth:`rotorgen.runtime.numerics.receptances.Receptances.linear`."""
+        """The coefficients of every coordinate: q_k = Z_k⁻¹(f̂_ex,k − Sᵀ F̂'_k).
+
+        Parameters
+        ----------
+        Y, omega : ndarray of shape (N,), float
+            the unknowns; ω (rad/s).
+        F, speed : ndarray, float, optional
+            F̂' if known; ``speed`` as in :meth:`rotorgen.runtime.numerics.receptances.Receptances.linear`.
+
+        Returns
+        -------
+        ndarray of shape (2H+1, n)
+        """
         omega = float(omega)
         if F is None:
             F = self._forces(Y, omega, False, speed)[0]
@@ -230,8 +241,20 @@ class CondensedHarmonicBalance(OmegaContinuation):
         return self._real((d * (c @ md["right"].T)) @ md["top"].T).transpose(1, 0, 2)
 
     def solution(self, Y, omega, iterations=0, speed=None):
-        """The HBSolution (all n coordinates) of the unknowns ``Y`` (N,) at base frequency ``omega`` (rad/s);
-        its residual_norm is ‖R(Y, ω)‖₂ of the condensed residual (m, rad); ``speed`` as in :meth:`rotorgen.runtime.numerics.receptances.Receptances.linear`."""
+        """The HBSolution (all n coordinates) of the unknowns ``Y`` at base frequency ``omega``.
+
+        Parameters
+        ----------
+        Y, omega, iterations : ndarray of shape (N,), float, int
+            the unknowns; ω (rad/s); the Newton iterations recorded (default 0).
+        speed : float, optional
+            as in :meth:`rotorgen.runtime.numerics.receptances.Receptances.linear`.
+
+        Returns
+        -------
+        HBSolution
+            its residual_norm is ‖R(Y, ω)‖₂ of the condensed residual (m, rad).
+        """
         omega = float(omega)
         F = self._forces(Y, omega, False, speed)[0]
         R = self._R(Y, self.receptances.linear(omega, speed), F)
@@ -240,9 +263,27 @@ class CondensedHarmonicBalance(OmegaContinuation):
         return HBSolution(omega, self.H, self.n_time, C, amp, float(np.linalg.norm(R)), iterations, self.nonsmooth)
 
     def solve(self, omega, Y0=None, tol=1e-12, max_iter=40):
-        """Newton on R(Y, ω) = 0 at fixed ``omega`` (rad/s) from ``Y0`` (vector, HBSolution, or None: the linear
-        response); converged when a full step is below ``tol``·(1 + ‖Y‖); a step that does not lower ‖R‖ is halved
-        (up to 10 times).  Returns an HBSolution of all coordinates; raises ConvergenceError."""
+        """Newton on R(Y, ω) = 0 at fixed ``omega`` from ``Y0``; an HBSolution of all coordinates.
+
+        Parameters
+        ----------
+        omega : float
+            ω (rad/s).
+        Y0 : ndarray, HBSolution or None
+            a vector (m(2H+1) or n(2H+1) entries), an HBSolution, or None (default): the linear response.
+        tol, max_iter : float, int
+            converged when a full step is below ``tol``·(1 + ‖Y‖); a step that does not lower ‖R‖ is
+            halved (up to 10 times); default 1e-12, 40.
+
+        Returns
+        -------
+        HBSolution
+
+        Raises
+        ------
+        ConvergenceError, ModelError
+            where Newton does not converge; where ``Y0`` has another size.
+        """
         if Y0 is None:
             Y = self._real(self.receptances.linear(float(omega))["Yex"]).ravel()
         elif isinstance(Y0, HBSolution):
@@ -260,8 +301,18 @@ class CondensedHarmonicBalance(OmegaContinuation):
 
     # -- stability: the monodromy along the orbit ----------------------------------------------
     def floquet(self, solution, steps=None):
-        """Floquet multipliers of ``solution`` (an HBSolution of this system) from the monodromy of the variational
-        equation, by Lawson's RK4 with ``steps`` steps per period (default ``floquet_steps``); a FloquetResult."""
+        """Floquet multipliers of ``solution`` (of this system) from the variational equation's monodromy (Lawson RK4).
+
+        Parameters
+        ----------
+        solution : HBSolution
+        steps : int, optional
+            steps per period; default ``floquet_steps``.
+
+        Returns
+        -------
+        FloquetResult
+        """
         Mono, Xi, s, log_det, ref = self.lawson.monodromy(self.unknowns(solution), solution.omega, steps)
         mult = np.linalg.eigvals(Xi)
         mult = mult[np.argsort(-np.abs(mult), kind="stable")]

@@ -67,7 +67,24 @@ class CondensedLimitCycles:
         self.N = hb.N + 1
 
     def evaluate(self, u, speed):
-        """(G (N+1,), ∂G/∂u (N+1, N+1), ∂G/∂speed (N+1,)) at u = (Y, ω)."""
+        """(G (N+1,), ∂G/∂u (N+1, N+1), ∂G/∂speed (N+1,)) at u = (Y, ω).
+
+        Parameters
+        ----------
+        u : array_like of shape (N+1,)
+            (Y, ω), ω in rad/s.
+        speed : float
+            the parameter (a rotor's spin speed, rad/s).
+
+        Returns
+        -------
+        tuple of ndarray
+
+        Raises
+        ------
+        ConvergenceError
+            where ω is not > 0.
+        """
         hb, speed = self.hb, float(speed)
         u = np.asarray(u, float).ravel()
         Y, omega = u[:-1], float(u[-1])
@@ -81,10 +98,30 @@ class CondensedLimitCycles:
         return G, Gu, np.append(Js, 0.0)
 
     def guess(self, omega, amplitude, q0=None, shape=None):
-        """u = (Y, ω) of a first guess: y = y₀ + ``amplitude``·Re(s e^{iωt}) on the nonlinear coordinates, with s
-        the nonlinear coordinates of ``shape`` ((n,) complex: the critical mode's displacements at a Hopf point,
-        e.g. the q part of its eigenvector; default 1 on each) scaled to |s| ≤ 1 and turned so that the phase
-        coordinate's s is real (the phase condition), and y₀ those of ``q0`` (n,) (the equilibrium; default 0)."""
+        """u = (Y, ω) of a first guess: y = y₀ + ``amplitude``·Re(s e^{iωt}) on the nonlinear coordinates.
+
+        Parameters
+        ----------
+        omega : float
+            ω (rad/s).
+        amplitude : float
+            in the unit of the coordinates (m, rad).
+        q0 : array_like of shape (n,), optional
+            y₀ are its nonlinear coordinates (the equilibrium; default 0).
+        shape : array_like of shape (n,), complex, optional
+            the critical mode's displacements at a Hopf point, e.g. the q part of its eigenvector; default 1 on each.
+            s, its nonlinear coordinates, is scaled to |s| ≤ 1 and turned so that the phase coordinate's s is real (the
+            phase condition).
+
+        Returns
+        -------
+        ndarray of shape (N+1,)
+
+        Raises
+        ------
+        ModelError
+            where the shape is zero on the nonlinear coordinates.
+        """
         hb = self.hb
         S, k = hb.nl_dofs, self.phase - 2 * hb.m
         s = np.ones(hb.m, complex) if shape is None else np.asarray(shape, complex).ravel()[S]
@@ -100,7 +137,29 @@ class CondensedLimitCycles:
         return np.append(Y.ravel(), float(omega))
 
     def solve(self, speed, u0, tol=1e-12, max_iter=40, stability=True) -> CondensedCycle:
-        """Newton on G(u, speed) = 0 from ``u0`` = (Y, ω); a CondensedCycle, with its multipliers if ``stability``."""
+        """Newton on G(u, speed) = 0 from ``u0`` = (Y, ω); a CondensedCycle, with its multipliers if ``stability``.
+
+        Parameters
+        ----------
+        speed : float
+            the parameter (rad/s).
+        u0 : array_like of shape (N+1,)
+            (Y, ω).
+        tol, max_iter : float, int
+            as in :func:`damped_newton`; default 1e-12, 40.
+        stability : bool, default True
+
+        Returns
+        -------
+        CondensedCycle
+
+        Raises
+        ------
+        ModelError
+            where ``u0`` has not N + 1 entries.
+        ConvergenceError
+            where Newton does not converge, or converges to the equilibrium (every harmonic zero).
+        """
         u = np.asarray(u0, float).ravel()
         if u.size != self.N:
             raise ModelError(f"condensed limit cycles: u0 has {u.size} entries; allowed is N + 1 = {self.N} "
@@ -114,8 +173,22 @@ class CondensedLimitCycles:
         return self.cycle(u, speed, stability=stability)
 
     def cycle(self, u, speed, steps=None, stability=True) -> CondensedCycle:
-        """The CondensedCycle of the unknowns ``u`` at ``speed`` (no solve); ``steps`` Lawson steps (default: the
-        class's rule)."""
+        """The CondensedCycle of the unknowns ``u`` at ``speed`` (no solve).
+
+        Parameters
+        ----------
+        u : array_like of shape (N+1,)
+            (Y, ω).
+        speed : float
+            the parameter (rad/s).
+        steps : int, optional
+            Lawson steps; default the class's rule.
+        stability : bool, default True
+
+        Returns
+        -------
+        CondensedCycle
+        """
         u = np.asarray(u, float).ravel()
         hb = self.hb
         sol = hb.solution(u[:-1], u[-1], speed=speed)
@@ -127,7 +200,17 @@ class CondensedLimitCycles:
                               abs(log_det - ref), bool(np.all(np.abs(rest) < 1)), s)
 
     def zero_problem(self, stability=True):
-        """G(u, speed) = 0 as a ZeroProblem in λ = speed; its monodromy the nontrivial multipliers (real form)."""
+        """G(u, speed) = 0 as a ZeroProblem in λ = speed; its monodromy the nontrivial multipliers (real form).
+
+        Parameters
+        ----------
+        stability : bool, default True
+            "periodic" with that monodromy; else "algebraic".
+
+        Returns
+        -------
+        ZeroProblem
+        """
         def monodromy(u, speed, G_u):
             Xi = self.hb.lawson.monodromy(u[:-1], u[-1], None, speed)[1]
             return real_form(split_trivial(np.linalg.eigvals(Xi))[1], "the nontrivial Floquet multipliers")

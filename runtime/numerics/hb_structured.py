@@ -23,9 +23,25 @@ _ALL = ("q", "qd", "qdd", "t", "omega")
 
 
 def with_jacobians(function, n_in, names, sym):
-    """``function`` as a function of all five inputs (q, qd, qdd, t, omega) (its missing ones ignored), with the
-    Jacobian of its output with respect to each, as one casadi.Function (to be mapped over the time samples);
-    ``n_in`` is the size of q, ``names`` the inputs ``function`` takes and ``sym`` casadi.SX or casadi.MX."""
+    """``function`` as a function of all five inputs (q, qd, qdd, t, omega), with the Jacobian of its output to each.
+
+    Its missing inputs are ignored; one casadi.Function, to be mapped over the time samples.
+
+    Parameters
+    ----------
+    function : casadi.Function
+    n_in : int
+        the size of q.
+    names : sequence of str
+        the inputs ``function`` takes.
+    sym : type
+        casadi.SX or casadi.MX.
+
+    Returns
+    -------
+    casadi.Function
+        outputs: the output as a column, then its Jacobians in q, qd, qdd, t, omega.
+    """
     args = {"q": sym.sym("q", n_in), "qd": sym.sym("qd", n_in), "qdd": sym.sym("qdd", n_in), "t": sym.sym("t"),
             "omega": sym.sym("omega")}
     out = function(**{k: args[k] for k in names})[function.name_out(0)]

@@ -149,9 +149,27 @@ class LawsonMonodromy:
         return np.sqrt(rho(Jq)) + rho(Jqd)
 
     def state_modes(self, speed):
-        """The eigen-decomposition A₀ = V Λ V⁻¹ of the linear part with D + speed·D_ω and the variational equation's
-        low-rank factors in modal coordinates (U = V⁻¹[0; −M⁻¹Sᵀ], W = W_x V), cached where A₀ does not depend on
-        the speed (the forced system's speed is ω)."""
+        """The eigen-decomposition A₀ = V Λ V⁻¹ of the linear part with D + speed·D_ω, and the low-rank factors.
+
+        The variational equation's low-rank factors in modal coordinates (U = V⁻¹[0; −M⁻¹Sᵀ], W = W_x V); cached
+        where A₀ does not depend on the speed (the forced system's speed is ω).
+
+        Parameters
+        ----------
+        speed : float
+            the factor of D_ω (rad/s).
+
+        Returns
+        -------
+        dict
+            ``lam``, ``V``, ``Vinv``, ``cond``, ``right``, ``U``, ``W``, ``WU``, ``pairs``, ``Q``, ``Qinv``, ``trace``,
+            ``G``.
+
+        Raises
+        ------
+        ModelError
+            where the state matrix is (nearly) defective (condition of its eigenvectors above 1e10).
+        """
         omega = speed
         key = None if not np.any(self.hb.D_omega) else float(omega)
         if key in self._state:
@@ -184,15 +202,33 @@ class LawsonMonodromy:
         return out
 
     def monodromy(self, Y, omega, steps=None, speed=None):
-        """(Φ, Ξ, steps, ln |det Φ|, ∮ tr A dt): the monodromy by Lawson's RK4 (module docstring), computed in the
-        modal coordinates ξ = V⁻¹x of A₀, where e^{A₀h} is the diagonal e^{Λh} and a step costs O(m n²):
-        ξ_{j+1} = e^{Λh} ξ_j + Ũ V_j ξ_j (the product by :func:`_product`); Ξ is the monodromy in the real modal
-        coordinates Tξ (Re, Im of each conjugate pair), Φ = Q Ξ Q⁻¹ with Q = V T⁻¹.
+        """(Φ, Ξ, steps, ln |det Φ|, ∮ tr A dt): the monodromy by Lawson's RK4 (module docstring).
+
+        Computed in the modal coordinates ξ = V⁻¹x of A₀, where e^{A₀h} is the diagonal e^{Λh} and a step costs
+        O(m n²): ξ_{j+1} = e^{Λh} ξ_j + Ũ V_j ξ_j (the product by :func:`_product`); Ξ is the monodromy in the real
+        modal coordinates Tξ (Re, Im of each conjugate pair), Φ = Q Ξ Q⁻¹ with Q = V T⁻¹.
 
         With the default steps (``steps`` and ``floquet_steps`` None) the steps are doubled, up to
         ``MAX_STEP_DOUBLINGS`` times, while Liouville's check |ln |det Φ| − ∮ tr A dt| exceeds
         ``LIOUVILLE_TOL``·max(1, |∮ tr A dt|): the rate rule of the class docstring can be short where the forces
-        vary fast (the turbocharger's whirl cycle: 6e-3 at its steps, 9e-6 at four times as many)."""
+        vary fast (the turbocharger's whirl cycle: 6e-3 at its steps, 9e-6 at four times as many).
+
+        Parameters
+        ----------
+        Y : array_like of shape (N,)
+            the harmonic-balance unknowns of the orbit.
+        omega : float
+            its base frequency ω (rad/s).
+        steps : int, optional
+            steps per period.
+        speed : float, optional
+            the factor of D_ω; default ω.
+
+        Returns
+        -------
+        tuple
+            (Φ, Ξ, steps, ln |det Φ|, ∮ tr A dt).
+        """
         omega = float(omega)
         T = 2 * np.pi / omega
         speed = omega if speed is None else float(speed)
@@ -248,8 +284,25 @@ class LawsonMonodromy:
         return Mono, Xi, s, log_det, ref
 
     def stage_jacobians(self, Y, omega, s, speed=None):
-        """J_q − K_s, J_q̇, J_q̈ (2s+1, m, m) of the orbit at t = jh/2, j = 0 … 2s (the RK4 stage times of s steps),
-        from the exact Fourier series, :data:`STAGE_CHUNK` times per call."""
+        """J_q − K_s, J_q̇, J_q̈ of the orbit at t = jh/2, j = 0 … 2s (the RK4 stage times of s steps).
+
+        From the exact Fourier series, :data:`STAGE_CHUNK` times per call.
+
+        Parameters
+        ----------
+        Y : array_like of shape (N,)
+            the harmonic-balance unknowns of the orbit.
+        omega : float
+            its base frequency ω (rad/s).
+        s : int
+            the number of steps.
+        speed : float, optional
+            f_nl's ``omega`` input; default ω.
+
+        Returns
+        -------
+        tuple of ndarray of shape (2s+1, m, m)
+        """
         m, H = self.hb.m, self.hb.H
         if s not in self._maps:  # kωt_j = kjπ/s: the basis at the stage times does not depend on ω
             if len(self._maps) > 4:

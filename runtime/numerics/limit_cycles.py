@@ -114,7 +114,22 @@ class LimitCycles:
         return G, J
 
     def cycle(self, z0, omega, p=None, iterations: int = 0) -> LimitCycle:
-        """The LimitCycle through ``z0`` with angular frequency ``omega`` (2π/T) at ``p`` (no solve)."""
+        """The LimitCycle through ``z0`` with angular frequency ``omega`` (2π/T) at ``p`` (no solve).
+
+        Parameters
+        ----------
+        z0 : array_like of shape (n,)
+        omega : float
+            2π/T (rad/s).
+        p : array_like, optional
+            the parameters; default the system's.
+        iterations : int, default 0
+            the Newton iterations recorded.
+
+        Returns
+        -------
+        LimitCycle
+        """
         p = self._p(p)
         orbit = self.shooting.orbit(np.asarray(z0, float), np.append(p, omega))
         trivial, rest = split_trivial(orbit.multipliers)
@@ -122,7 +137,29 @@ class LimitCycles:
                           bool(np.all(np.abs(rest) < 1)), iterations)
 
     def solve(self, z0, period, p=None, tol: float = 1e-10, max_iter: int = 30) -> LimitCycle:
-        """Newton on (z₀, ω) from the guess ``z0`` (n,) and ``period`` T (s), phase condition through ``z0``."""
+        """Newton on (z₀, ω) from the guess ``z0`` and ``period`` T, phase condition through ``z0``.
+
+        Parameters
+        ----------
+        z0 : array_like of shape (n,)
+        period : float
+            T (s), > 0.
+        p : array_like, optional
+            the parameters; default the system's.
+        tol, max_iter : float, int
+            converged when a step is at most tol·(1 + ‖z‖ + ω); default 1e-10, 30.
+
+        Returns
+        -------
+        LimitCycle
+
+        Raises
+        ------
+        ModelError
+            where ``z0`` has the wrong size or is an equilibrium, or ``period`` is not > 0.
+        ShootingConvergenceError
+            where Newton does not converge.
+        """
         p = self._p(p)
         z = np.asarray(z0, float).ravel().copy()
         if z.size != self.n:
@@ -148,7 +185,18 @@ class LimitCycles:
             f"(last step {np.linalg.norm(dx):.3e}, omega {omega:.6g} rad/s); give a closer z0 and period")
 
     def zero_problem(self, start: LimitCycle, parameter) -> ZeroProblem:
-        """(z₀, ω) as a ZeroProblem in λ = p[parameter], the phase condition through ``start``'s z₀."""
+        """(z₀, ω) as a ZeroProblem in λ = p[parameter], the phase condition through ``start``'s z₀.
+
+        Parameters
+        ----------
+        start : LimitCycle
+        parameter : str or int
+            the parameter's name or index.
+
+        Returns
+        -------
+        ZeroProblem
+        """
         k = self._index(parameter)
         z_ref = start.z0.copy()
         f_ref = np.asarray(self.f(z_ref, start.p)).ravel()
@@ -199,7 +247,17 @@ class LimitCycles:
                                        direction=1 if b > lam0 else -1, max_points=max_points, **options)
 
     def cycle_on(self, branch: Branch, i: int) -> LimitCycle:
-        """The LimitCycle at point ``i`` of a branch from :meth:`continue_branch`."""
+        """The LimitCycle at point ``i`` of a branch from :meth:`continue_branch`.
+
+        Parameters
+        ----------
+        branch : Branch
+        i : int
+
+        Returns
+        -------
+        LimitCycle
+        """
         x, lam = branch.u[i], branch.lam[i]
         p = self.p.copy()
         p[self.names.index(branch.parameter)] = lam
@@ -209,9 +267,24 @@ class LimitCycles:
 def from_hopf(A, z_eq, amplitude: float):
     """First guess of the limit cycle born at a Hopf point: (z₀, T) with z₀ = z_eq + ε Re v, T = 2π/ω.
 
-    ``A`` the (n, n) Jacobian of f at the equilibrium ``z_eq`` at (or just past) the Hopf point; v its eigenvector
-    of the eigenvalue with the largest real part among those with Im λ > 0, scaled so max |v| = 1; ε =
-    ``amplitude`` in the unit of the states.
+    Parameters
+    ----------
+    A : array_like of shape (n, n)
+        the Jacobian of f at the equilibrium ``z_eq`` at (or just past) the Hopf point; v its eigenvector of the
+        eigenvalue with the largest real part among those with Im λ > 0, scaled so max |v| = 1.
+    z_eq : array_like of shape (n,)
+    amplitude : float
+        ε, in the unit of the states.
+
+    Returns
+    -------
+    (ndarray of shape (n,), float)
+        z₀ and T (s).
+
+    Raises
+    ------
+    ModelError
+        where ``A`` has no complex eigenvalue pair.
     """
     lam, vec = np.linalg.eig(np.asarray(A, float))
     upper = np.flatnonzero(lam.imag > 1e-12 * np.abs(lam))

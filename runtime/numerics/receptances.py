@@ -43,7 +43,18 @@ class Receptances:
         return dict(lam=lam, top=md["V"][:n], left=md["V"][:n][S], right=md["right"], right_S=md["right"][:, S])
 
     def excitation(self, omega):
-        """f̂_ex and its total ω-derivative (at fixed τ) as complex harmonics (H+1, n); not to be modified (cached)."""
+        """f̂_ex and its total ω-derivative (at fixed τ) as complex harmonics; not to be modified (cached).
+
+        Parameters
+        ----------
+        omega : float
+            ω (rad/s).
+
+        Returns
+        -------
+        (ndarray of shape (H+1, n), ndarray of shape (H+1, n))
+            complex; zeros where there is no excitation.
+        """
         if self.hb._g is None:
             zero = np.zeros((self.hb.H + 1, self.hb.n), complex)
             return zero, zero
@@ -57,9 +68,23 @@ class Receptances:
         return out
 
     def linear(self, omega, speed=None):
-        """Receptances H_k (H+1, m, m) and the linear response Y_ex,k (H+1, m), with their ω-derivatives, at
-        ``omega`` (cached for two values).  ``speed``: the factor of D_ω when it is not ω (a limit cycle's speed
-        parameter); then the ω-derivatives are at fixed speed and sHc, sYex are the speed-derivatives."""
+        """Receptances H_k and the linear response Y_ex,k, with their ω-derivatives, at ``omega``.
+
+        Cached for two values.
+
+        Parameters
+        ----------
+        omega : float
+            ω (rad/s).
+        speed : float, optional
+            the factor of D_ω when it is not ω (a limit cycle's speed parameter); then the ω-derivatives are at fixed
+            speed and sHc, sYex are the speed-derivatives.
+
+        Returns
+        -------
+        dict of ndarray
+            ``Hc``, ``dHc`` (H+1, m, m) and ``Yex``, ``dYex`` (H+1, m), complex; with ``speed`` also ``sHc``, ``sYex``.
+        """
         key = (float(omega), None if speed is None else float(speed))
         if key in self._cache:
             return self._cache[key]
@@ -89,7 +114,27 @@ class Receptances:
         return self.hb.K - (k * omega) ** 2 * self.hb.M + 1j * k * omega * (self.hb.D + speed * self.hb.D_omega)
 
     def solve_Z(self, omega, rhs, speed=None):
-        """Z_k⁻¹ rhs_k for every harmonic, with a clear error where Z_k is singular."""
+        """Z_k⁻¹ rhs_k for every harmonic, with a clear error where Z_k is singular.
+
+        Parameters
+        ----------
+        omega : float
+            ω (rad/s).
+        rhs : ndarray of shape (H+1, n, k)
+            the right-hand sides, complex.
+        speed : float, optional
+            the factor of D_ω when it is not ω.
+
+        Returns
+        -------
+        ndarray of shape (H+1, n, k)
+            complex.
+
+        Raises
+        ------
+        ModelError
+            where Z_k = K − (kω)²M + ikωD is singular.
+        """
         Z = self._Z(omega, speed)
         try:
             X = np.linalg.solve(Z, rhs)

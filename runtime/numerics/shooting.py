@@ -71,7 +71,21 @@ class ForcedSystem:
         return self.f.numel_in(0)
 
     def index(self, parameter):
-        """Index of a parameter given by name or index."""
+        """Index of a parameter given by name or index.
+
+        Parameters
+        ----------
+        parameter : str or int
+
+        Returns
+        -------
+        int
+
+        Raises
+        ------
+        ShootingError
+            where the name is unknown or the index outside p.
+        """
         if isinstance(parameter, str):
             if parameter not in self.parameter_names:
                 raise ShootingError(f"parameter {parameter!r} unknown; allowed: {list(self.parameter_names)}")
@@ -81,7 +95,17 @@ class ForcedSystem:
         return int(parameter)
 
     def period(self, p=None):
-        """The period T (s) at parameters p."""
+        """The period T (s) at parameters p.
+
+        Parameters
+        ----------
+        p : array_like, optional
+            default the system's.
+
+        Returns
+        -------
+        float
+        """
         p = self.p if p is None else p
         return self.n_periods * 2 * np.pi / p[self.omega_index]
 
@@ -242,7 +266,25 @@ class Shooting:
         return Phi, blocks
 
     def solve(self, z0, p=None, tol: float = 1e-10, max_iter: int = 30, n_samples: int = 101) -> PeriodicOrbit:
-        """Newton on the shooting residual from the guess z0 (n,) or u (n·N,); returns the PeriodicOrbit."""
+        """Newton on the shooting residual from the guess z0 (n,) or u (n·N,); returns the PeriodicOrbit.
+
+        Parameters
+        ----------
+        z0 : array_like of shape (n,) or (n·N,)
+        p : array_like, optional
+            the parameters; default the system's.
+        tol, max_iter, n_samples : float, int, int
+            converged when max |du| <= tol·(1 + max |u|); default 1e-10, 30; samples of the orbit, default 101.
+
+        Returns
+        -------
+        PeriodicOrbit
+
+        Raises
+        ------
+        ShootingError, ShootingConvergenceError
+            where ``z0`` has another size; where Newton does not converge.
+        """
         p = self._p(p)
         u = np.asarray(z0, float).ravel()
         if u.size == self.system.n and self.n_segments > 1:
@@ -260,7 +302,20 @@ class Shooting:
                                        f"last |du| = {np.max(np.abs(du)):.3e} (tol {tol:g})")
 
     def orbit(self, u, p=None, n_samples: int = 101) -> PeriodicOrbit:
-        """The PeriodicOrbit at shooting unknowns u (n·N,) and parameters p, with its multipliers and diagnostic."""
+        """The PeriodicOrbit at shooting unknowns u and parameters p, with its multipliers and diagnostic.
+
+        Parameters
+        ----------
+        u : array_like of shape (n·N,)
+        p : array_like, optional
+            default the system's.
+        n_samples : int, default 101
+            times of the orbit over one period.
+
+        Returns
+        -------
+        PeriodicOrbit
+        """
         p = self._p(p)
         u = np.asarray(u, float).ravel()
         r, r_u, _, quad = self._call(self.evaluate_jacobian, u, p, "evaluating the orbit")
@@ -344,7 +399,27 @@ class Shooting:
         The period-doubled problem has the T-orbit as a solution and a branch point at the PD; the new branch leaves
         it along the Floquet eigenvector v of the multiplier −1 (Kuznetsov §10.3.2), so the first predictor is
         (u*, λ*) + h (v, 0), with v carried to the 2N segment starts by the segment matrices (and v → −v after one
-        period).  Returns (doubled Shooting, Branch); ``kw`` go to ZeroProblem.continue_branch.
+        period).
+
+        Parameters
+        ----------
+        pd : SpecialPoint
+        parameter : str or int
+        p : array_like, optional
+        h : float, default 1e-2
+        direction : int, default 1
+        **kw
+            go to ZeroProblem.continue_branch.
+
+        Returns
+        -------
+        (Shooting, Branch)
+            the doubled Shooting and its branch.
+
+        Raises
+        ------
+        ShootingError
+            where ``pd`` is not a "PD" point with its eigenvector.
         """
         if pd.kind != "PD" or pd.vector is None:
             raise ShootingError(f"switch_period_doubling needs a 'PD' special point with its eigenvector; got {pd.kind!r}")

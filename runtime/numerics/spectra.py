@@ -13,8 +13,20 @@ from rotorgen.runtime.errors import ContinuationError
 
 
 def geometric_product(factors):
-    """sign(∏ f) · |∏ f|^(1/N) of N real or conjugate-closed factors (a real product): the product's sign and
-    zeros, without its overflow or underflow."""
+    """sign(∏ f) · |∏ f|^(1/N) of N real or conjugate-closed factors (a real product).
+
+    The product's sign and zeros, without its overflow or underflow.
+
+    Parameters
+    ----------
+    factors : array_like of shape (N,)
+        real or conjugate-closed.
+
+    Returns
+    -------
+    float
+        1 for no factors, 0 where one is 0.
+    """
     f = np.asarray(factors)
     if f.size == 0:
         return 1.0
@@ -25,14 +37,36 @@ def geometric_product(factors):
 
 
 def bialternate_product(values, combine):
-    """∏_{i<j} combine(v_i, v_j) (real for conjugate-closed sets), as its sign times its geometric mean."""
+    """∏_{i<j} combine(v_i, v_j) (real for conjugate-closed sets), as its sign times its geometric mean.
+
+    Parameters
+    ----------
+    values : array_like of shape (N,)
+        the v_i.
+    combine : callable
+        ``combine(v_i, v_j)`` on arrays, elementwise.
+
+    Returns
+    -------
+    float
+        1 for fewer than two values.
+    """
     v = np.asarray(values)
     i, j = np.triu_indices(v.size, 1)
     return geometric_product(combine(v[i], v[j])) if v.size > 1 else 1.0
 
 
 def scaled_det(A):
-    """det A as its sign times |det A|^(1/n) (see :func:`geometric_product`)."""
+    """det A as its sign times |det A|^(1/n) (see :func:`geometric_product`).
+
+    Parameters
+    ----------
+    A : array_like of shape (n, n)
+
+    Returns
+    -------
+    float
+    """
     sign, logabs = np.linalg.slogdet(A)
     return float(sign * np.exp(logabs / len(A))) if sign != 0 else 0.0
 
