@@ -44,7 +44,7 @@ class NodeForce:
 
 @dataclass(frozen=True)
 class Autonomous:
-    """The autonomous rotor's equations (module docstring), built once.
+    """The autonomous rotor's equations (docs/equilibria.md), built once.
 
     Attributes
     ----------

@@ -137,7 +137,7 @@ def parameter_sweep(model, values, speed, node, dof="v", name="parameter", unit=
 def sweep(model, values, speeds, node, dof="v", parameter="parameter", unit="", t_end=1.0, h=1e-4, skip=0.5,
           sampling="revolution", scheme=integrate.Scheme("newmark"), continuation=True, down=False, workers=2,
           start="equilibrium", compile="auto", progress=None, results_path=None, scheduler=None) -> BifurcationDiagram:
-    """The sweep behind :func:`speed_sweep` and :func:`parameter_sweep` (module docstring).
+    """The sweep behind :func:`speed_sweep` and :func:`parameter_sweep` (docs/bifurcation-diagrams.md).
 
     Parameters
     ----------
@@ -163,7 +163,7 @@ def sweep(model, values, speeds, node, dof="v", parameter="parameter", unit="", 
     progress : callable, optional
         ``progress(done, total, value, status)`` after each point.
     results_path, scheduler : optional
-        independent points through :func:`rotorgen.runtime.studies.sweep.sweep` (module docstring).
+        independent points through :func:`rotorgen.runtime.studies.sweep.sweep` (docs/bifurcation-diagrams.md).
 
     Returns
     -------
