@@ -14,6 +14,16 @@ import json
 import math
 import sys
 
+#: ``rotorgen verify --help``'s description: plain text (the module docstring is for the code's readers).
+DESCRIPTION = """Compare a user's element matrices with the derived ones, entry by entry.
+
+FILE is a Python file defining M, G, K (it is executed: it can run any code), a text file in the restricted
+matrix format (never executed), or one numeric matrix (MatrixMarket .mtx or CSV) named by --matrix, at the
+parameter values of --values or --values-file.  Where matrices differ, the coordinate orders and signs within a
+node are searched for a convention under which they are equal.
+
+Exit status: 0 equal, 1 differences, 2 input error."""
+
 ELEMENTS = ("timoshenko_shaft", "rigid_disc")
 FORMATS = ("auto", "python", "text", "mtx", "csv")
 

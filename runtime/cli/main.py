@@ -155,7 +155,7 @@ def build_parser():
     p = sub.add_parser(
         "verify",
         help="compare hand-derived element matrices with the derivation, entry by entry",
-        description=verify_cli.__doc__,
+        description=verify_cli.DESCRIPTION,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     verify_cli.add_arguments(p)

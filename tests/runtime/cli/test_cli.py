@@ -23,7 +23,11 @@ def test_every_subcommand_has_help(command, capsys):
     with pytest.raises(SystemExit) as exit_:
         main([command, "--help"])
     assert exit_.value.code == 0
-    assert f"usage: rotorgen {command}" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert f"usage: rotorgen {command}" in out
+    # written for a person: no docstring markup (Sphinx roles, double backquotes) in the help
+    for markup in (":func:", ":mod:", ":class:", ":meth:", ":data:", "``"):
+        assert markup not in out, (command, markup)
 
 
 def test_help_names_the_subcommands(capsys):
