@@ -1,6 +1,8 @@
 """What the commands share: the bundled model, the common options, the :class:`Job` (model, output folder, files,
 summary) and the checks of options against the model."""
 
+import hashlib
+import json
 import os
 import sys
 from importlib import resources
@@ -80,7 +82,8 @@ class Job:
         note = linear_model_note(self.rotor)
         if note and args.command not in ("transient", "bifurcation", "sweep"):
             print(f"rotorgen {args.command}: note: {note}", file=sys.stderr)
-        self.summary = {"model": str(self.path), "output": str(self.out), "files": []}
+        model_sha256 = hashlib.sha256(self.rotor.source.encode("utf-8")).hexdigest()
+        self.summary = {"model": str(self.path), "model_sha256": model_sha256, "output": str(self.out), "files": []}
         self._system = None
 
     @property
@@ -141,12 +144,38 @@ class Job:
         int
             0, the command's exit status.
         """
-        write_text(self.file("summary.json"), dumps(self.summary) + "\n")
+        path = self.file("summary.json")
+        write_text(path, dumps(_merged(_earlier(path, self.summary), self.summary)) + "\n")
         if self.args.json:
             print(dumps(self.summary))
         else:
             print("\n".join(text_lines + [f"results in {self.out}/: " + ", ".join(Path(f).name for f in self.summary["files"])]))
         return 0
+
+
+#: A summary.json above this size is not read back (it is never that large; a folder's file is not trusted blindly).
+MAX_SUMMARY_BYTES = 16 << 20
+
+
+def _earlier(path, summary):
+    """The summary that earlier commands wrote at ``path`` for the same model (its path and its TOML's SHA-256),
+    or {}: another model's, a damaged or an oversized file is replaced, not merged with."""
+    try:
+        if path.stat().st_size > MAX_SUMMARY_BYTES:
+            return {}
+        earlier = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):  # none yet, unreadable, not JSON
+        return {}
+    same = isinstance(earlier, dict) and all(earlier.get(k) == summary[k] for k in ("model", "model_sha256"))
+    return earlier if same else {}
+
+
+def _merged(earlier, summary):
+    """``summary`` over ``earlier``: each command's sections kept (this command's replace its own), the files of both."""
+    kept = earlier.get("files")
+    kept = [f for f in kept if isinstance(f, str)] if isinstance(kept, list) else []
+    files = list(dict.fromkeys([*kept, *summary["files"]]))
+    return {**earlier, **summary, "files": files}
 
 
 def output_folder(path, what):
