@@ -166,7 +166,7 @@ def _earlier(path, summary):
         earlier = json.loads(path.read_text(encoding="utf-8"))
     except (OSError, ValueError):  # none yet, unreadable, not JSON
         return {}
-    same = isinstance(earlier, dict) and all(earlier.get(k) == summary[k] for k in ("model", "model_sha256"))
+    same = isinstance(earlier, dict) and all(earlier.get(k) == summary.get(k) for k in ("model", "model_sha256"))
     return earlier if same else {}
 
 

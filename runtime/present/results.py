@@ -106,8 +106,11 @@ def dof_attrs():
 
 def _text(value):
     """An attribute value as netCDF-3 stores it: text as UTF-8 bytes (names, units and comments may hold any
-    character; SciPy would encode str as ASCII), anything else as it is."""
-    return value.encode("utf-8") if isinstance(value, str) else value
+    character; SciPy would encode str as ASCII), a real number as float64 (SciPy would write a Python float as
+    float32: a step of 1e-4 s read back as 9.9999997e-05), anything else as it is."""
+    if isinstance(value, str):
+        return value.encode("utf-8")
+    return np.float64(value) if isinstance(value, (float, np.floating)) else value
 
 
 def write_netcdf(path, analysis, rotor, dims, variables, attrs=None):

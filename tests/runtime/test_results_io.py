@@ -96,6 +96,20 @@ def test_a_rotor_with_a_non_ascii_name_writes_files_that_read_back_as_text(tmp_p
     assert temporaries(tmp_path / "out") == []
 
 
+def test_real_attributes_are_written_as_float64(tmp_path):
+    """A transient's step h = 1e-4 s reads back as exactly 1e-4 (float64), not 9.9999997e-05 (float32, SciPy's
+    choice for a Python float); integers stay integers, text stays text."""
+    path = tmp_path / "attrs.nc"
+    results_io.write_netcdf(path, "test", ROTOR, {"x": 2},
+                            {"x": (("x",), np.array([0.0, 1.0]), {"units": "m", "scale": 0.1})},
+                            {"step_s": 1e-4, "speed": np.float32(0.5), "points": 3})
+    with xarray.open_dataset(path, engine="scipy") as ds:
+        assert ds.attrs["step_s"] == 1e-4 and ds.attrs["step_s"].dtype == np.float64
+        assert ds["x"].attrs["scale"] == 0.1 and ds["x"].attrs["scale"].dtype == np.float64
+        assert ds.attrs["speed"] == 0.5 and ds.attrs["points"] == 3 and ds.attrs["points"].dtype.kind == "i"
+    assert results_io.read_netcdf(path)[1]["step_s"] == 1e-4
+
+
 def test_json_is_strict_with_null_for_numbers_that_are_not_finite():
     value = {"nan": float("nan"), "inf": np.float64(np.inf), "list": [1.0, -np.inf], "array": np.array([np.nan, 2.0]),
              "complex": complex(np.inf, 1.0), "text": "rötor", "int": 3}
