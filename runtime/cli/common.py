@@ -128,8 +128,13 @@ class Job:
             the plot function.
         *args, **kwargs
             passed to ``draw``.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            what ``draw`` returns.
         """
-        draw(*args, path=self.file(name), **kwargs)
+        return draw(*args, path=self.file(name), **kwargs)
 
     def finish(self, text_lines):
         """Write summary.json and print the summary (JSON with --json, else ``text_lines`` and the files).

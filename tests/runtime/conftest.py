@@ -18,14 +18,15 @@ def short_rotor_shooting():
 
 @pytest.fixture
 def drawn(monkeypatch):
-    """{file name: matplotlib Figure} of every plot a command draws in this test: the command line's Job.plot keeps
-    the figure its plot function returns, so that a test can check what was drawn against the command's results."""
+    """{file name: matplotlib Figure} of every plot a command draws in this test (the figures Job.plot returns,
+    kept), so that a test can check what was drawn against the command's results."""
     from rotorgen.runtime.cli.common import Job
 
-    figures = {}
+    figures, draw_and_save = {}, Job.plot
 
     def plot(job, name, draw, *args, **kwargs):
-        figures[name] = draw(*args, path=job.file(name), **kwargs)
+        figures[name] = draw_and_save(job, name, draw, *args, **kwargs)
+        return figures[name]
 
     monkeypatch.setattr(Job, "plot", plot)
     return figures
