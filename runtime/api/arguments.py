@@ -24,6 +24,25 @@ def _refuse(name, value, allowed):
     return OptionError(f"{name} = {value!r}: allowed {allowed}")
 
 
+def flag(name, value, meaning):
+    """``value``, a bool; OptionError naming ``name``, the value and ``meaning`` (what True and False do) otherwise.
+
+    Parameters
+    ----------
+    name : str
+    value : object
+    meaning : str
+        e.g. "True (compile the steps to C) and False (CasADi's virtual machine)".
+
+    Returns
+    -------
+    bool
+    """
+    if not isinstance(value, bool):
+        raise OptionError(f"{name} = {value!r}: allowed are {meaning}")
+    return value
+
+
 def number(name, value, low=None, high=None, low_open=False, high_open=False):
     """``value`` as a float, checked to be finite and within [low, high] (open ends where asked).
 

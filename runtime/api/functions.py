@@ -306,7 +306,8 @@ def integrator_step(system, h, speed=0.0, scheme="newmark", alpha=0.0, rtol=1e-8
     stepper = Stepper(system, chosen, h, p, iterations, block_size=1, compile=False, first_check=first_check)
     tol = integrate.step_tolerance(system, stepper, chosen, float(speed), 0.0, h, rtol)
     L = stepper.linear_data(chosen, float(speed))
-    bound = [ca.DM(p), ca.DM(L), ca.DM(tol)]  # the step's speed data, as the runtime passes them at this speed
+    # the step's speed data and the model's numbers, as the runtime passes them at this speed
+    bound = [ca.DM(p), ca.DM(L), ca.DM(stepper.tolerance(tol)), *(ca.DM(d) for d in stepper.data[chosen.name])]
     X, A, t = (ca.MX.sym(name, stepper.step.sparsity_in(i)) for i, name in enumerate(("X", "A", "t")))
     step = ca.Function("step", [X, A, t], stepper.step(X, A, t, *bound), ["X", "A", "t"], ["X_next", "A_next", "diag"])
     n, S = system.n, system.S.tolist()

@@ -20,7 +20,7 @@ STARTS = ("equilibrium", "rest")
 
 
 def transient(rotor, t_end, speed_rpm=1000.0, acceleration_rpm_s=0.0, step=1e-4, scheme="newmark", alpha=None,
-              start="equilibrium", output_every=1, newton_rtol=1e-8, progress=None):
+              start="equilibrium", output_every=1, newton_rtol=1e-8, progress=None, compile=True):
     """Integrate the rotor's equations of motion (seals, ball bearings exactly) from t = 0 to ``t_end``.
 
     The speed is Ω(t) = ``speed_rpm`` + ``acceleration_rpm_s`` t: a run-up (> 0) or coast-down (< 0) adds the Ω̇ terms
@@ -52,6 +52,8 @@ def transient(rotor, t_end, speed_rpm=1000.0, acceleration_rpm_s=0.0, step=1e-4,
         Newton tolerance of each step relative to the force scale, in (0, 1); default 1e-8.
     progress : callable, optional
         ``progress(t, t_end)``, called after each block of steps.
+    compile : bool, optional
+        compile the steps to C (default; cached by the model's structure, docs/transient.md) or not (CasADi's VM).
 
     Returns
     -------
@@ -71,14 +73,14 @@ def transient(rotor, t_end, speed_rpm=1000.0, acceleration_rpm_s=0.0, step=1e-4,
     speed_rpm = arguments.speed_rpm("speed_rpm", speed_rpm)
     acceleration_rpm_s = arguments.number("acceleration_rpm_s", acceleration_rpm_s)
     if acceleration_rpm_s != 0 and not speed_rpm > 0:
-        raise OptionError(f"acceleration_rpm_s = {acceleration_rpm_s:g} from speed_rpm = {speed_rpm:g}: the start speed "
-                          "must be > 0 (the order tracking follows the spin angle; the paper's seal closure is undefined "
-                          "at rest)")
+        raise OptionError(f"acceleration_rpm_s = {acceleration_rpm_s:g} from speed_rpm = {speed_rpm:g}: the start speed must "
+                          "be > 0 (the order tracking follows the spin angle; the paper's seal closure is undefined at rest)")
     end_rpm = speed_rpm + acceleration_rpm_s * t_end
     if acceleration_rpm_s != 0 and not 0 < end_rpm <= MAX_RPM:
         raise OptionError(f"acceleration_rpm_s = {acceleration_rpm_s:g} from speed_rpm = {speed_rpm:g} over t_end = "
                           f"{t_end:g} s ends at {end_rpm:g} rpm; allowed: an end speed > 0 and <= {MAX_RPM:g} rpm")
     output_every = arguments.whole("output_every", output_every, 1, steps)
+    arguments.flag("compile", compile, "True (compile the steps to C) and False (CasADi's virtual machine)")
     newton_rtol = arguments.number("newton_rtol", newton_rtol, 0.0, 1.0, low_open=True, high_open=True)
     schema = integration_scheme(scheme, alpha)
     arguments.choice("start", start, STARTS)
@@ -87,13 +89,14 @@ def transient(rotor, t_end, speed_rpm=1000.0, acceleration_rpm_s=0.0, step=1e-4,
     speed = speed_rpm / RPM_PER_RAD_S
     q0 = system.static_equilibrium(speed) if start == "equilibrium" else None
     tr = integrate.run(system, schema, h=step, t_end=t_end, speed=speed, q0=q0, rtol=newton_rtol,
-                       output_every=output_every, progress=progress, acceleration=acceleration_rpm_s / RPM_PER_RAD_S)
+                       output_every=output_every, progress=progress, acceleration=acceleration_rpm_s / RPM_PER_RAD_S,
+                       compile=compile)
     return TransientResult(rotor, tr, t_end)
 
 
 def _whole_steps(t_end, step):
-    """The run's number of steps; OptionError unless ``t_end`` is a whole number of them (to round-off): the
-    integrator takes round(t_end / step) steps, so another length would end the run early or late, unsaid."""
+    """The run's number of steps; OptionError unless ``t_end`` is a whole number of them (to round-off): the integrator
+    takes round(t_end / step) steps, so another length would end the run early or late, unsaid."""
     steps = round(t_end / step)
     if abs(t_end / step - steps) > 1e-6 * max(1, steps):
         raise OptionError(f"t_end = {t_end:g} s is {t_end / step:.6g} steps of step = {step:g} s; allowed: a whole "

@@ -148,7 +148,7 @@ class System:
         """
         return p[0] * t + 0.5 * p[1] * t**2
 
-    def _unbalance(self, t, p):
+    def unbalance(self, t, p):
         """F_u(φ, Ω, Ω̇) from the generated disc code, as an SX vector of length n."""
         F = ca.SX.zeros(self.n)
         discs = {d.node: d for d in self.rotor.discs}
@@ -189,7 +189,7 @@ class System:
                                                    names + ["speed_factors"], ["f", "limits"])
             else:
                 self.nonlinear = ca.Function("nonlinear", [y, yd, ydd, t, p], [f_nl, limits], names, ["f", "limits"])
-        self.external = ca.Function("external", [t, p], [ca.DM(self.F_gravity) + self._unbalance(t, p)], ["t", "p"], ["F"])
+        self.external = ca.Function("external", [t, p], [ca.DM(self.F_gravity) + self.unbalance(t, p)], ["t", "p"], ["F"])
         lin = (
             ca.mtimes(ca.DM(self.M), qdd)
             + ca.mtimes(ca.DM(self.C) + Omega * ca.DM(self.G), qd)

@@ -179,3 +179,58 @@ def small_lu_solve(lu, r):
     b = r.numel() - 1
     return band_solve(lambda i, k: lu[i, i - b + k], lambda i, k: lu[i, i + k], r, b)
 
+
+
+def band_solve_looped(Lb, Ub_reversed, r, b, chunk):
+    """x with L U x = r as two loops over chunks of ``chunk`` rows (MX): the generated code holds one chunk's
+    substitution and a loop, whatever the size of J_lin (docs/transient.md, "Compiled once per structure").
+
+    The same operations in the same order as :func:`band_solve` (the terms outside the band are zero products).
+
+    Parameters
+    ----------
+    Lb : casadi.MX of shape (rows b, 1)
+        :func:`band_lu`'s ``L_band`` row by row, padded with zero rows to ``rows``, a whole number of chunks.
+    Ub_reversed : casadi.MX of shape (rows (b + 1), 1)
+        its ``U_band``, the rows in reverse order (the last first), then the zero rows of padding.
+    r : casadi.MX of shape (n, 1)
+        the right-hand side.
+    b, chunk : int
+        the half-bandwidth and the rows of a chunk.
+
+    Returns
+    -------
+    casadi.MX of shape (n, 1)
+    """
+    n, rows = r.numel(), Ub_reversed.numel() // (b + 1)
+    count, pad = rows // chunk, rows - n
+    forward, backward = _chunk_functions(b, chunk)
+    zero = ca.MX.zeros(b)
+    z = forward.mapaccum("band_forward", count)(zero, ca.reshape(Lb, chunk * b, count),
+                                                ca.reshape(ca.vertcat(r, ca.MX.zeros(pad)), chunk, count))[1]
+    z_reversed = ca.vertcat(ca.vec(z)[n - 1 :: -1], ca.MX.zeros(pad))
+    x = backward.mapaccum("band_backward", count)(zero, ca.reshape(Ub_reversed, chunk * (b + 1), count),
+                                                  ca.reshape(z_reversed, chunk, count))[1]
+    return ca.vec(x)[n - 1 :: -1]
+
+
+def _chunk_functions(b, chunk):
+    """The SX substitutions of one chunk: (window, factors' rows, right-hand side) -> (window after, solution rows),
+    the window the last b values solved (zeros before the first)."""
+    window, rhs = ca.SX.sym("window", b), ca.SX.sym("r", chunk)
+    L, U = ca.SX.sym("L", chunk * b), ca.SX.sym("U", chunk * (b + 1))
+    u = [window[k] for k in range(b)]
+    for i in range(chunk):
+        s = rhs[i]
+        for k in range(b):
+            s = s - L[i * b + k] * u[i + k]
+        u.append(s)
+    forward = ca.Function("band_forward_chunk", [window, L, rhs], [ca.vertcat(*u[chunk:]), ca.vertcat(*u[b:])])
+    u = [window[k] for k in range(b)]
+    for i in range(chunk):  # rows in reverse: x_i = U_ii⁻¹ (z_i − Σ_k U_{i,i+k} x_{i+k}), x_{i+k} the k-th last solved
+        s = rhs[i]
+        for k in range(1, b + 1):
+            s = s - U[i * (b + 1) + k] * u[b + i - k]
+        u.append(s * U[i * (b + 1)])
+    backward = ca.Function("band_backward_chunk", [window, U, rhs], [ca.vertcat(*u[chunk:]), ca.vertcat(*u[b:])])
+    return forward, backward

@@ -225,7 +225,7 @@ class _March:
                 if bad is not None and diag[1, bad] > 0 and np.all(np.isfinite(Xs[:, bad])):
                     # Newton fell short of the tolerance even after newton_iterations: redo this block
                     # with three times as many (CasADi's virtual machine; the fast stepper resumes after it).
-                    robust = self.stepper(stepper.newton.first_check, 3 * stepper.newton.iterations, False)
+                    robust = self.stepper(stepper.first_check, 3 * stepper.newton.iterations, False)
                     Xs, diag, A_next = robust.advance(robust.block, self.X, self.A, t_row, tol, out=buffer)
                     self.retries += 1
                     bad = _first_bad(Xs[:, :take], diag[:, :take], tol)
@@ -340,12 +340,12 @@ def initial_acceleration(system, q0, v0, p):
 
 def _stepper(system, scheme, h, p, newton_iterations, block_size, compile, first_check=1):
     """The system's Stepper for these settings, built once (``system.steppers``, the caller's cache)."""
-    key = (scheme, float(h), newton_iterations, first_check, block_size, p[1] != 0.0, compile)
+    key = (scheme, float(h), newton_iterations, block_size, p[1] != 0.0, compile)
     stepper = system.steppers.get(key)
     if stepper is None:
-        stepper = system.steppers[key] = Stepper(system, scheme, h, p, newton_iterations, block_size, compile,
-                                                 first_check)
-    stepper.p = p  # the speed programme is an input of the compiled code
+        stepper = system.steppers[key] = Stepper(system, scheme, h, p, newton_iterations, block_size, compile)
+    stepper.p = p  # the speed programme and first_check are inputs of the compiled code
+    stepper.first_check = max(1, min(first_check, stepper.newton.iterations))
     return stepper
 
 

@@ -10,13 +10,18 @@ import numpy as np
 
 from rotorgen.runtime.compile import BufferedCall, compiled
 from rotorgen.runtime.system.system import System
-from rotorgen.runtime.transient.banded import band_lu
+from rotorgen.runtime.transient.banded import band_lu, band_order, bandwidth
 from rotorgen.runtime.transient.newton import SX_OPTIONS, NewtonStep
+from rotorgen.runtime.transient.pieces import DATA, Pieces
 from rotorgen.runtime.transient.schemes import SDIRK_A, SDIRK_C, Scheme
 
 # Inner chain length of a block: a block of N steps is N / BASE calls of a chain of BASE steps,
 # so that the generated code stays small while every step shares the block's inputs.
 BASE = 25
+# A step whose linear part has more operations than this (its sparse products and band substitutions, about
+# nnz(M, C, G, K) + n (2b + 1)) is built looped (Pieces): its code then no longer grows with the model.
+LOOP_ABOVE = 3000
+CHUNK = 32  # rows of each call of the looped band substitutions
 
 
 class Stepper:
@@ -30,10 +35,12 @@ class Stepper:
     - ``t``: the step's start time (a row of times for a block); ``p`` = (Ω₀, Ω̇) the speed programme;
     - ``L``: the speed-dependent data (:meth:`linear_data`): J_lin's band LU, P = J_lin⁻¹ Sᵀ and, at
       constant speed, the seals' speed factors (K0, D0, m_g) (:meth:`System.speed_factors`);
-    - ``tol`` = (force tolerance N, floor N/m): a step is converged when its residual is at most
-      tol[0] + tol[1] ‖q_n‖∞.
+    - ``tol`` = (force tolerance N, floor N/m, first_check): a step is converged when its residual is at most
+      tol[0] + tol[1] ‖q_n‖∞, compared from its first_check-th Newton iteration on (:meth:`tolerance`);
+    - the data inputs ``D_linear``, ``D_predict``, ``D_iterate``, ``D_finish`` (``data[scheme name]``): the model's
+      numbers (:class:`~rotorgen.runtime.transient.pieces.Pieces`; empty under a ramp).
 
-    ``step(X, A, t, p, L, tol) -> (X_next, A_next, diag)``, diag = (final residual N, smallest limit,
+    ``step(X, A, t, p, L, tol, *data) -> (X_next, A_next, diag)``, diag = (final residual N, smallest limit,
     ‖q_n‖∞, Newton iterations taken, iterations after which the residual first met the tolerance or
     0); ``block`` the same over ``block_size`` steps, returning every state (3n × N), every diag
     (5 × N) and the last A; ``linearize(y, yd, ydd, t, p, L) -> A`` starts a run.
@@ -44,16 +51,20 @@ class Stepper:
     """
 
     def __init__(self, system: System, scheme: Scheme, h, p, newton_iterations=4, block_size=500, compile=True,
-                 first_check=1):
+                 first_check=1, looped=None):
         self.system, self.scheme, self.h, self.p = system, scheme, float(h), np.asarray(p, float)
-        # The speed programme p = (Ω₀, Ω̇) and J_lin's factors are inputs of the compiled code, not
-        # constants in it: one compiled function serves every speed of a sweep.  Under a ramp the
-        # factors are those of each block's middle speed (docs/transient.md, "Speed ramps").
+        # The speed programme p = (Ω₀, Ω̇), J_lin's factors and the model's numbers are inputs of the compiled
+        # code, not constants in it: one compiled function serves every speed of a sweep and every model of the
+        # same structure.  Under a ramp the factors are those of each block's middle speed (docs/transient.md,
+        # "Speed ramps").
         self.ramp = self.p[1] != 0.0
-        self.newton = NewtonStep(system, h, self.ramp, newton_iterations, first_check)
+        self.looped = (not self.ramp and linear_operations(system) > LOOP_ABOVE) if looped is None else looped
+        self.newton = NewtonStep(system, h, self.ramp, newton_iterations, CHUNK if self.looped else None)
+        self.first_check = max(1, min(first_check, self.newton.iterations))
         self._data = {}
         self._calls = []  # (function, BufferedCall) of the functions advance() has called
-        self.stages = {}  # scheme name -> its SX functions "start" and "newton" (for counting operations)
+        self.stages = {}  # scheme name -> its SX functions (for counting operations)
+        self.data = {}  # scheme name -> the values of its step's data inputs (pieces.DATA)
         self.block_size = block_size
         step_scheme = scheme if scheme.name != "houbolt" else Scheme("houbolt")
         self.step, expand = self._step(step_scheme)
@@ -62,9 +73,23 @@ class Stepper:
         self.linearize = self.newton.linearization(step_scheme)
         self.block = compiled(block) if compile else block
         if scheme.name == "houbolt":
-            starter = self._step(Scheme("newmark"))[0]
-            self.starter = compiled(starter) if compile else starter
+            # two steps a run: CasADi's virtual machine (bit-identical to the compiled code) rather than a compile
+            self.starter = self._step(Scheme("newmark"))[0]
             self.starter_linearize = self.newton.linearization(Scheme("newmark"))
+
+    def tolerance(self, tol):
+        """The step's input ``tol``: (force tolerance N, floor N/m) and this stepper's ``first_check``.
+
+        Parameters
+        ----------
+        tol : sequence of 2
+            (N, N/m).
+
+        Returns
+        -------
+        ndarray of shape (3,)
+        """
+        return np.array([float(tol[0]), float(tol[1]), float(self.first_check)])
 
     def jacobian_linear(self, scheme, speed):
         """J_lin of ``scheme`` at the speed ``speed``, with this stepper's Ω̇.
@@ -106,18 +131,47 @@ class Stepper:
             J = self.jacobian_linear(scheme, speed)
             nw = self.newton
             Lb, Ub = band_lu(J if nw.order is None else J[np.ix_(nw.order, nw.order)], nw.b)
+            if nw.chunk is not None:  # looped substitutions: U's rows in reverse, both padded with zero rows
+                pad = ((0, nw.rows - nw.n), (0, 0))
+                Lb, Ub = np.pad(Lb, pad), np.pad(Ub[::-1], pad)
             P = np.linalg.solve(J, np.eye(nw.n)[:, self.system.S]) if nw.m else np.zeros((nw.n, 0))
             factors = self.system.speed_factors(speed) if nw.n_factors else np.zeros(0)
-            self._data[key] = np.concatenate([Lb.ravel(), Ub.ravel(), P.ravel(order="F"), factors])
+            damping = np.zeros(0)
+            if nw.damping is not None:  # C + Ω G at the speed, its nonzeros column by column
+                rows, cols = nw.damping.get_triplet()
+                damping = (self.system.C + speed * self.system.G)[rows, cols]
+            self._data[key] = np.concatenate([Lb.ravel(), Ub.ravel(), P.ravel(order="F"), factors, damping])
         return self._data[key]
 
     def _step(self, scheme):
-        """The MX step: start (with the state it gives if converged), then, only while not
-        converged, further iterations, each followed by the state they give."""
+        """(step, expand): the MX step function of ``scheme`` and the step as MX expressions of MX inputs; its data
+        inputs' values in ``self.data[scheme.name]``."""
+        nw = self.newton
+        n = nw.n
+        if self.ramp:
+            stage, data = self._ramp_step(scheme), [np.zeros(0)] * len(DATA)
+        else:
+            pieces = Pieces(nw, scheme, self.looped)
+            stage, data = pieces.expand(), pieces.data
+            self.stages[scheme.name] = dict(linear=pieces.linear, predict=pieces.predict, newton=pieces.iterate,
+                                            finish=pieces.finish)
+        self.data[scheme.name] = data
+        expand = self._sdirk_step(stage) if scheme.name == "sdirk" else stage
+        names = ["X", "A", "t", "p", "L", "tol", *DATA]
+        sizes = [3 * n, nw.A_layout.size, 1, 2, nw.L_layout.size, 3, *(len(d) for d in data)]
+        Mx = [ca.MX.sym(nm, size) for nm, size in zip(names, sizes)]
+        step = ca.Function(f"step_{scheme.name}", Mx, [ca.densify(x) for x in expand(*Mx)], names,
+                           ["X_next", "A_next", "diag"])
+        return step, expand
+
+    def _ramp_step(self, scheme):
+        """The step under a speed ramp as MX expressions of MX inputs: start (the linear solve, the predictor and the
+        first iteration, with the state it gives), then, only while needed, further iterations, each followed by the
+        state they give; every iteration re-solves in all n coordinates (module newton)."""
         nw = self.newton
         n = nw.n
         X, A, t, p = ca.SX.sym("X", 3 * n), ca.SX.sym("A", nw.A_layout.size), ca.SX.sym("t"), ca.SX.sym("p", 2)
-        L, tol = ca.SX.sym("L", nw.L_layout.size), ca.SX.sym("tol", 2)
+        L, tol = ca.SX.sym("L", nw.L_layout.size), ca.SX.sym("tol", 3)
         args, names = [X, A, t, p, L, tol], ["X", "A", "t", "p", "L", "tol"]
         outs = ["X_next", "A_next", "diag"]
         pack = lambda I: ca.densify(nw.I_layout.pack(**I))  # noqa: E731
@@ -129,31 +183,25 @@ class Stepper:
         iterate = ca.Function(f"newton_{scheme.name}", [I_sym, *args], [pack(I1), *nw.finish(ctx, X, I1)],
                               ["I", *names], ["I_next", *outs], SX_OPTIONS)
         self.stages[scheme.name] = dict(start=start, newton=iterate)
-        # Iterations first_check + 1 .. newton_iterations, each taken only if the last one was not
-        # enough (if_else short-circuits: a converged step passes one test and a copy of its state).
         flag = nw.I_layout.offsets["more"]
         Ix = [ca.MX.sym("I", nw.I_layout.size), *(ca.MX.sym(nm, a.sparsity()) for nm, a in zip(names, args))]
         Ox = [ca.MX.sym(nm, sx.sparsity()) for nm, sx in zip(outs, nw.finish(ctx, X, I0))]
         tentative = ["X_tentative", "A_tentative", "diag_tentative"]
         keep = ca.Function("converged", [Ix[0], *Ox, *Ix[1:]], Ox, ["I", *tentative, *names], outs)
         more = None
-        for _ in range(nw.iterations - nw.first_check):
+        for _ in range(nw.iterations - 1):
             I_next, *state = iterate(*Ix)
             if more is not None:
                 state = more(I_next[flag], I_next, *state, *Ix[1:])
             body = ca.Function("newton_again", [Ix[0], *Ox, *Ix[1:]], state, ["I", *tentative, *names], outs)
             more = ca.Function.if_else(f"newton_more_{scheme.name}", body, keep)
 
-        def expand(X, A, t, p, L, tol):
-            """The step as MX expressions of MX inputs: (X_next, A_next, diag)."""
+        def expand(X, A, t, p, L, tol, *data):
+            """The step as MX expressions of MX inputs: (X_next, A_next, diag); no data inputs are read."""
             I, *state = start(X, A, t, p, L, tol)
             return more(I[flag], I, *state, X, A, t, p, L, tol) if more is not None else state
 
-        if scheme.name == "sdirk":
-            expand = self._sdirk_step(expand)
-        Mx = [ca.MX.sym(nm, a.sparsity()) for nm, a in zip(names, args)]
-        step = ca.Function(f"step_{scheme.name}", Mx, [ca.densify(x) for x in expand(*Mx)], names, outs)
-        return step, expand
+        return expand
 
     def _sdirk_step(self, stage):
         """The SDIRK step (MX) from its ``stage`` (the expand function of one stage, X = (q̂, v̂, A_g)):
@@ -164,13 +212,13 @@ class Stepper:
         all stages and the most any stage needed."""
         n, h = self.newton.n, self.h
 
-        def expand(X, A, t, p, L, tol):
+        def expand(X, A, t, p, L, tol, *data):
             q, v, a = X[:n], X[n : 2 * n], X[2 * n :]
             V, Acc, diags = [], [], []
             for i, row in enumerate(SDIRK_A):
                 q_hat = q + h * sum((row[j] * V[j] for j in range(i)), ca.MX.zeros(n))
                 v_hat = v + h * sum((row[j] * Acc[j] for j in range(i)), ca.MX.zeros(n))
-                X_i, A, diag = stage(ca.vertcat(q_hat, v_hat, Acc[-1] if i else a), A, t + SDIRK_C[i] * h, p, L, tol)
+                X_i, A, diag = stage(ca.vertcat(q_hat, v_hat, Acc[-1] if i else a), A, t + SDIRK_C[i] * h, p, L, tol, *data)
                 V.append(X_i[n : 2 * n])
                 Acc.append(X_i[2 * n :])
                 diags.append(diag)
@@ -251,7 +299,7 @@ class Stepper:
         if call is None:
             call = BufferedCall(function)
             self._calls.append((function, call))
-        Xs, A_next, diag = call(X, A, t_row, self.p, L, tol, out=out)
+        Xs, A_next, diag = call(X, A, t_row, self.p, L, self.tolerance(tol), *self.data[scheme.name], out=out)
         return Xs, diag, A_next.ravel()
 
 
@@ -259,7 +307,8 @@ def _chain(step, expand, size, base=BASE):
     """The block: ``size`` steps in a row, as calls of a chain of ``base`` steps (and single steps
     for the remainder).  The chain writes the steps out inline (``expand``: the step as MX
     expressions), so that the inputs shared by all steps (p, L, tol) are passed by reference, not
-    copied per step as by ``mapaccum`` or a call of the step function; the code stays small."""
+    copied per step as by ``mapaccum`` or a call of the step function; the code stays small (the step's pieces are
+    functions, called, not copied)."""
     if size <= base:
         return _link([(expand, 1)] * size, step, "block")
     inner = _link([(expand, 1)] * base, step, f"chain{base}")
@@ -273,7 +322,7 @@ def _link(pieces, step, name):
     X0, A0 = ca.MX.sym("X", step.sparsity_in(0)), ca.MX.sym("A", step.sparsity_in(1))
     width = sum(w for _, w in pieces)
     t = ca.MX.sym("t", 1, width)
-    shared = [ca.MX.sym(nm, step.sparsity_in(i)) for i, nm in ((3, "p"), (4, "L"), (5, "tol"))]
+    shared = [ca.MX.sym(step.name_in(i), step.sparsity_in(i)) for i in range(3, step.n_in())]
     X, A, states, diags, k = X0, A0, [], [], 0
     for function, w in pieces:
         Xs, A, diag = function(X, A, t[:, k : k + w], *shared)
@@ -281,4 +330,20 @@ def _link(pieces, step, name):
         states.append(Xs)
         diags.append(diag)
     outputs = [ca.densify(ca.horzcat(*states)), ca.densify(A), ca.densify(ca.horzcat(*diags))]
-    return ca.Function(name, [X0, A0, t, *shared], outputs, ["X", "A", "t", "p", "L", "tol"], ["X_steps", "A_next", "diag"])
+    return ca.Function(name, [X0, A0, t, *shared], outputs, ["X", "A", "t", *step.name_in()[3:]], ["X_steps", "A_next", "diag"])
+
+
+def linear_operations(system):
+    """About the operations of a step's linear part written out: the nonzeros of M, C, G and K and the band
+    substitutions' n (2b + 1) (:data:`LOOP_ABOVE`).
+
+    Parameters
+    ----------
+    system : System
+
+    Returns
+    -------
+    int
+    """
+    b = bandwidth(system, band_order(system))
+    return sum(int(np.count_nonzero(getattr(system, x))) for x in ("M", "C", "G", "K")) + system.n * (2 * b + 1)

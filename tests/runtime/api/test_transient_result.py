@@ -81,6 +81,15 @@ def test_a_linear_rotor_from_rest_rings_about_its_static_deflection_as_the_close
     assert from_rest.status == "completed" and len(from_rest.time) == 501
 
 
+def test_a_run_in_the_virtual_machine_compiles_nothing_and_is_the_compiled_run(rotor, from_rest, tmp_path, monkeypatch):
+    """``compile=False`` runs the steps in CasADi's virtual machine: no library is written, and the history is the
+    compiled run's bit for bit (the same operations in the same order)."""
+    monkeypatch.setenv("ROTORGEN_CACHE", str(tmp_path))
+    vm = transient(Rotor(linear_rotor()), 0.01, speed_rpm=3000, step=2e-5, start="rest", compile=False)
+    assert not list(tmp_path.iterdir())
+    assert np.array_equal(vm.q, from_rest.q)
+
+
 def test_the_accessors_name_nodes_and_directions_as_the_model_file(rotor, from_rest):
     """displacement and velocity are the columns 4 node + (v, w, θy, θz) of q and q̇; speed_rpm the speed asked."""
     for node in (0, 1):
@@ -193,6 +202,7 @@ def test_a_constant_speed_run_has_a_waterfall_in_time_and_a_poincare_section(fro
     ({"start": "moving"}, r"start = 'moving': allowed one of 'equilibrium', 'rest'"),
     ({"newton_rtol": 1.0}, r"newton_rtol = 1.0: allowed a finite number > 0 and < 1"),
     ({"speed_rpm": float("nan")}, r"speed_rpm = nan: allowed a speed from 0 to 1e\+07 rpm"),
+    ({"compile": "yes"}, r"compile = 'yes': allowed are True \(compile the steps to C\) and False"),
 ])
 def test_bad_arguments_are_refused_by_name_before_any_work(rotor, kwargs, message):
     with pytest.raises(OptionError, match=message):
