@@ -386,13 +386,15 @@ class Counting:
 
 
 class ShootingRun:
-    """rotorgen's shooting continuation, built (and compiled) once; ``once()`` times one continuation."""
+    """rotorgen's shooting continuation, built (and compiled) once; ``once()`` times one continuation.  ``shooting``
+    the Shooting class (another version's, for benchmarks/compile_latency.py); ``compile_cpu`` the compiler's CPU
+    seconds (its child processes'), which the load of a shared machine inflates less than the wall time."""
 
-    def __init__(self, ch, steps, h_max):
-        t0 = time.perf_counter()
-        self.shooting = Shooting(forced_system(ch), n_steps=steps, compile=True)
+    def __init__(self, ch, steps, h_max, shooting=Shooting):
+        cpu, t0 = _children_cpu(), time.perf_counter()
+        self.shooting = shooting(forced_system(ch), n_steps=steps, compile=True)
         self.build = time.perf_counter() - t0 - self.shooting.compile_seconds
-        self.compile = self.shooting.compile_seconds
+        self.compile, self.compile_cpu = self.shooting.compile_seconds, _children_cpu() - cpu
         self.start = self.shooting.solve(np.zeros(ch.states), (OMEGA_RANGE[0],), tol=1e-12)
         self.h_max, self.walls = h_max, []
 
@@ -408,6 +410,13 @@ class ShootingRun:
     @property
     def wall(self):
         return statistics.median(self.walls)
+
+
+def _children_cpu():
+    import resource
+
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
 
 
 class AutoRun:
@@ -661,7 +670,8 @@ def main():
             print(f"rotorgen shooting ({steps} steps, h_max {h_max}): {sh.points} points in {sh.wall:.2f} s "
                   f"(runs {', '.join(f'{w:.2f}' for w in sh.walls)}), {sh.wall / sh.points * 1e3:.1f} ms/point; "
                   f"{c['jacobian'] / sh.points:.2f} Jacobians and {c['residual'] / sh.points:.2f} residuals per point; "
-                  f"build {sh.build:.2f} s, C compile {sh.compile:.1f} s; folds {[f'{f:.8f}' for f in sh.folds]}; "
+                  f"build {sh.build:.2f} s, C compile {sh.compile:.1f} s ({sh.compile_cpu:.1f} s compiler CPU; issue 17's target "
+                  f"< 10 s); folds {[f'{f:.8f}' for f in sh.folds]}; "
                   f"{sh.branch.status}", flush=True)
             for run, what in ((au, "Floquet multipliers, ISP = 2"), (au0, "no multipliers, ISP = 0")):
                 if run is None:

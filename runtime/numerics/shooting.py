@@ -17,6 +17,7 @@ import casadi as ca
 import numpy as np
 
 from rotorgen.runtime.compile import compiled
+from rotorgen.runtime.numerics.collocation import STAGE_TOL, CollocationSegment
 from rotorgen.runtime.numerics.continuation import Branch, SpecialPoint, ZeroProblem
 from rotorgen.runtime.errors import ShootingConvergenceError, ShootingError
 from rotorgen.runtime.interrupts import raise_pending
@@ -149,14 +150,17 @@ class Shooting:
     ``integrator`` "collocation" (default; ``n_steps`` Gauss–Legendre steps of ``degree`` stages per forcing period)
     or "cvodes" (adaptive, abstol = reltol = ``tol``); see docs/periodic_orbits.md for the choice.  ``compile``
     evaluates the residual and the Jacobian as compiled C (collocation only; CVODES is a library call already).
+    The collocation steps and their sensitivities are :class:`rotorgen.runtime.numerics.collocation.CollocationSegment`:
+    one step's code mapped over the steps, so that the C stays small whatever the size (a few seconds to compile).
 
     Attributes
     ----------
     system : the ForcedSystem;  n_segments : N;  n_unknowns : n·N, the size of u
     residual : ``casadi.Function`` ``residual(u, p) -> r`` (n·N), the shooting residual
     jacobian : ``casadi.Function`` ``jacobian(u, p) -> (r, r_u, r_p, trace_integral)``
-    evaluate_residual, evaluate_jacobian : the functions evaluated, ``residual`` and ``jacobian`` themselves or, with
-        ``compile``, their compiled C (``casadi.external``)
+    evaluate_residual, evaluate_jacobian : the functions evaluated: ``residual`` and ``jacobian`` with one more output,
+        ``stage_residual`` (1, N·steps), each collocation step's max |G| / (1 + max |X|) (none for CVODES), checked
+        against ``collocation.STAGE_TOL`` where they are used; with ``compile``, their compiled C (``casadi.external``)
     compile_seconds : wall time of generating, compiling and loading the C (a fraction of a second from the disk
         cache; 0 without ``compile``)
     """
@@ -167,6 +171,8 @@ class Shooting:
             raise ShootingError(f"n_segments = {n_segments}; allowed: an integer >= 1")
         if integrator not in ("collocation", "cvodes"):
             raise ShootingError(f"integrator = {integrator!r}; allowed: 'collocation', 'cvodes'")
+        if int(degree) != degree or not 1 <= degree <= 9:
+            raise ShootingError(f"degree = {degree}; allowed: an integer 1 .. 9 (Gauss–Legendre stages)")
         if compile and integrator != "collocation":
             raise ShootingError(f"compile = True with integrator = {integrator!r}; allowed only with 'collocation'")
         self.system, self.n_segments = system, int(n_segments)
@@ -178,55 +184,129 @@ class Shooting:
         t = T * (P[n_p] + tau)
         zdot = system.f(z, t, P[:n_p])
         self._dae = {"x": z, "p": P, "t": tau, "ode": T * zdot, "quad": T * ca.trace(ca.jacobian(zdot, z))}
-        steps = max(1, int(np.ceil(n_steps * system.n_periods / N)))
-        self._segment = self._integrator("segment", 1.0 / N, steps)
+        self._steps = steps = max(1, int(np.ceil(n_steps * system.n_periods / N)))
         self.description = (f"collocation (Gauss-Legendre, degree {degree}, {steps} steps per segment, {N} segment(s))"
                             if integrator == "collocation" else f"cvodes (abstol = reltol = {tol:g}, {N} segment(s))")
         u, pm = ca.MX.sym("u", n * N), ca.MX.sym("p", n_p)
+        if integrator == "collocation":
+            dae = ca.Function("shooting_dae", [z, tau, P], [self._dae["ode"], self._dae["quad"]])
+            self._collocation = CollocationSegment(dae, n_p, steps, 1.0 / (N * steps), int(degree))
+            self._samplers = {}  # trajectories of one period, by their number of steps (orbit's samples)
+            checked = self._collocation_functions(u, pm)
+        else:
+            self._collocation, self._segment = None, self._integrator("segment", 1.0 / N, steps)
+            checked = self._integrator_functions(u, pm)
+        (r, r_u, r_p, quad, stage), (r_only, stage_only) = checked
+        self.residual = ca.Function("shooting_residual", [u, pm], [r_only], ["u", "p"], ["r"])
+        self.jacobian = ca.Function("shooting_jacobian", [u, pm], [r, r_u, r_p, quad],
+                                    ["u", "p"], ["r", "r_u", "r_p", "trace_integral"])
+        # the functions evaluated carry each collocation step's stage residual, which _call checks (collocation.py)
+        residual = ca.Function("shooting_residual_checked", [u, pm], [r_only, stage_only], ["u", "p"],
+                               ["r", "stage_residual"])
+        jacobian = ca.Function("shooting_jacobian_checked", [u, pm], [r, r_u, r_p, quad, stage], ["u", "p"],
+                               ["r", "r_u", "r_p", "trace_integral", "stage_residual"])
+        start = time.perf_counter()
+        self.evaluate_residual, self.evaluate_jacobian = ((compiled(residual), compiled(jacobian)) if compile
+                                                          else (residual, jacobian))
+        self.compile_seconds = time.perf_counter() - start if compile else 0.0
+
+    def _collocation_functions(self, u, pm):
+        """(r, r_u, r_p, trace integral, stage residuals) and (r, stage residuals) of the Gauss–Legendre segments: each
+        segment's Φ_k and Ψ_k from its step-by-step sensitivities, r_u = diag(Φ_k) − (I on the next segment's block)."""
+        n, N = self.system.n, self.n_segments
+        full, alone = [], []
+        for k in range(N):
+            full.append(self._collocation.sensitivity(u[k * n:(k + 1) * n], ca.vertcat(pm, k / N)))
+            alone.append(self._collocation.flow(u[k * n:(k + 1) * n], ca.vertcat(pm, k / N)))
+        zf, Phi, Psi, qf, stage = zip(*full)
+        shift = ca.sparsify(ca.DM(np.kron(np.roll(np.eye(N), 1, axis=1), np.eye(n))))  # u ↦ u_{k+1} on row block k
+        u_next = ca.mtimes(shift, u)
+        return ((ca.vertcat(*zf) - u_next, ca.diagcat(*Phi) - shift, ca.vertcat(*Psi), sum(qf), ca.horzcat(*stage)),
+                (ca.vertcat(*[a[0] for a in alone]) - u_next, ca.horzcat(*[a[2] for a in alone])))
+
+    def _integrator_functions(self, u, pm):
+        """The same outputs through CasADi's integrator (CVODES) and its AD sensitivities, with no stage residuals."""
+        n, N = self.system.n, self.n_segments
         r, quad = [], 0
         for k in range(N):
             out = self._segment(x0=u[k * n:(k + 1) * n], p=ca.vertcat(pm, k / N))
             r.append(out["xf"] - u[((k + 1) % N) * n:((k + 1) % N + 1) * n])
             quad += out["qf"]
         r = ca.vertcat(*r)
-        self.residual = ca.Function("shooting_residual", [u, pm], [r], ["u", "p"], ["r"])
         J = ca.jacobian(r, ca.vertcat(u, pm))  # one joint Jacobian: about 3x cheaper than r_u and r_p apart
-        self.jacobian = ca.Function("shooting_jacobian", [u, pm], [r, J[:, :n * N], J[:, n * N:], quad],
-                                    ["u", "p"], ["r", "r_u", "r_p", "trace_integral"])
-        start = time.perf_counter()
-        self.evaluate_residual, self.evaluate_jacobian = ((compiled(self.residual), compiled(self.jacobian)) if compile
-                                          else (self.residual, self.jacobian))
-        self.compile_seconds = time.perf_counter() - start if compile else 0.0
+        none = ca.DM.zeros(1, 0)
+        return (r, J[:, :n * N], J[:, n * N:], quad, none), (r, none)
 
     def _call(self, function, u, p, where):
-        """function(u, p) as NumPy arrays; a failure of the inner solver becomes a ShootingConvergenceError."""
+        """function(u, p) as NumPy arrays, its last output (the stage residuals) checked and left out; a failure of
+        the inner solver (CasADi's exception where interpreted, a stage residual above STAGE_TOL where compiled)
+        becomes a ShootingConvergenceError."""
         try:
             out = function(u, p)
         except RuntimeError as e:
             raise_pending()  # CasADi's text for a signal it saw: the interruption, not a failed solve
             raise self._inner_failure(u, p, where, e) from None
-        return [np.array(a) for a in out] if isinstance(out, (tuple, list)) else np.array(out)
+        *out, stage = [np.array(a) for a in out]
+        if stage.size and not np.max(stage) <= STAGE_TOL:  # NaN fails too
+            raise self._stage_failure(p, where, stage.ravel())
+        return out if len(out) > 1 else out[0]
 
-    def _verify(self, u, p, where):
-        """Compiled code cannot report a failed inner solve (CasADi's generated Newton returns its last iterate), so
-        a result of the compiled functions that is used (a converged orbit, a Jacobian) is checked once by the
-        interpreted residual, which raises (at about half the cost of the compiled Jacobian)."""
-        if self._settings["compile"]:
-            self._call(self.residual, u, p, where)
+    def _stage_failure(self, p, where, stage, steps=None, segments=None):
+        """The ShootingConvergenceError of the first step whose stage residual is above STAGE_TOL (or NaN); ``steps``
+        per segment and ``segments`` over the period default to the shooting's."""
+        S, N = steps or self._steps, segments or self.n_segments
+        k = int(np.argmax(~(stage <= STAGE_TOL)))
+        segment, step = divmod(k, S)
+        t = (k + np.array([0, 1])) / (N * S) * self.system.period(p)
+        return ShootingConvergenceError(
+            f"the collocation step's Newton iteration did not converge at {self._values(p)}, {where}, in segment "
+            f"{segment} of {N} (numbered from 0), step {step} of {S}, t from {t[0]:.6g} to {t[1]:.6g} s: "
+            f"max |G| / (1 + max |X|) = {stage[k]:.3g} (allowed {STAGE_TOL:g}); integrator {self.description}")
+
+    def _samples(self, z0, p, n_samples):
+        """(z (n_samples, n), τ grid (n_samples,), steps between samples): the orbit from z0 over one period by the
+        shooting's integrator, with at least the shooting's steps (collocation: the step ends of one segment of
+        (n_samples − 1)·steps steps; CVODES: its output grid)."""
+        s = self._settings
+        steps = max(1, int(np.ceil(s["n_steps"] * self.system.n_periods / (n_samples - 1))))
+        grid = np.linspace(0.0, 1.0, n_samples)
+        where = f"sampling the orbit at {n_samples} times ({steps} steps between samples)"
+        try:
+            if self._collocation is None:
+                return np.array(self._integrator("sample", None, steps, grid)(x0=z0, p=np.append(p, 0.0))["xf"]).T, grid, steps
+            total = steps * (n_samples - 1)
+            if total not in self._samplers:
+                self._samplers[total] = CollocationSegment(self._collocation.dae, len(p), total, 1.0 / total,
+                                                           s["degree"]).trajectory
+            z, stage = (np.array(a) for a in self._samplers[total](z0, np.append(p, 0.0)))
+        except RuntimeError as e:
+            raise_pending()
+            raise self._inner_failure(np.tile(z0, self.n_segments), p, where, e, segments=False) from None
+        if not np.max(stage) <= STAGE_TOL:
+            raise self._stage_failure(p, where, stage.ravel(), total, 1)
+        return np.column_stack([z0, z[:, steps - 1::steps]]).T, grid, steps
+
+    def _values(self, p):
+        return ", ".join(f"{name} = {v:.12g}" for name, v in zip(self.system.parameter_names, p))
 
     def _inner_failure(self, u, p, where, error, segments=True):
         n, N = self.system.n, self.n_segments
         segment = "in the sensitivities of one of the segments" if segments else "integrating the whole period from z(0)"
         for k in range(N if segments else 0):
             try:
-                self._segment(x0=u[k * n:(k + 1) * n], p=np.append(p, k / N))
+                self._segment_end(u[k * n:(k + 1) * n], np.append(p, k / N))
             except RuntimeError:
                 segment = f"in segment {k} of {N} (numbered from 0, τ from {k / N:.4g} to {(k + 1) / N:.4g})"
                 break
-        values = ", ".join(f"{name} = {v:.12g}" for name, v in zip(self.system.parameter_names, p))
         cause = [line.strip() for line in str(error).splitlines() if line.strip()][-1]
-        return ShootingConvergenceError(f"the integrator's inner solver failed at {values}, {where}, {segment}; "
+        return ShootingConvergenceError(f"the integrator's inner solver failed at {self._values(p)}, {where}, {segment}; "
                                         f"integrator {self.description}; CasADi says: {cause}")
+
+    def _segment_end(self, z, P):
+        """z at the end of a segment from z at its start, P = (p, τ₀); CasADi's exception where an inner solve fails."""
+        if self._collocation is None:
+            return np.array(self._segment(x0=z, p=P)["xf"]).ravel()
+        return np.array(self._collocation.flow(z, P)[0]).ravel()
 
     def _integrator(self, name, tf, steps, grid=None):
         s = self._settings
@@ -249,7 +329,7 @@ class Shooting:
         u = [np.asarray(z0, float).ravel()]
         for k in range(self.n_segments - 1):
             try:
-                u.append(np.array(self._segment(x0=u[-1], p=np.append(p, k / self.n_segments))["xf"]).ravel())
+                u.append(self._segment_end(u[-1], np.append(p, k / self.n_segments)))
             except RuntimeError as e:
                 raise_pending()
                 u_k = np.concatenate(u + [np.zeros((self.n_segments - k - 1) * self.system.n)])
@@ -296,7 +376,6 @@ class Shooting:
             du = np.linalg.solve(r_u, -r.ravel())
             u = u + du
             if np.max(np.abs(du)) <= tol * (1 + np.max(np.abs(u))):
-                self._verify(u, p, f"verifying the orbit converged at shooting Newton iteration {it}")
                 return self.orbit(u, p, n_samples)
         raise ShootingConvergenceError(f"shooting Newton did not converge in {max_iter} iterations at p = {p.tolist()}, "
                                        f"last |du| = {np.max(np.abs(du)):.3e} (tol {tol:g})")
@@ -324,16 +403,7 @@ class Shooting:
         mu = np.linalg.eigvals(Phi)
         mu = mu[np.argsort(-np.abs(mu))]
         T = self.system.period(p)
-        s = self._settings
-        steps = max(1, int(np.ceil(s["n_steps"] * self.system.n_periods / (n_samples - 1))))
-        grid = np.linspace(0.0, 1.0, n_samples)
-        sampler = self._integrator("sample", None, steps, grid)
-        try:
-            zs = np.array(sampler(x0=u[:self.system.n], p=np.append(p, 0.0))["xf"]).T
-        except RuntimeError as e:
-            raise_pending()
-            raise self._inner_failure(u, p, f"sampling the orbit at {n_samples} times ({steps} steps between samples)",
-                                      e, segments=False) from None
+        zs, grid, steps = self._samples(u[:self.system.n], p, n_samples)
         return PeriodicOrbit(
             z0=u[:self.system.n].copy(), period=T, p=p, parameter_names=self.system.parameter_names, multipliers=mu,
             monodromy=Phi, stable=bool(np.abs(mu[0]) < 1), diagnostic=float(abs(logdet - quad.item())),
@@ -351,7 +421,6 @@ class Shooting:
 
         def evaluate(u, lam):
             r, r_u, r_p, _ = self._call(self.evaluate_jacobian, u, at(lam), "in a continuation corrector")
-            self._verify(u, at(lam), "in a continuation corrector")
             return r.ravel(), r_u, r_p[:, k]
 
         def residual(u, lam):

@@ -150,6 +150,8 @@ def test_bad_inputs_name_the_field():
         ForcedSystem(ca.Function("g", [z, t, p], [z]), (1.0,))
     with pytest.raises(ShootingError, match="'Om' unknown"):
         Shooting(ForcedSystem(f, (1.0,), parameter_names=("Omega",))).zero_problem("Om")
+    with pytest.raises(ShootingError, match=r"degree = 0; allowed: an integer 1 \.\. 9"):
+        Shooting(ForcedSystem(f, (1.0,)), degree=0)
 
 
 def test_duffing_fold_continued_in_the_forcing(duffing_branch):
@@ -169,23 +171,39 @@ def test_duffing_fold_continued_in_the_forcing(duffing_branch):
         assert o.residual < 1e-10 and np.min(np.abs(o.multipliers - 1)) < 1e-8
 
 
-def test_inner_solver_failure_says_where_and_continuation_recovers_from_it():
-    """A guess a thousand times the orbit's size, with 5 collocation steps per period: the Newton iteration of a
-    collocation step (CasADi's fast_newton) fails inside the shooting Newton.  The user gets a
-    ShootingConvergenceError naming the parameters, the iteration, the segment and CasADi's message, not CasADi's
-    raw RuntimeError; inside a continuation the same failure is a rejected step that the step halving recovers."""
-    sh = duffing(n_steps=5, n_segments=2)
-    with pytest.raises(ShootingConvergenceError) as info:
-        sh.solve([1e3, 0.0], (1.2, FORCE))
-    message = str(info.value)
-    assert "Omega = 1.2, F = 0.18" in message
+def limited(n_steps=20, **kw):
+    """x'' + δx' + x/√(1 − x²) = F cos Ωt: a spring that hardens without bound towards |x| = 1 and is undefined
+    beyond, so that a collocation stage beyond |x| = 1 makes the step's Newton iteration fail (NaN); p = (Ω, F)."""
+    z, t, p = ca.SX.sym("z", 2), ca.SX.sym("t"), ca.SX.sym("p", 2)
+    zdot = ca.vertcat(z[1], -DELTA * z[1] - z[0] / ca.sqrt(1 - z[0] ** 2) + p[1] * ca.cos(p[0] * t))
+    f = ca.Function("limited", [z, t, p], [zdot], ["z", "t", "p"], ["zdot"])
+    return Shooting(ForcedSystem(f, (2.0, FORCE), 0, parameter_names=("Omega", "F")), n_steps=n_steps, **kw)
+
+
+def test_inner_solver_failure_says_where_and_continuation_recovers_from_it(tmp_path, monkeypatch):
+    """Segment starts at x = ±0.9, beyond which the first shooting correction puts a collocation stage past |x| = 1:
+    a step's Newton iteration (CasADi's fast_newton) fails inside the shooting Newton.  The user gets a
+    ShootingConvergenceError naming the parameters, the iteration, the segment, the step and its times and the stage
+    residual, the same from the interpreted functions and from compiled C (which cannot raise: its stage residuals
+    are checked), not CasADi's raw RuntimeError or a NaN orbit; inside a continuation the same failure is a
+    rejected step that the step halving recovers."""
+    monkeypatch.setenv("ROTORGEN_CACHE", str(tmp_path))
+    guess = [0.9, 0.0, -0.9, 0.0]
+    messages = []
+    for sh in (limited(n_segments=2), limited(n_segments=2, compile=True)):
+        with pytest.raises(ShootingConvergenceError) as info:
+            sh.solve(guess, (2.0, FORCE))
+        assert isinstance(info.value, EvaluationFailure)  # what continue_branch counts as a failed corrector
+        messages.append(str(info.value))
+    assert messages[0] == messages[1]
+    message = messages[0]
+    assert "Omega = 2, F = 0.18" in message
     assert re.search(r"shooting Newton iteration \d+ of 30", message)
-    assert re.search(r"in segment [01] of 2", message)
-    assert "rootfinder process failed" in message  # CasADi's own words
-    assert isinstance(info.value, EvaluationFailure)  # what continue_branch counts as a failed corrector
+    assert re.search(r"in segment [01] of 2 \(numbered from 0\), step \d+ of 10, t from [0-9.]+ to [0-9.]+ s", message)
+    assert "max |G| / (1 + max |X|) = nan" in message
 
     failures = []
-    problem = sh.zero_problem("Omega", (1.2, FORCE))
+    problem = sh.zero_problem("Omega", (2.0, FORCE))
 
     def evaluate(u, lam):
         try:
@@ -194,9 +212,9 @@ def test_inner_solver_failure_says_where_and_continuation_recovers_from_it():
             failures.append(e)
             raise
 
-    start = sh.solve([2.0, 0.0], (1.2, FORCE))
-    u0 = sh.segment_starts(start.z0, (1.2, FORCE))
-    b = dataclasses.replace(problem, evaluate=evaluate, residual=None).continue_branch(u0, 1.2, h0=2e3, h_max=2e3,
+    start = sh.solve([0.0, 0.0], (2.0, FORCE))
+    u0 = sh.segment_starts(start.z0, (2.0, FORCE))
+    b = dataclasses.replace(problem, evaluate=evaluate, residual=None).continue_branch(u0, 2.0, h0=2e3, h_max=2e3,
                         max_points=3, detect=())
     assert failures and b.status == "completed" and b.rejected >= 1 and len(b.lam) == 3
     assert np.max(np.abs(np.array(sh.residual(b.u[-1], (b.lam[-1], FORCE))))) < 1e-8
@@ -211,7 +229,8 @@ def test_compiled_shooting_matches_the_interpreted_functions(tmp_path, monkeypat
     u, p = [0.8, -0.3], (1.2, FORCE)
     for a, b in zip(sh.jacobian(u, p), shc.evaluate_jacobian(u, p)):
         assert np.allclose(np.array(a), np.array(b), rtol=0, atol=1e-12)
-    assert np.allclose(np.array(sh.residual(u, p)), np.array(shc.evaluate_residual(u, p)), rtol=0, atol=1e-12)
+    r, stage = shc.evaluate_residual(u, p)  # the evaluated functions add each step's stage residual (converged here)
+    assert np.allclose(np.array(sh.residual(u, p)), np.array(r), rtol=0, atol=1e-12) and np.max(np.array(stage)) < 1e-12
     kw = dict(lam_range=(0.7, 2.0), h0=0.02, h_max=0.3)
     folds = [sorted(f.lam for f in s.continue_branch([0.3, 0.0], "Omega", **kw).points_of("fold")) for s in (sh, shc)]
     assert len(folds[0]) == 2 and np.allclose(folds[0], folds[1], rtol=0, atol=1e-10)
