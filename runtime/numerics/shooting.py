@@ -1,147 +1,39 @@
-"""Periodic solutions of forced systems by shooting, with the monodromy matrix from CasADi's sensitivities.
+"""Periodic solutions of forced systems by shooting, with the monodromy matrix from the integrator's sensitivities.
 
 ż = f(z, t, p) with forcing of angular frequency ω = p[omega_index] has the period T = n_periods · 2π/ω; time is
 scaled to τ = t/T so that ω is an ordinary parameter.  Single or multiple shooting solves r_k = φ_k(u_k) − u_{k+1} = 0;
-the monodromy Φ = Φ_{N−1}⋯Φ_0 comes from the segments' Jacobians by AD through the integrator (fixed-step
-Gauss–Legendre collocation by default, or CVODES), and every orbit reports Liouville's check.  The choice of
-integrator, the cost and the compiled residual: docs/periodic_orbits.md.
+the monodromy Φ = Φ_{N−1}⋯Φ_0 comes from the segments' sensitivities (fixed-step Gauss–Legendre collocation by
+default, :mod:`rotorgen.runtime.numerics.collocation`, step by step; or CVODES, by CasADi's AD), and every orbit
+reports Liouville's check.  The choice of integrator, the cost and the compiled residual: docs/periodic_orbits.md.
 
 A failure of the integrator's inner Newton solver raises :class:`ShootingConvergenceError` naming the parameters, the
-Newton iteration, the segment and CasADi's message; inside a continuation it counts as a failed corrector.
+Newton iteration, the segment (and for collocation the step, its times and its stage residual); inside a
+continuation it counts as a failed corrector.
 """
 
 import time
-from dataclasses import dataclass, replace
+from dataclasses import replace
 
-import casadi as ca
 import numpy as np
 
-from rotorgen.runtime.compile import compiled
 from rotorgen.runtime.numerics.collocation import STAGE_TOL, CollocationSegment
+from rotorgen.runtime.numerics.forced_system import ForcedSystem, PeriodicOrbit
 from rotorgen.runtime.numerics.continuation import Branch, SpecialPoint, ZeroProblem
+from rotorgen.runtime.numerics.shooting_functions import compiled_pair, cvodes, shooting_functions
 from rotorgen.runtime.errors import ShootingConvergenceError, ShootingError
 from rotorgen.runtime.interrupts import raise_pending
 
 
-@dataclass(frozen=True)
-class ForcedSystem:
-    """ż = f(z, t, p) forced with period T = n_periods · 2π / p[omega_index].
-
-    Attributes
-    ----------
-    f : named ``casadi.Function`` ``f(z, t, p) -> zdot``, z (n,), t scalar (s), p (n_p,)
-    p : (n_p,) default parameter values
-    omega_index : index in p of the forcing angular frequency ω (rad/s)
-    n_periods : number of forcing periods in the period sought (common period of commensurate excitations)
-    parameter_names : names of the entries of p (default p0, p1, ...)
-    nonsmooth : what f does with non-smooth terms ("smooth", "exact", "smoothed, width 1e-6 m", "guarded"),
-        copied into every result
-    """
-
-    f: ca.Function
-    p: tuple
-    omega_index: int = 0
-    n_periods: int = 1
-    parameter_names: tuple = ()
-    nonsmooth: str = "smooth"
-
-    def __post_init__(self):
-        f = self.f
-        if not isinstance(f, ca.Function) or f.n_in() != 3 or f.n_out() != 1:
-            raise ShootingError("ForcedSystem.f must be a casadi.Function f(z, t, p) -> zdot (3 inputs, 1 output)")
-        if f.name_in() != ["z", "t", "p"]:
-            raise ShootingError(f"ForcedSystem.f inputs are named {f.name_in()}; expected ['z', 't', 'p']")
-        p = np.array(self.p, dtype=float).ravel()
-        object.__setattr__(self, "p", tuple(p))
-        if p.size != f.numel_in(2):
-            raise ShootingError(f"ForcedSystem.p has {p.size} entries; f takes p of size {f.numel_in(2)}")
-        if f.numel_out(0) != f.numel_in(0) or f.numel_in(1) != 1:
-            raise ShootingError(f"f must map z ({f.numel_in(0)}) and scalar t to zdot of the size of z; got {f.numel_out(0)}")
-        if not 0 <= self.omega_index < p.size:
-            raise ShootingError(f"ForcedSystem.omega_index = {self.omega_index}; allowed 0 .. {p.size - 1}")
-        if int(self.n_periods) != self.n_periods or self.n_periods < 1:
-            raise ShootingError(f"ForcedSystem.n_periods = {self.n_periods}; allowed: an integer >= 1")
-        names = tuple(self.parameter_names) or tuple(f"p{i}" for i in range(p.size))
-        if len(names) != p.size:
-            raise ShootingError(f"ForcedSystem.parameter_names has {len(names)} names for {p.size} parameters")
-        object.__setattr__(self, "parameter_names", names)
-
-    @property
-    def n(self):
-        """Number of states."""
-        return self.f.numel_in(0)
-
-    def index(self, parameter):
-        """Index of a parameter given by name or index.
-
-        Parameters
-        ----------
-        parameter : str or int
-
-        Returns
-        -------
-        int
-
-        Raises
-        ------
-        ShootingError
-            where the name is unknown or the index outside p.
-        """
-        if isinstance(parameter, str):
-            if parameter not in self.parameter_names:
-                raise ShootingError(f"parameter {parameter!r} unknown; allowed: {list(self.parameter_names)}")
-            return self.parameter_names.index(parameter)
-        if not 0 <= int(parameter) < len(self.p):
-            raise ShootingError(f"parameter index {parameter}; allowed 0 .. {len(self.p) - 1}")
-        return int(parameter)
-
-    def period(self, p=None):
-        """The period T (s) at parameters p.
-
-        Parameters
-        ----------
-        p : array_like, optional
-            default the system's.
-
-        Returns
-        -------
-        float
-        """
-        p = self.p if p is None else p
-        return self.n_periods * 2 * np.pi / p[self.omega_index]
-
-
-@dataclass
-class PeriodicOrbit:
-    """A periodic solution and its Floquet stability.
-
-    Attributes
-    ----------
-    z0 : (n,) state at t = 0;  period : T (s);  p : (n_p,) parameters;  parameter_names : their names
-    multipliers : (n,) complex Floquet multipliers, eigenvalues of the monodromy matrix, by decreasing modulus
-    monodromy : (n, n) Φ = ∂z(T)/∂z(0)
-    stable : all |μ| < 1
-    diagnostic : |log det Φ − ∮ tr ∂f/∂z dt| (Liouville's formula), diagnostic_kind "Liouville"
-    residual : max |z(T) − z(0)|
-    t : (n_samples,) times over one period (s);  z : (n_samples, n) the orbit sampled there
-    method : "shooting";  integrator : the integrator and its settings;  nonsmooth : as in the ForcedSystem
-    """
-
-    z0: np.ndarray
-    period: float
-    p: np.ndarray
-    parameter_names: tuple
-    multipliers: np.ndarray
-    monodromy: np.ndarray
-    stable: bool
-    diagnostic: float
-    diagnostic_kind: str
-    residual: float
-    t: np.ndarray
-    z: np.ndarray
-    method: str
-    integrator: str
-    nonsmooth: str
+def _stage_failure(shooting, p, where, stage, steps, segments):
+    """The ShootingConvergenceError of the first step whose stage residual is above STAGE_TOL (or NaN), of
+    ``segments`` segments of ``steps`` steps over the period."""
+    k = int(np.argmax(~(stage <= STAGE_TOL)))
+    segment, step = divmod(k, steps)
+    t = (k + np.array([0, 1])) / (segments * steps) * shooting.system.period(p)
+    return ShootingConvergenceError(
+        f"the collocation step's Newton iteration did not converge at {shooting._values(p)}, {where}, in segment "
+        f"{segment} of {segments} (numbered from 0), step {step} of {steps}, t from {t[0]:.6g} to {t[1]:.6g} s: "
+        f"max |G| / (1 + max |X|) = {stage[k]:.3g} (allowed {STAGE_TOL:g}); integrator {shooting.description}")
 
 
 class Shooting:
@@ -160,7 +52,7 @@ class Shooting:
     jacobian : ``casadi.Function`` ``jacobian(u, p) -> (r, r_u, r_p, trace_integral)``
     evaluate_residual, evaluate_jacobian : the functions evaluated: ``residual`` and ``jacobian`` with one more output,
         ``stage_residual`` (1, N·steps), each collocation step's max |G| / (1 + max |X|) (none for CVODES), checked
-        against ``collocation.STAGE_TOL`` where they are used; with ``compile``, their compiled C (``casadi.external``)
+        against ``collocation.STAGE_TOL`` where they are used; with ``compile``, calls of one compiled library
     compile_seconds : wall time of generating, compiling and loading the C (a fraction of a second from the disk
         cache; 0 without ``compile``)
     """
@@ -177,65 +69,15 @@ class Shooting:
             raise ShootingError(f"compile = True with integrator = {integrator!r}; allowed only with 'collocation'")
         self.system, self.n_segments = system, int(n_segments)
         self._settings = dict(integrator=integrator, n_steps=n_steps, degree=degree, tol=tol, compile=bool(compile))
-        n, N, n_p = system.n, self.n_segments, len(system.p)
-        self.n_unknowns = n * N
-        z, tau, P = ca.SX.sym("z", n), ca.SX.sym("tau"), ca.SX.sym("p", n_p + 1)  # P = (p, tau_0 of the segment)
-        T = system.n_periods * 2 * ca.pi / P[system.omega_index]
-        t = T * (P[n_p] + tau)
-        zdot = system.f(z, t, P[:n_p])
-        self._dae = {"x": z, "p": P, "t": tau, "ode": T * zdot, "quad": T * ca.trace(ca.jacobian(zdot, z))}
-        self._steps = steps = max(1, int(np.ceil(n_steps * system.n_periods / N)))
-        self.description = (f"collocation (Gauss-Legendre, degree {degree}, {steps} steps per segment, {N} segment(s))"
-                            if integrator == "collocation" else f"cvodes (abstol = reltol = {tol:g}, {N} segment(s))")
-        u, pm = ca.MX.sym("u", n * N), ca.MX.sym("p", n_p)
-        if integrator == "collocation":
-            dae = ca.Function("shooting_dae", [z, tau, P], [self._dae["ode"], self._dae["quad"]])
-            self._collocation = CollocationSegment(dae, n_p, steps, 1.0 / (N * steps), int(degree))
-            self._samplers = {}  # trajectories of one period, by their number of steps (orbit's samples)
-            checked = self._collocation_functions(u, pm)
-        else:
-            self._collocation, self._segment = None, self._integrator("segment", 1.0 / N, steps)
-            checked = self._integrator_functions(u, pm)
-        (r, r_u, r_p, quad, stage), (r_only, stage_only) = checked
-        self.residual = ca.Function("shooting_residual", [u, pm], [r_only], ["u", "p"], ["r"])
-        self.jacobian = ca.Function("shooting_jacobian", [u, pm], [r, r_u, r_p, quad],
-                                    ["u", "p"], ["r", "r_u", "r_p", "trace_integral"])
-        # the functions evaluated carry each collocation step's stage residual, which _call checks (collocation.py)
-        residual = ca.Function("shooting_residual_checked", [u, pm], [r_only, stage_only], ["u", "p"],
-                               ["r", "stage_residual"])
-        jacobian = ca.Function("shooting_jacobian_checked", [u, pm], [r, r_u, r_p, quad, stage], ["u", "p"],
-                               ["r", "r_u", "r_p", "trace_integral", "stage_residual"])
+        self.n_unknowns = system.n * self.n_segments
+        f = shooting_functions(system, self.n_segments, integrator, n_steps, degree, tol)
+        self.residual, self.jacobian, self.description = f.residual, f.jacobian, f.description
+        self._dae, self._steps, self._collocation, self._segment = f.dae, f.steps, f.collocation, f.segment
+        self._samplers = {}  # collocation trajectories of one period, by their number of steps (the orbit's samples)
         start = time.perf_counter()
-        self.evaluate_residual, self.evaluate_jacobian = ((compiled(residual), compiled(jacobian)) if compile
-                                                          else (residual, jacobian))
+        self.evaluate_residual, self.evaluate_jacobian = (compiled_pair(f.checked_residual, f.checked_jacobian)
+                                                          if compile else (f.checked_residual, f.checked_jacobian))
         self.compile_seconds = time.perf_counter() - start if compile else 0.0
-
-    def _collocation_functions(self, u, pm):
-        """(r, r_u, r_p, trace integral, stage residuals) and (r, stage residuals) of the Gauss–Legendre segments: each
-        segment's Φ_k and Ψ_k from its step-by-step sensitivities, r_u = diag(Φ_k) − (I on the next segment's block)."""
-        n, N = self.system.n, self.n_segments
-        full, alone = [], []
-        for k in range(N):
-            full.append(self._collocation.sensitivity(u[k * n:(k + 1) * n], ca.vertcat(pm, k / N)))
-            alone.append(self._collocation.flow(u[k * n:(k + 1) * n], ca.vertcat(pm, k / N)))
-        zf, Phi, Psi, qf, stage = zip(*full)
-        shift = ca.sparsify(ca.DM(np.kron(np.roll(np.eye(N), 1, axis=1), np.eye(n))))  # u ↦ u_{k+1} on row block k
-        u_next = ca.mtimes(shift, u)
-        return ((ca.vertcat(*zf) - u_next, ca.diagcat(*Phi) - shift, ca.vertcat(*Psi), sum(qf), ca.horzcat(*stage)),
-                (ca.vertcat(*[a[0] for a in alone]) - u_next, ca.horzcat(*[a[2] for a in alone])))
-
-    def _integrator_functions(self, u, pm):
-        """The same outputs through CasADi's integrator (CVODES) and its AD sensitivities, with no stage residuals."""
-        n, N = self.system.n, self.n_segments
-        r, quad = [], 0
-        for k in range(N):
-            out = self._segment(x0=u[k * n:(k + 1) * n], p=ca.vertcat(pm, k / N))
-            r.append(out["xf"] - u[((k + 1) % N) * n:((k + 1) % N + 1) * n])
-            quad += out["qf"]
-        r = ca.vertcat(*r)
-        J = ca.jacobian(r, ca.vertcat(u, pm))  # one joint Jacobian: about 3x cheaper than r_u and r_p apart
-        none = ca.DM.zeros(1, 0)
-        return (r, J[:, :n * N], J[:, n * N:], quad, none), (r, none)
 
     def _call(self, function, u, p, where):
         """function(u, p) as NumPy arrays, its last output (the stage residuals) checked and left out; a failure of
@@ -248,20 +90,8 @@ class Shooting:
             raise self._inner_failure(u, p, where, e) from None
         *out, stage = [np.array(a) for a in out]
         if stage.size and not np.max(stage) <= STAGE_TOL:  # NaN fails too
-            raise self._stage_failure(p, where, stage.ravel())
+            raise _stage_failure(self, p, where, stage.ravel(), self._steps, self.n_segments)
         return out if len(out) > 1 else out[0]
-
-    def _stage_failure(self, p, where, stage, steps=None, segments=None):
-        """The ShootingConvergenceError of the first step whose stage residual is above STAGE_TOL (or NaN); ``steps``
-        per segment and ``segments`` over the period default to the shooting's."""
-        S, N = steps or self._steps, segments or self.n_segments
-        k = int(np.argmax(~(stage <= STAGE_TOL)))
-        segment, step = divmod(k, S)
-        t = (k + np.array([0, 1])) / (N * S) * self.system.period(p)
-        return ShootingConvergenceError(
-            f"the collocation step's Newton iteration did not converge at {self._values(p)}, {where}, in segment "
-            f"{segment} of {N} (numbered from 0), step {step} of {S}, t from {t[0]:.6g} to {t[1]:.6g} s: "
-            f"max |G| / (1 + max |X|) = {stage[k]:.3g} (allowed {STAGE_TOL:g}); integrator {self.description}")
 
     def _samples(self, z0, p, n_samples):
         """(z (n_samples, n), τ grid (n_samples,), steps between samples): the orbit from z0 over one period by the
@@ -273,7 +103,8 @@ class Shooting:
         where = f"sampling the orbit at {n_samples} times ({steps} steps between samples)"
         try:
             if self._collocation is None:
-                return np.array(self._integrator("sample", None, steps, grid)(x0=z0, p=np.append(p, 0.0))["xf"]).T, grid, steps
+                sampler = cvodes(self._dae, s["tol"], "sample", None, grid)
+                return np.array(sampler(x0=z0, p=np.append(p, 0.0))["xf"]).T, grid, steps
             total = steps * (n_samples - 1)
             if total not in self._samplers:
                 self._samplers[total] = CollocationSegment(self._collocation.dae, len(p), total, 1.0 / total,
@@ -283,7 +114,7 @@ class Shooting:
             raise_pending()
             raise self._inner_failure(np.tile(z0, self.n_segments), p, where, e, segments=False) from None
         if not np.max(stage) <= STAGE_TOL:
-            raise self._stage_failure(p, where, stage.ravel(), total, 1)
+            raise _stage_failure(self, p, where, stage.ravel(), total, 1)
         return np.column_stack([z0, z[:, steps - 1::steps]]).T, grid, steps
 
     def _values(self, p):
@@ -307,15 +138,6 @@ class Shooting:
         if self._collocation is None:
             return np.array(self._segment(x0=z, p=P)["xf"]).ravel()
         return np.array(self._collocation.flow(z, P)[0]).ravel()
-
-    def _integrator(self, name, tf, steps, grid=None):
-        s = self._settings
-        if s["integrator"] == "collocation":
-            opts = {"number_of_finite_elements": steps, "interpolation_order": s["degree"],
-                    "collocation_scheme": "legendre", "simplify": True, "rootfinder": "fast_newton"}
-        else:
-            opts = {"abstol": s["tol"], "reltol": s["tol"], "fsens_err_con": True, "max_num_steps": 10**6}
-        return ca.integrator(name, s["integrator"], self._dae, 0.0, tf if grid is None else list(grid), opts)
 
     def _p(self, p):
         p = np.array(self.system.p if p is None else p, dtype=float).ravel()
