@@ -81,7 +81,7 @@ class Shooting:
 
     def _call(self, function, u, p, where):
         """function(u, p) as NumPy arrays, its last output (the stage residuals) checked and left out; a failure of
-        the inner solver (CasADi's exception where interpreted, a stage residual above STAGE_TOL where compiled)
+        the inner solver (CasADi's exception, interpreted; a stage residual above STAGE_TOL or NaN, compiled or not)
         becomes a ShootingConvergenceError."""
         try:
             out = function(u, p)
