@@ -99,6 +99,23 @@ def test_multiple_shooting_gives_the_same_orbit():
     assert np.allclose(o1.z0, o3.z0, atol=1e-10) and np.allclose(o1.multipliers, o3.multipliers, atol=1e-10)
 
 
+def test_multiple_shooting_jacobian_equals_central_differences():
+    """r_u (the segments' Φ_k on the diagonal, −I beside) and r_p of three segments against central differences of
+    the residual (step 1e-6: truncation ~1e-12, round-off ~1e-10), away from any orbit."""
+    sh = duffing(n_steps=30, n_segments=3)
+    u, p = np.array([0.3, 0.1, -0.2, 0.4, 0.5, -0.1]), np.array([1.2, FORCE])
+    _, r_u, r_p, _ = (np.array(a) for a in sh.jacobian(u, p))
+
+    def r(u, p):
+        return np.array(sh.residual(u, p)).ravel()
+
+    e = 1e-6
+    fd_u = np.column_stack([(r(u + e * d, p) - r(u - e * d, p)) / (2 * e) for d in np.eye(6)])
+    fd_p = np.column_stack([(r(u, p + e * d) - r(u, p - e * d)) / (2 * e) for d in np.eye(2)])
+    np.testing.assert_allclose(r_u, fd_u, rtol=0, atol=1e-8)
+    np.testing.assert_allclose(r_p, fd_p, rtol=0, atol=1e-8)
+
+
 def test_mathieu_transition_curves_from_floquet_multipliers():
     """Undamped x'' + (1 + ε cos Ωt) x = 0 is Mathieu's y'' + (a − 2q cos 2τ) y = 0 with τ = Ωt/2, a = 4/Ω²,
     q = −2ε/Ω²; the first tongue's edges (multiplier −1) are a = a₁(q), b₁(q) (scipy's characteristic values; a₁(−q)
