@@ -7,7 +7,8 @@ the compile cache empty for each size (a fresh ROTORGEN_CACHE).
 For each size:
 
 ``first``     wall time of the first ``integrate.run`` of 10 ms, from ``System(rotor)`` to its end: the system, the
-              stepper's functions, their C code and its compile (the C compiler's CPU time beside it);
+              stepper's functions, their C code and its compile (beside it the CPU time of this process and of the
+              C compiler: on a loaded machine their sum is what a quiet one would take);
 ``µs/step``   the compiled block's cost per step, warm: the least of the block calls of three 0.5 s runs (CPU time
               of this process, ``time.process_time``, so that other jobs on the machine count less);
 ``changed``   the first run of the same rotor with other numbers (disc masses, the ball bearings' Hertz constant,
@@ -73,10 +74,10 @@ def measure(rotor, looped_above):
     cache = tempfile.mkdtemp(prefix="rotorgen-latency-")
     os.environ["ROTORGEN_CACHE"] = cache
     speed = 1000 / RPM
-    cc0, t0 = compiler_cpu(), time.perf_counter()
+    cc0, t0, cpu0 = compiler_cpu(), time.perf_counter(), time.process_time()
     system = System(rotor)
     integrate.run(system, Scheme("newmark"), 1e-4, 0.01, speed)
-    first, cc = time.perf_counter() - t0, compiler_cpu() - cc0
+    first, cc, cpu = time.perf_counter() - t0, compiler_cpu() - cc0, time.process_time() - cpu0
     stepper = next(iter(system.steppers.values()))
     calls, advance = [], stepper.advance
 
@@ -94,7 +95,7 @@ def measure(rotor, looped_above):
     t0 = time.perf_counter()
     integrate.run(System(varied(rotor)), Scheme("newmark"), 5e-5, 0.01, 2000 / RPM)
     changed = time.perf_counter() - t0
-    return first, cc, per_step, changed, (len(os.listdir(cache)) - libraries) // 2, system.n, stepper.looped
+    return first, cc, cpu, per_step, changed, (len(os.listdir(cache)) - libraries) // 2, system.n, stepper.looped
 
 
 def main():
@@ -105,7 +106,7 @@ def main():
     base = toml_io.load(os.path.join(HERE, "..", "examples", "turbocharger.toml"))
     print(f"load average at start: {' '.join(f'{x:.2f}' for x in os.getloadavg())}; "
           f"LOOP_ABOVE = {stepper_module.LOOP_ABOVE} operations")
-    print("| elements (DOF) | shape | first run s (compiler CPU s) | µs/step warm | changed numbers: first run s, "
+    print("| elements (DOF) | shape | first run s (CPU s: this process + the compiler) | µs/step warm | changed numbers: first run s, "
           "compiles | before: first run s | before: µs/step |")
     print("|---|---|---|---|---|---|---|")
     default = stepper_module.LOOP_ABOVE
@@ -115,9 +116,9 @@ def main():
         looped_by_default = stepper_module.linear_operations(System(rotor)) > default
         # the written-out shape beside the looped default, where it compiles in reasonable time
         for above in [default] + ([10**12] if looped_by_default and k <= args.written_up_to else []):
-            first, cc, per_step, changed, compiles, n, looped = measure(rotor, above)
+            first, cc, cpu, per_step, changed, compiles, n, looped = measure(rotor, above)
             before = BEFORE.get(k, (None, None))
-            print(f"| {4 * k} ({n}) | {'looped' if looped else 'written out'} | {first:.1f} ({cc:.1f}) | {per_step:.1f} | "
+            print(f"| {4 * k} ({n}) | {'looped' if looped else 'written out'} | {first:.1f} ({cpu:.1f} + {cc:.1f}) | {per_step:.1f} | "
                   f"{changed:.2f}, {compiles} | {'—' if before[0] is None else before[0]} | {before[1]} |", flush=True)
         k *= 2
     stepper_module.LOOP_ABOVE = default

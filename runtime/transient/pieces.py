@@ -26,15 +26,15 @@ from rotorgen.runtime.transient.banded import band_solve_looped
 from rotorgen.runtime.transient.lifting import lift
 from rotorgen.runtime.transient.newton import SX_OPTIONS, Layout, NewtonStep, scheme_numbers
 
-#: The data inputs of every step function, after (X, A, t, p, L, tol).
-DATA = ("D_linear", "D_predict", "D_iterate", "D_finish")
+#: The data inputs of every step function, after (X, A, t, p, L, tol): the pieces' numbers and the step h (s).
+DATA = ("D_linear", "D_predict", "D_iterate", "D_finish", "h")
 
 
 class Pieces:
     """The four functions of a constant-speed step of ``newton``'s system and ``scheme`` (module docstring).
 
     ``looped``: the linear part and the new state as MX loops (else written out in SX).  ``data``: the values of
-    the four data inputs (ndarrays, :data:`DATA`'s order); ``I_layout``: the m-dimensional iterate.
+    the data inputs (ndarrays, :data:`DATA`'s order); ``I_layout``: the m-dimensional iterate.
     """
 
     def __init__(self, newton: NewtonStep, scheme, looped):
@@ -45,7 +45,7 @@ class Pieces:
         self.linear, d_linear = self._linear()
         self.finish, d_finish = self._finish()
         self.predict, d_predict, self.iterate, d_iterate = self._newton() if m else (None, np.zeros(0), None, np.zeros(0))
-        self.data = [d_linear, d_predict, d_iterate, d_finish]
+        self.data = [d_linear, d_predict, d_iterate, d_finish, np.array([newton.h])]
 
     # -- the model's numbers as symbols (looped pieces) ------------------------------------------------
     def _symbols(self, kind):
@@ -180,7 +180,7 @@ class Pieces:
                 body = ca.Function("newton_again", Ix, [I_next], names, ["I_next"])
                 more = ca.Function.if_else(f"newton_more_{self.scheme.name}", body, keep)
 
-        def expand(X, A, t, p, L, tol, D_linear, D_predict, D_iterate, D_finish):
+        def expand(X, A, t, p, L, tol, D_linear, D_predict, D_iterate, D_finish, h):
             base, yv, scale, res = self.linear(X, A, t, p, L, D_linear)
             if not m:  # a linear rotor: the linear solve is the step
                 none = ca.MX(0, 1)

@@ -149,7 +149,7 @@ class Stepper:
         nw = self.newton
         n = nw.n
         if self.ramp:
-            stage, data = self._ramp_step(scheme), [np.zeros(0)] * len(DATA)
+            stage, data = self._ramp_step(scheme), [np.zeros(0)] * (len(DATA) - 1) + [np.array([self.h])]
         else:
             pieces = Pieces(nw, scheme, self.looped)
             stage, data = pieces.expand(), pieces.data
@@ -210,9 +210,10 @@ class Stepper:
         is the last stage (stiffly accurate).  Its diag: the largest residual, the smallest limit,
         the largest ‖q̂_i‖∞ (each stage's tolerance floor is taken at its own q̂_i), the iterations of
         all stages and the most any stage needed."""
-        n, h = self.newton.n, self.h
+        n = self.newton.n
 
         def expand(X, A, t, p, L, tol, *data):
+            h = data[-1]  # the step, an input (pieces.DATA): another h is the same code
             q, v, a = X[:n], X[n : 2 * n], X[2 * n :]
             V, Acc, diags = [], [], []
             for i, row in enumerate(SDIRK_A):

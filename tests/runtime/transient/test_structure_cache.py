@@ -67,6 +67,9 @@ def test_a_model_with_other_numbers_or_another_step_shares_the_compiled_block(ro
         assert key == base and any(not np.array_equal(a, b) for a, b in zip(values, data))
     bearings = (dataclasses.replace(rotor.bearings[0], n_balls=rotor.bearings[0].n_balls + 1),) + rotor.bearings[1:]
     assert block(dataclasses.replace(rotor, bearings=bearings))[0] != base
+    sdirk = [Stepper(System(rotor), integrate.Scheme("sdirk"), h, [SPEED, 0.0], block_size=5, compile=False).block
+             for h in (1e-3, 5e-4)]  # SDIRK's stage times t + c_i h: h an input too
+    assert sdirk[0].serialize() == sdirk[1].serialize()
 
 
 def test_the_compiled_block_of_one_model_runs_another_with_its_numbers(rotor, tmp_path, monkeypatch):
