@@ -24,7 +24,7 @@ Targets (issue 17): the first transient of any model up to 128 elements within 5
 number compiles nothing; ≤ 12 µs a Newmark step at 128 elements, the growth from 20 to 516 coordinates linear in n.
 
 Run:  python benchmarks/transient_latency.py [--largest K] [--written-up-to K]     (about 4 minutes on 2 quiet cores)
-Results: benchmarks/RESULTS_transient.md, section "Compile latency".
+Results: benchmarks/RESULTS_transient.md, section "First-transient latency".
 """
 
 import argparse
