@@ -234,3 +234,64 @@ def _chunk_functions(b, chunk):
         u.append(s * U[i * (b + 1)])
     backward = ca.Function("band_backward_chunk", [window, U, rhs], [ca.vertcat(*u[chunk:]), ca.vertcat(*u[b:])])
     return forward, backward
+
+
+class BandProduct:
+    """y = A x for every matrix A of one pattern, as a map of one chunk's products over chunks of ``chunk`` rows (MX):
+    the code holds one chunk's products (the pattern's entries of its rows, the union over the chunks) and a loop.
+
+    ``values(A)`` lays A's entries out for :meth:`__call__` (size × count, chunk by chunk; zeros where a chunk's row
+    has no such entry).  The products of a row are summed in the order of its column offsets.
+
+    Parameters
+    ----------
+    pattern : ndarray of bool, shape (n, n)
+        where the matrices may have nonzeros (in the order in which they multiply).
+    chunk : int
+        rows of a chunk.
+    """
+
+    def __init__(self, pattern, chunk):
+        n = len(pattern)
+        self.n, self.chunk = n, chunk
+        self.count = -(-n // chunk)
+        i, j = np.nonzero(pattern)
+        self.width = w = int(np.abs(i - j).max()) if len(i) else 0
+        offsets = [sorted(set((j - i)[i % chunk == r].tolist())) for r in range(chunk)]
+        self.entries = [(r, o) for r in range(chunk) for o in offsets[r]]
+        self.size = len(self.entries)
+        values, window = ca.SX.sym("A", self.size), ca.SX.sym("x", chunk + 2 * w)
+        y = [ca.SX(0)] * chunk
+        for e, (r, o) in enumerate(self.entries):
+            y[r] = y[r] + values[e] * window[r + o + w]
+        self.function = ca.Function("band_product_chunk", [values, window], [ca.vertcat(*y)]).map(self.count)
+        # the chunks' windows of x padded with w zeros before and after: x_pad[k chunk : k chunk + chunk + 2w]
+        self.windows = [k * chunk + m for k in range(self.count) for m in range(chunk + 2 * w)]
+
+    def values(self, A):
+        """A's entries in the layout of :meth:`__call__`'s first argument, flat (column-major (size, count)).
+
+        Parameters
+        ----------
+        A : ndarray of shape (n, n)
+
+        Returns
+        -------
+        ndarray of shape (size count,)
+        """
+        n, out = self.n, np.zeros((self.count, self.size))
+        rows = np.array([r for r, _ in self.entries])
+        cols = np.array([o for _, o in self.entries])
+        for k in range(self.count):
+            i, j = k * self.chunk + rows, k * self.chunk + rows + cols
+            inside = (i < n) & (j >= 0) & (j < n)
+            out[k, inside] = A[i[inside], j[inside]]
+        return out.ravel()
+
+    def __call__(self, values, x):
+        """A x (MX, shape (n, 1)) from ``values`` (MX, :meth:`values`' layout) and x (MX, (n, 1))."""
+        w, pad = self.width, self.count * self.chunk - self.n
+        x_pad = ca.vertcat(ca.MX.zeros(w), x, ca.MX.zeros(pad + w))
+        windows = ca.reshape(x_pad[self.windows], self.chunk + 2 * w, self.count)
+        y = self.function(ca.reshape(values, self.size, self.count), windows)
+        return ca.vec(y)[: self.n]

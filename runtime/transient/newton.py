@@ -9,7 +9,7 @@ import casadi as ca
 import numpy as np
 
 from rotorgen.runtime.system.system import System
-from rotorgen.runtime.transient.banded import band_order, band_solve, bandwidth, small_lu, small_lu_solve
+from rotorgen.runtime.transient.banded import BandProduct, band_order, band_solve, bandwidth, small_lu, small_lu_solve
 from rotorgen.runtime.transient.schemes import SDIRK_GAMMA
 
 SX_OPTIONS = {"cse": True}  # common subexpressions (the balls' sin θ, cos θ) computed once per function
@@ -125,12 +125,13 @@ class NewtonStep:
         self.n_factors = 0 if self.ramp else system.n_speed_factors
         self.chunk = chunk
         self.rows = n if chunk is None else -(-n // chunk) * chunk  # J_lin's factors' rows in L
-        # Looped, the damping C + Ω G at the speed is speed data too (its nonzeros, column by column): one sparse
-        # product a step instead of two
-        self.damping = None if chunk is None else ca.DM(ca.sparsify(ca.DM(system.C)).sparsity()
-                                                      + ca.sparsify(ca.DM(system.G)).sparsity(), 1).sparsity()
+        # Looped, the products with M, K and the damping C + Ω G run in the band order, in chunks (BandProduct);
+        # the damping at the speed is speed data (one product a step instead of two)
+        self.products = {} if chunk is None else {
+            name: BandProduct(self.banded(pattern), chunk)
+            for name, pattern in (("M", system.M != 0), ("K", system.K != 0), ("D", (system.C != 0) | (system.G != 0)))}
         self.L_layout = Layout(Lb=(self.rows * b,), Ub=(self.rows * (b + 1),), P=(n, m), factors=(self.n_factors,),
-                               damping=(0 if chunk is None else self.damping.nnz(),))
+                               damping=(self.products["D"].size * self.products["D"].count if chunk else 0,))
         self.A_layout = Layout(f=(m,), y=(m,), yd=(m,), ydd=(m,), Fyd=(m, m), Fydd=(m, m), lu=(m, m))
         # One Newton iterate and what its check needs: q_lin, y, f(y), the linearised force c that
         # produced y, the last iteration's ∂f/∂ẏ, ∂f/∂ÿ and LU, the smallest limit, the residual,
@@ -154,20 +155,15 @@ class NewtonStep:
                                     [ca.jacobian(f, y), ca.jacobian(f, yd), ca.jacobian(f, ydd)], names,
                                     ["Fy", "Fyd", "Fydd"], SX_OPTIONS)
 
-    def context(self, scheme, X, A, t, p, L, data=None):
-        """The step's quantities from its inputs: maps, predictor, linear data, residual parts.
+    def context(self, scheme, X, A, t, p, L):
+        """The step's SX quantities from its inputs: maps, predictor, linear data, residual parts.
 
         Parameters
         ----------
         scheme : Scheme
             the step's scheme.
-        X, A, t, p, L : casadi.SX or MX
+        X, A, t, p, L : casadi.SX
             the step's inputs (see :class:`Stepper`).
-        data : dict, optional
-            the model's numbers as symbols (the linear part of a looped step,
-            :class:`~rotorgen.runtime.transient.pieces.Pieces`): ``k`` (:func:`scheme_numbers`), ``M``, ``C``,
-            ``G``, ``K`` (sparse), ``external`` (t, p) -> F and ``solve`` r -> J_lin⁻¹ r; default the system's
-            numbers as constants.
 
         Returns
         -------
@@ -177,28 +173,17 @@ class NewtonStep:
         s, n, b = self.system, self.n, self.b
         S = s.S.tolist()
         alpha = scheme.alpha
-        k = scheme_numbers(scheme, self.h) if data is None else data["k"]
+        k = scheme_numbers(scheme, self.h)
         c_v, c_a = k["c_v"], k["c_a"]
-        # (1 + α) and α where HHT has them; Newmark's 1 and 0 as numbers (the products vanish from the code)
-        opa, alpha_ = (k["one_plus_alpha"], k["alpha"]) if alpha != 0 else (1, 0)
         qn, vn, an, q_pred, v_pred, a_pred, v0, a0, t1 = scheme_maps(scheme, X, t, n, k)
         d = self.L_layout.unpack(L)
-        if data is None:
-            M, C, G, K = (ca.sparsify(ca.DM(x)) for x in (s.M, s.C, s.G, s.K))
-            external = s.external
-            Lb, Ub = d["Lb"], d["Ub"]
-            solve = lambda r: self._ordered(r, lambda x: band_solve(lambda i, j: Lb[i * b + j],  # noqa: E731
-                                                                    lambda i, j: Ub[i * (b + 1) + j], x, b))
-        else:
-            M, C, G, K, external, solve = (data.get(x) for x in ("M", "C", "G", "K", "external", "solve"))
+        Lb, Ub = d["Lb"], d["Ub"]
+        M, C, G, K = (ca.sparsify(ca.DM(x)) for x in (s.M, s.C, s.G, s.K))
         K_dot = ca.sparsify(ca.DM(s.K_Omega_dot))
 
         def r_lin(q, v, a, time):
             """The residual r without the nonlinear forces."""
-            if data is not None and "damping" in data:  # C + Ω G at the (constant) speed, from L
-                r = ca.mtimes(M, a) + ca.mtimes(data["damping"], v) + ca.mtimes(K, q) - external(time, p)
-            else:
-                r = ca.mtimes(M, a) + ca.mtimes(C, v) + s.speed(time, p) * ca.mtimes(G, v) + ca.mtimes(K, q) - external(time, p)
+            r = ca.mtimes(M, a) + ca.mtimes(C, v) + s.speed(time, p) * ca.mtimes(G, v) + ca.mtimes(K, q) - s.external(time, p)
             return r + p[1] * ca.mtimes(K_dot, q) if self.ramp else r
 
         g_n = 0
@@ -210,13 +195,19 @@ class NewtonStep:
 
         def R_lin(q, v=None, a=None):
             v, a = (c_v * q + v0, c_a * q + a0) if v is None else (v, a)
-            return opa * r_lin(q, v, a, t1) - alpha_ * ca.mtimes(M, a) - alpha_ * g_n
+            return (1 + alpha) * r_lin(q, v, a, t1) - alpha * ca.mtimes(M, a) - alpha * g_n
 
         return dict(
-            scheme=scheme, S=S, alpha=alpha, opa=opa, c_v=c_v, c_a=c_a, a0=a0, v0=v0, qn=qn, q_pred=q_pred,
+            scheme=scheme, S=S, alpha=alpha, opa=1 + alpha, c_v=c_v, c_a=c_a, a0=a0, v0=v0, qn=qn, q_pred=q_pred,
             v_pred=v_pred, a_pred=a_pred, t1=t1, p=p,
-            P=d["P"], W=d["P"][S, :], R_lin=R_lin, yd0=v0[S], ydd0=a0[S], factors=d["factors"], solve=solve,
+            P=d["P"], W=d["P"][S, :], R_lin=R_lin, yd0=v0[S], ydd0=a0[S], factors=d["factors"],
+            solve=lambda r: self._ordered(r, lambda x: band_solve(lambda i, j: Lb[i * b + j],
+                                                                  lambda i, j: Ub[i * (b + 1) + j], x, b)),
         )
+
+    def banded(self, A):
+        """A (n × n) in the band order (:attr:`order`)."""
+        return A if self.order is None else A[np.ix_(self.order, self.order)]
 
     def _ordered(self, r, solve):
         """``solve`` of the banded order (:func:`~rotorgen.runtime.transient.banded.band_order`) applied to r in q's."""

@@ -24,7 +24,7 @@ import numpy as np
 
 from rotorgen.runtime.transient.banded import band_solve_looped
 from rotorgen.runtime.transient.lifting import lift
-from rotorgen.runtime.transient.newton import SX_OPTIONS, Layout, NewtonStep, scheme_numbers
+from rotorgen.runtime.transient.newton import SX_OPTIONS, Layout, NewtonStep, scheme_maps, scheme_numbers
 
 #: The data inputs of every step function, after (X, A, t, p, L, tol): the pieces' numbers and the step h (s).
 DATA = ("D_linear", "D_predict", "D_iterate", "D_finish", "h")
@@ -47,65 +47,72 @@ class Pieces:
         self.predict, d_predict, self.iterate, d_iterate = self._newton() if m else (None, np.zeros(0), None, np.zeros(0))
         self.data = [d_linear, d_predict, d_iterate, d_finish, np.array([newton.h])]
 
-    # -- the model's numbers as symbols (looped pieces) ------------------------------------------------
-    def _symbols(self, kind):
-        """(D, dict of the model's numbers as parts of D, their values): the scheme's numbers, M, C, G, K sparse,
-        the gravity and static loads, and the unbalance function's constants."""
-        s, nw = self.nw.system, self.nw
-        numbers = scheme_numbers(self.scheme, nw.h)
-        matrices = {x: ca.sparsify(ca.DM(getattr(s, x))) for x in ("M", "K")}  # C + Ω G: speed data in L
-        unbalance, u_values = lift(ca.Function("unbalance", *self._unbalance()))
-        layout = Layout(k=(len(numbers),), **{x: (A.nnz(),) for x, A in matrices.items()}, F_g=(s.n,),
-                        unbalance=(len(u_values),))
-        D = kind.sym("D", layout.size)
-        parts = layout.unpack(D)
-        k = dict(zip(numbers, ca.vertsplit(parts["k"]))) if kind is ca.SX else {
-            name: parts["k"][j] for j, name in enumerate(numbers)}
-        data = {x: kind(A.sparsity(), parts[x]) for x, A in matrices.items()}
-        F_g, c_u = parts["F_g"], parts["unbalance"]
-        data.update(k=k, external=lambda time, p: F_g + unbalance(time, p, c_u))
-        values = np.concatenate([list(numbers.values()), *(np.asarray(A.nonzeros()) for A in matrices.values()),
-                                 s.F_gravity, u_values])
-        return D, data, values
-
+    # -- the looped linear part ----------------------------------------------------------------------
     def _unbalance(self):
         """The inputs and output of the discs' unbalance force F_u(t, p) (:meth:`System.unbalance`)."""
         t, p = ca.SX.sym("t"), ca.SX.sym("p", 2)
         return [t, p], [self.nw.system.unbalance(t, p)]
 
-    # -- the pieces ----------------------------------------------------------------------------------
     def _linear(self):
         """``linear(X, A, t, p, L, D_linear) -> (base = (q_lin, q_p, v_p, a_p), yv = (q_lin, v₀, a₀)[S], ‖q_n‖∞,
         the residual of q_lin for a linear rotor)``."""
         nw, scheme = self.nw, self.scheme
         n, m, S = nw.n, nw.m, nw.system.S.tolist()
-        kind = ca.MX if self.looped else ca.SX
-        X, A, t, p = kind.sym("X", 3 * n), kind.sym("A", nw.A_layout.size), kind.sym("t"), kind.sym("p", 2)
-        L = kind.sym("L", nw.L_layout.size)
-        data = None
         if self.looped:
-            D, data, values = self._symbols(kind)
-            d = nw.L_layout.unpack(L)
-            data["solve"] = lambda r: nw._ordered(r, lambda x: band_solve_looped(d["Lb"], d["Ub"], x, nw.b, nw.chunk))
-            data["damping"] = ca.MX(nw.damping, d["damping"])
-        ctx = nw.context(scheme, X, A, t, p, L, data)
+            return self._linear_looped()
+        X, A, t, p = ca.SX.sym("X", 3 * n), ca.SX.sym("A", nw.A_layout.size), ca.SX.sym("t"), ca.SX.sym("p", 2)
+        L = ca.SX.sym("L", nw.L_layout.size)
+        ctx = nw.context(scheme, X, A, t, p, L)
         q_pred = ctx["q_pred"]
-        if self.looped:
-            # R_lin is affine in q with the Jacobian J_lin: q_lin = q_p − J⁻¹ R_lin(q_p) = −J⁻¹ R_lin(0), whose
-            # product with K vanishes (one sparse product fewer a step; equal to round-off)
-            q_lin = -ctx["solve"](ctx["R_lin"](ca.MX(n, 1), ctx["v0"], ctx["a0"]))
-        else:
-            q_lin = q_pred - ctx["solve"](ctx["R_lin"](q_pred, ctx["v_pred"], ctx["a_pred"]))
+        q_lin = q_pred - ctx["solve"](ctx["R_lin"](q_pred, ctx["v_pred"], ctx["a_pred"]))
         outputs = [ca.vertcat(q_lin, q_pred, ctx["v_pred"], ctx["a_pred"]), ca.vertcat(q_lin[S], ctx["yd0"], ctx["ydd0"]),
-                   ca.norm_inf(ctx["qn"]), ca.norm_inf(ctx["R_lin"](q_lin)) if not m else kind(1, 1)]
-        outputs = [ca.densify(x) for x in outputs]
-        names = ["X", "A", "t", "p", "L"]
-        if not self.looped:
-            f = ca.Function(f"linear_{scheme.name}", [X, A, t, p, L], outputs, names, ["base", "yv", "scale", "res"],
-                            SX_OPTIONS)
-            return lift(f, DATA[0])
-        f = ca.Function(f"linear_{scheme.name}", [X, A, t, p, L, D], outputs, names + [DATA[0]],
-                        ["base", "yv", "scale", "res"])
+                   ca.norm_inf(ctx["qn"]), ca.norm_inf(ctx["R_lin"](q_lin)) if not m else ca.SX(1, 1)]
+        f = ca.Function(f"linear_{scheme.name}", [X, A, t, p, L], [ca.densify(x) for x in outputs],
+                        ["X", "A", "t", "p", "L"], ["base", "yv", "scale", "res"], SX_OPTIONS)
+        return lift(f, DATA[0])
+
+    def _linear_looped(self):
+        """The linear part as MX loops (module docstring): R_lin is affine in q with the Jacobian J_lin, so
+        q_lin = q_p − J⁻¹ R_lin(q_p) = −J⁻¹ R_lin(0), and
+        R_lin(0) = M a₀ + (1 + α)(D v₀ − F(t₁)) − α g_n,  g_n = D v_n + K q_n − F(t_n) + Sᵀ f_n (HHT),
+        D = C + Ω G (speed data in L), every product in the band order (BandProduct)."""
+        nw, scheme, s = self.nw, self.scheme, self.nw.system
+        n, m, S = nw.n, nw.m, s.S.tolist()
+        X, A, t, p = ca.MX.sym("X", 3 * n), ca.MX.sym("A", nw.A_layout.size), ca.MX.sym("t"), ca.MX.sym("p", 2)
+        L = ca.MX.sym("L", nw.L_layout.size)
+        numbers = scheme_numbers(scheme, nw.h)
+        unbalance, u_values = lift(ca.Function("unbalance", *self._unbalance()))
+        P = nw.products
+        layout = Layout(k=(len(numbers),), M=(P["M"].size * P["M"].count,), K=(P["K"].size * P["K"].count,),
+                        F_g=(n,), unbalance=(len(u_values),))
+        D = ca.MX.sym(DATA[0], layout.size)
+        parts, d = layout.unpack(D), nw.L_layout.unpack(L)
+        k = {name: parts["k"][j] for j, name in enumerate(numbers)}
+        qn, vn, an, q_pred, v_pred, a_pred, v0, a0, t1 = scheme_maps(scheme, X, t, n, k)
+        order = None if nw.order is None else nw.order.tolist()
+        banded = (lambda v: v) if order is None else (lambda v: v[order])  # noqa: E731
+        external = lambda time: banded(parts["F_g"] + unbalance(time, p, parts["unbalance"]))  # noqa: E731
+        M_a0 = P["M"](parts["M"], banded(a0))
+        r = M_a0 + P["D"](d["damping"], banded(v0)) - external(t1)
+        if scheme.alpha != 0:
+            select = ca.DM(ca.sparsify(ca.DM(np.eye(n)[:, S])))  # Sᵀ: f on y to q's coordinates
+            g_n = (P["D"](d["damping"], banded(vn)) + P["K"](parts["K"], banded(qn)) - external(t)
+                   + banded(ca.mtimes(select, nw.A_layout.unpack(A)["f"])))
+            r = k["one_plus_alpha"] * r - k["alpha"] * M_a0 - k["alpha"] * g_n
+        x = band_solve_looped(d["Lb"], d["Ub"], r, nw.b, nw.chunk)
+        q_lin_banded = -x
+        q_lin = q_lin_banded if order is None else q_lin_banded[np.argsort(nw.order).tolist()]
+        res = ca.MX(1, 1)
+        if not m:  # the residual of q_lin: R_lin(q_lin) = R_lin(0) + J_lin q_lin, J_lin = c_a M + (1 + α)(c_v D + K)
+            opa = k["one_plus_alpha"] if scheme.alpha != 0 else 1
+            J_q = (k["c_a"] * P["M"](parts["M"], q_lin_banded)
+                   + opa * (k["c_v"] * P["D"](d["damping"], q_lin_banded) + P["K"](parts["K"], q_lin_banded)))
+            res = ca.norm_inf(r + J_q)
+        outputs = [ca.vertcat(q_lin, q_pred, v_pred, a_pred), ca.vertcat(q_lin[S], v0[S], a0[S]), ca.norm_inf(qn), res]
+        f = ca.Function(f"linear_{scheme.name}", [X, A, t, p, L, D], [ca.densify(x) for x in outputs],
+                        ["X", "A", "t", "p", "L", DATA[0]], ["base", "yv", "scale", "res"])
+        values = np.concatenate([list(numbers.values()), P["M"].values(nw.banded(s.M)), P["K"].values(nw.banded(s.K)),
+                                 s.F_gravity, u_values])
         return f, values
 
     def _finish(self):

@@ -137,9 +137,8 @@ class Stepper:
             P = np.linalg.solve(J, np.eye(nw.n)[:, self.system.S]) if nw.m else np.zeros((nw.n, 0))
             factors = self.system.speed_factors(speed) if nw.n_factors else np.zeros(0)
             damping = np.zeros(0)
-            if nw.damping is not None:  # C + Ω G at the speed, its nonzeros column by column
-                rows, cols = nw.damping.get_triplet()
-                damping = (self.system.C + speed * self.system.G)[rows, cols]
+            if nw.products:  # looped: C + Ω G at the speed, in the band order, laid out for its product
+                damping = nw.products["D"].values(nw.banded(self.system.C + speed * self.system.G))
             self._data[key] = np.concatenate([Lb.ravel(), Ub.ravel(), P.ravel(order="F"), factors, damping])
         return self._data[key]
 

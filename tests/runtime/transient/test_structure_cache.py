@@ -90,8 +90,8 @@ def test_the_compiled_block_of_one_model_runs_another_with_its_numbers(rotor, tm
 @pytest.mark.parametrize("scheme", [integrate.Scheme("newmark"), integrate.Scheme("hht", -0.1),
                                     integrate.Scheme("houbolt"), integrate.Scheme("sdirk")])
 def test_the_looped_step_computes_the_written_out_step(rotor, scheme, monkeypatch):
-    """The looped linear part (sparse products, the band substitutions in chunks, q_lin = −J⁻¹ R_lin(0), C + Ω G as
-    speed data) and the written-out one give the same run of the turbocharger to round-off: 60 steps from its static
+    """The looped linear part (the products in chunks of band rows, the band substitutions in chunks,
+    q_lin = −J⁻¹ R_lin(0), C + Ω G as speed data) and the written-out one give the same run of the turbocharger to round-off: 60 steps from its static
     equilibrium (Hertz contacts, the seal), every coordinate within 1e-11 of its range."""
     system = System(rotor)
     h = 1e-3 if scheme.name == "sdirk" else 1e-4
@@ -105,6 +105,28 @@ def test_the_looped_step_computes_the_written_out_step(rotor, scheme, monkeypatc
     assert looped.steps == written.steps == 60 and all(s.looped for s in system.steppers.values())
     swing = np.ptp(written.q, axis=0) + 1e-30
     assert np.all(np.abs(looped.q - written.q) <= 1e-11 * swing + 1e-18)
+
+
+@pytest.mark.parametrize("scheme", [integrate.Scheme("newmark"), integrate.Scheme("hht", -0.2)])
+def test_the_looped_step_of_a_linear_rotor_on_pedestals_computes_the_written_out_step(scheme, monkeypatch):
+    """examples/pedestals.toml (linear bearings between the shaft and two pedestals: no nonlinear coordinate, the
+    products and the solve in the node-by-node band order): looped and written out agree to round-off over 200 steps
+    from rest under gravity and unbalance, and both report the linear solve's residual at round-off."""
+    from pathlib import Path
+
+    system = System(load(Path(bundled_example()).parent / "pedestals.toml"))
+    assert system.m == 0 and system.rotor.supports
+    runs = []
+    for above in (10**9, 0):
+        monkeypatch.setattr(stepper_module, "LOOP_ABOVE", above)
+        system.steppers.clear()
+        runs.append(integrate.run(system, scheme, 1e-4, 0.02, 3000 * np.pi / 30, block_size=50, compile=False))
+    written, looped = runs
+    assert looped.steps == written.steps == 200 and all(s.looped for s in system.steppers.values())
+    assert looped.status == written.status == "completed" and looped.worst_residual <= looped.tolerance[0]
+    # each coordinate within 1e-10 of its swing, or of 1e-12 of the largest (the round-off of the sums of products)
+    floor = 1e-12 * np.abs(written.q).max()
+    assert np.all(np.abs(looped.q - written.q) <= 1e-10 * np.ptp(written.q, axis=0) + floor)
 
 
 def test_the_looped_band_substitutions_are_the_written_out_ones():
