@@ -24,6 +24,7 @@ compiled to a temporary name and renamed into place (:func:`rotorgen.runtime.fil
 so that a compile killed half-way never leaves a torn library under the cache name.
 """
 
+import atexit
 import functools
 import hashlib
 import logging
@@ -58,6 +59,10 @@ def _once(key, message):
 
 FLAGS = ("-O3", "-march=native", "-fno-math-errno", "-ffp-contract=off")
 PORTABLE_FLAGS = ("-O2",)
+#: The quick first build of an :class:`Upgradable` function: about half of FLAGS' compile time on the bundled rotor's
+#: transient block, about 10 % slower a step; the same IEEE operations in the same order (no fast-math, no
+#: contraction), so that its results are bit-identical to the optimised build's.
+QUICK_FLAGS = ("-O1", "-march=native", "-fno-math-errno", "-ffp-contract=off")
 
 
 @functools.lru_cache(maxsize=None)
@@ -178,6 +183,103 @@ def compiled(f: ca.Function, flags=None) -> ca.Function:
 
 
 _rejected = set()  # default flag sets this process's compiler rejected
+
+
+class Upgradable:
+    """A function compiled quickly now (:data:`QUICK_FLAGS`) and with :data:`FLAGS` in the background when asked:
+    :meth:`current` is the best build there is (the optimised one at once where the cache holds it).
+
+    The optimised build is a compiler process of its own (it runs on another core while the quick build computes);
+    :meth:`current` takes it up once it is done and intact, between two calls, and the results do not change (the same
+    operations in the same order).  A build still running when the process ends is stopped and its files removed.
+    Where no compiler is found or the quick build fails, ``current()`` is ``f`` itself (CasADi's virtual machine).
+
+    Parameters
+    ----------
+    f : casadi.Function
+    """
+
+    def __init__(self, f: ca.Function):
+        self.f, self._job, self.optimised = f, None, False
+        cc = compiler()
+        if cc is not None and tuple(FLAGS) not in _rejected:
+            library = cache_dir() / f"{f.name()}_{_digest(f.serialize().encode(), FLAGS)}.so"
+            loaded = _load(f, library)[0] if library.exists() else None
+            if loaded is not None:
+                self.function, self.optimised = loaded, True
+                return
+        self.function = compiled(f, QUICK_FLAGS) if cc is not None else compiled(f)
+        if self.function is f and cc is not None:  # the quick flags failed: the default path (portable flags, VM)
+            self.function = compiled(f)
+            self.optimised = True  # nothing better to wait for
+
+    def upgrade(self):
+        """Start the optimised build in the background (once; nothing where there is no quick build to improve)."""
+        if self.optimised or self._job is not None or self.function is self.f:
+            return
+        directory = cache_dir()
+        library = directory / f"{self.f.name()}_{_digest(self.f.serialize().encode(), FLAGS)}.so"
+        work = Path(tempfile.mkdtemp(prefix=".build-", dir=directory))
+        source = work / f"{library.stem}.c"
+        gen = ca.CodeGenerator(source.name, {"with_header": False})
+        gen.add(self.f)
+        gen.generate(str(work) + os.sep)
+        partial = work / library.name
+        process = subprocess.Popen([compiler(), *FLAGS, "-shared", "-fPIC", "-o", str(partial), str(source), "-lm"],
+                                   stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        self._job = (process, partial, library, work)
+        _running.add(self)
+
+    def current(self):
+        """The best build there is now: the optimised one once its background build is done, else the quick one.
+
+        Returns
+        -------
+        casadi.Function
+        """
+        if self._job is not None and self._job[0].poll() is not None:
+            process, partial, library, work = self._job
+            self._job = None
+            _running.discard(self)
+            if process.returncode == 0:
+                write_text(_record(library), _sha256(partial))
+                os.replace(partial, library)
+                loaded, why = _load(self.f, library)
+                if loaded is not None:
+                    self.function = loaded
+                else:
+                    log.warning(f"the optimised build of {self.f.name()} cannot be loaded ({why}); keeping the quick one")
+            else:
+                _once(("optfail", self.f.name()), f"the optimised build of {self.f.name()} failed "
+                      f"({process.stderr.read().strip()[:300]}); keeping the quick one")
+            shutil.rmtree(work, ignore_errors=True)
+            self.optimised = True
+        return self.function
+
+    def wait(self):
+        """Start the optimised build if it has not been, wait for it and return it (:meth:`current`)."""
+        self.upgrade()
+        if self._job is not None:
+            self._job[0].wait()
+        return self.current()
+
+    def stop(self):
+        """Stop a background build and remove its files (at the process's end)."""
+        if self._job is not None:
+            process, _, _, work = self._job
+            process.kill()
+            process.wait()
+            shutil.rmtree(work, ignore_errors=True)
+            self._job = None
+
+
+_running = set()  # Upgradable functions with a background build, stopped at exit
+
+
+@atexit.register
+def _stop_builds():
+    for function in list(_running):
+        function.stop()
 
 
 def _digest(serial, flags):

@@ -20,6 +20,11 @@ from rotorgen.runtime.transient.history import BLOCK_SIZE, History, check_memory
 from rotorgen.runtime.transient.schemes import Scheme
 from rotorgen.runtime.transient.stepper import Stepper
 
+#: A run whose steps still to take would last longer than this (s, at the last block's pace) starts the optimised build
+#: of its block in the background (runtime/compile.py, Upgradable): it takes a few seconds of another core and saves
+#: about a tenth of each step, the same results.
+OPTIMISE_AFTER = 10.0
+
 
 def run(system, scheme=Scheme(), h=1e-4, t_end=1.0, speed=0.0, q0=None, v0=None, output_every=1,
         newton_iterations=None, block_size=BLOCK_SIZE, rtol=1e-8, progress=None, compile=True, acceleration=0.0,
@@ -218,6 +223,7 @@ class _March:
         try:
             while self.k < n_steps and self.status == "completed":
                 stepper, k = self.stepper(min(check, self.newton_iterations)), self.k
+                started = time.perf_counter()
                 t_row = ((k + np.arange(size)) * h).reshape(1, -1)
                 Xs, diag, A_next = stepper.advance(stepper.block, self.X, self.A, t_row, tol, out=buffer)
                 take = min(size, n_steps - k)
@@ -241,6 +247,8 @@ class _March:
                 self.k += take
                 if auto:
                     check = next_first_check(diag[4, :take])
+                if (n_steps - self.k) * (time.perf_counter() - started) / take > OPTIMISE_AFTER:
+                    stepper.optimise()  # the rest of the run is long enough to gain from the optimised build
                 if progress:
                     progress(self.k * h, n_steps * h)
         except KeyboardInterrupt as exc:

@@ -8,7 +8,7 @@ Why a block is a chain written out inline and how the step reports its convergen
 import casadi as ca
 import numpy as np
 
-from rotorgen.runtime.compile import BufferedCall, compiled
+from rotorgen.runtime.compile import BufferedCall, Upgradable
 from rotorgen.runtime.system.system import System
 from rotorgen.runtime.transient.banded import band_lu, band_order, bandwidth
 from rotorgen.runtime.transient.newton import SX_OPTIONS, NewtonStep
@@ -71,11 +71,28 @@ class Stepper:
         # (an SDIRK step is five stages: chains of BASE / 5 steps keep the same code size)
         block = _chain(self.step, expand, block_size, BASE // len(SDIRK_A) if scheme.name == "sdirk" else BASE)
         self.linearize = self.newton.linearization(step_scheme)
-        self.block = compiled(block) if compile else block
+        # compiled quickly now, optimised in the background where a run is long enough to gain (integrate.run)
+        self._block = Upgradable(block) if compile else block
         if scheme.name == "houbolt":
             # two steps a run: CasADi's virtual machine (bit-identical to the compiled code) rather than a compile
             self.starter = self._step(Scheme("newmark"))[0]
             self.starter_linearize = self.newton.linearization(Scheme("newmark"))
+
+    @property
+    def block(self):
+        """The block function: its best build there is (compiled: :class:`~rotorgen.runtime.compile.Upgradable`)."""
+        return self._block.current() if isinstance(self._block, Upgradable) else self._block
+
+    def optimise(self, wait=False):
+        """Start the optimised build of the compiled block in the background (once), and wait for it if ``wait``.
+
+        Parameters
+        ----------
+        wait : bool, optional
+            return only once it is done (and in use).
+        """
+        if isinstance(self._block, Upgradable):
+            self._block.wait() if wait else self._block.upgrade()
 
     def tolerance(self, tol):
         """The step's input ``tol``: (force tolerance N, floor N/m) and this stepper's ``first_check``.

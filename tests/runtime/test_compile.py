@@ -119,3 +119,42 @@ def test_a_compile_killed_half_way_leaves_no_library_under_the_cache_name(tmp_pa
     f = _function()
     assert compiled(f, flags=("-O2",)) is f
     assert list((tmp_path / "cache").iterdir()) == []
+
+
+def test_an_upgradable_function_computes_the_same_quick_and_optimised(tmp_path, monkeypatch):
+    """Upgradable: a quick build (-O1) at once, the optimised one (-O3) from a background compiler process on
+    request, bit for bit the same results (no fast-math, no contraction); a new Upgradable of the same function takes
+    the optimised library from the cache at once, and no build directory is left behind."""
+    monkeypatch.setenv("ROTORGEN_CACHE", str(tmp_path))
+    f = _function()
+    function = compile_module.Upgradable(f)
+    quick = function.current()
+    assert quick is not f and not function.optimised and len(list(tmp_path.glob("probe_*.so"))) == 1
+    function.upgrade()
+    optimised = function.wait()
+    assert function.optimised and optimised is not quick and len(list(tmp_path.glob("probe_*.so"))) == 2
+    args = np.random.default_rng(2).uniform(0.1, 10.0, (3, 500))
+    assert np.array_equal(np.array(quick(args)), np.array(optimised(args)))
+    assert np.array_equal(np.array(optimised(args)), np.array(f(args)))
+    again = compile_module.Upgradable(f)
+    assert again.optimised and again.current() is not f
+    assert not list(tmp_path.glob(".build-*"))
+
+
+def test_a_failed_optimised_build_keeps_the_quick_one(tmp_path, monkeypatch, caplog):
+    """The optimised build's compiler fails (flags it rejects): the quick build stays in use, said once, no build
+    directory is left; a build still running when the process ends is stopped and removed (stop)."""
+    monkeypatch.setenv("ROTORGEN_CACHE", str(tmp_path))
+    f = _function()
+    function = compile_module.Upgradable(f)
+    quick = function.current()
+    monkeypatch.setattr(compile_module, "FLAGS", ("-O3", "--no-such-option-rotorgen"))
+    with caplog.at_level(logging.WARNING, logger="rotorgen"):
+        assert function.wait() is quick
+    assert "the optimised build of probe failed" in caplog.text and function.optimised
+    monkeypatch.undo()
+    monkeypatch.setenv("ROTORGEN_CACHE", str(tmp_path))
+    other = compile_module.Upgradable(_function())
+    other.upgrade()
+    other.stop()
+    assert not list(tmp_path.glob(".build-*")) and other.current() is not None
