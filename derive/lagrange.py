@@ -403,13 +403,40 @@ def derive_element(model: EnergyModel) -> ElementMatrices:
         i, ns, nt = jet[atom]
         for k in range(n):
             B[a, k + nt * n] = sp.diff(interp.N[i, k], s, ns)
-    zero = {x: 0 for x in j}
-    g_jet = [sp.diff(dens, x).xreplace(zero) for x in j]
-    H_jet = {(a, b): sp.diff(dens, j[a], j[b]) for a in range(len(j)) for b in range(len(j))}
+    g_jet, H_jet = _jet_coefficients(dens, j)
 
     ops = _Operations(_algebra_of(B, H_jet, g_jet, interp.length))
     H, g = _quadratic_form(B, H_jet, g_jet, interp.length, ops)
     return ElementMatrices(model, interp.dofs, *_split(model, H, g, n, ops))
+
+
+def _jet_coefficients(dens, j):
+    """(g_jet, H_jet) of a density quadratic in the jet symbols ``j``: g_a = ∂dens/∂j_a and h_ab = ∂²dens/∂j_a∂j_b at
+    j = 0, read off the terms of the expanded density (a term c j_a j_b gives c to h_ab and h_ba, c j_a² gives 2c to
+    h_aa, c j_a gives c to g_a) instead of differentiating the whole density once for every pair."""
+    index = {x: a for a, x in enumerate(j)}
+    g_terms, H_terms = [[] for _ in j], {}
+    for term in sp.Add.make_args(dens):
+        coefficient, monomial = term.as_independent(*j, as_Add=False)
+        powers = [(index[x], k) for x, k in monomial.as_powers_dict().items() if x in index]
+        if len(powers) == 1 and powers[0][1] == 1:
+            g_terms[powers[0][0]].append(coefficient)
+        elif len(powers) == 1:
+            H_terms.setdefault((powers[0][0],) * 2, []).append(2 * coefficient)
+        elif len(powers) == 2:
+            (a, _), (b, _) = powers
+            H_terms.setdefault((a, b), []).append(coefficient)
+            H_terms.setdefault((b, a), []).append(coefficient)
+    return [sp.Add(*terms) for terms in g_terms], {ab: sp.Add(*terms) for ab, terms in H_terms.items()}
+
+
+def _simplest(model, e, ops):
+    """The entry ``e`` (an ``ops`` element) as it is emitted: with ``model.collect``, the sum of the monomials in
+    those symbols times their factored coefficients, else factored whole, after ``model.substitutions``."""
+    if ops.algebra.ok and model.collect and not model.substitutions:
+        return sp.Add(*(mono * ops.algebra.factored(c) for mono, c in ops.algebra.collected(e, model.collect)))
+    e = ops.expr(e)
+    return _factored(_canonical(e.subs(model.substitutions)) if model.substitutions else e, model.collect)
 
 
 def _split(model, H, g, n, ops):
@@ -418,11 +445,16 @@ def _split(model, H, g, n, ops):
     cache = {}
 
     def simplest(e):
-        if ops.algebra.ok and model.collect and not model.substitutions:
-            return sp.Add(*(mono * ops.algebra.factored(c) for mono, c in ops.algebra.collected(e, model.collect)))
-        e = ops.expr(e)
-        if e not in cache:
-            cache[e] = _factored(_canonical(e.subs(model.substitutions)) if model.substitutions else e, model.collect)
+        # Symmetric, skew and repeated entries (the two bending planes, the nodes' blocks) are the same element up
+        # to sign: each is simplified once.  The simplified form of -e is -(that of e): factoring and cancelling
+        # move the sign into the numeric coefficient only.
+        if not e:
+            return sp.Integer(0)
+        if e in cache:
+            return cache[e]
+        if -e in cache:
+            return -cache[-e]
+        cache[e] = _simplest(model, e, ops)
         return cache[e]
 
     def finish(entries):
