@@ -204,7 +204,22 @@ def _add_derivation(sub):
     _add_verbosity(p, argparse.SUPPRESS)
 
 
-def build_parser():
+#: The commands whose parser needs none of the runtime's: ``rotorgen derive`` and ``verify`` build only theirs.
+DERIVATION_COMMANDS = ("derive", "verify")
+
+
+def build_parser(derivation_only=False):
+    """The ``rotorgen`` parser: every command, or with ``derivation_only`` only :data:`DERIVATION_COMMANDS`, whose
+    parsers need none of the runtime's modules (NumPy, SciPy, CasADi: 1.6 s of CPU of a cold ``rotorgen derive``).
+
+    Parameters
+    ----------
+    derivation_only : bool, optional
+
+    Returns
+    -------
+    argparse.ArgumentParser
+    """
     parser = _Parser(
         prog="rotorgen",
         description="Rotor-bearing dynamics from energy expressions: derive element matrices, verify hand-derived ones.",
@@ -224,6 +239,8 @@ def build_parser():
     sub.required = True
 
     _add_derivation(sub)
+    if derivation_only:
+        return parser
 
     # The command modules import the analyses (NumPy, SciPy, CasADi): loaded here, when the parser is built.
     from rotorgen.runtime.cli import export, linear, nonlinear, response, run, show, static, studies, transient
@@ -282,7 +299,10 @@ def main(argv=None):
     int
         the exit status (:data:`EXIT_STATUSES`; argparse exits with 2 itself for an option it refuses).
     """
-    args = build_parser().parse_args(argv)
+    argv = sys.argv[1:] if argv is None else list(argv)
+    # The command is the first argument that is not an option (the main parser's options take no values).
+    command = next((a for a in argv if not a.startswith("-")), None)
+    args = build_parser(derivation_only=command in DERIVATION_COMMANDS).parse_args(argv)
     with _messages(args.command, args.verbosity):
         return _run(args)
 
