@@ -106,8 +106,13 @@ def _integrate(expr, length):
     return sum(c * length ** (k + 1) / (k + 1) for (k,), c in poly.terms())
 
 
+@functools.lru_cache(maxsize=None)
 def _s_coefficients(expr, length):
-    """{power of s: coefficient} of a shape-function entry polynomial in s, or None where it is not polynomial."""
+    """{power of s: coefficient} of a shape-function entry polynomial in s, or None where it is not polynomial.
+
+    Cached: the entries are those of the interpolation's B, which a derivation reads twice (:func:`_algebra_of`,
+    :func:`_quadratic_form`) and the elements of one interpolation share (the uniform and tapered shafts, the axial
+    load); the returned dict is not to be changed."""
     if length is None or not expr.has(s):
         return {0: expr}
     try:
@@ -179,7 +184,15 @@ class _Algebra:
     def factored(self, P):
         """The ring element ``P`` as a product of its numerator's factors over Q over those of its denominator,
         common ones cancelled (a form of ``factor``, in a ring of the symbols ``P`` holds, without SymPy's
-        expression trees)."""
+        expression trees).  A rational multiple of an element factored before is not factored again: it has the
+        same factors, its content multiplied."""
+        content, d, above, below = self._factored_parts(P.monic())
+        return sp.Rational(P.LC * content) / d * above / below
+
+    @functools.lru_cache(maxsize=None)
+    def _factored_parts(self, P):
+        """(content c, numeric denominator d, numerator's factors, denominator's factors) of the ring element ``P``:
+        :meth:`factored` is ``c / d * above / below``."""
         from sympy.polys.rings import ring
 
         numerator, top = self.fraction(P)
@@ -200,8 +213,7 @@ class _Algebra:
             if common:
                 above[f] -= common
                 below[f] -= common
-        return (sp.Rational(c) / d * sp.Mul(*(f**k for f, k in above.items()))
-                / sp.Mul(*(f**k for f, k in below.items())))
+        return c, d, sp.Mul(*(f**k for f, k in above.items())), sp.Mul(*(f**k for f, k in below.items()))
 
     @functools.lru_cache(maxsize=None)
     def _base_factors(self, i):
@@ -343,7 +355,7 @@ def _quadratic_form(B, H_jet, g_jet, length, ops):
         h_terms = [(k, element(c)) for k, c in _s_terms(h, length)]
         for r in range(m):
             if B[a, r] != 0:
-                for c in range(m):
+                for c in range(r, m):
                     if B[b, c] != 0:
                         H[r][c] += sum((coef * integral(a, r, b, c, k) for k, coef in h_terms), zero)
     for a, ga in enumerate(g_jet):
@@ -352,6 +364,10 @@ def _quadratic_form(B, H_jet, g_jet, length, ops):
             for r in range(m):
                 if B[a, r] != 0:
                     g[r] += sum((coef * integral(a, r, None, None, k) for k, coef in g_terms), zero)
+    # H is symmetric, h_ab = h_ba: H_rc = Σ h_ab ∫ B_ar B_bc ds = H_cr, so only c >= r was summed.
+    for r in range(m):
+        for c in range(r):
+            H[r][c] = H[c][r]
     return H, g
 
 
