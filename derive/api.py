@@ -72,7 +72,7 @@ class Derived:
         return f"<Derived {names}: {len(self.files)} files in {self.out}: " + ", ".join(p.name for p in self.files) + ">"
 
 
-def derive(energies=None, out=None, check=False):
+def derive(energies=None, out=None, check=False, workers=None):
     """Derive element matrices from energies by Lagrange's equations and write their code (``rotorgen derive``).
 
     Parameters
@@ -87,6 +87,10 @@ def derive(energies=None, out=None, check=False):
         and these.
     check : bool, optional
         write nothing, and report the files that differ from what would be written.
+    workers : int, optional
+        processes that derive the models side by side (:mod:`rotorgen.derive.parallel`); default one a usable core,
+        at most one a model (and one for the built-in section functions); 1: all in this process.  The files are the
+        same either way.
 
     Returns
     -------
@@ -95,19 +99,23 @@ def derive(energies=None, out=None, check=False):
     Raises
     ------
     OptionError
-        for ``energies`` without ``out``.
+        for ``energies`` without ``out``, or ``workers`` not a positive whole number.
     DerivationError
         for energies that cannot be derived (named).
     """
     from rotorgen.runtime.errors import OptionError
 
-    from . import emit
-
     if energies is not None and out is None:
         raise OptionError("out: energies need an output folder (generated/ holds only the built-in models)")
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
+        raise OptionError(f"workers = {workers!r}: allowed is a whole number >= 1 (1: derive in this process)")
     out = Path(out) if out is not None else _default_out()
-    earlier = emit.earlier_modules(out) if energies is not None else ()  # a second derive adds to the folder
-    files, elements = _files_and_elements(energies, earlier)
+    if energies is None:
+        files, elements, earlier = *_builtin_files_and_elements(workers), ()
+    else:
+        files, elements, earlier = _user_files_and_elements(energies, out, workers)
+    from . import emit
+
     if check:
         return Derived(out, [out / name for name in sorted(files)], elements, emit.check(out, files, elements, earlier))
     return Derived(out, emit.write(files, out), elements)
@@ -120,24 +128,41 @@ def _default_out():
     return Path(rotorgen.generated.__file__).parent
 
 
-def _files_and_elements(energies=None, earlier=()):
-    """({file: text}, [ElementMatrices]) for the built-in models or a user's energies (a file, or EnergyModels), the
-    latter's ``__init__.py`` listing the ``earlier`` modules of the folder too."""
-    from . import emit
-    from .lagrange import derive_element
-    from .user import checked_models, load_models
+#: The built-in models (:func:`rotorgen.derive.elements.builtin_models`), named here to size the workers before
+#: SymPy is imported.
+BUILTIN_MODELS = ("timoshenko_shaft", "rigid_disc", "tapered_shaft", "axial_load")
 
-    if energies is None:
+
+def _builtin_files_and_elements(workers):
+    """({file: text}, [ElementMatrices]) of generated/: the workers start first (:mod:`.parallel`), and write the
+    section functions while this process imports SymPy and builds the models."""
+    from .parallel import Workers, derive_all, support_files, worker_count
+
+    with Workers(worker_count(workers, len(BUILTIN_MODELS) + 1)) as pool:
+        support = pool.submit(support_files)
+        from . import emit
         from .elements import builtin_models
 
-        elements = [derive_element(m) for m in builtin_models()]
-        return emit.builtin_files(elements), elements
+        elements, emitted = derive_all(builtin_models(), emit.BUILTIN_ORIGIN, False, pool)
+        return emit.builtin_files(elements, emitted, support.result()), elements
+
+
+def _user_files_and_elements(energies, out, workers):
+    """({file: text}, [ElementMatrices], earlier) of a user's energies (a file, or EnergyModels), the ``__init__.py``
+    listing the ``earlier`` modules derived into ``out`` before too; models that cannot go to another process
+    (:func:`.parallel.picklable`) are derived in this one."""
+    from . import emit
+    from .parallel import Workers, derive_all, picklable, worker_count
+    from .user import checked_models, load_models
+
+    earlier = emit.earlier_modules(out)  # a second derive adds to the folder
     if isinstance(energies, (str, Path)):
         models, origin = load_models(energies), f"user energies {Path(energies).name}"
     else:
         models, origin = checked_models(energies, "energies"), "user energies given in Python"
-    elements = [derive_element(m) for m in models]
-    return emit.files_for(elements, origin, earlier), elements
+    with Workers(worker_count(workers, len(models)) if picklable(models) else 1) as pool:
+        elements, emitted = derive_all(models, origin, True, pool)
+    return emit.files_for(elements, origin, earlier, emitted), elements, earlier
 
 
 def verify(matrices, element="timoshenko_shaft", values=None, rtol=1e-6, format="auto", matrix=None, limit=None):

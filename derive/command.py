@@ -5,11 +5,11 @@ import time
 from .api import derive
 
 
-def run(energies=None, out=None, check=False, report=print):
-    """Derive and write, or with ``check`` compare (:func:`rotorgen.derive.api.derive`), saying what was done;
-    returns the exit status (0 ok, 1 stale)."""
+def run(energies=None, out=None, check=False, report=print, workers=None):
+    """Derive and write, or with ``check`` compare (:func:`rotorgen.derive.api.derive`, in ``workers`` processes),
+    saying what was done; returns the exit status (0 ok, 1 stale)."""
     start = time.perf_counter()
-    derived = derive(energies, out, check)
+    derived = derive(energies, out, check, workers)
     out = derived.out
     if check:
         for item in derived.stale:

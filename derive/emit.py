@@ -260,16 +260,34 @@ def backend_source():
     return _header("rotorgen/derive/backend_template.py", "backends for generated code") + template
 
 
-def _modules(elements, origin, earlier=(), package_origin=None):
-    """{file name: text}: the module of each ElementMatrices and the package's ``__init__.py``, whose ``MODULES``
-    lists the ``earlier`` modules of the folder first, then the new ones not among them, and whose header names
-    ``package_origin`` (default ``origin``)."""
-    files = {el.model.name + ".py": element_source(el, origin) for el in elements}
-    names = ", ".join(repr(name) for name in dict.fromkeys([*earlier, *(el.model.name for el in elements)]))
-    files["__init__.py"] = _header(package_origin or origin, "generated element modules") + (
-        f'"""Element code written by `rotorgen derive`; see each module."""\n\nMODULES = ({names},)\n'
-    )
+#: The origin the built-in elements' files name.
+BUILTIN_ORIGIN = "rotorgen.derive.elements (paper Eqs. 1-4, gravity)"
+#: The origin a user's folder's ``__init__.py`` names: it lists the modules of every derive into the folder.
+USER_PACKAGE_ORIGIN = "rotorgen derive --energies (each module names its energies)"
+
+
+def element_files(el, origin, data):
+    """{file name: text} of one ElementMatrices: its module ``<name>.py`` and, with ``data``, its data file
+    ``<name>.element`` (the form a model file names, read without running code)."""
+    files = {el.model.name + ".py": element_source(el, origin)}
+    if data:
+        from rotorgen.runtime.model.element_data import DATA_SUFFIX
+
+        files[el.model.name + DATA_SUFFIX] = element_data_source(el, origin)
     return files
+
+
+def _package(names, origin):
+    """The package's ``__init__.py``, whose ``MODULES`` lists ``names`` (each once, first place kept) and whose
+    header names ``origin``."""
+    listed = ", ".join(repr(name) for name in dict.fromkeys(names))
+    return _header(origin, "generated element modules") + (
+        f'"""Element code written by `rotorgen derive`; see each module."""\n\nMODULES = ({listed},)\n'
+    )
+
+
+def _merged(parts):
+    return {name: text for part in parts for name, text in part.items()}
 
 
 MODULES_LINE = re.compile(r"^MODULES = (\(.*\))$", re.M)
@@ -300,24 +318,28 @@ def earlier_modules(out_dir):
     return names
 
 
-def files_for(elements, origin, earlier=()):
-    """{file name: text} for a user's ElementMatrices: each element as a module and as a data file (the form a
-    model file names, read without running code), and the package's ``__init__.py`` listing the ``earlier``
-    modules of the folder (:func:`earlier_modules`) and these."""
-    from rotorgen.runtime.model.element_data import DATA_SUFFIX
+def files_for(elements, origin, earlier=(), emitted=None):
+    """{file name: text} for a user's ElementMatrices: each element as a module and as a data file, and the package's
+    ``__init__.py`` listing the ``earlier`` modules of the folder (:func:`earlier_modules`) and these.
 
-    # The package file lists the modules of every derive into the folder: its header names no one energies file.
-    files = _modules(elements, origin, earlier, "rotorgen derive --energies (each module names its energies)")
-    files.update({el.model.name + DATA_SUFFIX: element_data_source(el, origin) for el in elements})
+    ``emitted``: the :func:`element_files` of each element (with ``data``), where already written (by the process
+    that derived it)."""
+    files = _merged(emitted if emitted is not None else [element_files(el, origin, True) for el in elements])
+    files["__init__.py"] = _package([*earlier, *(el.model.name for el in elements)], USER_PACKAGE_ORIGIN)
     return files
 
 
-def builtin_files(elements):
-    """Everything ``rotorgen derive`` writes into ``generated/``, from the built-in ElementMatrices."""
-    files = _modules(elements, "rotorgen.derive.elements (paper Eqs. 1-4, gravity)")
-    files["__init__.py"] = files["__init__.py"].replace("MODULES = (", "MODULES = ('section', ")
-    files["section.py"] = section_source()
-    files[BACKEND_FILE] = backend_source()
+def support_files():
+    """The files of ``generated/`` that hold no element: the section functions and the backends."""
+    return {"section.py": section_source(), BACKEND_FILE: backend_source()}
+
+
+def builtin_files(elements, emitted=None, support=None):
+    """Everything ``rotorgen derive`` writes into ``generated/``, from the built-in ElementMatrices; ``emitted`` (their
+    :func:`element_files`, without data) and ``support`` (:func:`support_files`) where already written."""
+    files = _merged(emitted if emitted is not None else [element_files(el, BUILTIN_ORIGIN, False) for el in elements])
+    files["__init__.py"] = _package(["section", *(el.model.name for el in elements)], BUILTIN_ORIGIN)
+    files.update(support if support is not None else support_files())
     return files
 
 

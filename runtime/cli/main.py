@@ -147,12 +147,14 @@ def _run(args):
 def _derive(args):
     from rotorgen.derive.command import run
 
-    return run(energies=args.energies, out=args.out, check=args.check)
+    return run(energies=args.energies, out=args.out, check=args.check, workers=args.workers)
 
 
 def _check_derive(args):
     if args.energies and not args.out:
         raise errors.OptionError("--energies needs --out DIR (generated/ holds only the built-in models)")
+    if args.workers is not None and args.workers < 1:
+        raise errors.OptionError(f"--workers {args.workers}: allowed is a whole number >= 1 (1: derive in this process)")
 
 
 def _verify(args):
@@ -188,6 +190,9 @@ def _add_derivation(sub):
                    help="a Python file defining models() -> list of EnergyModel (it is executed); each model is written into "
                         "--out as <name>.py and as <name>.element, the data file a model names (read, never run)")
     p.add_argument("--out", metavar="DIR", help="folder to write into (default: rotorgen's generated/ folder)")
+    p.add_argument("--workers", metavar="N", type=int,
+                   help="processes that derive the models side by side (default: one a usable core, at most one a "
+                        "model; 1: this process); the files are the same either way")
     p.set_defaults(func=_derive, check_options=_check_derive)
     _add_verbosity(p, argparse.SUPPRESS)
 

@@ -354,6 +354,8 @@ def option_cases():
     for option, value in (("--multiples", "0.5"), ("--points", "2")):
         yield "stability", ["--speed-rpm", "1e4", "--qa-n-m", "1e5", option, value], (option, value)
     yield "derive", ["--energies", "{dir}/energies.py"], ("--energies", "--out")
+    for value in ("0", "x"):
+        yield "derive", ["--workers", value], ("--workers", value)
 
 
 def command_cases():
