@@ -1,52 +1,102 @@
 """Cold `rotorgen derive` in a fresh process: derivation of the built-in elements and their emission.
 
-Target (issue 2): under 10 s on the project's machine (2 cores).  There is no tool a user
-would otherwise run for this step (the alternative is deriving by hand), so the benchmark
-reports the time of each stage beside the whole command, from one run of N fresh processes.
+Target (issue 17): a median of at most 5 s on the project's machine (2 cores); issue 2's was 10 s.  There is no tool
+a user would otherwise run for this step (the alternative is deriving by hand), so the alternative measured in the
+same run is rotorgen's own serial derivation (``--workers 1``, every model in one process, the path before issue
+17), alternating with the default (the models in worker processes), and with ``--before PYTHON`` an install of an
+earlier commit as well (``benchmarks/before_after.py`` says how to install one).  The accuracy of each is that of
+its files: byte-identical to the committed ``generated/`` (which ``rotorgen derive --check`` in CI requires).  Then
+the stages of the serial derivation in one fresh process, by CPU time: where the time goes.
 
-    python benchmarks/derive_cold.py [N]
+    python benchmarks/derive_cold.py [N] [--before PYTHON]
+
+The machine's load (``os.getloadavg``) is printed beside the figures: on a shared machine they are not those of a
+quiet one.
 """
 
+import argparse
+import filecmp
+import os
 import statistics
 import subprocess
 import sys
 import tempfile
 import time
+from pathlib import Path
 
-TARGET_S = 10.0
+TARGET_S = 5.0
+GENERATED = Path(__file__).resolve().parents[1] / "generated"
 
 STAGES = r"""
 import time
-t0 = time.perf_counter()
+clock = time.process_time
+t0 = clock()
 import sympy
-t1 = time.perf_counter()
+t1 = clock()
 from rotorgen.derive.elements import builtin_models
 from rotorgen.derive.lagrange import derive_element
 from rotorgen.derive import emit
 models = builtin_models()
-t2 = time.perf_counter()
-elements = [derive_element(m) for m in models]
-t3 = time.perf_counter()
-files = emit.builtin_files(elements)
-t4 = time.perf_counter()
-print(t1 - t0, t2 - t1, t3 - t2, t4 - t3)
+t2 = clock()
+print("import SymPy", t1 - t0)
+print("shape functions (with the rest of the import)", t2 - t1)
+elements = []
+for m in models:
+    a = clock(); elements.append(derive_element(m)); b = clock()
+    text = emit.element_source(elements[-1], "benchmark"); c = clock()
+    print(f"Lagrange step {m.name}", b - a)
+    print(f"CSE + emission {m.name}", c - b)
+a = clock(); emit.section_source(); print("section functions", clock() - a)
 """
 
 
-def main(n=3):
-    whole = []
-    for _ in range(n):
-        with tempfile.TemporaryDirectory() as out:
-            start = time.perf_counter()
-            subprocess.run([sys.executable, "-m", "rotorgen.runtime.cli.main", "derive", "--out", out], check=True, capture_output=True)
-            whole.append(time.perf_counter() - start)
-    stages = [list(map(float, subprocess.run([sys.executable, "-c", STAGES], check=True, capture_output=True, text=True).stdout.split())) for _ in range(n)]
-    med = [statistics.median(s[i] for s in stages) for i in range(4)]
-    print(f"cold `rotorgen derive` in a fresh process, {n} runs: median {statistics.median(whole):.2f} s "
-          f"(min {min(whole):.2f}, max {max(whole):.2f}); target < {TARGET_S:.0f} s: "
-          f"{'met' if max(whole) < TARGET_S else 'NOT met'}")
-    print(f"  import sympy {med[0]:.2f} s | shape functions {med[1]:.2f} s | Lagrange step {med[2]:.2f} s | CSE + emission {med[3]:.2f} s")
+def _load():
+    return "load average {:.1f}, {:.1f}, {:.1f}".format(*os.getloadavg())
+
+
+def _run(python, workers):
+    """Wall seconds of one `rotorgen derive` into a fresh folder, and whether its files are generated/'s."""
+    with tempfile.TemporaryDirectory() as out:
+        argv = [python, "-m", "rotorgen.runtime.cli.main", "derive", "--out", out]
+        argv += ["--workers", str(workers)] if workers else []
+        start = time.perf_counter()
+        subprocess.run(argv, check=True, capture_output=True)
+        wall = time.perf_counter() - start
+        names = sorted(p.name for p in GENERATED.glob("*.py"))
+        same = sorted(p.name for p in Path(out).glob("*.py")) == names and all(
+            filecmp.cmp(GENERATED / name, Path(out) / name, shallow=False) for name in names)
+    return wall, same
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("n", nargs="?", type=int, default=3, help="runs of each variant (default 3)")
+    parser.add_argument("--before", metavar="PYTHON", help="the Python of an install of an earlier commit")
+    args = parser.parse_args(argv)
+    variants = {"default (worker processes)": (sys.executable, None), "--workers 1 (one process)": (sys.executable, 1)}
+    if args.before:
+        variants["before (its default)"] = (args.before, None)
+    print(f"start: {_load()}")
+    walls = {name: [] for name in variants}
+    identical = {name: True for name in variants}
+    for _ in range(args.n):  # interleaved: each round runs every variant once, under the same load
+        for name, (python, workers) in variants.items():
+            wall, same = _run(python, workers)
+            walls[name].append(wall)
+            identical[name] &= same
+    for name, values in walls.items():
+        verdict = f"target <= {TARGET_S:.0f} s: {'met' if statistics.median(values) <= TARGET_S else 'NOT met'}"
+        print(f"cold `rotorgen derive`, {name}, {args.n} runs: median {statistics.median(values):.2f} s (min "
+              f"{min(values):.2f}, max {max(values):.2f}); files identical to generated/: "
+              f"{'yes' if identical[name] else 'NO'}; {verdict}")
+    print(f"after the runs: {_load()}")
+    print("stages of the serial derivation, CPU seconds in one fresh process:")
+    out = subprocess.run([sys.executable, "-c", STAGES], check=True, capture_output=True, text=True).stdout
+    for line in out.splitlines():
+        name, seconds = line.rsplit(" ", 1)
+        print(f"  {name}: {float(seconds):.2f} s")
+    print(f"end: {_load()}")
 
 
 if __name__ == "__main__":
-    main(int(sys.argv[1]) if len(sys.argv) > 1 else 3)
+    main()

@@ -12,9 +12,11 @@ seed): ``tests/derive/test_parallel.py`` compares both ways.  This module import
 the workers can start before the parent has imported it.
 """
 
+import collections
 import multiprocessing
 import os
 import pickle
+import threading
 from concurrent.futures import ProcessPoolExecutor
 
 
@@ -87,39 +89,70 @@ def picklable(models):
     return True
 
 
-class _Done:
-    """The result of a task run in this process, with a future's ``result()``."""
+class _Task:
+    """A task of :class:`Workers`: ``fn(*args)``, run by a worker or by this process."""
 
-    def __init__(self, value):
-        self.value = value
+    def __init__(self, fn, args):
+        self.fn, self.args, self.finished = fn, args, threading.Event()
+        self.value = self.error = None
+
+    def run(self, pool=None):
+        """Run the task here, or in ``pool`` waiting for it; its value or exception is kept for :meth:`result`."""
+        try:
+            self.value = self.fn(*self.args) if pool is None else pool.submit(self.fn, *self.args).result()
+        except Exception as exc:  # noqa: BLE001 - the task's error (or a broken pool's), raised by result()
+            self.error = exc
+        finally:
+            self.finished.set()
 
     def result(self):
+        """The task's value, or raises its exception, once it has run."""
+        self.finished.wait()
+        if self.error is not None:
+            raise self.error
         return self.value
 
 
 class Workers:
-    """Tasks run in ``count`` spawned worker processes, or with a count of 1 in this process (at submission).
+    """Tasks run by ``count`` processes: this one and ``count - 1`` spawned workers, each taking the next task of
+    one queue when it has none (list scheduling: queue the longest first).
 
-    A context manager: on leaving it the workers finish the tasks already running and exit; the tasks not yet
-    started are cancelled when an exception (an error of a derivation, Ctrl-C) leaves it.
+    Each worker is served by a thread of this process that takes its next task, hands it to the worker and waits for
+    it; this process takes tasks too, in :meth:`run`.  A context manager: on leaving it the workers finish the tasks
+    they are running and exit; an exception (an error of a derivation, Ctrl-C) leaves the queued tasks unstarted.
 
     Parameters
     ----------
     count : int
-        from :func:`worker_count`.
+        from :func:`worker_count`; 1: every task in this process.
     """
 
     def __init__(self, count):
-        self.pool = None
+        self.queue, self.ready, self.closed, self.pool, self.threads = collections.deque(), threading.Condition(), False, None, []
         if count > 1:
-            self.pool = ProcessPoolExecutor(count, mp_context=multiprocessing.get_context("spawn"), initializer=_start)
+            self.pool = ProcessPoolExecutor(count - 1, mp_context=multiprocessing.get_context("spawn"), initializer=_start)
             # The pool starts a process at a submission that finds none idle: one empty task for each starts them
             # all now, so that they import SymPy while this process builds the models.
-            for _ in range(count):
+            for _ in range(count - 1):
                 self.pool.submit(_start)
+            self.threads = [threading.Thread(target=self._serve, daemon=True) for _ in range(count - 1)]
+            for thread in self.threads:
+                thread.start()
+
+    def _next(self, wait):
+        """The next queued task, or None: with ``wait``, when closed; else when the queue is empty."""
+        with self.ready:
+            while wait and not self.queue and not self.closed:
+                self.ready.wait()
+            return self.queue.popleft() if self.queue else None
+
+    def _serve(self):
+        """A worker's thread: its tasks one after the other, until closed."""
+        while (task := self._next(wait=True)) is not None:
+            task.run(self.pool)
 
     def submit(self, fn, *args):
-        """``fn(*args)`` in a worker (a future), or at once here.
+        """Queue ``fn(*args)`` for the first process that is free (a worker, or this one in :meth:`run`).
 
         Parameters
         ----------
@@ -128,26 +161,54 @@ class Workers:
 
         Returns
         -------
-        concurrent.futures.Future or _Done
-            whose ``result()`` is the value, or raises the task's exception.
+        _Task
+            whose ``result()``, once it has run, is the value or raises the task's exception.
         """
-        if self.pool is None:
-            return _Done(fn(*args))
-        return self.pool.submit(fn, *args)
+        task = _Task(fn, args)
+        with self.ready:
+            self.queue.append(task)
+            self.ready.notify()
+        return task
+
+    def run(self, tasks):
+        """The results of ``tasks`` [(fn, args)], in their order: this process takes queued tasks (these and those
+        queued before) until none is left, then waits for the workers'.
+
+        Parameters
+        ----------
+        tasks : list of (callable, tuple)
+
+        Returns
+        -------
+        list
+        """
+        mine = [self.submit(fn, *args) for fn, args in tasks]
+        while (task := self._next(wait=False)) is not None:
+            task.run()
+            if task.error is not None:  # the first error ends the derivation, as in one process
+                raise task.error
+        return [task.result() for task in mine]
 
     def __enter__(self):
         return self
 
     def __exit__(self, kind, value, traceback):
+        with self.ready:
+            if kind is not None:
+                self.queue.clear()
+            self.closed = True
+            self.ready.notify_all()
+        for thread in self.threads:
+            thread.join()
         if self.pool is not None:
-            self.pool.shutdown(wait=True, cancel_futures=kind is not None)
+            self.pool.shutdown(wait=True)
         return False
 
 
 def derive_all(models, origin, data, workers):
-    """([ElementMatrices], [{file name: text}]) of ``models``, in their order, derived in :class:`Workers`
-    (``workers`` as given to :func:`Workers`, already started): the models that take longest first (by their count
-    of parameters, a guess that only orders the work), so that the last to finish is not a long one started last.
+    """([ElementMatrices], [{file name: text}]) of ``models``, in their order, derived by :class:`Workers` (already
+    started), those that take longest first (by their count of parameters, a guess that only orders the work), so
+    that the last to finish is not a long one started last.
 
     Parameters
     ----------
@@ -162,6 +223,5 @@ def derive_all(models, origin, data, workers):
     tuple of (list of ElementMatrices, list of dict of str to str)
     """
     order = sorted(range(len(models)), key=lambda i: -len(models[i].parameters))
-    futures = {i: workers.submit(derived, models[i], origin, data) for i in order}
-    results = [futures[i].result() for i in range(len(models))]
-    return [element for element, _ in results], [files for _, files in results]
+    results = dict(zip(order, workers.run([(derived, (models[i], origin, data)) for i in order])))
+    return [results[i][0] for i in range(len(models))], [results[i][1] for i in range(len(models))]
