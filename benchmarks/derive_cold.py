@@ -17,6 +17,7 @@ quiet one.
 import argparse
 import filecmp
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -54,18 +55,24 @@ def _load():
     return "load average {:.1f}, {:.1f}, {:.1f}".format(*os.getloadavg())
 
 
+def _cpu():
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
 def _run(python, workers):
-    """Wall seconds of one `rotorgen derive` into a fresh folder, and whether its files are generated/'s."""
+    """Wall and CPU seconds (of all its processes) of one `rotorgen derive` into a fresh folder, and whether its
+    files are generated/'s."""
     with tempfile.TemporaryDirectory() as out:
         argv = [python, "-m", "rotorgen.runtime.cli.main", "derive", "--out", out]
         argv += ["--workers", str(workers)] if workers else []
-        start = time.perf_counter()
+        start, cpu = time.perf_counter(), _cpu()
         subprocess.run(argv, check=True, capture_output=True)
-        wall = time.perf_counter() - start
+        wall, cpu = time.perf_counter() - start, _cpu() - cpu
         names = sorted(p.name for p in GENERATED.glob("*.py"))
         same = sorted(p.name for p in Path(out).glob("*.py")) == names and all(
             filecmp.cmp(GENERATED / name, Path(out) / name, shallow=False) for name in names)
-    return wall, same
+    return wall, cpu, same
 
 
 def main(argv=None):
@@ -77,18 +84,19 @@ def main(argv=None):
     if args.before:
         variants["before (its default)"] = (args.before, None)
     print(f"start: {_load()}")
-    walls = {name: [] for name in variants}
+    walls, cpus = {name: [] for name in variants}, {name: [] for name in variants}
     identical = {name: True for name in variants}
     for _ in range(args.n):  # interleaved: each round runs every variant once, under the same load
         for name, (python, workers) in variants.items():
-            wall, same = _run(python, workers)
+            wall, cpu, same = _run(python, workers)
             walls[name].append(wall)
+            cpus[name].append(cpu)
             identical[name] &= same
     for name, values in walls.items():
         verdict = f"target <= {TARGET_S:.0f} s: {'met' if statistics.median(values) <= TARGET_S else 'NOT met'}"
         print(f"cold `rotorgen derive`, {name}, {args.n} runs: median {statistics.median(values):.2f} s (min "
-              f"{min(values):.2f}, max {max(values):.2f}); files identical to generated/: "
-              f"{'yes' if identical[name] else 'NO'}; {verdict}")
+              f"{min(values):.2f}, max {max(values):.2f}), CPU of all its processes {statistics.median(cpus[name]):.2f} s; "
+              f"files identical to generated/: {'yes' if identical[name] else 'NO'}; {verdict}")
     print(f"after the runs: {_load()}")
     print("stages of the serial derivation, CPU seconds in one fresh process:")
     out = subprocess.run([sys.executable, "-c", STAGES], check=True, capture_output=True, text=True).stdout

@@ -405,36 +405,41 @@ def derive_element(model: EnergyModel) -> ElementMatrices:
             raise DerivationError(f"{model.name}: the work W contains the velocity {atom}; W may depend on displacements only")
     atoms = sorted(jet, key=sp.default_sort_key)
     j = sp.symbols(f"j0:{len(atoms)}")
-    dens = density.xreplace(dict(zip(atoms, j)))
-    try:
-        degree = sp.Poly(dens, *j).total_degree() if j else 0
-    except sp.PolynomialError as exc:
-        raise DerivationError(f"{model.name}: the energies are not polynomial in the fields ({exc})") from None
-    if degree > 2:
-        raise DerivationError(f"{model.name}: the energies are of degree {degree} in the fields; only quadratic energies give element matrices")
+    g_jet, H_jet = _jet_coefficients(model.name, density.xreplace(dict(zip(atoms, j))), dict(zip(j, atoms)))
 
     # B maps x = (q, q̇) to the jet: each jet atom is d^ns/ds^ns N_i(s) times q (nt = 0) or q̇ (nt = 1).
     B = sp.zeros(len(atoms), 2 * n)
     for a, atom in enumerate(atoms):
         i, ns, nt = jet[atom]
         for k in range(n):
-            B[a, k + nt * n] = sp.diff(interp.N[i, k], s, ns)
-    g_jet, H_jet = _jet_coefficients(dens, j)
+            B[a, k + nt * n] = _d_ds(interp.N[i, k], ns)
 
     ops = _Operations(_algebra_of(B, H_jet, g_jet, interp.length))
     H, g = _quadratic_form(B, H_jet, g_jet, interp.length, ops)
     return ElementMatrices(model, interp.dofs, *_split(model, H, g, n, ops))
 
 
-def _jet_coefficients(dens, j):
-    """(g_jet, H_jet) of a density quadratic in the jet symbols ``j``: g_a = ∂dens/∂j_a and h_ab = ∂²dens/∂j_a∂j_b at
-    j = 0, read off the terms of the expanded density (a term c j_a j_b gives c to h_ab and h_ba, c j_a² gives 2c to
-    h_aa, c j_a gives c to g_a) instead of differentiating the whole density once for every pair."""
-    index = {x: a for a, x in enumerate(j)}
-    g_terms, H_terms = [[] for _ in j], {}
+def _jet_coefficients(name, dens, atoms):
+    """(g_jet, H_jet) of a density quadratic in the jet symbols (``atoms``: {symbol: the field or derivative it
+    stands for}): g_a = ∂dens/∂j_a and h_ab = ∂²dens/∂j_a∂j_b at j = 0, read off the terms of the expanded density (a
+    term c j_a j_b gives c to h_ab and h_ba, c j_a² gives 2c to h_aa, c j_a gives c to g_a) instead of
+    differentiating the whole density once for every pair.
+
+    Raises
+    ------
+    DerivationError
+        naming the model ``name``, for a density that is not a polynomial of degree at most 2 in the fields.
+    """
+    index = {x: a for a, x in enumerate(atoms)}
+    g_terms, H_terms, degree = [[] for _ in atoms], {}, 0
     for term in sp.Add.make_args(dens):
-        coefficient, monomial = term.as_independent(*j, as_Add=False)
-        powers = [(index[x], k) for x, k in monomial.as_powers_dict().items() if x in index]
+        coefficient, monomial = term.as_independent(*atoms, as_Add=False)
+        powers = [] if monomial == 1 else list(monomial.as_powers_dict().items())
+        for x, k in powers:
+            if x not in index or not (k.is_Integer and k > 0):
+                raise DerivationError(f"{name}: the energies are not polynomial in the fields ({(x**k).xreplace(atoms)})")
+        degree = max(degree, sum(int(k) for _, k in powers))
+        powers = [(index[x], k) for x, k in powers]
         if len(powers) == 1 and powers[0][1] == 1:
             g_terms[powers[0][0]].append(coefficient)
         elif len(powers) == 1:
@@ -443,7 +448,15 @@ def _jet_coefficients(dens, j):
             (a, _), (b, _) = powers
             H_terms.setdefault((a, b), []).append(coefficient)
             H_terms.setdefault((b, a), []).append(coefficient)
+    if degree > 2:
+        raise DerivationError(f"{name}: the energies are of degree {degree} in the fields; only quadratic energies give element matrices")
     return [sp.Add(*terms) for terms in g_terms], {ab: sp.Add(*terms) for ab, terms in H_terms.items()}
+
+
+@functools.lru_cache(maxsize=None)
+def _d_ds(expr, order):
+    """d^order/ds^order of a shape function, cached: the elements of one interpolation share them."""
+    return sp.diff(expr, s, order)
 
 
 def _simplest(model, e, ops):

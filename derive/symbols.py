@@ -60,5 +60,6 @@ beta = sp.Symbol("beta", real=True)
 
 
 def time_symbols(expr):
-    """Replace phi(t), Omega = phi'(t) and Omega_dot = phi''(t) by plain symbols."""
-    return expr.subs({Omega_dot: Omega_dot_s}).subs({Omega: Omega_s}).subs({phi: phi_s})
+    """Replace phi(t), Omega = phi'(t) and Omega_dot = phi''(t) by plain symbols (as subtrees: each is one node of
+    the expression, and ``xreplace`` replaces a derivative whole before looking inside it)."""
+    return expr.xreplace({Omega_dot: Omega_dot_s, Omega: Omega_s, phi: phi_s})

@@ -147,6 +147,26 @@ def test_non_quadratic_energies_are_refused_with_the_model_named():
         derive_element(cubic)
 
 
+@pytest.mark.parametrize("strain, named", [
+    (lambda en: sp.sin(en.vd), "sin(v(t))"),
+    (lambda en: 1 / (1 + en.wd**2), "1/(w(t)**2 + 1)"),
+    (lambda en: sp.sqrt(en.vd), "sqrt(v(t))"),
+])
+def test_energies_not_polynomial_in_the_fields_are_refused_naming_the_term(strain, named):
+    from rotorgen.derive import energies as en
+    from rotorgen.derive.errors import DerivationError
+    from rotorgen.derive.lagrange import EnergyModel, derive_element
+    from rotorgen.derive.shape import lumped
+    from rotorgen.derive.symbols import m_d
+
+    model = EnergyModel(
+        name="odd", title="odd", kinetic=sp.Integer(0), strain=m_d * strain(en), work=sp.Integer(0),
+        interpolation=lumped(en.DISC_FIELDS, ("v", "w", "theta_y", "theta_z")), parameters=(m_d,),
+    )
+    with pytest.raises(DerivationError, match=re.escape(f"odd: the energies are not polynomial in the fields ({named})")):
+        derive_element(model)
+
+
 def test_an_interrupted_write_leaves_the_old_file_whole(tmp_path, monkeypatch):
     """derive writes each file to a temporary file beside it, flushed, and renames it into place: stopped before the
     rename (a kill, Ctrl-C), the file under its name is the old one, whole; then a write replaces it whole."""
