@@ -6,7 +6,7 @@ from the static field equations) -> :mod:`.lagrange` (the general Lagrange step)
 The runtime never imports this package.  Names are imported on first use, so that the
 command line can load a subcommand's argument definitions without importing SymPy.
 
-The package is callable: ``rotorgen.derive(energies=None, out=None, check=False, workers=None)`` (the Python API's
+The package is callable: ``rotorgen.derive(energies=None, out=None, check=False, workers=1)`` (the Python API's
 ``rg.derive``) derives and writes element code, :func:`rotorgen.derive.api.derive`.  It is the package
 itself that is called, rather than a function of that name at the top level, because a function
 ``rotorgen.derive`` would hide the package from ``import rotorgen.derive.verify as v`` and every other
@@ -39,7 +39,7 @@ def __getattr__(name):
 class _CallablePackage(types.ModuleType):
     """This package, which called is :func:`rotorgen.derive.api.derive`."""
 
-    def __call__(self, energies=None, out=None, check=False, workers=None):
+    def __call__(self, energies=None, out=None, check=False, workers=1):
         """Derive element matrices from energies and write their code: :func:`rotorgen.derive.api.derive`.
 
         Parameters
@@ -47,7 +47,7 @@ class _CallablePackage(types.ModuleType):
         energies : str, Path or sequence of EnergyModel, optional
         out : str or Path, optional
         check : bool, optional
-        workers : int, optional
+        workers : int or None, optional
 
         Returns
         -------

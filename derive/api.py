@@ -72,7 +72,7 @@ class Derived:
         return f"<Derived {names}: {len(self.files)} files in {self.out}: " + ", ".join(p.name for p in self.files) + ">"
 
 
-def derive(energies=None, out=None, check=False, workers=None):
+def derive(energies=None, out=None, check=False, workers=1):
     """Derive element matrices from energies by Lagrange's equations and write their code (``rotorgen derive``).
 
     Parameters
@@ -87,9 +87,11 @@ def derive(energies=None, out=None, check=False, workers=None):
         and these.
     check : bool, optional
         write nothing, and report the files that differ from what would be written.
-    workers : int, optional
-        processes that derive the models side by side (:mod:`rotorgen.derive.parallel`); default one a usable core,
-        at most one a model (and one for the built-in section functions); 1: all in this process.  The files are the
+    workers : int or None, optional
+        processes that derive the models side by side, this one included (:mod:`rotorgen.derive.parallel`); None:
+        one a usable core, at most one a model (and one for the built-in section functions), as ``rotorgen derive``
+        does; default 1, all in this process, because the other processes are started by ``spawn``, which runs the
+        calling script again in each unless its work is under ``if __name__ == "__main__":``.  The files are the
         same either way.
 
     Returns

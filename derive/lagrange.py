@@ -21,6 +21,7 @@ from dataclasses import dataclass, field
 
 import sympy as sp
 
+from .algebra import Algebra, canonical, factor_collected
 from .errors import DerivationError
 from .shape import Interpolation, field_jet
 from .symbols import Omega_dot_s, Omega_s, phi_s, s, t, time_symbols
@@ -121,136 +122,6 @@ def _s_coefficients(expr, length):
         return None
 
 
-class _Algebra:
-    """Polynomials over Q in an element's symbols and in the inverses of the bases of its negative powers.
-
-    The entries of element matrices are long sums of products of fractions (1/L, 1/(Φ + 1)², ...); SymPy's
-    ``expand`` and ``cancel`` on expression trees take most of a derivation's time for them.  Here each inverse
-    b⁻¹ is a generator of a sparse polynomial ring, so that sums, products and derivatives are polynomial
-    arithmetic; :meth:`expr` turns an element back into one cancelled fraction, the value of
-    ``cancel(expand(...))``.  ``ok`` is False where an expression is outside the ring (a function such as
-    sin(φ + β), a fractional power, a float): the caller then works on expressions.
-    """
-
-    def __init__(self, exprs, symbols=()):
-        from sympy.polys.rings import ring
-
-        exprs = [sp.sympify(e) for e in exprs]
-        powers = set().union(*(e.atoms(sp.Pow) for e in exprs)) if exprs else set()
-        self.ok = all(p.exp.is_Integer for p in powers) and not any(e.atoms(sp.Function) or e.has(sp.Float) for e in exprs)
-        self.bases = sorted({p.base for p in powers if p.exp.is_Integer and p.exp < 0}, key=sp.default_sort_key)
-        self.names = [sp.Dummy(f"inv{i}") for i in range(len(self.bases))]
-        gens = set(symbols).union(*(e.atoms(sp.Symbol) for e in exprs)) if exprs else set(symbols)
-        self.gens = sorted(gens, key=sp.default_sort_key) or [sp.Dummy()]
-        self.ok = self.ok and not any(b.has(*self.names) for b in self.bases)
-        if self.ok:
-            self.ring = ring([*self.gens, *self.names], sp.QQ)[0]
-            self.plain = ring(self.gens, sp.QQ)[0]
-            self.base_polys = [self.plain.from_expr(b) for b in self.bases]
-
-    def element(self, expr):
-        """``expr`` as a ring element."""
-        inverse = {p: self.names[self.bases.index(p.base)] ** (-p.exp) for p in sp.sympify(expr).atoms(sp.Pow)
-                   if p.exp < 0}
-        return self.ring.from_expr(sp.sympify(expr).xreplace(inverse))
-
-    def gen(self, symbol):
-        return self.ring.gens[self.gens.index(symbol)] if symbol in self.gens else None
-
-    def fraction(self, P):
-        """(numerator, powers) of the ring element ``P``: the numerator in the plain ring (no inverses) and the
-        power of each base in the denominator, the highest power of its inverse in ``P`` (uncancelled)."""
-        n = len(self.gens)
-        top = [max((m[n + i] for m in P.monoms()), default=0) for i in range(len(self.bases))]
-        numerator, powers = self.plain.zero, {}
-        for monom, coeff in P.terms():
-            term = self.plain({tuple(monom[:n]): coeff})
-            for i, (b, k, j) in enumerate(zip(self.base_polys, top, monom[n:])):
-                if k - j not in powers.setdefault(i, {}):
-                    powers[i][k - j] = b ** (k - j)
-                term *= powers[i][k - j]
-            numerator += term
-        return numerator, top
-
-    def expr(self, P):
-        """The ring element ``P`` as one cancelled fraction (numerator / denominator, expanded)."""
-        numerator, top = self.fraction(P)
-        denominator = self.plain.one
-        for b, k in zip(self.base_polys, top):
-            denominator *= b**k
-        numerator, denominator = numerator.cancel(denominator)
-        return numerator.as_expr() / denominator.as_expr()
-
-    def factored(self, P):
-        """The ring element ``P`` as a product of its numerator's factors over Q over those of its denominator,
-        common ones cancelled (a form of ``factor``, in a ring of the symbols ``P`` holds, without SymPy's
-        expression trees).  A rational multiple of an element factored before is not factored again: it has the
-        same factors, its content multiplied."""
-        content, d, above, below = self._factored_parts(P.monic())
-        return sp.Rational(P.LC * content) / d * above / below
-
-    @functools.lru_cache(maxsize=None)
-    def _factored_parts(self, P):
-        """(content c, numeric denominator d, numerator's factors, denominator's factors) of the ring element ``P``:
-        :meth:`factored` is ``c / d * above / below``."""
-        from sympy.polys.rings import ring
-
-        numerator, top = self.fraction(P)
-        used = sorted({i for m in numerator.monoms() for i, k in enumerate(m) if k})
-        small = ring([self.gens[i] for i in used] or [sp.Dummy()], sp.QQ)[0]
-        c, factors = small({tuple(m[i] for i in used) or (0,): v for m, v in numerator.terms()}).factor_list()
-        above = {f.as_expr(): k for f, k in factors}
-        below = {}
-        for i, k in enumerate(top):
-            for f, j in self._base_factors(i):
-                below[f] = below.get(f, 0) + j * k
-        d = sp.Integer(1)
-        for f in list(below):
-            if f.is_Number:
-                d *= f ** below.pop(f)
-                continue
-            common = min(below[f], above.get(f, 0))
-            if common:
-                above[f] -= common
-                below[f] -= common
-        return c, d, sp.Mul(*(f**k for f, k in above.items())), sp.Mul(*(f**k for f, k in below.items()))
-
-    @functools.lru_cache(maxsize=None)
-    def _base_factors(self, i):
-        """[(factor expression, multiplicity)] of base i over Q, its numeric content first."""
-        c, factors = sp.factor_list(self.bases[i])
-        return [(sp.Integer(c) if c.is_Integer else sp.Rational(c), 1)] + [(f, k) for f, k in factors]
-
-    def collected(self, P, symbols):
-        """[(monomial in ``symbols``, ring element)]: ``P`` as the sum of the monomials times their coefficients."""
-        where = [self.gens.index(x) for x in symbols]
-        groups = {}
-        for monom, coeff in P.terms():
-            key = tuple(monom[i] for i in where)
-            rest = list(monom)
-            for i in where:
-                rest[i] = 0
-            groups.setdefault(key, []).append((tuple(rest), coeff))
-        return [(sp.Mul(*(x**k for x, k in zip(symbols, key))), self.ring(dict(terms))) for key, terms in sorted(groups.items())]
-
-
-def _canonical(expr):
-    """``expr`` as one fraction of expanded polynomials, the value of ``cancel(expand(expr))`` (through
-    :class:`_Algebra`, or SymPy's expressions where it cannot hold ``expr``)."""
-    algebra = _Algebra([expr])
-    return algebra.expr(algebra.element(expr)) if algebra.ok else sp.cancel(sp.expand(expr))
-
-
-def _factored(expr, collect=()):
-    """``expr`` factored; with ``collect``, the sum of the monomials in those symbols times their factored
-    coefficients."""
-    if not collect or expr == 0:
-        return sp.factor(expr)
-    numerator, denominator = sp.fraction(expr)
-    terms = sp.Poly(numerator, *collect).terms()
-    return sp.Add(*(sp.Mul(*(x**k for x, k in zip(collect, monom))) * sp.factor(coeff / denominator) for monom, coeff in terms))
-
-
 def _s_terms(expr, length):
     """(power of s, coefficient) pairs of a coefficient of the energy density."""
     if length is None or not expr.has(s):
@@ -262,7 +133,7 @@ def _s_terms(expr, length):
 
 
 class _Operations:
-    """The arithmetic of a derivation: on :class:`_Algebra` elements where the algebra holds the model, else on
+    """The arithmetic of a derivation: on :class:`Algebra` elements where the algebra holds the model, else on
     SymPy expressions (the same steps, slower)."""
 
     def __init__(self, algebra):
@@ -271,7 +142,7 @@ class _Operations:
             self.element, self.expr = algebra.element, algebra.expr
             self.half = algebra.ring.domain(1, 2)
         else:
-            self.element, self.expr = sp.sympify, _canonical
+            self.element, self.expr = sp.sympify, canonical
             self.half = sp.Rational(1, 2)
 
     def symbol(self, x):
@@ -304,19 +175,19 @@ class _Operations:
 
 
 def _algebra_of(B, H_jet, g_jet, length):
-    """The :class:`_Algebra` of a derivation's coefficients (B's entries by powers of s, the density's), or one
+    """The :class:`Algebra` of a derivation's coefficients (B's entries by powers of s, the density's), or one
     whose ``ok`` is False where B is not polynomial in s."""
     exprs = [] if length is None else [length]
     for e in B:
         if e != 0:
             coefficients = _s_coefficients(e, length)
             if coefficients is None:
-                return _Algebra([sp.sin(s)])  # not polynomial in s: expressions throughout
+                return Algebra([sp.sin(s)])  # not polynomial in s: expressions throughout
             exprs += coefficients.values()
     for h in [*H_jet.values(), *g_jet]:
         if h != 0:
             exprs += [c for _, c in _s_terms(h, length)]
-    return _Algebra(exprs, symbols=(phi_s, Omega_s, Omega_dot_s, t))
+    return Algebra(exprs, symbols=(phi_s, Omega_s, Omega_dot_s, t))
 
 
 def _quadratic_form(B, H_jet, g_jet, length, ops):
@@ -465,7 +336,7 @@ def _simplest(model, e, ops):
     if ops.algebra.ok and model.collect and not model.substitutions:
         return sp.Add(*(mono * ops.algebra.factored(c) for mono, c in ops.algebra.collected(e, model.collect)))
     e = ops.expr(e)
-    return _factored(_canonical(e.subs(model.substitutions)) if model.substitutions else e, model.collect)
+    return factor_collected(canonical(e.subs(model.substitutions)) if model.substitutions else e, model.collect)
 
 
 def _split(model, H, g, n, ops):
