@@ -3,8 +3,8 @@
 Target (issue 17): a median of at most 5 s on the project's machine (2 cores); issue 2's was 10 s.  There is no tool
 a user would otherwise run for this step (the alternative is deriving by hand), so the alternative measured in the
 same run is rotorgen's own serial derivation (``--workers 1``, every model in one process, the path before issue
-17), alternating with the default (the models in worker processes), and with ``--before PYTHON`` an install of an
-earlier commit as well (``benchmarks/before_after.py`` says how to install one).  The accuracy of each is that of
+17), alternating with two processes (``--workers 2``, what the default chooses on an idle machine of two cores; on a
+busy one it chooses fewer), and with ``--before PYTHON`` an install of an earlier commit as well (``benchmarks/before_after.py`` says how to install one).  The accuracy of each is that of
 its files: byte-identical to the committed ``generated/`` (which ``rotorgen derive --check`` in CI requires).  Then
 the stages of the serial derivation in one fresh process, by CPU time: where the time goes.
 
@@ -80,7 +80,7 @@ def main(argv=None):
     parser.add_argument("n", nargs="?", type=int, default=3, help="runs of each variant (default 3)")
     parser.add_argument("--before", metavar="PYTHON", help="the Python of an install of an earlier commit")
     args = parser.parse_args(argv)
-    variants = {"default (worker processes)": (sys.executable, None), "--workers 1 (one process)": (sys.executable, 1)}
+    variants = {"--workers 2 (two processes)": (sys.executable, 2), "--workers 1 (one process)": (sys.executable, 1)}
     if args.before:
         variants["before (its default)"] = (args.before, None)
     print(f"start: {_load()}")

@@ -89,10 +89,10 @@ def derive(energies=None, out=None, check=False, workers=1):
         write nothing, and report the files that differ from what would be written.
     workers : int or None, optional
         processes that derive the models side by side, this one included (:mod:`rotorgen.derive.parallel`); None:
-        one a usable core, at most one a model (and one for the built-in section functions), as ``rotorgen derive``
-        does; default 1, all in this process, because the other processes are started by ``spawn``, which runs the
-        calling script again in each unless its work is under ``if __name__ == "__main__":``.  The files are the
-        same either way.
+        one an idle core (:func:`~rotorgen.derive.parallel.idle_cores`), at most one a model (and one for the
+        built-in section functions), as ``rotorgen derive`` does; default 1, all in this process, because the other
+        processes are started by ``spawn``, which runs the calling script again in each unless its work is under
+        ``if __name__ == "__main__":``.  The files are the same either way.
 
     Returns
     -------

@@ -28,9 +28,21 @@ def usable_cores():
         return os.cpu_count() or 1
 
 
+def idle_cores():
+    """The usable cores less those the machine's other work keeps busy (its 1-minute load average, where the platform
+    has one), at least 1: on a busy core another process only adds to a derivation's CPU time (a cold derive of the
+    built-in elements takes about 1.5 s more CPU in two processes than in one)."""
+    cores = usable_cores()
+    try:
+        load = os.getloadavg()[0]
+    except (AttributeError, OSError):  # no load average (Windows), or unobtainable
+        return cores
+    return max(1, min(cores, round(cores - load)))
+
+
 def worker_count(workers, tasks):
-    """The processes for ``tasks`` independent tasks: ``workers`` if given, else one a usable core; never more than
-    there are tasks.  1 means: in this process.
+    """The processes for ``tasks`` independent tasks: ``workers`` if given, else one an idle core (:func:`idle_cores`);
+    never more than there are tasks.  1 means: in this process.
 
     Parameters
     ----------
@@ -42,7 +54,7 @@ def worker_count(workers, tasks):
     -------
     int
     """
-    return max(1, min(workers if workers is not None else usable_cores(), tasks))
+    return max(1, min(workers if workers is not None else idle_cores(), tasks))
 
 
 def derived(model, origin, data):

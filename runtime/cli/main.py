@@ -191,8 +191,8 @@ def _add_derivation(sub):
                         "--out as <name>.py and as <name>.element, the data file a model names (read, never run)")
     p.add_argument("--out", metavar="DIR", help="folder to write into (default: rotorgen's generated/ folder)")
     p.add_argument("--workers", metavar="N", type=int,
-                   help="processes that derive the models side by side (default: one a usable core, at most one a "
-                        "model; 1: this process); the files are the same either way")
+                   help="processes that derive the models side by side (default: one a core that the machine's load "
+                        "leaves idle, at most one a model; 1: this process); the files are the same either way")
     p.set_defaults(func=_derive, check_options=_check_derive)
     _add_verbosity(p, argparse.SUPPRESS)
 

@@ -50,7 +50,17 @@ def test_worker_count():
     assert parallel.worker_count(None, 1) == 1
     assert parallel.worker_count(3, 2) == 2
     assert parallel.worker_count(1, 5) == 1
-    assert parallel.worker_count(None, 1000) == parallel.usable_cores() >= 1
+    assert 1 <= parallel.worker_count(None, 1000) == parallel.idle_cores() <= parallel.usable_cores()
+
+
+def test_idle_cores_leave_out_the_busy_ones(monkeypatch):
+    """The 1-minute load average of the machine's other work takes cores away, never the last one."""
+    monkeypatch.setattr(parallel, "usable_cores", lambda: 4)
+    for load, idle in ((0.0, 4), (0.4, 4), (1.6, 2), (3.7, 1), (12.0, 1)):
+        monkeypatch.setattr(parallel.os, "getloadavg", lambda load=load: (load, load, load))
+        assert parallel.idle_cores() == idle, load
+    monkeypatch.delattr(parallel.os, "getloadavg")
+    assert parallel.idle_cores() == 4
 
 
 @pytest.mark.parametrize("workers", [0, -1, 1.5, True, "2"])
