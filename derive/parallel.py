@@ -1,16 +1,16 @@
-"""Element models derived side by side: each model's Lagrange step and its code in a worker process.
+"""Element models derived side by side: each model's Lagrange step and its code in a process of its own.
 
 A cold ``rotorgen derive`` of the four built-in elements is seconds of SymPy for each, one after the other; they
-are independent, so on a machine with two cores they take about half the time in two processes (benchmarks/RESULTS.md).
-The workers are started by ``spawn`` (the same on every platform, and no copy of this process's threads or SymPy
-cache) before this process builds the models: while it derives the shape functions that the shaft models share,
-the workers import SymPy and write the files that hold no element.  Each model goes to a worker with its
-interpolation (pickled), and comes back derived with its code; the results are gathered in the models' order.
+are independent, so on an idle machine with two cores two processes take about two thirds of the time of one
+(benchmarks/RESULTS.md).  The workers are started by ``spawn`` (the same on every platform, and no copy of this
+process's threads or SymPy cache) before this process builds the models: while it derives the shape functions that
+the shaft models share, the workers import SymPy and write the files that hold no element.  Then this process and
+the workers take the models from one queue, the longest first; a model goes to a worker pickled, with its
+interpolation, and comes back derived, with its code.  The results are gathered in the models' order.
 
 The text does not depend on the process that derived a model (SymPy's results do not depend on its cache or hash
 seed): ``tests/derive/test_parallel.py`` compares both ways.  This module imports SymPy only in its tasks, so that
-the workers can start before the parent has imported it.
-"""
+the workers can start before this process has imported it."""
 
 import collections
 import multiprocessing
@@ -140,7 +140,8 @@ class Workers:
     """
 
     def __init__(self, count):
-        self.queue, self.ready, self.closed, self.pool, self.threads = collections.deque(), threading.Condition(), False, None, []
+        self.queue, self.ready, self.closed = collections.deque(), threading.Condition(), False
+        self.pool, self.threads = None, []
         if count > 1:
             self.pool = ProcessPoolExecutor(count - 1, mp_context=multiprocessing.get_context("spawn"), initializer=_start)
             # The pool starts a process at a submission that finds none idle: one empty task for each starts them

@@ -31,6 +31,20 @@ def test_workers_write_what_one_process_writes(tmp_path):
         assert a.dofs == b.dofs and a.matrices == b.matrices and a.F == b.F
 
 
+def test_an_error_in_a_worker_names_the_model(tmp_path):
+    """Whichever process derives it, the model that cannot be derived is named, as in one process."""
+    import sympy as sp
+
+    from rotorgen.derive import energies as en
+    from rotorgen.derive.errors import DerivationError
+    from rotorgen.derive.symbols import m_d
+
+    disc = rigid_disc()
+    odd = dataclasses.replace(disc, name="odd", strain=m_d * sp.sin(en.vd))
+    with pytest.raises(DerivationError, match=r"odd: the energies are not polynomial in the fields \(sin\(v\(t\)\)\)"):
+        rg.derive(energies=[odd, disc], out=tmp_path, workers=2)
+
+
 class _LocalTitle(str):
     """A str of a class another process cannot import (it is not at module level of an importable module): the kind
     of object a user's energies file may put in a model."""
