@@ -153,8 +153,14 @@ def _derive(args):
 def _check_derive(args):
     if args.energies and not args.out:
         raise errors.OptionError("--energies needs --out DIR (generated/ holds only the built-in models)")
-    if args.workers is not None and args.workers < 1:
-        raise errors.OptionError(f"--workers {args.workers}: allowed is a whole number >= 1 (1: derive in this process)")
+
+
+def _workers(text):
+    """``derive --workers``: :data:`rotorgen.runtime.cli.options.positive_int`, imported when the option is given
+    (the options module imports NumPy, which a derivation does not need)."""
+    from rotorgen.runtime.cli.options import positive_int
+
+    return positive_int(text)
 
 
 def _verify(args):
@@ -190,7 +196,7 @@ def _add_derivation(sub):
                    help="a Python file defining models() -> list of EnergyModel (it is executed); each model is written into "
                         "--out as <name>.py and as <name>.element, the data file a model names (read, never run)")
     p.add_argument("--out", metavar="DIR", help="folder to write into (default: rotorgen's generated/ folder)")
-    p.add_argument("--workers", metavar="N", type=int,
+    p.add_argument("--workers", metavar="N", type=_workers,
                    help="processes that derive the models side by side (default: one a core that the machine's load "
                         "leaves idle, at most one a model; 1: this process); the files are the same either way")
     p.set_defaults(func=_derive, check_options=_check_derive)
