@@ -221,7 +221,7 @@ DERIVATION_COMMANDS = ("derive", "verify")
 
 def build_parser(derivation_only=False):
     """The ``rotorgen`` parser: every command, or with ``derivation_only`` only :data:`DERIVATION_COMMANDS`, whose
-    parsers need none of the runtime's modules (NumPy, SciPy, CasADi: 1.6 s of CPU of a cold ``rotorgen derive``).
+    parsers need none of the runtime's modules (NumPy, SciPy, CasADi: 1.3 s of CPU of a cold ``rotorgen derive``).
 
     Parameters
     ----------

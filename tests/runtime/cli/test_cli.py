@@ -54,6 +54,17 @@ def test_help_does_not_import_sympy():
     assert out.strip() == "False"
 
 
+def test_derivation_commands_do_not_import_the_runtime():
+    """`rotorgen derive` and `verify` build only their parsers: none of NumPy, SciPy, CasADi (1.3 s of CPU of a cold
+    derive, benchmarks/RESULTS.md) is imported for them."""
+    code = ("import sys\nfrom rotorgen.runtime.cli.main import DERIVATION_COMMANDS, build_parser\n"
+            "parser = build_parser(derivation_only=True)\n"
+            "print(sorted(next(a for a in parser._actions if a.dest == 'command').choices) == sorted(DERIVATION_COMMANDS),"
+            " [m for m in ('numpy', 'scipy', 'casadi') if m in sys.modules])")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "True []"
+
+
 def test_built_wheel_maps_the_three_folders_into_one_namespace(tmp_path):
     """A wheel holds rotorgen/derive, rotorgen/generated, rotorgen/runtime, and imports from there."""
     subprocess.run(
