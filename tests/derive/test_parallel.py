@@ -20,8 +20,9 @@ def _written(derived):
 
 
 def test_workers_write_what_one_process_writes(tmp_path):
-    """A lumped model (SymPy's expressions) and a shaft model (the polynomial ring) derived in two spawned workers:
-    byte-identical files and equal matrices to the derivation in this process."""
+    """A lumped model (SymPy's expressions) and a shaft model (the polynomial ring) derived by two processes, this one
+    and a spawned worker (which takes the first model it finds queued): byte-identical files and equal matrices to the
+    derivation of both in this process."""
     models = [rigid_disc(), axial_load()]
     serial = rg.derive(energies=models, out=tmp_path / "serial", workers=1)
     both = rg.derive(energies=models, out=tmp_path / "parallel", workers=2)
