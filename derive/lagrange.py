@@ -21,6 +21,7 @@ from dataclasses import dataclass, field
 
 import sympy as sp
 
+from .algebra import Algebra, canonical, factor_collected
 from .errors import DerivationError
 from .shape import Interpolation, field_jet
 from .symbols import Omega_dot_s, Omega_s, phi_s, s, t, time_symbols
@@ -106,137 +107,19 @@ def _integrate(expr, length):
     return sum(c * length ** (k + 1) / (k + 1) for (k,), c in poly.terms())
 
 
+@functools.lru_cache(maxsize=None)
 def _s_coefficients(expr, length):
-    """{power of s: coefficient} of a shape-function entry polynomial in s, or None where it is not polynomial."""
+    """{power of s: coefficient} of a shape-function entry polynomial in s, or None where it is not polynomial.
+
+    Cached: the entries are those of the interpolation's B, which a derivation reads twice (:func:`_algebra_of`,
+    :func:`_quadratic_form`) and the elements of one interpolation share (the uniform and tapered shafts, the axial
+    load); the returned dict is not to be changed."""
     if length is None or not expr.has(s):
         return {0: expr}
     try:
         return {k: c for (k,), c in sp.Poly(expr, s).terms()}
     except sp.PolynomialError:
         return None
-
-
-class _Algebra:
-    """Polynomials over Q in an element's symbols and in the inverses of the bases of its negative powers.
-
-    The entries of element matrices are long sums of products of fractions (1/L, 1/(Φ + 1)², ...); SymPy's
-    ``expand`` and ``cancel`` on expression trees take most of a derivation's time for them.  Here each inverse
-    b⁻¹ is a generator of a sparse polynomial ring, so that sums, products and derivatives are polynomial
-    arithmetic; :meth:`expr` turns an element back into one cancelled fraction, the value of
-    ``cancel(expand(...))``.  ``ok`` is False where an expression is outside the ring (a function such as
-    sin(φ + β), a fractional power, a float): the caller then works on expressions.
-    """
-
-    def __init__(self, exprs, symbols=()):
-        from sympy.polys.rings import ring
-
-        exprs = [sp.sympify(e) for e in exprs]
-        powers = set().union(*(e.atoms(sp.Pow) for e in exprs)) if exprs else set()
-        self.ok = all(p.exp.is_Integer for p in powers) and not any(e.atoms(sp.Function) or e.has(sp.Float) for e in exprs)
-        self.bases = sorted({p.base for p in powers if p.exp.is_Integer and p.exp < 0}, key=sp.default_sort_key)
-        self.names = [sp.Dummy(f"inv{i}") for i in range(len(self.bases))]
-        gens = set(symbols).union(*(e.atoms(sp.Symbol) for e in exprs)) if exprs else set(symbols)
-        self.gens = sorted(gens, key=sp.default_sort_key) or [sp.Dummy()]
-        self.ok = self.ok and not any(b.has(*self.names) for b in self.bases)
-        if self.ok:
-            self.ring = ring([*self.gens, *self.names], sp.QQ)[0]
-            self.plain = ring(self.gens, sp.QQ)[0]
-            self.base_polys = [self.plain.from_expr(b) for b in self.bases]
-
-    def element(self, expr):
-        """``expr`` as a ring element."""
-        inverse = {p: self.names[self.bases.index(p.base)] ** (-p.exp) for p in sp.sympify(expr).atoms(sp.Pow)
-                   if p.exp < 0}
-        return self.ring.from_expr(sp.sympify(expr).xreplace(inverse))
-
-    def gen(self, symbol):
-        return self.ring.gens[self.gens.index(symbol)] if symbol in self.gens else None
-
-    def fraction(self, P):
-        """(numerator, powers) of the ring element ``P``: the numerator in the plain ring (no inverses) and the
-        power of each base in the denominator, the highest power of its inverse in ``P`` (uncancelled)."""
-        n = len(self.gens)
-        top = [max((m[n + i] for m in P.monoms()), default=0) for i in range(len(self.bases))]
-        numerator, powers = self.plain.zero, {}
-        for monom, coeff in P.terms():
-            term = self.plain({tuple(monom[:n]): coeff})
-            for i, (b, k, j) in enumerate(zip(self.base_polys, top, monom[n:])):
-                if k - j not in powers.setdefault(i, {}):
-                    powers[i][k - j] = b ** (k - j)
-                term *= powers[i][k - j]
-            numerator += term
-        return numerator, top
-
-    def expr(self, P):
-        """The ring element ``P`` as one cancelled fraction (numerator / denominator, expanded)."""
-        numerator, top = self.fraction(P)
-        denominator = self.plain.one
-        for b, k in zip(self.base_polys, top):
-            denominator *= b**k
-        numerator, denominator = numerator.cancel(denominator)
-        return numerator.as_expr() / denominator.as_expr()
-
-    def factored(self, P):
-        """The ring element ``P`` as a product of its numerator's factors over Q over those of its denominator,
-        common ones cancelled (a form of ``factor``, in a ring of the symbols ``P`` holds, without SymPy's
-        expression trees)."""
-        from sympy.polys.rings import ring
-
-        numerator, top = self.fraction(P)
-        used = sorted({i for m in numerator.monoms() for i, k in enumerate(m) if k})
-        small = ring([self.gens[i] for i in used] or [sp.Dummy()], sp.QQ)[0]
-        c, factors = small({tuple(m[i] for i in used) or (0,): v for m, v in numerator.terms()}).factor_list()
-        above = {f.as_expr(): k for f, k in factors}
-        below = {}
-        for i, k in enumerate(top):
-            for f, j in self._base_factors(i):
-                below[f] = below.get(f, 0) + j * k
-        d = sp.Integer(1)
-        for f in list(below):
-            if f.is_Number:
-                d *= f ** below.pop(f)
-                continue
-            common = min(below[f], above.get(f, 0))
-            if common:
-                above[f] -= common
-                below[f] -= common
-        return (sp.Rational(c) / d * sp.Mul(*(f**k for f, k in above.items()))
-                / sp.Mul(*(f**k for f, k in below.items())))
-
-    @functools.lru_cache(maxsize=None)
-    def _base_factors(self, i):
-        """[(factor expression, multiplicity)] of base i over Q, its numeric content first."""
-        c, factors = sp.factor_list(self.bases[i])
-        return [(sp.Integer(c) if c.is_Integer else sp.Rational(c), 1)] + [(f, k) for f, k in factors]
-
-    def collected(self, P, symbols):
-        """[(monomial in ``symbols``, ring element)]: ``P`` as the sum of the monomials times their coefficients."""
-        where = [self.gens.index(x) for x in symbols]
-        groups = {}
-        for monom, coeff in P.terms():
-            key = tuple(monom[i] for i in where)
-            rest = list(monom)
-            for i in where:
-                rest[i] = 0
-            groups.setdefault(key, []).append((tuple(rest), coeff))
-        return [(sp.Mul(*(x**k for x, k in zip(symbols, key))), self.ring(dict(terms))) for key, terms in sorted(groups.items())]
-
-
-def _canonical(expr):
-    """``expr`` as one fraction of expanded polynomials, the value of ``cancel(expand(expr))`` (through
-    :class:`_Algebra`, or SymPy's expressions where it cannot hold ``expr``)."""
-    algebra = _Algebra([expr])
-    return algebra.expr(algebra.element(expr)) if algebra.ok else sp.cancel(sp.expand(expr))
-
-
-def _factored(expr, collect=()):
-    """``expr`` factored; with ``collect``, the sum of the monomials in those symbols times their factored
-    coefficients."""
-    if not collect or expr == 0:
-        return sp.factor(expr)
-    numerator, denominator = sp.fraction(expr)
-    terms = sp.Poly(numerator, *collect).terms()
-    return sp.Add(*(sp.Mul(*(x**k for x, k in zip(collect, monom))) * sp.factor(coeff / denominator) for monom, coeff in terms))
 
 
 def _s_terms(expr, length):
@@ -250,7 +133,7 @@ def _s_terms(expr, length):
 
 
 class _Operations:
-    """The arithmetic of a derivation: on :class:`_Algebra` elements where the algebra holds the model, else on
+    """The arithmetic of a derivation: on :class:`Algebra` elements where the algebra holds the model, else on
     SymPy expressions (the same steps, slower)."""
 
     def __init__(self, algebra):
@@ -259,7 +142,7 @@ class _Operations:
             self.element, self.expr = algebra.element, algebra.expr
             self.half = algebra.ring.domain(1, 2)
         else:
-            self.element, self.expr = sp.sympify, _canonical
+            self.element, self.expr = sp.sympify, canonical
             self.half = sp.Rational(1, 2)
 
     def symbol(self, x):
@@ -292,19 +175,19 @@ class _Operations:
 
 
 def _algebra_of(B, H_jet, g_jet, length):
-    """The :class:`_Algebra` of a derivation's coefficients (B's entries by powers of s, the density's), or one
+    """The :class:`Algebra` of a derivation's coefficients (B's entries by powers of s, the density's), or one
     whose ``ok`` is False where B is not polynomial in s."""
     exprs = [] if length is None else [length]
     for e in B:
         if e != 0:
             coefficients = _s_coefficients(e, length)
             if coefficients is None:
-                return _Algebra([sp.sin(s)])  # not polynomial in s: expressions throughout
+                return Algebra([sp.sin(s)])  # not polynomial in s: expressions throughout
             exprs += coefficients.values()
     for h in [*H_jet.values(), *g_jet]:
         if h != 0:
             exprs += [c for _, c in _s_terms(h, length)]
-    return _Algebra(exprs, symbols=(phi_s, Omega_s, Omega_dot_s, t))
+    return Algebra(exprs, symbols=(phi_s, Omega_s, Omega_dot_s, t))
 
 
 def _quadratic_form(B, H_jet, g_jet, length, ops):
@@ -343,7 +226,7 @@ def _quadratic_form(B, H_jet, g_jet, length, ops):
         h_terms = [(k, element(c)) for k, c in _s_terms(h, length)]
         for r in range(m):
             if B[a, r] != 0:
-                for c in range(m):
+                for c in range(r, m):
                     if B[b, c] != 0:
                         H[r][c] += sum((coef * integral(a, r, b, c, k) for k, coef in h_terms), zero)
     for a, ga in enumerate(g_jet):
@@ -352,6 +235,10 @@ def _quadratic_form(B, H_jet, g_jet, length, ops):
             for r in range(m):
                 if B[a, r] != 0:
                     g[r] += sum((coef * integral(a, r, None, None, k) for k, coef in g_terms), zero)
+    # H is symmetric, h_ab = h_ba: H_rc = Σ h_ab ∫ B_ar B_bc ds = H_cr, so only c >= r was summed.
+    for r in range(m):
+        for c in range(r):
+            H[r][c] = H[c][r]
     return H, g
 
 
@@ -389,27 +276,67 @@ def derive_element(model: EnergyModel) -> ElementMatrices:
             raise DerivationError(f"{model.name}: the work W contains the velocity {atom}; W may depend on displacements only")
     atoms = sorted(jet, key=sp.default_sort_key)
     j = sp.symbols(f"j0:{len(atoms)}")
-    dens = density.xreplace(dict(zip(atoms, j)))
-    try:
-        degree = sp.Poly(dens, *j).total_degree() if j else 0
-    except sp.PolynomialError as exc:
-        raise DerivationError(f"{model.name}: the energies are not polynomial in the fields ({exc})") from None
-    if degree > 2:
-        raise DerivationError(f"{model.name}: the energies are of degree {degree} in the fields; only quadratic energies give element matrices")
+    g_jet, H_jet = _jet_coefficients(model.name, density.xreplace(dict(zip(atoms, j))), dict(zip(j, atoms)))
 
     # B maps x = (q, q̇) to the jet: each jet atom is d^ns/ds^ns N_i(s) times q (nt = 0) or q̇ (nt = 1).
     B = sp.zeros(len(atoms), 2 * n)
     for a, atom in enumerate(atoms):
         i, ns, nt = jet[atom]
         for k in range(n):
-            B[a, k + nt * n] = sp.diff(interp.N[i, k], s, ns)
-    zero = {x: 0 for x in j}
-    g_jet = [sp.diff(dens, x).xreplace(zero) for x in j]
-    H_jet = {(a, b): sp.diff(dens, j[a], j[b]) for a in range(len(j)) for b in range(len(j))}
+            B[a, k + nt * n] = _d_ds(interp.N[i, k], ns)
 
     ops = _Operations(_algebra_of(B, H_jet, g_jet, interp.length))
     H, g = _quadratic_form(B, H_jet, g_jet, interp.length, ops)
     return ElementMatrices(model, interp.dofs, *_split(model, H, g, n, ops))
+
+
+def _jet_coefficients(name, dens, atoms):
+    """(g_jet, H_jet) of a density quadratic in the jet symbols (``atoms``: {symbol: the field or derivative it
+    stands for}): g_a = ∂dens/∂j_a and h_ab = ∂²dens/∂j_a∂j_b at j = 0, read off the terms of the expanded density (a
+    term c j_a j_b gives c to h_ab and h_ba, c j_a² gives 2c to h_aa, c j_a gives c to g_a) instead of
+    differentiating the whole density once for every pair.
+
+    Raises
+    ------
+    DerivationError
+        naming the model ``name``, for a density that is not a polynomial of degree at most 2 in the fields.
+    """
+    index = {x: a for a, x in enumerate(atoms)}
+    g_terms, H_terms, degree = [[] for _ in atoms], {}, 0
+    for term in sp.Add.make_args(dens):
+        coefficient, monomial = term.as_independent(*atoms, as_Add=False)
+        powers = [] if monomial == 1 else list(monomial.as_powers_dict().items())
+        for x, k in powers:
+            if x not in index or not (k.is_Integer and k > 0):
+                raise DerivationError(f"{name}: the energies are not polynomial in the fields ({(x**k).xreplace(atoms)})")
+        degree = max(degree, sum(int(k) for _, k in powers))
+        powers = [(index[x], k) for x, k in powers]
+        if len(powers) == 1 and powers[0][1] == 1:
+            g_terms[powers[0][0]].append(coefficient)
+        elif len(powers) == 1:
+            H_terms.setdefault((powers[0][0],) * 2, []).append(2 * coefficient)
+        elif len(powers) == 2:
+            (a, _), (b, _) = powers
+            H_terms.setdefault((a, b), []).append(coefficient)
+            H_terms.setdefault((b, a), []).append(coefficient)
+    if degree > 2:
+        raise DerivationError(f"{name}: the energies are of degree {degree} in the fields; only quadratic energies give element matrices")
+    return [sp.Add(*terms) for terms in g_terms], {ab: sp.Add(*terms) for ab, terms in H_terms.items()}
+
+
+@functools.lru_cache(maxsize=None)
+def _d_ds(expr, order):
+    """d^order/ds^order of a shape function, cached: the elements of one interpolation share them."""
+    return sp.diff(expr, s, order)
+
+
+def _simplest(model, e, ops):
+    """The entry ``e`` (an ``ops`` element) as it is emitted: with ``model.collect``, the sum of the monomials in
+    those symbols times their factored coefficients, else factored whole, after ``model.substitutions``."""
+    if ops.algebra.ok and model.collect and not model.substitutions:
+        return sp.Add(*(mono * ops.algebra.factored(c) for mono, c in ops.algebra.collected(e, model.collect)))
+    e = ops.expr(e)
+    return factor_collected(canonical(e.subs(model.substitutions)) if model.substitutions else e, model.collect)
 
 
 def _split(model, H, g, n, ops):
@@ -418,11 +345,16 @@ def _split(model, H, g, n, ops):
     cache = {}
 
     def simplest(e):
-        if ops.algebra.ok and model.collect and not model.substitutions:
-            return sp.Add(*(mono * ops.algebra.factored(c) for mono, c in ops.algebra.collected(e, model.collect)))
-        e = ops.expr(e)
-        if e not in cache:
-            cache[e] = _factored(_canonical(e.subs(model.substitutions)) if model.substitutions else e, model.collect)
+        # Symmetric, skew and repeated entries (the two bending planes, the nodes' blocks) are the same element up
+        # to sign: each is simplified once.  The simplified form of -e is -(that of e): factoring and cancelling
+        # move the sign into the numeric coefficient only.
+        if not e:
+            return sp.Integer(0)
+        if e in cache:
+            return cache[e]
+        if -e in cache:
+            return -cache[-e]
+        cache[e] = _simplest(model, e, ops)
         return cache[e]
 
     def finish(entries):

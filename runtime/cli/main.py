@@ -147,12 +147,20 @@ def _run(args):
 def _derive(args):
     from rotorgen.derive.command import run
 
-    return run(energies=args.energies, out=args.out, check=args.check)
+    return run(energies=args.energies, out=args.out, check=args.check, workers=args.workers)
 
 
 def _check_derive(args):
     if args.energies and not args.out:
         raise errors.OptionError("--energies needs --out DIR (generated/ holds only the built-in models)")
+
+
+def _workers(text):
+    """``derive --workers``: :data:`rotorgen.runtime.cli.options.positive_int`, imported when the option is given
+    (the options module imports NumPy, which a derivation does not need)."""
+    from rotorgen.runtime.cli.options import positive_int
+
+    return positive_int(text)
 
 
 def _verify(args):
@@ -188,6 +196,9 @@ def _add_derivation(sub):
                    help="a Python file defining models() -> list of EnergyModel (it is executed); each model is written into "
                         "--out as <name>.py and as <name>.element, the data file a model names (read, never run)")
     p.add_argument("--out", metavar="DIR", help="folder to write into (default: rotorgen's generated/ folder)")
+    p.add_argument("--workers", metavar="N", type=_workers,
+                   help="processes that derive the models side by side (default: one a core that the machine's load "
+                        "leaves idle, at most one a model; 1: this process); the files are the same either way")
     p.set_defaults(func=_derive, check_options=_check_derive)
     _add_verbosity(p, argparse.SUPPRESS)
 
@@ -204,7 +215,22 @@ def _add_derivation(sub):
     _add_verbosity(p, argparse.SUPPRESS)
 
 
-def build_parser():
+#: The commands whose parser needs none of the runtime's: ``rotorgen derive`` and ``verify`` build only theirs.
+DERIVATION_COMMANDS = ("derive", "verify")
+
+
+def build_parser(derivation_only=False):
+    """The ``rotorgen`` parser: every command, or with ``derivation_only`` only :data:`DERIVATION_COMMANDS`, whose
+    parsers need none of the runtime's modules (NumPy, SciPy, CasADi: 1.3 s of CPU of a cold ``rotorgen derive``).
+
+    Parameters
+    ----------
+    derivation_only : bool, optional
+
+    Returns
+    -------
+    argparse.ArgumentParser
+    """
     parser = _Parser(
         prog="rotorgen",
         description="Rotor-bearing dynamics from energy expressions: derive element matrices, verify hand-derived ones.",
@@ -224,6 +250,8 @@ def build_parser():
     sub.required = True
 
     _add_derivation(sub)
+    if derivation_only:
+        return parser
 
     # The command modules import the analyses (NumPy, SciPy, CasADi): loaded here, when the parser is built.
     from rotorgen.runtime.cli import export, linear, nonlinear, response, run, show, static, studies, transient
@@ -282,7 +310,10 @@ def main(argv=None):
     int
         the exit status (:data:`EXIT_STATUSES`; argparse exits with 2 itself for an option it refuses).
     """
-    args = build_parser().parse_args(argv)
+    argv = sys.argv[1:] if argv is None else list(argv)
+    # The command is the first argument that is not an option (the main parser's options take no values).
+    command = next((a for a in argv if not a.startswith("-")), None)
+    args = build_parser(derivation_only=command in DERIVATION_COMMANDS).parse_args(argv)
     with _messages(args.command, args.verbosity):
         return _run(args)
 
