@@ -10,7 +10,8 @@ For each size:
               stepper's functions, their C code and its compile (beside it the CPU time of this process and of the
               C compiler: on a loaded machine their sum is what a quiet one would take);
 ``µs/step``   the compiled block's cost per step, warm: the least of the block calls of three 0.5 s runs (CPU time
-              of this process, ``time.process_time``, so that other jobs on the machine count less);
+              of this process, ``time.process_time``, so that other jobs on the machine count less), of the quick
+              build the first run compiles (-O1) and of the optimised one a long run takes up (-O3, compile.Upgradable);
 ``changed``   the first run of the same rotor with other numbers (disc masses, the ball bearings' Hertz constant,
               the seal's clearance, the unbalance ×1.1) at another speed (2000 rpm) and step (5e-5 s), after the
               first: wall time, and the libraries it compiled (0: the compiled code took the new numbers as inputs).
@@ -88,9 +89,14 @@ def measure(rotor, looped_above):
         return out
 
     stepper.advance = timed
-    for _ in range(3):
-        integrate.run(system, Scheme("newmark"), 1e-4, 0.5, speed, output_every=100)
-    per_step = min(calls) / stepper.block_size * 1e6
+    per_step = []
+    for build in ("quick", "optimised"):
+        if build == "optimised":
+            stepper.optimise(wait=True)  # what a long run takes up after a few seconds
+        calls.clear()
+        for _ in range(3):
+            integrate.run(system, Scheme("newmark"), 1e-4, 0.5, speed, output_every=100)
+        per_step.append(min(calls) / stepper.block_size * 1e6)
     libraries = len(os.listdir(cache))
     t0 = time.perf_counter()
     integrate.run(System(varied(rotor)), Scheme("newmark"), 5e-5, 0.01, 2000 / RPM)
@@ -106,7 +112,8 @@ def main():
     base = toml_io.load(os.path.join(HERE, "..", "examples", "turbocharger.toml"))
     print(f"load average at start: {' '.join(f'{x:.2f}' for x in os.getloadavg())}; "
           f"LOOP_ABOVE = {stepper_module.LOOP_ABOVE} operations")
-    print("| elements (DOF) | shape | first run s (CPU s: this process + the compiler) | µs/step warm | changed numbers: first run s, "
+    print("| elements (DOF) | shape | first run s (CPU s: this process + the compiler) | µs/step warm, quick / optimised "
+          "build | changed numbers: first run s, "
           "compiles | before: first run s | before: µs/step |")
     print("|---|---|---|---|---|---|---|")
     default = stepper_module.LOOP_ABOVE
@@ -118,7 +125,8 @@ def main():
         for above in [default] + ([10**12] if looped_by_default and k <= args.written_up_to else []):
             first, cc, cpu, per_step, changed, compiles, n, looped = measure(rotor, above)
             before = BEFORE.get(k, (None, None))
-            print(f"| {4 * k} ({n}) | {'looped' if looped else 'written out'} | {first:.1f} ({cpu:.1f} + {cc:.1f}) | {per_step:.1f} | "
+            print(f"| {4 * k} ({n}) | {'looped' if looped else 'written out'} | {first:.1f} ({cpu:.1f} + {cc:.1f}) | "
+                  f"{per_step[0]:.1f} / {per_step[1]:.1f} | "
                   f"{changed:.2f}, {compiles} | {'—' if before[0] is None else before[0]} | {before[1]} |", flush=True)
         k *= 2
     stepper_module.LOOP_ABOVE = default
