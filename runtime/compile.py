@@ -22,6 +22,9 @@ overwritten) or that the dynamic loader refuses is compiled again, with a logged
 comes first because a truncated library can crash the loader (SIGBUS) rather than fail.  A library is
 compiled to a temporary name and renamed into place (:func:`rotorgen.runtime.files.atomic_path`),
 so that a compile killed half-way never leaves a torn library under the cache name.
+
+:class:`Upgradable` compiles a function quickly first (:data:`QUICK_FLAGS`) and with :data:`FLAGS` in a background
+compiler process when asked (a transient that will run long enough to gain, docs/transient.md).
 """
 
 import atexit
