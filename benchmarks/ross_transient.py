@@ -5,9 +5,9 @@ of rotorgen), in which rotorgen is installed as well (``pip install -e .``): the
 benchmarks/transient_speed.py's :class:`NumpyModel` (plain NumPy, checked there against rotorgen's CasADi
 residual), so that ROSS gets exactly the equations rotorgen integrates.
 
-The ROSS model: 4 ``ShaftElement`` of 0.15 m (ROSS's Timoshenko element, its "hutchinson" κ), the two discs as
-``DiskElement(m, Id, Ip)``, zero-stiffness ``BearingElement`` at the ball bearings' nodes (the balls are in the
-callback), the seal's inertia m_g added to M on the seal node.  ROSS has 6 coordinates a node (x, y, z, α, β, θ);
+The ROSS model: 4 ``ShaftElement`` of 0.15 m (ROSS's Timoshenko element, its "hutchinson" κ, which rotorgen's
+model is given here too), the two discs as ``DiskElement(m, Id, Ip)``, zero-stiffness ``BearingElement`` at the
+ball bearings' nodes (the balls are in the callback), the seal's inertia m_g added to M on the seal node.  ROSS has 6 coordinates a node (x, y, z, α, β, θ);
 rotorgen's (v, w, β, γ) are ROSS's (y, x, β, α): checked by the script against rotorgen's M, K and G (the
 gyroscopic coupling has the sign of the spin only under this map).
 
@@ -65,7 +65,8 @@ def static_equilibrium(model, K, F_g, guess, tol=1e-12, max_iter=50):
 
 
 def time_response(rotor_ross, model, seal_mass, index, q0, dt, t_end):
-    """ROSS's Newmark from q₀ over [0, t_end] at the step dt: (t (N,), q (N, n) in rotorgen's coordinates, wall s).
+    """ROSS's Newmark from q₀ over [0, t_end] at the step dt: t (N,), q (N, n) in rotorgen's coordinates, (wall, CPU) s
+    of the run and the wall s spent in the force callback.
 
     ``seal_mass`` (n, n): the seals' m_g on their nodes (kg), added to ROSS's M."""
     ndof = rotor_ross.ndof
@@ -77,17 +78,29 @@ def time_response(rotor_ross, model, seal_mass, index, q0, dt, t_end):
     offset[index] = q0
     static = -K_R @ offset  # − K q₀ (the gravity is in model.external)
 
+    in_callback = [0.0]
+
     def add_to_rhs(step, disp_resp, velc_resp, **_):
+        start = time.perf_counter()
         q, qd = q0 + disp_resp[index], velc_resp[index]
         out = static.copy()
         out[index] += model.external(t[step]) + model.forces(q, qd, t[step])
+        in_callback[0] += time.perf_counter() - start
         return out
 
     F = np.zeros((len(t), ndof))
-    start = time.perf_counter()
+    start = np.array([time.perf_counter(), time.process_time()])
     response = rotor_ross.run_time_response(model.Omega, F, t, method="newmark", M=M_R, add_to_RHS=add_to_rhs)
-    elapsed = time.perf_counter() - start
-    return t, q0 + np.asarray(response.yout)[:, index], elapsed
+    elapsed = np.array([time.perf_counter(), time.process_time()]) - start  # (wall, CPU) s
+    return t, q0 + np.asarray(response.yout)[:, index], elapsed, in_callback[0]
+
+
+def with_kappa(rotor, kappa):
+    """The one-section ``rotor`` with the shear coefficient ``kappa``."""
+    import dataclasses
+
+    (section,) = rotor.sections
+    return dataclasses.replace(rotor, sections=(dataclasses.replace(section, kappa=kappa),))
 
 
 def main():
@@ -95,7 +108,7 @@ def main():
     parser.add_argument("--rpm", type=float, required=True)
     parser.add_argument("--dt", type=float, nargs="+", required=True, help="Newmark steps (s)")
     parser.add_argument("--t-end", type=float, required=True, help="simulated time (s)")
-    parser.add_argument("--out", required=True, help=".npz written: each run's t, disc v/w, wall time")
+    parser.add_argument("--out", required=True, help=".npz written: each run's t, disc v/w, (wall, CPU) s, status")
     args = parser.parse_args()
     import contextlib
     import io
@@ -106,11 +119,14 @@ def main():
     from rotorgen.runtime.model.toml_io import load
     from rotorgen.runtime.system.system import System
 
-    rotor = load(bundled_example())
+    rotor_ross = ross_rotor(load(bundled_example()))
+    kappa = float(rotor_ross.shaft_elements[0].kappa)
+    # rotorgen's model with ROSS's κ (its "hutchinson" differs from Hutchinson's: RESULTS_campbell.md), so that the
+    # two shafts are the same model (their frequencies then agree to 5e-12, RESULTS_campbell.md)
+    rotor = with_kappa(load(bundled_example()), kappa)
     system = System(rotor)
     speed = args.rpm * base.RPM
     model = base.NumpyModel(system, speed)
-    rotor_ross = ross_rotor(rotor)
     index = lateral_map(rotor.n_dofs // DOFS_PER_NODE)
     # The map, checked: ROSS's lateral M, K, G against rotorgen's (they differ by ROSS's κ and element only).
     check = {name: float(np.abs(A_R[np.ix_(index, index)] - A).max() / np.abs(A).max())
@@ -120,12 +136,19 @@ def main():
     q0_rotorgen = system.static_equilibrium(speed)
     q0 = static_equilibrium(model, K_lat, model.F_g, q0_rotorgen)
     dofs = base.disc_dofs(rotor)
-    out = {"check": json.dumps(check), "kappa": float(rotor_ross.shaft_elements[0].kappa),
+    out = {"check": json.dumps(check), "kappa": kappa,
            "q0_difference": float(np.abs(q0 - q0_rotorgen).max() / np.abs(q0).max())}
     for k, dt in enumerate(args.dt):
-        with contextlib.redirect_stdout(io.StringIO()):  # ROSS prints "Running direct method"
-            t, q, elapsed = time_response(rotor_ross, model, model.M_t - system.M, index, q0, dt, args.t_end)
-        out[f"t{k}"], out[f"q{k}"], out[f"wall{k}"] = t, q[:, dofs], elapsed
+        start = time.perf_counter()
+        try:
+            with contextlib.redirect_stdout(io.StringIO()), np.errstate(all="ignore"):  # ROSS prints "Running direct method"
+                t, q, elapsed, callback = time_response(rotor_ross, model, model.M_t - system.M, index, q0, dt, args.t_end)
+            status = "completed" if np.all(np.isfinite(q)) else "diverged (not finite)"
+        except Warning as failure:  # ROSS's Newton loop gives up after 1e5 iterations: the state has blown up
+            t, q, status = np.zeros(1), np.zeros((1, len(index))), f"failed: {failure}"
+            elapsed, callback = np.array([time.perf_counter() - start, np.nan]), np.nan
+        out[f"t{k}"], out[f"q{k}"], out[f"wall{k}"], out[f"status{k}"] = t, q[:, dofs], elapsed, status
+        out[f"callback{k}"] = callback
     np.savez(args.out, **out)
 
 

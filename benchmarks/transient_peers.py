@@ -22,14 +22,21 @@ Programs (besides rotorgen and SciPy's Radau, which transient_speed.py describes
           ``max_multistep_order = 2`` (BDF2, A-stable: the shaft's undamped modes sit on the imaginary axis,
           where BDF3–5 are not stable).  Its statistics are printed: steps, Newton iterations, error-test and
           Newton-convergence failures, Jacobian evaluations (linear-solver set-ups).
-``ROSS``  ross-rotordynamics (``rotor.run_time_response(..., method="newmark", add_to_RHS=...)``) in its own
-          venv (its path from ROSS_PYTHON or ``--ross-python``; "ROSS not installed" otherwise), run in a
-          subprocess of that venv (this same file with ``--ross-worker``): see :mod:`ross_transient`.
+``ROSS``  ross-rotordynamics 2.3 (``rotor.run_time_response(..., method="newmark", add_to_RHS=...)``) in its own
+          venv (its python from ROSS_PYTHON or ``--ross-python``; "ROSS not installed" otherwise), run in a
+          subprocess of that venv (benchmarks/ross_transient.py: the ROSS model, the coordinate map, why its
+          Hertz force is explicit).  Its error is taken against rotorgen's reference of the same model (rotorgen
+          given ROSS's κ), at the steps ROSS_STEPS over the window only: at the step that matches rotorgen's
+          error a whole second takes minutes, so its cost for 1 s is the window's × 1/WINDOW (stated as such), and
+          its runs, one process, are not interleaved with the others.
 
-How to run (prints tables, writes nothing; compiles into a fresh temporary ROTORGEN_CACHE):
+How to run (prints tables, writes nothing; compiles into a fresh temporary ROTORGEN_CACHE; about 15 minutes at
+load 6 on 2 cores, ROSS included):
 
-    python3 -m venv /tmp/ross-venv && /tmp/ross-venv/bin/pip install ross-rotordynamics "plotly<7"
+    python3 -m venv /tmp/ross-venv && /tmp/ross-venv/bin/pip install ross-rotordynamics "plotly<7" -e .
     ROSS_PYTHON=/tmp/ross-venv/bin/python .venv/bin/python benchmarks/transient_peers.py [--all]
+
+(rotorgen in ROSS's venv too: the ROSS worker takes its forces from transient_speed.py's NumpyModel.)
 
 The numbers in benchmarks/RESULTS_transient.md's section "Peers" come from one run of it.
 """
@@ -126,12 +133,12 @@ def run_idas(F, system, q0, p):
 
 
 # -- ROSS, in its own venv ----------------------------------------------------------------------
-ROSS_STEPS = (1e-5, 4e-6, 2e-6, 1e-6, 5e-7, 2.5e-7)  # s: ROSS's Newmark steps tried over the window, largest first
+ROSS_STEPS = (2e-6, 1e-6, 5e-7, 2.5e-7)  # s: ROSS's Newmark steps tried over the window, largest first (4e-6 blows up)
 
 
 def run_ross(ross_python, rpm, steps, t_end):
     """ROSS's runs (benchmarks/ross_transient.py in ``ross_python``): dict with the map check, ROSS's κ, and per
-    step (t, disc v/w, wall s), or None if ROSS is not installed there."""
+    step (t, disc v/w, (wall, CPU) s, status, s in the callback), or None if ROSS is not installed there."""
     import subprocess
 
     if not ross_python or not os.path.exists(ross_python):
@@ -142,7 +149,8 @@ def run_ross(ross_python, rpm, steps, t_end):
                    "--rpm", str(rpm), "--t-end", str(t_end), "--out", out, "--dt", *(str(dt) for dt in steps)]
         subprocess.run(command, check=True, capture_output=True, text=True)
         data = dict(np.load(out))
-    runs = [(data[f"t{k}"], data[f"q{k}"], float(data[f"wall{k}"])) for k in range(len(steps))]
+    runs = [(data[f"t{k}"], data[f"q{k}"], data[f"wall{k}"], str(data[f"status{k}"]), float(data[f"callback{k}"]))
+            for k in range(len(steps))]
     return {"check": str(data["check"]), "kappa": float(data["kappa"]), "q0_difference": float(data["q0_difference"]),
             "runs": dict(zip(steps, runs))}
 
@@ -232,10 +240,17 @@ def case(name, rotor, rpm, ross_python, whole_second_sweep):
     # ROSS over the window at each step; its error against rotorgen's reference and against its own finest run
     ross = run_ross(ross_python, rpm, ROSS_STEPS, W)
     if ross is not None:
-        t_fine, q_fine, _ = ross["runs"][ROSS_STEPS[-1]]
-        for dt, (t, q, wall) in ross["runs"].items():
-            ok = np.all(np.isfinite(q)) and np.abs(q).max() < 1.0  # diverged: the explicit Hertz force
-            ross["runs"][dt] = dict(error=err_of(t, q) if ok else np.inf, wall=wall, steps=len(t) - 1,
+        # ROSS's error against rotorgen's reference of the same model: rotorgen given ROSS's κ (ross_transient.py)
+        from ross_transient import with_kappa
+
+        same = System(with_kappa(rotor, ross["kappa"]))
+        ref_ross, _ = base.run_rotorgen(same, base.REFERENCE_H, speed, same.static_equilibrium(speed), t_end=W, block_size=2000)
+        t_fine, q_fine, *_ = ross["runs"][ROSS_STEPS[-1]]
+        for dt, (t, q, wall, status, callback) in ross["runs"].items():
+            ok = status == "completed" and np.abs(q).max() < 1e-2  # else blown up: the explicit Hertz force
+            ross["runs"][dt] = dict(error=base.error(t, q, ref_ross.t, ref_ross.q[:, dofs], window) if ok else np.inf,
+                                    wall=float(wall[0]), cpu=float(wall[1]), steps=int(round(W / dt)), callback=callback,
+                                    status=status if ok or status != "completed" else "diverged (|q| > 1 cm)",
                                     to_finest=base.error(t, q, t_fine, q_fine, window) if ok else np.inf)
         out["ross"] = ross
         out["ross_chosen"] = {scheme: loosest(ROSS_STEPS, lambda dt: ross["runs"][dt]["error"], target)
@@ -285,10 +300,10 @@ def report(r):
           f"for 1 s, {r['steps_sdirk']} steps")
     print("   IDAS over the window (tol: error, steps, Newton iterations, error-test fails, Newton-convergence fails, "
           "Jacobian set-ups, wall s):")
-    for variant in IDAS_VARIANTS:
-        for tol in IDAS_TOLERANCES:
+    for variant in IDAS_VARIANTS:  # the default on the whole ladder (where its error crosses rotorgen's), the others at the decades
+        for tol in IDAS_CANDIDATES if variant == "default" else IDAS_TOLERANCES:
             w = r["idas_window"][variant, tol]
-            print(f"     {variant:18s} {tol:7.0e}: {w['error']:.1e}, {w['nsteps']}, {w['nniters']}, {w['netfails']}, "
+            print(f"     {variant:18s} {tol:7.1e}: {w['error']:.1e}, {w['nsteps']}, {w['nniters']}, {w['netfails']}, "
                   f"{w['nncfails']}, {w['nlinsetups']}, {w['wall']:.2f}")
     if "idas_second" in r:
         print("   IDAS (default) over the whole second (tol: steps, Newton iterations, error-test fails, Newton-convergence "
@@ -307,7 +322,7 @@ def report(r):
                   f"-> {t['wall'] / rg['wall']:.0f}× rotorgen (CPU {t['cpu'] / rg['cpu']:.0f}×)")
         rtol, err = r["radau_chosen"][scheme]
         t = tm[("radau", rtol)]
-        print(f"     vs {scheme:7s}: Radau rtol {rtol:g}: error {err:.1e}; median {t['wall']:.2f} s -> "
+        print(f"     vs {scheme:7s}: Radau rtol {rtol:g}: error {err:.1e}; median {t['wall']:.2f} s (CPU {t['cpu']:.2f} s) -> "
               f"{t['wall'] / rg['wall']:.0f}× rotorgen (CPU {t['cpu'] / rg['cpu']:.0f}×)")
     if "ross" not in r:
         print("   ROSS not installed (no ROSS_PYTHON / --ross-python venv with ross-rotordynamics)")
@@ -315,17 +330,18 @@ def report(r):
     ro = r["ross"]
     print(f"   ROSS: its lateral M, K, G against rotorgen's (largest difference / largest entry) {ro['check']}; ROSS's κ "
           f"{ro['kappa']:.6f}; its static equilibrium against rotorgen's {ro['q0_difference']:.1e}")
-    print("   ROSS Newmark over the window (dt: error against rotorgen's reference, against ROSS's finest step, steps, "
-          "wall s, µs/step):")
+    print("   ROSS Newmark over the window (dt: error against rotorgen's reference with ROSS's κ, against ROSS's finest "
+          "step, steps, wall s, µs/step, of which in the force callback):")
     for dt, run in ro["runs"].items():
         print(f"     {dt:7.1e}: {run['error']:.1e}, {run['to_finest']:.1e}, {run['steps']}, {run['wall']:.2f}, "
-              f"{run['wall'] / run['steps'] * 1e6:.0f}")
+              f"{run['wall'] / run['steps'] * 1e6:.0f}, {run['callback'] / run['steps'] * 1e6:.0f}; {run['status']}")
     for scheme, rg in (("newmark", nm), ("sdirk", sd)):
         dt, err = r["ross_chosen"][scheme]
         run = ro["runs"][dt]
-        whole = run["wall"] / r["window"]  # 1 s at the window's cost per simulated second
-        print(f"     vs {scheme:7s}: ROSS dt {dt:g}: error {err:.1e}; 1 s ≈ {whole:.0f} s (the window's {run['wall']:.1f} s × "
-              f"{1 / r['window']:.0f}) -> ≈ {whole / rg['wall']:.0f}× rotorgen")
+        whole, whole_cpu = run["wall"] / r["window"], run["cpu"] / r["window"]  # 1 s at the window's cost a second
+        print(f"     vs {scheme:7s}: ROSS dt {dt:g}: error {err:.1e}; 1 s ≈ {whole:.0f} s (CPU {whole_cpu:.0f} s; the window's "
+              f"{run['wall']:.1f} s × {1 / r['window']:.0f}) -> ≈ {whole / rg['wall']:.0f}× rotorgen (CPU "
+              f"{whole_cpu / rg['cpu']:.0f}×)")
 
 
 def main():
