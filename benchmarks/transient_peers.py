@@ -137,12 +137,15 @@ ROSS_STEPS = (2e-6, 1e-6, 5e-7, 2.5e-7)  # s: ROSS's Newmark steps tried over th
 
 
 def run_ross(ross_python, rpm, steps, t_end):
-    """ROSS's runs (benchmarks/ross_transient.py in ``ross_python``): dict with the map check, ROSS's κ, and per
-    step (t, disc v/w, (wall, CPU) s, status, s in the callback), or None if ROSS is not installed there."""
+    """ROSS's runs (benchmarks/ross_transient.py in ``ross_python``): (dict with the map check, ROSS's κ, and per
+    step (t, disc v/w, (wall, CPU) s, status, s in the callback), None), or (None, why not) if ROSS is not there."""
     import subprocess
 
     if not ross_python or not os.path.exists(ross_python):
-        return None
+        return None, f"ROSS not installed (no python at ROSS_PYTHON / --ross-python: {ross_python!r})"
+    probe = subprocess.run([ross_python, "-c", "import ross, rotorgen"], capture_output=True, text=True)
+    if probe.returncode:
+        return None, f"ROSS not installed with rotorgen in {ross_python}: {probe.stderr.strip().splitlines()[-1]}"
     with tempfile.TemporaryDirectory(prefix="ross-") as folder:
         out = os.path.join(folder, "ross.npz")
         command = [ross_python, os.path.join(os.path.dirname(os.path.abspath(__file__)), "ross_transient.py"),
@@ -152,7 +155,7 @@ def run_ross(ross_python, rpm, steps, t_end):
     runs = [(data[f"t{k}"], data[f"q{k}"], data[f"wall{k}"], str(data[f"status{k}"]), float(data[f"callback{k}"]))
             for k in range(len(steps))]
     return {"check": str(data["check"]), "kappa": float(data["kappa"]), "q0_difference": float(data["q0_difference"]),
-            "runs": dict(zip(steps, runs))}
+            "runs": dict(zip(steps, runs))}, None
 
 
 # -- one case -----------------------------------------------------------------------------------
@@ -171,7 +174,8 @@ def median_times(ts):
     return dict(wall=float(np.median(wall)), cpu=float(np.median(cpu)), wall_all=list(wall))
 
 
-def case(name, rotor, rpm, ross_python, whole_second_sweep):
+def case(name, rotor, rpm, ross_python, primary):
+    """Everything printed for one case (dict); ``primary``: also ROSS and IDAS's whole-second sweep (the issue's case)."""
     # transient_speed.py holds the models, the reference, the error measure and rotorgen's and Radau's runs; imported
     # here so that the IDAS set-up above can be imported (and tested) without rotorgen's transient internals.
     import transient_speed as base
@@ -227,10 +231,11 @@ def case(name, rotor, rpm, ross_python, whole_second_sweep):
 
     # Radau at the same targets (transient_speed's runs), memoised
     radau_window = {}
+    model = base.NumpyModel(system, speed)
 
     def radau_error(rtol):
         if rtol not in radau_window:
-            sol, _ = base.run_radau(base.NumpyModel(system, speed), q0, rtol, scale[: 2 * system.n], t_end=W)
+            sol, _ = base.run_radau(model, q0, rtol, scale[: 2 * system.n], t_end=W)
             radau_window[rtol] = err_of(sol.t, sol.y[dofs].T)
         return radau_window[rtol]
 
@@ -238,7 +243,7 @@ def case(name, rotor, rpm, ross_python, whole_second_sweep):
     out["radau_chosen"] = radau_chosen
 
     # ROSS over the window at each step; its error against rotorgen's reference and against its own finest run
-    ross = run_ross(ross_python, rpm, ROSS_STEPS, W)
+    ross, out["ross_reason"] = run_ross(ross_python, rpm, ROSS_STEPS, W) if primary else (None, "ROSS: run at 1000 rpm, 4 elements only")
     if ross is not None:
         # ROSS's error against rotorgen's reference of the same model: rotorgen given ROSS's κ (ross_transient.py)
         from ross_transient import with_kappa
@@ -258,7 +263,7 @@ def case(name, rotor, rpm, ross_python, whole_second_sweep):
 
     # The whole second at the sweep's decades (default IDAS): the issue's figure
     timed_grid = np.arange(1, int(round(base.T_END / GRID_TIMED)) + 1) * GRID_TIMED
-    if whole_second_sweep:
+    if primary:
         second = {}
         for tol in IDAS_TOLERANCES:
             _, stats, elapsed = run_idas(idas(system, timed_grid, tol, scale), system, q0, p)
@@ -269,7 +274,6 @@ def case(name, rotor, rpm, ross_python, whole_second_sweep):
     # tolerance), Radau at its chosen rtols
     idas_timed = {key: idas(system, timed_grid, tol, scale, **IDAS_VARIANTS[key[0]])
                   for key, tol in {(v, tol): tol for (v, _), (tol, _) in chosen.items()}.items()}
-    model = base.NumpyModel(system, speed)
     rtols = sorted({r for r, _ in radau_chosen.values()}, reverse=True)
     times = {"newmark": [], "sdirk": [], **{("idas",) + key: [] for key in idas_timed}, **{("radau", r): [] for r in rtols}}
     idas_stats = {}
@@ -325,7 +329,7 @@ def report(r):
         print(f"     vs {scheme:7s}: Radau rtol {rtol:g}: error {err:.1e}; median {t['wall']:.2f} s (CPU {t['cpu']:.2f} s) -> "
               f"{t['wall'] / rg['wall']:.0f}× rotorgen (CPU {t['cpu'] / rg['cpu']:.0f}×)")
     if "ross" not in r:
-        print("   ROSS not installed (no ROSS_PYTHON / --ross-python venv with ross-rotordynamics)")
+        print(f"   {r['ross_reason']}")
         return
     ro = r["ross"]
     print(f"   ROSS: its lateral M, K, G against rotorgen's (largest difference / largest entry) {ro['check']}; ROSS's κ "
@@ -358,12 +362,11 @@ def main():
     print(f"load average at start: {' '.join(f'{x:.2f}' for x in os.getloadavg())} ({os.cpu_count()} cores); "
           f"CasADi {ca.__version__}")
     rotor = load(bundled_example())
-    cases = [("turbocharger, 4 elements", rotor, 1000, args.ross_python, True)]
+    cases = [("turbocharger, 4 elements", rotor, 1000, True)]
     if args.all:
-        cases += [("turbocharger, 4 elements", rotor, 15000, None, False),
-                  ("turbocharger, 16 elements", base.refined(rotor, 4), 1000, None, False)]
-    for name, rot, rpm, ross_python, sweep in cases:
-        report(case(name, rot, rpm, ross_python, sweep))
+        cases += [("turbocharger, 4 elements", rotor, 15000, False), ("turbocharger, 16 elements", base.refined(rotor, 4), 1000, False)]
+    for name, rot, rpm, primary in cases:
+        report(case(name, rot, rpm, args.ross_python, primary))
         print(f"   load average now: {' '.join(f'{x:.2f}' for x in os.getloadavg())}", flush=True)
 
 
