@@ -6,9 +6,10 @@ The rotor: a 20 kg disc at mid-span of a 0.6 m × 40 mm steel shaft (2 Timoshenk
 2.3e4 rad/s, that an undamped model would leave on the imaginary axis, where IDAS's BDF3–5 are not stable), an
 unbalance m e = 2e-4 kg·m at 300 rad/s (the gyroscopic coupling on), started from rest at q = 0.
 
-The closed form (second method; e.g. Friswell, Penny, Garvey & Lees, *Dynamics of Rotating Machines*, 2010, §3.5
-for the unbalance force, Eq. 3.96 form): the equations M q̈ + (C + Ω G) q̇ + K q = Re(F̂ e^{iΩt}) as the linear
-state equation ż = A z + Re(b̂ e^{iΩt}), z = (q, q̇), whose solution from z(0) = 0 is
+The closed form (a second method: variation of constants for a linear time-invariant state equation; the
+unbalance forcing as in Friswell, Penny, Garvey & Lees, *Dynamics of Rotating Machines*, 2010, §2.6 and §3.5): the
+equations M q̈ + (C + Ω G) q̇ + K q = Re(F̂ e^{iΩt}) as ż = A z + Re(b̂ e^{iΩt}), z = (q, q̇), whose solution from
+z(0) = 0 is
     z(t) = Re(Ẑ e^{iΩt}) − e^{At} Re(Ẑ),  Ẑ = (iΩ I − A)⁻¹ b̂
 (the steady harmonic response plus the free response that cancels it at t = 0), with e^{At} by scipy.linalg.expm.
 F̂: the unbalance spins from w to v (tests/runtime/linear/test_jeffcott.py), F_w = m e Ω² cos Ωt,
