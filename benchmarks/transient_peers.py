@@ -36,7 +36,9 @@ load 6 on 2 cores, ROSS included):
     python3 -m venv /tmp/ross-venv && /tmp/ross-venv/bin/pip install ross-rotordynamics "plotly<7" -e .
     ROSS_PYTHON=/tmp/ross-venv/bin/python .venv/bin/python benchmarks/transient_peers.py [--all]
 
-(rotorgen in ROSS's venv too: the ROSS worker takes its forces from transient_speed.py's NumpyModel.)
+(rotorgen in ROSS's venv too: the ROSS worker takes its forces from transient_speed.py's NumpyModel.)  ``--why``
+prints only IDAS's steps over the window with the ball bearings replaced by linear ones and with light shaft
+damping, and the rotor's highest natural frequencies (:func:`why_steps`; about half a minute).
 
 The numbers in benchmarks/RESULTS_transient.md's section "Peers" come from one run of it.
 """
@@ -293,6 +295,45 @@ def case(name, rotor, rpm, ross_python, primary):
     return out
 
 
+# -- why IDAS takes so many steps ---------------------------------------------------------------
+def why_steps(rotor, rpm, tolerances=(1e-2, 1e-3, 1e-4)):
+    """IDAS's steps over the window for the rotor as benchmarked, with its ball bearings replaced by linear ones
+    (their ``linear_stiffness``), and both with light shaft damping (β = 1e-6 s); and the highest natural
+    frequencies of the linear-bearing rotor (rad/s): is it the Hertz contact or the undamped high modes?"""
+    import dataclasses
+
+    import transient_speed as base
+    from rotorgen.runtime.forces.linear_bearing import LinearBearing
+    from rotorgen.runtime.model.rotor import Damping
+    from rotorgen.runtime.system.system import System
+
+    speed = rpm * base.RPM
+    W = base.WINDOW[rpm]
+    linear = dataclasses.replace(rotor, bearings=tuple(LinearBearing(b.node, b.linear_stiffness * np.eye(2), np.zeros((2, 2)))
+                                                       for b in rotor.bearings))
+    s = System(linear)
+    n = s.n
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(s.M, s.K), -np.linalg.solve(s.M, s.C + speed * s.G)]])
+    omega = np.sort(np.abs(np.linalg.eigvals(A).imag))[::-2]
+    print(f"\n== why: highest natural frequencies with linear bearings at {rpm} rpm: {np.round(omega[:4]).tolist()} rad/s "
+          f"(period of the highest {2 * np.pi / omega[0] * 1e6:.0f} µs); IDAS's steps over [0, {W}] s (steps, error-test "
+          f"fails, mean step µs) at tol {', '.join(f'{t:g}' for t in tolerances)}:")
+    damped = Damping(beta=1e-6)
+    for name, rot in (("ball bearings (benchmarked)", rotor), ("linear bearings", linear),
+                      ("ball bearings, β = 1e-6 s", dataclasses.replace(rotor, damping=damped)),
+                      ("linear bearings, β = 1e-6 s", dataclasses.replace(linear, damping=damped))):
+        system = System(rot)
+        q0 = system.static_equilibrium(speed)
+        fine, _ = base.run_rotorgen(system, base.REFERENCE_H, speed, q0, t_end=W, block_size=2000)
+        scale = np.maximum(np.abs(np.hstack([fine.q, fine.qd, fine.qdd])).max(axis=0), 1e-12)
+        grid = np.arange(1, int(round(W / GRID)) + 1) * GRID
+        row = []
+        for tol in tolerances:
+            _, stats, _ = run_idas(idas(system, grid, tol, scale), system, q0, [speed, 0.0])
+            row.append(f"{stats['nsteps']}, {stats['netfails']}, {W / stats['nsteps'] * 1e6:.1f}")
+        print(f"   {name:30s} " + "; ".join(row), flush=True)
+
+
 # -- the report ---------------------------------------------------------------------------------
 def report(r):
     tm = r["timed"]
@@ -353,6 +394,8 @@ def main():
     parser.add_argument("--ross-python", default=os.environ.get("ROSS_PYTHON"),
                         help="python of a venv with ross-rotordynamics (and rotorgen); default $ROSS_PYTHON")
     parser.add_argument("--all", action="store_true", help="also 15,000 rpm and 16 elements (IDAS and Radau only)")
+    parser.add_argument("--why", action="store_true",
+                        help="only IDAS's steps with linear bearings and with shaft damping (about a minute)")
     args = parser.parse_args()
     os.environ["ROTORGEN_CACHE"] = tempfile.mkdtemp(prefix="rotorgen-bench-cache-")
     import transient_speed as base
@@ -362,6 +405,8 @@ def main():
     print(f"load average at start: {' '.join(f'{x:.2f}' for x in os.getloadavg())} ({os.cpu_count()} cores); "
           f"CasADi {ca.__version__}")
     rotor = load(bundled_example())
+    if args.why:
+        return why_steps(rotor, 1000)
     cases = [("turbocharger, 4 elements", rotor, 1000, True)]
     if args.all:
         cases += [("turbocharger, 4 elements", rotor, 15000, False), ("turbocharger, 16 elements", base.refined(rotor, 4), 1000, False)]
