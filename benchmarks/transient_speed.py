@@ -266,6 +266,10 @@ def clock():
 
 
 def run_rotorgen(system, h, speed, q0, t_end=T_END, scheme="newmark", **kw):
+    """A run of the system's compiled steps, timed; the steps' optimised builds (-O3, which a run longer than
+    integrate.OPTIMISE_AFTER takes up) waited for first, where a run before built them quickly."""
+    for stepper in system.steppers.values():
+        stepper.optimise(wait=True)
     t0 = clock()
     tr = integrate.run(system, integrate.Scheme(scheme), h=h, t_end=t_end, speed=speed, q0=q0, first_check=FIRST_CHECK, **kw)
     return tr, clock() - t0
@@ -375,9 +379,12 @@ def step_operations(system, h, iterations, scheme="newmark"):
     first = 2 if np.mean(per_stage >= 2) > 0.5 else 1
     stepper = Stepper(system, integrate.Scheme(scheme), h, [100.0, 0.0], block_size=1, compile=False,
                                 first_check=first)
+    # the constant-speed step's pieces (runtime/transient/pieces.py): the linear part, the predictor with the first
+    # iteration and the new state once a step, each further iteration once more
     stages = stepper.stages[scheme]
-    start, newton = count(stages["start"]), count(stages["newton"])
-    out = {k: stages_per_step * (start[k] + max(0.0, mean - first) * newton[k]) for k in start}
+    once = [count(stages[name]) for name in ("linear", "predict", "finish")]
+    newton = count(stages["newton"])
+    out = {k: stages_per_step * (sum(c[k] for c in once) + max(0.0, mean - 1) * newton[k]) for k in newton}
     if scheme == "sdirk":
         out["arithmetic"] += 2 * 10 * 2 * system.n
     return out
@@ -393,6 +400,7 @@ def profile_blocks(system, h, speed, q0, configs):
     for k, first, b in configs:
         stepper = Stepper(system, integrate.Scheme("newmark"), h, p, newton_iterations=k, block_size=b,
                                     first_check=first)
+        stepper.optimise(wait=True)
         A0 = stepper.initial_linearization(stepper.scheme, tr.q[-1], tr.qd[-1], tr.qdd[-1], tr.t[-1], np.zeros((1, 1)))
         row = (np.arange(b) * h + tr.t[-1]).reshape(1, -1)
         reps, best = max(1, 10000 // b), np.inf
