@@ -19,8 +19,10 @@ from rotorgen.runtime.transient.schemes import SDIRK_A, SDIRK_C, Scheme
 # so that the generated code stays small while every step shares the block's inputs.
 BASE = 25
 # A step whose linear part has more operations than this (its sparse products and band substitutions, about
-# nnz(M, C, G, K) + n (2b + 1)) is built looped (Pieces): its code then no longer grows with the model.
-LOOP_ABOVE = 3000
+# nnz(M, C, G, K) + n (2b + 1)) is built looped (Pieces): its code then no longer grows with the model.  The
+# turbocharger refined to 16 elements (2016) is looped: a first run of 3.0 s instead of 5.1 s, 8.1 µs a step
+# instead of 6.4 (benchmarks/RESULTS_transient.md, "First-transient latency"); 8 elements (1056) written out.
+LOOP_ABOVE = 1500
 CHUNK = 32  # rows of each call of the looped band substitutions
 
 
