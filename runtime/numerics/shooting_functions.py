@@ -1,6 +1,7 @@
-"""The shooting residual r(u, p) and its Jacobian as CasADi functions, for :class:`rotorgen.runtime.numerics.shooting.
-Shooting`: from the Gauss–Legendre segments of :mod:`rotorgen.runtime.numerics.collocation` (their step-by-step
-sensitivities and stage residuals) or from CasADi's CVODES integrator (AD), and compiled as one library."""
+"""The shooting residual r(u, p) and its Jacobian as CasADi functions, for
+:class:`~rotorgen.runtime.numerics.shooting.Shooting`: from the Gauss–Legendre segments of
+:mod:`rotorgen.runtime.numerics.collocation` (their step-by-step sensitivities and stage residuals) or from CasADi's
+CVODES integrator (AD), and compiled as one library."""
 
 from dataclasses import dataclass
 from typing import Optional

@@ -170,7 +170,7 @@ class Pieces:
 
     # -- the step ------------------------------------------------------------------------------------
     def expand(self):
-        """The step as a function of MX inputs (X, A, t, p, L, tol, *data) -> (X_next, A_next, diag): the pieces'
+        """The step as a function of MX inputs ``(X, A, t, p, L, tol, *data) -> (X_next, A_next, diag)``: the pieces'
         calls, the iterations after the first each taken only while needed."""
         nw, m = self.nw, self.nw.m
         more = None
