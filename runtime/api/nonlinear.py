@@ -33,6 +33,13 @@ BEARINGS = ("averaged", "linear")
 WHIRL_MAX_STEP_RPM = 60 * RPM_PER_RAD_S
 #: The lowest speed and the number of speeds of the whirl's search for the Hopf point (rpm; the command's).
 HOPF_SEARCH_FROM_RPM, HOPF_SEARCH_SPEEDS = 500.0, 40
+#: The whirl's Lawson steps are doubled until the multipliers of modulus ≥ 0.1 move by at most this between s/2 and
+#: s steps (whirl.autonomous_hb's multiplier_tol): at the turbocharger's third-order convergence (the averaged
+#: contacts are C¹) the error at s is about a seventh of that, 1.4e-5 (benchmarks/RESULTS_floquet.md).
+WHIRL_MULTIPLIER_TOL = 1e-4
+#: The localisation of the whirl's special points stops at this relative arclength: the test functions are known to
+#: the multipliers' accuracy only (WHIRL_MULTIPLIER_TOL), far coarser than the continuation's default 1e-13.
+WHIRL_LOCATE_TOL = 1e-7
 
 
 # -- the equilibria and their stability ------------------------------------------------------------------------------
@@ -231,7 +238,7 @@ def whirl(rotor, end_rpm=15000.0, start_rpm=None, harmonics=5, amplitude=1e-5, m
     node = rotor.model.seals[0].node if node is None else arguments.node(rotor.model, "node", node)
     system = System(replace(rotor.model, unbalances=()))
     top = end_rpm / RPM_PER_RAD_S
-    rc = whirl_module.autonomous_hb(system, harmonics, bearings)
+    rc = whirl_module.autonomous_hb(system, harmonics, bearings, multiplier_tol=WHIRL_MULTIPLIER_TOL)
     hopf, start_speed = _hopf_and_start(rc, system, start_rpm, end_rpm)
     log.info("whirl: Hopf point at %.1f rpm (%.3f Hz, %s); cycle at %.0f rpm, H = %d, %d unknowns",
              hopf.speed * RPM_PER_RAD_S, hopf.frequency_hz, hopf.whirl, start_speed * RPM_PER_RAD_S, harmonics, rc.cycles.N)
@@ -247,7 +254,7 @@ def whirl(rotor, end_rpm=15000.0, start_rpm=None, harmonics=5, amplitude=1e-5, m
 
     grown = None if on_point is None else (lambda branch: on_point(result(branch)))
     return result(rc.cycles.continue_branch(start, top, h0=min(5.0, step), h_max=step, max_points=max_points,
-                                            progress=progress, on_point=grown))
+                                            locate_tol=WHIRL_LOCATE_TOL, progress=progress, on_point=grown))
 
 
 def _hopf_and_start(rc, system, start_rpm, end_rpm):

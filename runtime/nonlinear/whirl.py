@@ -66,7 +66,7 @@ class RotorCycles:
 
 
 def autonomous_hb(rotor, H: int, bearings: str = "averaged", stiffness_shift=None, n_time: Optional[int] = None,
-                  **autonomous_options) -> RotorCycles:
+                  multiplier_tol: Optional[float] = None, **autonomous_options) -> RotorCycles:
     """The rotor without unbalance as a condensed harmonic balance of its limit cycles, ω unknown.
 
     The rotor is that of :func:`rotorgen.runtime.nonlinear.equilibria.autonomous` (gravity, seals, ball bearings
@@ -86,6 +86,8 @@ def autonomous_hb(rotor, H: int, bearings: str = "averaged", stiffness_shift=Non
         as in :func:`rotorgen.runtime.nonlinear.rotor_hb.harmonic_balance` (N/m); default the mean diagonal of K at S.
     n_time : int, optional
         AFT samples per period.
+    multiplier_tol : float, optional
+        the Lawson steps' stopping rule of :class:`CondensedLimitCycles` (None: Liouville's check).
     **autonomous_options
         go to :func:`~rotorgen.runtime.nonlinear.equilibria.autonomous`.
 
@@ -120,7 +122,7 @@ def autonomous_hb(rotor, H: int, bearings: str = "averaged", stiffness_shift=Non
     shift = float(np.mean(np.diag(system.K)[S])) if stiffness_shift is None else stiffness_shift
     hb = CondensedHarmonicBalance(system.M, system.C, system.K, H, f_nl=f_nl, f_ex=gravity, nl_dofs=S,
                                   D_omega=system.G, n_time=n_time, nonsmooth=auto.note, stiffness_shift=shift)
-    return RotorCycles(CondensedLimitCycles(hb), auto, system)
+    return RotorCycles(CondensedLimitCycles(hb, multiplier_tol=multiplier_tol), auto, system)
 
 
 def whirl_cycle(rc: RotorCycles, speed, amplitude: float, tol: float = 1e-10, max_iter: int = 60,

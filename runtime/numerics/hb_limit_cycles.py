@@ -26,6 +26,7 @@ class CondensedCycle:
         accuracy diagnostic of an autonomous orbit, with ``liouville_error`` (FloquetResult's)
     stable : all nontrivial |μ| < 1
     steps : the Lawson steps the monodromy took
+    u : the unknowns (Y, ω) it was computed at (None: those of ``solution``)
     """
 
     solution: HBSolution
@@ -36,6 +37,7 @@ class CondensedCycle:
     liouville_error: float
     stable: bool
     steps: int = 0
+    u: np.ndarray = None
 
     @property
     def period(self):
@@ -54,16 +56,22 @@ class CondensedLimitCycles:
     u = (Y, ω), N + 1 of them.  Stability from the monodromy along the orbit (Lawson's RK4, as the forced class),
     the trivial multiplier (the phase shift) left out of the stability and bifurcation tests and reported as the
     accuracy diagnostic, as :mod:`rotorgen.runtime.numerics.limit_cycles` does for shooting.
+
+    ``multiplier_tol`` (None: Liouville's check) is the stopping rule of the Lawson steps' doublings: the multipliers
+    of modulus ≥ 0.1 at s steps within it of those at s/2 (:meth:`LawsonMonodromy.monodromy`).
     """
 
-    def __init__(self, hb: CondensedHarmonicBalance, phase_dof: int = 0):
+    def __init__(self, hb: CondensedHarmonicBalance, phase_dof: int = 0, multiplier_tol: float = None):
         if hb._g is not None and not hb._g_constant:
             raise ModelError(f"condensed limit cycles: f_ex '{hb.f_ex.name()}' depends on t or omega; allowed is a "
                              "constant force (an autonomous system)")
         if not 0 <= int(phase_dof) < hb.m:
             raise ModelError(f"condensed limit cycles: phase_dof = {phase_dof}; allowed 0 … {hb.m - 1} (an index of "
                              "nl_dofs)")
+        if multiplier_tol is not None and not multiplier_tol > 0:
+            raise ModelError(f"condensed limit cycles: multiplier_tol = {multiplier_tol!r}; allowed: > 0, or None")
         self.hb, self.phase = hb, 2 * hb.m + int(phase_dof)  # b₁ of that coordinate in Y
+        self.multiplier_tol = multiplier_tol
         self.N = hb.N + 1
 
     def evaluate(self, u, speed):
@@ -193,34 +201,64 @@ class CondensedLimitCycles:
         hb = self.hb
         sol = hb.solution(u[:-1], u[-1], speed=speed)
         if not stability:
-            return CondensedCycle(sol, float(speed), None, None, None, None, None)
-        Mono, Xi, s, log_det, ref = hb.lawson.monodromy(u[:-1], u[-1], steps, speed)
+            return CondensedCycle(sol, float(speed), None, None, None, None, None, u=u)
+        Mono, Xi, s, log_det, ref = hb.lawson.monodromy(u[:-1], u[-1], steps, speed,
+                                                        multiplier_tol=self.multiplier_tol)
         trivial, rest = split_trivial(np.linalg.eigvals(Xi))
         return CondensedCycle(sol, float(speed), rest, complex(trivial), float(abs(trivial - 1)),
-                              abs(log_det - ref), bool(np.all(np.abs(rest) < 1)), s)
+                              abs(log_det - ref), bool(np.all(np.abs(rest) < 1)), s, u)
 
-    def zero_problem(self, stability=True):
+    def zero_problem(self, stability=True, start: CondensedCycle = None):
         """G(u, speed) = 0 as a ZeroProblem in λ = speed; its monodromy the nontrivial multipliers (real form).
+
+        Along a branch each monodromy starts its Lawson steps at the count the previous one ended with
+        (:meth:`LawsonMonodromy.monodromy`'s ``start_steps``): the doublings Liouville's check asked for are not
+        redone at every point, and the points of a localisation see one discretisation, so that its test
+        functions are smooth in the arclength.
 
         Parameters
         ----------
         stability : bool, default True
             "periodic" with that monodromy; else "algebraic".
+        start : CondensedCycle, optional
+            the branch's first point: at its unknowns its multipliers are taken as they are (not computed again)
+            and its Lawson steps start the next point's.
 
         Returns
         -------
         ZeroProblem
         """
+        last = {"steps": None if start is None else start.steps}
+        known = {}
+        if start is not None and start.multipliers is not None:
+            known[self._key(self._unknowns(start), start.speed)] = start.multipliers
+
         def monodromy(u, speed, G_u):
-            Xi = self.hb.lawson.monodromy(u[:-1], u[-1], None, speed)[1]
-            return real_form(split_trivial(np.linalg.eigvals(Xi))[1], "the nontrivial Floquet multipliers")
+            rest = known.get(self._key(u, speed))
+            if rest is None:
+                _, Xi, last["steps"], _, _ = self.hb.lawson.monodromy(u[:-1], u[-1], None, speed, last["steps"],
+                                                                      self.multiplier_tol)
+                rest = split_trivial(np.linalg.eigvals(Xi))[1]
+            return real_form(rest, "the nontrivial Floquet multipliers")
 
         kind = "periodic" if stability else "algebraic"
         return ZeroProblem(self.evaluate, self.N, kind, monodromy if stability else None, "speed", self.hb.nonsmooth)
 
+    def _unknowns(self, cycle: CondensedCycle):
+        """(Y, ω) of ``cycle``: those it was computed at, else its solution's."""
+        return cycle.u if cycle.u is not None else np.append(self.hb.unknowns(cycle.solution), cycle.solution.omega)
+
+    @staticmethod
+    def _key(u, speed):
+        """The exact bytes of (u, speed): the start's multipliers are reused at that point only."""
+        return np.asarray(u, float).tobytes() + np.float64(speed).tobytes()
+
     def continue_branch(self, start: CondensedCycle, speed_end, h0: float = 0.01, h_max: float = 0.1,
                         stability: bool = True, **options) -> Branch:
         """Continue ``start`` in the speed until it passes ``speed_end``.
+
+        ``start`` is taken as a point of the branch as it is (it was solved; not corrected again), with its
+        multipliers where it has them: its monodromy is not computed twice.
 
         Parameters
         ----------
@@ -235,8 +273,12 @@ class CondensedLimitCycles:
         Branch : rows u = (Y, ω), ``lam`` the speed, its spectrum the nontrivial multipliers; folds, PD and NS of the
         cycle
         """
-        u0 = np.append(self.hb.unknowns(start.solution), start.solution.omega)
+        u0 = self._unknowns(start)
         lo, hi = sorted((start.speed, float(speed_end)))
-        return self.zero_problem(stability).continue_branch(u0, start.speed, h0=h0, h_max=h_max,
-                                                            direction=1 if speed_end > start.speed else -1,
-                                                            lam_range=(lo, hi), **options)
+        direction = 1 if speed_end > start.speed else -1
+        _, G_u, G_s = self.evaluate(u0, start.speed)
+        tangent = np.linalg.svd(np.column_stack([G_u, G_s]))[2][-1]  # the null vector of [G_u G_s], as first_point's
+        tangent = tangent if tangent[-1] * direction > 0 else -tangent
+        return self.zero_problem(stability, start).continue_branch(u0, start.speed, h0=h0, h_max=h_max,
+                                                                   direction=direction, tangent=tangent,
+                                                                   lam_range=(lo, hi), **options)

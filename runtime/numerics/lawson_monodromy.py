@@ -22,11 +22,22 @@ from rotorgen.runtime.errors import ConvergenceError, ModelError
 #: turbocharger's whirl cycle needs two doublings.
 LIOUVILLE_TOL = 1e-6
 MAX_STEP_DOUBLINGS = 3
+#: With a ``multiplier_tol``, LawsonMonodromy.monodromy compares the multipliers of modulus at least this at s steps
+#: and at s/2 (the even stage times of s, no force evaluated again) instead of Liouville's check: the strongly
+#: damped ones, which Liouville's sum is dominated by and stability does not depend on, are left out.
+MULTIPLIER_FLOOR = 0.1
 
 #: The force Jacobians at the Lawson stage times are evaluated at most this many times per call, so that Ctrl-C and
 #: SIGTERM take effect between calls: a signal waits for the running call, and one call at the 10,529 stage times of
 #: the turbocharger's whirl cycle (averaged ball contacts) took 7 s; 1024 take under 1 s.  The last call is padded.
 STAGE_CHUNK = 1024
+
+
+def _multipliers_agree(fine, coarse, tol):
+    """Whether every eigenvalue of modulus ≥ MULTIPLIER_FLOOR of ``fine`` is within ``tol`` of one of ``coarse``'s."""
+    a, b = np.linalg.eigvals(fine), np.linalg.eigvals(coarse)
+    a = a[np.abs(a) >= MULTIPLIER_FLOOR]
+    return bool(a.size == 0 or np.max(np.min(np.abs(a[:, None] - b[None, :]), axis=1)) <= tol)
 
 
 def _interleave(even, odd):
@@ -208,7 +219,7 @@ class LawsonMonodromy:
                                       cond=cond, right=right, U=U, W=W, WU=W @ U, pairs=pairs, Q=Q, Qinv=Qinv)
         return out
 
-    def monodromy(self, Y, omega, steps=None, speed=None):
+    def monodromy(self, Y, omega, steps=None, speed=None, start_steps=None, multiplier_tol=None):
         """(Φ, Ξ, steps, ln |det Φ|, ∮ tr A dt): the monodromy by Lawson's RK4 (module docstring).
 
         Computed in the modal coordinates ξ = V⁻¹x of A₀, where e^{A₀h} is the diagonal e^{Λh} and a step costs
@@ -230,6 +241,15 @@ class LawsonMonodromy:
             steps per period.
         speed : float, optional
             the factor of D_ω; default ω.
+        start_steps : int, optional
+            with the default steps, the first count tried where it exceeds the rate rule's (the count a neighbouring
+            orbit of a branch ended with: the doublings it needed are not redone, and the test functions of a
+            localisation see one discretisation); the doublings on Liouville's check follow as without it.
+        multiplier_tol : float, optional
+            with the default steps, double while a multiplier of modulus ≥ ``MULTIPLIER_FLOOR`` at s steps is
+            farther than this from every multiplier at s/2 steps (instead of Liouville's check, which the strongly
+            damped modes dominate: the turbocharger's whirl cycle at 5,815 rpm has its largest |μ| 0.9961812 at
+            2,632 steps and 0.996181 at 5,264, where Liouville's check asks for 5,264).
 
         Returns
         -------
@@ -244,17 +264,23 @@ class LawsonMonodromy:
         Jq, Jqd, Jqdd = self.stage_jacobians(Y, omega, s, speed)
         if steps or self.hb.floquet_steps:
             return self._lawson(omega, speed, md, s, Jq, Jqd, Jqdd)
-        need = int(np.ceil(4 * T * self._rate(Jq, Jqd, md["G"])))  # enough steps for the contact's rate too
+        need = max(int(np.ceil(4 * T * self._rate(Jq, Jqd, md["G"]))), int(start_steps or 0))  # the contact's rate too
         if need > s:
             s = need
             Jq, Jqd, Jqdd = self.stage_jacobians(Y, omega, s, speed)
+        if multiplier_tol is not None and s % 2:  # s/2 steps on the even stage times
+            s += 1
+            Jq, Jqd, Jqdd = self.stage_jacobians(Y, omega, s, speed)
         out = self._lawson(omega, speed, md, s, Jq, Jqd, Jqdd)
+        coarse = None if multiplier_tol is None else self._lawson(omega, speed, md, s // 2, Jq[::2], Jqd[::2], Jqdd[::2])
         for _ in range(MAX_STEP_DOUBLINGS):
-            if abs(out[3] - out[4]) <= LIOUVILLE_TOL * max(1.0, abs(out[4])):
+            if coarse is None and abs(out[3] - out[4]) <= LIOUVILLE_TOL * max(1.0, abs(out[4])):
+                break
+            if coarse is not None and _multipliers_agree(out[1], coarse[1], multiplier_tol):
                 break
             s *= 2
             Jq, Jqd, Jqdd = self.stage_jacobians(Y, omega, s, speed, coarse=(Jq, Jqd, Jqdd))
-            out = self._lawson(omega, speed, md, s, Jq, Jqd, Jqdd)
+            coarse, out = (None if coarse is None else out), self._lawson(omega, speed, md, s, Jq, Jqd, Jqdd)
         return out
 
     def _lawson(self, omega, speed, md, s, Jq, Jqd, Jqdd):

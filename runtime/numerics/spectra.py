@@ -108,14 +108,21 @@ def split_trivial(mu):
     Returns
     -------
     trivial : the real multiplier nearest to 1 (the phase shift's; real, as the monodromy is: a complex one nearer
-        to 1 would split its conjugate pair), or the nearest of all if none is real
-    others : (n − 1,) the rest, by decreasing modulus
+        to 1 would split its conjugate pair), or the nearest of all if none is real or that one is ten times nearer
+        than any real one (a double multiplier at 1, as at a fold of the cycles, computed as a close pair 1 ± iε)
+    others : (n − 1,) the rest, by decreasing modulus; where the trivial one is complex its conjugate is taken as its
+        real part, so that the rest stays closed under conjugation
     """
     mu = np.asarray(mu, complex)
     real = np.abs(mu.imag) <= 1e-12 * np.maximum(1.0, np.abs(mu))
     distance = np.abs(mu - 1)
-    k = int(np.argmin(np.where(real, distance, np.inf))) if np.any(real) else int(np.argmin(distance))
+    k = int(np.argmin(distance))
+    if np.any(real) and not distance[k] < 0.1 * np.min(distance[real]):
+        k = int(np.argmin(np.where(real, distance, np.inf)))
     rest = np.delete(mu, k)
+    if not real[k] and rest.size:
+        j = int(np.argmin(np.abs(rest - np.conj(mu[k]))))
+        rest[j] = rest[j].real
     return mu[k], rest[np.argsort(-np.abs(rest), kind="stable")]
 
 
