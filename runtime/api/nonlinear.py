@@ -17,7 +17,9 @@ from rotorgen.runtime.api.branches import BranchResult, special_records
 from rotorgen.runtime.api.result import Result
 from rotorgen.runtime.errors import ConvergenceError, ModelError, OptionError
 from rotorgen.runtime.nonlinear import equilibria as eq_module
+from rotorgen.runtime.interrupts import reason
 from rotorgen.runtime.nonlinear import whirl as whirl_module
+from rotorgen.runtime.nonlinear import whirl_checks
 from rotorgen.runtime.nonlinear.measure import measure
 from rotorgen.runtime.present import files_nonlinear
 from rotorgen.runtime.system.static import linear_guess
@@ -40,6 +42,9 @@ WHIRL_MULTIPLIER_TOL = 1e-4
 #: The localisation of the whirl's special points stops at this relative arclength: the test functions are known to
 #: the multipliers' accuracy only (WHIRL_MULTIPLIER_TOL), far coarser than the continuation's default 1e-13.
 WHIRL_LOCATE_TOL = 1e-7
+#: Shooting's confirmation of the whirl's special points (runtime/nonlinear/whirl_checks.py): Gauss–Legendre steps a
+#: period, the relative speed within which it confirms, and its time budget (s) by default.
+CONFIRM_STEPS, CONFIRM_TOLERANCE, CONFIRM_BUDGET_S = 50, 0.01, 120.0
 
 
 # -- the equilibria and their stability ------------------------------------------------------------------------------
@@ -178,7 +183,8 @@ class EquilibriaResult(Result):
 
 
 def whirl(rotor, end_rpm=15000.0, start_rpm=None, harmonics=5, amplitude=1e-5, max_step_rpm=WHIRL_MAX_STEP_RPM,
-          max_points=40, node=None, bearings="averaged", progress=None, on_point=None):
+          max_points=40, node=None, bearings="averaged", progress=None, on_point=None, confirm=True,
+          confirm_steps=CONFIRM_STEPS, confirm_budget_s=CONFIRM_BUDGET_S):
     """The seal-whirl limit cycles of the rotor without unbalance, born at the Hopf point of its equilibrium,
     continued in speed by the condensed harmonic balance with their Floquet stability.
 
@@ -207,6 +213,14 @@ def whirl(rotor, end_rpm=15000.0, start_rpm=None, harmonics=5, amplitude=1e-5, m
     on_point : callable, optional
         ``on_point(result)`` after each point, with the WhirlResult of the branch so far (status "running"): e.g.
         ``lambda r: r.to_netcdf("whirl.nc")`` keeps a long branch's points in a file as it grows.
+    confirm : bool, optional
+        re-examine every special point (fold, period doubling, Neimark–Sacker, branch point, a change of stability)
+        by shooting at the same place (default True; :mod:`rotorgen.runtime.nonlinear.whirl_checks`): each one's
+        verdict, both speeds and critical multipliers in the result, a warning where they disagree.
+    confirm_steps : int, optional
+        the shooting's Gauss–Legendre steps a period (degree 4); default 50.
+    confirm_budget_s : float, optional
+        the shooting's wall time (s) after which the special points left are reported "skipped"; default 120.
 
     Returns
     -------
@@ -233,6 +247,8 @@ def whirl(rotor, end_rpm=15000.0, start_rpm=None, harmonics=5, amplitude=1e-5, m
     step = arguments.number("max_step_rpm", max_step_rpm, 0.0, low_open=True) / RPM_PER_RAD_S
     max_points = arguments.whole("max_points", max_points, 1, MAX_POINTS)
     arguments.choice("bearings", bearings, BEARINGS)
+    confirm_steps = arguments.whole("confirm_steps", confirm_steps, 4)
+    confirm_budget_s = arguments.number("confirm_budget_s", confirm_budget_s, 0.0)
     if not rotor.model.seals:
         raise ModelError("whirl: the rotor has no seal; the whirl cycles start at a Hopf point of a seal's cross-coupling")
     node = rotor.model.seals[0].node if node is None else arguments.node(rotor.model, "node", node)
@@ -253,8 +269,32 @@ def whirl(rotor, end_rpm=15000.0, start_rpm=None, harmonics=5, amplitude=1e-5, m
                            start, bearings)
 
     grown = None if on_point is None else (lambda branch: on_point(result(branch)))
-    return result(rc.cycles.continue_branch(start, top, h0=min(5.0, step), h_max=step, max_points=max_points,
-                                            locate_tol=WHIRL_LOCATE_TOL, progress=progress, on_point=grown))
+    branch = rc.cycles.continue_branch(start, top, h0=min(5.0, step), h_max=step, max_points=max_points,
+                                       locate_tol=WHIRL_LOCATE_TOL, progress=progress, on_point=grown)
+    if confirm:
+        branch = _confirmed(rc, system, branch, bearings, confirm_steps, confirm_budget_s)
+    return result(branch)
+
+
+def _confirmed(rc, system, branch, bearings, steps, budget_s):
+    """``branch`` with shooting's verdicts on its special points in ``checks`` (whirl_checks.confirm_special); an
+    interrupted branch, or an interruption of the shooting, leaves them out and says so in the message."""
+    found = whirl_checks.sites(branch)
+    if not found:
+        return branch
+    left = f"{len(found)} special point(s) not examined by shooting"
+    if branch.interrupted:
+        return replace(branch, message=f"{branch.message}; {left}")
+    log.info("whirl: %d special point(s) to confirm by shooting (%d steps a period, budget %g s)", len(found), steps,
+             budget_s)
+    try:
+        lc = whirl_module.rotor_limit_cycles(system, bearings, n_steps=steps)
+        return replace(branch, checks=whirl_checks.confirm_special(rc.cycles.hb, lc, branch, CONFIRM_TOLERANCE,
+                                                                   budget_s=budget_s))
+    except KeyboardInterrupt as exc:
+        return replace(branch, status="interrupted", interrupted_by=reason(exc),
+                       message=f"{branch.message}; interrupted ({reason(exc)}) while shooting confirmed the special "
+                               f"points: {left}")
 
 
 def _hopf_and_start(rc, system, start_rpm, end_rpm):
@@ -384,6 +424,13 @@ class WhirlResult(BranchResult):
             "start": {"trivial_multiplier_error": s.trivial_error, "liouville_error": s.liouville_error,
                       "lawson_steps": s.steps},
             "points": self.points(), "special": special_records(b),
+            "checks": [{"kind": c.kind, "status": c.status, "confirmed": c.confirmed,
+                        "hb_speed_rpm": c.hb_speed * RPM_PER_RAD_S, "hb_multiplier": [c.hb_multiplier.real,
+                                                                                        c.hb_multiplier.imag],
+                        "shooting_speed_rpm": None if c.shooting_speed is None else c.shooting_speed * RPM_PER_RAD_S,
+                        "shooting_multiplier": None if c.shooting_multiplier is None else
+                        [c.shooting_multiplier.real, c.shooting_multiplier.imag],
+                        "tolerance": c.tolerance, "seconds": c.seconds, "message": c.message} for c in b.checks],
         }
 
     def summary(self):
@@ -402,7 +449,13 @@ class WhirlResult(BranchResult):
         lines += [f"  {p['speed_rpm']:9.1f} rpm  {p['whirl_frequency_hz']:8.3f} Hz  max |mu| {p['max_multiplier_modulus']:.6f}  "
                   f"{'stable  ' if p['stable'] else 'unstable'}  {amp.label} {p['amplitude_m'] * 1e6:.3f} um"
                   for p in self.points()]
-        return lines + [f"  {sp.kind} at {sp.lam * RPM_PER_RAD_S:.1f} rpm (not confirmed by shooting)" for sp in b.special]
+        lines += [f"  {sp.kind} at {sp.lam * RPM_PER_RAD_S:.1f} rpm" for sp in b.special]
+        lines += [f"  shooting: {c.kind} at {c.hb_speed * RPM_PER_RAD_S:.1f} rpm by harmonic balance (mu "
+                  f"{c.hb_multiplier:.4f}), " + (f"{c.shooting_speed * RPM_PER_RAD_S:.1f} rpm by shooting (mu "
+                                                 f"{c.shooting_multiplier:.4f}): " if c.shooting_speed is not None
+                                                 else "") + f"{c.status.upper()}" for c in b.checks]
+        unexamined = len(whirl_checks.sites(b)) - len(b.checks)
+        return lines + ([f"  {unexamined} special point(s) not examined by shooting"] if unexamined > 0 else [])
 
     def _title(self):
         return (f"seal-whirl limit cycles, H = {self.harmonics} (Hopf point "

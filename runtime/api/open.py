@@ -41,11 +41,12 @@ from rotorgen.runtime.nonlinear import rotor_periodic as rp
 from rotorgen.runtime.nonlinear import whirl as whirl_module
 from rotorgen.runtime.nonlinear.equilibria import Equilibria, HopfPoint
 from rotorgen.runtime.nonlinear.measure import BranchMeasure
+from rotorgen.runtime.nonlinear.whirl_checks import SpecialCheck
 from rotorgen.runtime.numerics.continuation import Branch, SpecialPoint
 from rotorgen.runtime.numerics.fourier import HBSolution, harmonic_amplitudes
 from rotorgen.runtime.numerics.hb_limit_cycles import CondensedCycle
 from rotorgen.runtime.numerics.shooting import PeriodicOrbit
-from rotorgen.runtime.present.files_nonlinear import SPECIAL_CODES, real_harmonics
+from rotorgen.runtime.present.files_nonlinear import CHECK_KINDS, CHECK_STATUS, SPECIAL_CODES, real_harmonics
 from rotorgen.runtime.present.results import WHIRL_CODES, read_dataset, support_variable
 from rotorgen.runtime.studies.bifurcation_diagram import STATUSES, BifurcationDiagram
 from rotorgen.runtime.system.static import StaticEquilibrium
@@ -400,12 +401,32 @@ def _whirl_cycles(ds, rotor):
     if " ".join(str(i) for i in rc.S) != str(a["nl_dofs"]):
         raise ValueError(f"its nonlinear coordinates {a['nl_dofs']} are not those of its model ({rc.S})")
     Y = real_harmonics(ds["displacement"].values)  # (point, 2H + 1, nl_coordinate), harmonic-major as the unknowns
-    branch = _branch(ds, np.column_stack([Y.reshape(len(Y), -1), ds["whirl_omega"].values]))
+    branch = replace(_branch(ds, np.column_stack([Y.reshape(len(Y), -1), ds["whirl_omega"].values])),
+                     checks=_special_checks(ds))
     hopf = HopfPoint(float(a["hopf_speed_rad_s"]), float(a["hopf_frequency_rad_s"]), float(a["hopf_frequency_hz"]),
                      a["hopf_whirl"], bool(a["hopf_unstable_above"]), tuple(a["hopf_node_whirl"].split()),
                      np.atleast_1d(a["hopf_q"]).astype(float), float(a["hopf_real_part"]))
     return WhirlResult(rotor, branch, rc, _measure(ds), (float(a["start_rpm"]), float(a["end_rpm"])), hopf,
                        _start_cycle(a, rc.cycles.hb), a["bearings"])
+
+
+def _special_checks(ds):
+    """Shooting's verdicts on a whirl branch's special points (SpecialCheck) from its file (none in a file from
+    before them)."""
+    if "check_kind" not in ds:
+        return []
+    kinds = {code: kind for kind, code in CHECK_KINDS.items()}
+    status = {code: s for s, code in CHECK_STATUS.items()}
+    out = []
+    for k in range(ds.sizes["check"]):
+        sh, mu = float(ds["check_shooting_speed_rad_s"].values[k]), complex(ds["check_shooting_multiplier"].values[k])
+        out.append(SpecialCheck(kinds[int(ds["check_kind"].values[k])], int(ds["check_after"].values[k]),
+                                float(ds["check_hb_speed_rad_s"].values[k]), complex(ds["check_hb_multiplier"].values[k]),
+                                None if np.isnan(sh) else sh, None if np.isnan(mu.real) else mu,
+                                status[int(ds["check_status"].values[k])] == "confirmed",
+                                status[int(ds["check_status"].values[k])], float(ds["check_tolerance"].values[k]),
+                                str(ds["check_message"].values[k]), float(ds["check_seconds"].values[k])))
+    return out
 
 
 def _start_cycle(a, hb):

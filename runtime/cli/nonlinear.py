@@ -2,7 +2,7 @@
 shooting or harmonic balance, with Floquet stability) and ``whirl`` (the seal-whirl limit cycles past the Hopf point
 of the equilibrium, by the condensed harmonic balance)."""
 
-from rotorgen.runtime.api.nonlinear import whirl
+from rotorgen.runtime.api.nonlinear import CONFIRM_BUDGET_S, CONFIRM_STEPS, whirl
 from rotorgen.runtime.api.periodic import continuation
 from rotorgen.runtime.cli import options
 from rotorgen.runtime.cli.common import Job, add_common, node_option
@@ -95,6 +95,14 @@ def add_whirl(p):
                    help="node of the amplitude, numbered as in the model file (default: the first seal's)")
     p.add_argument("--bearings", choices=("averaged", "linear"), default="averaged",
                    help="ball bearings: Hertz force averaged over a ball pass (default) or their linear stiffness")
+    p.add_argument("--no-confirm", action="store_true",
+                   help="do not re-examine the branch's special points (folds, period doubling, Neimark-Sacker, "
+                        "stability changes) by shooting")
+    p.add_argument("--confirm-steps", metavar="N", type=options.positive_int, default=CONFIRM_STEPS,
+                   help=f"Gauss-Legendre steps a period of the shooting that confirms (default {CONFIRM_STEPS})")
+    p.add_argument("--confirm-budget", metavar="SECONDS", type=options.positive_float, default=CONFIRM_BUDGET_S,
+                   help=f"wall time of that shooting, after which the special points left are reported as not "
+                        f"examined (default {CONFIRM_BUDGET_S:g})")
 
 
 def continue_command(args):
@@ -160,7 +168,8 @@ def whirl_command(args):
     with _PointReport("whirl cycles", start_rpm, end_rpm, args.max_points) as progress:
         result = whirl(job.api, end_rpm, start_rpm, args.harmonics, args.amplitude, args.arc_step * RPM_PER_RAD_S,
                        args.max_points, node_option(job.rotor, args.node, None), args.bearings, progress=progress,
-                       on_point=_kept_in(path))
+                       on_point=_kept_in(path), confirm=not args.no_confirm, confirm_steps=args.confirm_steps,
+                       confirm_budget_s=args.confirm_budget)
     result.to_netcdf(path)
     if job.plots:
         job.plot("whirl.png", result.plot)

@@ -328,10 +328,49 @@ def cycles_dataset(rc, branch, amplitude, attrs=None):
                           {"long_name": "the coordinate"}),
               **_mode_coordinate(branch.spectrum.shape[1])}
     stability = (branch.stable, np.abs(branch.spectrum[:, 0]), "nontrivial Floquet multipliers of the monodromy")
-    dims = {"harmonic": H + 1, "nl_coordinate": len(S), "mode": branch.spectrum.shape[1]}
+    variables.update(_check_variables(branch.checks))
+    coords.update(index_coordinate("check", len(branch.checks), "special point examined by shooting"))
+    dims = {"harmonic": H + 1, "nl_coordinate": len(S), "mode": branch.spectrum.shape[1], "check": len(branch.checks)}
     return _branch_dataset("whirl_cycles", rc.system.rotor, branch, amplitude, stability=stability,
                            variables=variables, coords=coords, dims=dims,
                            attrs={"harmonics": H, "nl_dofs": " ".join(str(i) for i in S), **(attrs or {})})
+
+
+#: The verdicts of shooting on a whirl branch's special points (runtime/nonlinear/whirl_checks.py), by code.
+CHECK_KINDS = {"fold": 1, "BP": 2, "PD": 3, "NS": 4, "stability": 6}
+CHECK_STATUS = {"confirmed": 0, "disagrees": 1, "failed": 2, "skipped": 3}
+
+
+def _check_variables(checks):
+    """Shooting's verdicts (SpecialCheck) along ``check``: kind, status, the two speeds and critical multipliers
+    (NaN where shooting gave none), the tolerance, the message and the shooting's wall time."""
+    nan = complex(np.nan, np.nan)
+    return {
+        "check_kind": (("check",), np.array([CHECK_KINDS[c.kind] for c in checks], np.int32),
+                       {"long_name": "kind of the special point examined (stability: a change of stability between "
+                                     "two points)", "flag_values": np.array(list(CHECK_KINDS.values()), np.int32),
+                        "flag_meanings": " ".join(CHECK_KINDS)}),
+        "check_status": (("check",), np.array([CHECK_STATUS[c.status] for c in checks], np.int32),
+                         {"long_name": "shooting's verdict", "flag_values": np.array(list(CHECK_STATUS.values()), np.int32),
+                          "flag_meanings": " ".join(CHECK_STATUS)}),
+        "check_after": (("check",), np.array([c.after for c in checks], np.int32),
+                        {"long_name": "the point before the special point"}),
+        **speed_variables("check_hb_speed", ("check",), [c.hb_speed for c in checks],
+                          "speed of the special point by harmonic balance"),
+        **speed_variables("check_shooting_speed", ("check",), [np.nan if c.shooting_speed is None else c.shooting_speed
+                                                               for c in checks],
+                          "speed of the special point by shooting (NaN: none)"),
+        "check_hb_multiplier": (("check",), np.array([c.hb_multiplier for c in checks], complex),
+                                {"units": "1", "long_name": "critical Floquet multiplier by harmonic balance"}),
+        "check_shooting_multiplier": (("check",), np.array([nan if c.shooting_multiplier is None else
+                                                            c.shooting_multiplier for c in checks], complex),
+                                      {"units": "1", "long_name": "critical Floquet multiplier by shooting (NaN: none)"}),
+        "check_tolerance": (("check",), np.array([c.tolerance for c in checks], float),
+                            {"units": "1", "long_name": "relative distance of the two speeds that confirms"}),
+        "check_seconds": (("check",), np.array([c.seconds for c in checks], float),
+                          {"units": "s", "long_name": "wall time of the shooting"}),
+        "check_message": (("check",), np.array([c.message for c in checks], str), {"long_name": "the verdict in words"}),
+    }
 
 
 def _branch_dataset(analysis, rotor, branch, amplitude, stability, variables, coords, dims, attrs):

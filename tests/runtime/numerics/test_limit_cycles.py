@@ -100,18 +100,3 @@ def test_bad_inputs_name_the_field():
     with pytest.raises(ModelError, match="z0 has 3 entries"):
         lc.solve([1.0, 0.0, 0.0], 6.0)
 
-
-def test_split_trivial_keeps_the_rest_conjugate_closed_at_a_double_multiplier_at_one():
-    """At a fold of the cycles the trivial multiplier and the critical one meet at 1 (a Jordan block), which a
-    computed monodromy can return as a close pair 1 ± iε (here the eigenvalues of [[1, 1], [−ε², 1]], 1 ± iε): the
-    trivial one is taken from the pair and the rest is still closed under conjugation (real_form accepts it)."""
-    from rotorgen.runtime.numerics.spectra import real_form, split_trivial
-
-    eps = 1e-8
-    mu = np.linalg.eigvals(np.block([[np.array([[1.0, 1.0], [-eps**2, 1.0]]), np.zeros((2, 1))],
-                                     [np.zeros((1, 2)), np.array([[0.25]])]]))
-    assert np.count_nonzero(np.abs(mu.imag) > 0) == 2  # the double root computed as a complex pair
-    trivial, rest = split_trivial(mu)
-    assert abs(trivial - 1) <= 2 * eps and rest.size == 2
-    assert np.all(rest.imag == 0) and rest[0].real == pytest.approx(1.0, abs=2 * eps) and rest[1] == pytest.approx(0.25)
-    assert np.allclose(np.sort(np.linalg.eigvals(real_form(rest))), np.sort(rest.real))

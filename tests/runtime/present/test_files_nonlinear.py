@@ -119,8 +119,12 @@ def test_a_whirl_cycle_file_holds_the_whirl_frequency_and_the_extra_attributes(t
     written as the whirl frequency in Hz."""
     Y = np.arange(18.0).reshape(3, 6)
     u = np.column_stack([Y, [200.0, 201.0, 202.0]])
+    from rotorgen.runtime.nonlinear.whirl_checks import SpecialCheck
+
+    checks = [SpecialCheck("NS", 0, 305.0, 0.6 + 0.8j, 306.0, 0.61 + 0.79j, True, "confirmed", 0.01, "ok", 2.5),
+              SpecialCheck("stability", 1, 310.0, 1.0 + 0j, None, None, False, "skipped", 0.01, "budget", 0.0)]
     branch = SimpleNamespace(lam=SPEEDS, u=u, spectrum=np.array([[0.5], [0.7], [0.99]]), stable=np.array([True] * 3),
-                             special=[point("NS", 305.0, 0)], **status())
+                             special=[point("NS", 305.0, 0)], checks=checks, **status())
     rc = SimpleNamespace(system=SimpleNamespace(rotor=ROTOR), cycles=SimpleNamespace(hb=SimpleNamespace(H=1)), S=[4, 5])
     save_cycles(rc, branch, tmp_path / "w.nc", AMPLITUDE, {"hopf_speed_rad_s": 290.0})
     data, attrs = read_netcdf(tmp_path / "w.nc")
@@ -132,3 +136,8 @@ def test_a_whirl_cycle_file_holds_the_whirl_frequency_and_the_extra_attributes(t
     np.testing.assert_array_equal(data["amplitude"], AMPLITUDE.values)
     assert attrs["harmonics"] == 1 and attrs["nl_dofs"] == "4 5" and attrs["hopf_speed_rad_s"] == pytest.approx(290.0)
     assert attrs["analysis"] == "whirl_cycles"
+    # shooting's verdicts along "check": both speeds (NaN where shooting gave none) and multipliers, the status flags
+    np.testing.assert_array_equal(data["check_shooting_speed_rad_s"], [306.0, np.nan])
+    np.testing.assert_array_equal(data["check_hb_multiplier"], [0.6 + 0.8j, 1.0])
+    assert data["check_status"].tolist() == [0, 3] and data["check_kind"].tolist() == [4, 6]
+    assert data["check_message"].tolist() == ["ok", "budget"]
