@@ -42,12 +42,12 @@ def timed_run(argv):
 
     def wrap(fn, bucket):
         def inner(*a, **k):
-            t0 = time.perf_counter()
+            t0 = time.process_time()
             stack.append(0.0)
             try:
                 return fn(*a, **k)
             finally:
-                dt = time.perf_counter() - t0
+                dt = time.process_time() - t0
                 nested = stack.pop()
                 buckets[bucket] = buckets.get(bucket, 0.0) + dt - nested
                 if stack:
@@ -62,22 +62,28 @@ def timed_run(argv):
     from rotorgen.runtime.cli.main import main
 
     out = tempfile.mkdtemp(prefix="whirl-throughput-")
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     main(["whirl", "--out", out, "--no-plots", *argv])
-    total = time.perf_counter() - t0
+    total, cpu = time.perf_counter() - t0, time.process_time() - c0
     with open(os.path.join(out, "summary.json")) as f:
         summary = json.load(f)["whirl"]
-    return buckets, total, summary
+    return buckets, total, cpu, summary
 
 
-def report(label, buckets, total, summary):
+def report(label, buckets, total, cpu, summary):
+    """The figures of one run: wall and CPU time, a point and in all, beside the targets; the CPU time by bucket
+    (on a shared machine the CPU time is the figure to compare: the wall time is the CPU time over the share of a
+    core the process got)."""
     points = summary["points"]
     n = len(points)
-    print(f"\n{label}: {n} points in {total:.1f} s: {total / max(n, 1):.2f} s a point (target ≤ {TARGET_POINT_S:g}); "
-          f"total {total:.0f} s (target < {TARGET_TOTAL_S:.0f}); status {summary['status']}: {summary['message']}")
-    rest = total - sum(buckets.values())
+    print(f"\n{label}: {n} points in {total:.1f} s wall, {cpu:.1f} s CPU: {total / max(n, 1):.2f} s wall and "
+          f"{cpu / max(n, 1):.2f} s CPU a point (target ≤ {TARGET_POINT_S:g}); total {total:.0f} s wall (target < "
+          f"{TARGET_TOTAL_S:.0f}); status {summary['status']}: {summary['message']}", flush=True)
+    rest = cpu - sum(buckets.values())
     for k, v in sorted(buckets.items(), key=lambda kv: -kv[1]) + [("the rest (Python, equilibria, start)", rest)]:
-        print(f"  {k:40s} {v:8.1f} s  {v / max(n, 1):6.2f} s a point  {100 * v / total:5.1f} %")
+        print(f"  {k:40s} {v:8.1f} s CPU  {v / max(n, 1):6.2f} s a point  {100 * v / cpu:5.1f} %")
+    for c in summary.get("checks", []):
+        print(f"  shooting: {c['status']}: {c['message']} ({c['seconds']:.0f} s)")
     for sp in summary.get("special", []):
         print(f"  special point: {sp}")
     print(f"  speeds {points[0]['speed_rpm']:.0f} … {max(p['speed_rpm'] for p in points):.0f} rpm")
@@ -98,28 +104,34 @@ def main():
     ap.add_argument("--max-points", default=None)
     ap.add_argument("--base", default=None, help="a copy of the package to compare with, run alternately")
     ap.add_argument("--repeat", type=int, default=1)
+    ap.add_argument("--no-confirm", action="store_true", help="this branch without the shooting (the base has none)")
     ap.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
     args, rest = ap.parse_known_args()
     argv = rest + ([f"--speeds-rpm={args.speeds_rpm}"] if args.speeds_rpm else []) + \
         (["--max-points", args.max_points] if args.max_points else [])
     if args.child:
-        buckets, total, summary = timed_run(argv)
-        print("RESULT " + json.dumps({"buckets": buckets, "total": total, "summary": summary}))
+        argv += ["--no-confirm"] if args.no_confirm else []
+        buckets, total, cpu, summary = timed_run(argv)
+        print("RESULT " + json.dumps({"buckets": buckets, "total": total, "cpu": cpu, "summary": summary}))
         return
     runs = [("this branch", None)] + ([("base", args.base)] if args.base else [])
     results = {label: [] for label, _ in runs}
     for _ in range(args.repeat):
         for label, path in runs:
             env = dict(os.environ, **({"PYTHONPATH": path} if path else {}))
+            extra = ["--no-confirm"] if args.no_confirm and path is None else []
             load = " ".join(f"{x:.2f}" for x in os.getloadavg())
-            proc = subprocess.run([sys.executable, __file__, "--child", *argv], env=env, capture_output=True, text=True)
+            proc = subprocess.run([sys.executable, __file__, "--child", *argv, *extra], env=env, stdout=subprocess.PIPE,
+                                  text=True)  # the command's progress on stderr, passed through
             line = [s for s in proc.stdout.splitlines() if s.startswith("RESULT ")]
             if not line:
-                print(f"{label}: failed\n{proc.stderr[-3000:]}")
+                print(f"{label}: failed (exit status {proc.returncode})")
                 continue
             r = json.loads(line[0][7:])
             results[label].append(r)
-            report(f"{label} (load average at start {load})", r["buckets"], r["total"], r["summary"])
+            report(f"{label} (load average at start {load}, at the end "
+                   f"{' '.join(f'{x:.2f}' for x in os.getloadavg())})", r["buckets"], r["total"], r["cpu"],
+                   r["summary"])
     if args.base and results["this branch"] and results["base"]:
         k, ds, dm = compare(results["this branch"][0]["summary"], results["base"][0]["summary"])
         print(f"\nthe first {k} points: speeds differ by at most {ds:.3g} rpm, the largest |mu| by at most {dm:.2e}")

@@ -214,13 +214,11 @@ def whirl(rotor, end_rpm=15000.0, start_rpm=None, harmonics=5, amplitude=1e-5, m
         ``on_point(result)`` after each point, with the WhirlResult of the branch so far (status "running"): e.g.
         ``lambda r: r.to_netcdf("whirl.nc")`` keeps a long branch's points in a file as it grows.
     confirm : bool, optional
-        re-examine every special point (fold, period doubling, Neimark–Sacker, branch point, a change of stability)
-        by shooting at the same place (default True; :mod:`rotorgen.runtime.nonlinear.whirl_checks`): each one's
-        verdict, both speeds and critical multipliers in the result, a warning where they disagree.
-    confirm_steps : int, optional
-        the shooting's Gauss–Legendre steps a period (degree 4); default 50.
-    confirm_budget_s : float, optional
-        the shooting's wall time (s) after which the special points left are reported "skipped"; default 120.
+        re-examine every special point (and change of stability) by shooting (default True;
+        :mod:`rotorgen.runtime.nonlinear.whirl_checks`): verdicts in ``data.checks``, a warning where they disagree.
+    confirm_steps, confirm_budget_s : int, float, optional
+        the shooting's Gauss–Legendre steps a period (default 50), and its wall time (s) after which the special
+        points left are reported "skipped" (default 120).
 
     Returns
     -------
@@ -237,11 +235,7 @@ def whirl(rotor, end_rpm=15000.0, start_rpm=None, harmonics=5, amplitude=1e-5, m
     ConvergenceError
         where no whirl cycle is found at the start speed.
     """
-    end_rpm = arguments.speed_rpm("end_rpm", end_rpm, positive=True)
-    if start_rpm is not None:
-        start_rpm = arguments.speed_rpm("start_rpm", start_rpm, positive=True)
-        if not start_rpm < end_rpm:
-            raise OptionError(f"start_rpm = {start_rpm:g} and end_rpm = {end_rpm:g}: allowed is start_rpm < end_rpm")
+    end_rpm, start_rpm = _speed_range(end_rpm, start_rpm)
     harmonics = arguments.whole("harmonics", harmonics, 1)
     amplitude = arguments.number("amplitude", amplitude, 0.0, low_open=True)
     step = arguments.number("max_step_rpm", max_step_rpm, 0.0, low_open=True) / RPM_PER_RAD_S
@@ -252,28 +246,41 @@ def whirl(rotor, end_rpm=15000.0, start_rpm=None, harmonics=5, amplitude=1e-5, m
     if not rotor.model.seals:
         raise ModelError("whirl: the rotor has no seal; the whirl cycles start at a Hopf point of a seal's cross-coupling")
     node = rotor.model.seals[0].node if node is None else arguments.node(rotor.model, "node", node)
-    system = System(replace(rotor.model, unbalances=()))
-    top = end_rpm / RPM_PER_RAD_S
+    system, top = System(replace(rotor.model, unbalances=())), end_rpm / RPM_PER_RAD_S
     rc = whirl_module.autonomous_hb(system, harmonics, bearings, multiplier_tol=WHIRL_MULTIPLIER_TOL)
     hopf, start_speed = _hopf_and_start(rc, system, start_rpm, end_rpm)
     log.info("whirl: Hopf point at %.1f rpm (%.3f Hz, %s); cycle at %.0f rpm, H = %d, %d unknowns",
              hopf.speed * RPM_PER_RAD_S, hopf.frequency_hz, hopf.whirl, start_speed * RPM_PER_RAD_S, harmonics, rc.cycles.N)
-    try:
-        start = whirl_module.whirl_cycle(rc, start_speed, amplitude)
-    except ConvergenceError as exc:
-        raise ConvergenceError(f"no whirl cycle found at {start_speed * RPM_PER_RAD_S:.0f} rpm from the critical mode at "
-                               f"amplitude = {amplitude:g} m ({exc}); try another amplitude or start_rpm") from exc
+    start = _start_cycle(rc, start_speed, amplitude)
 
     def result(branch):
         return WhirlResult(rotor, branch, rc, measure(rc, branch, node), (start_speed * RPM_PER_RAD_S, end_rpm), hopf,
                            start, bearings)
 
-    grown = None if on_point is None else (lambda branch: on_point(result(branch)))
     branch = rc.cycles.continue_branch(start, top, h0=min(5.0, step), h_max=step, max_points=max_points,
-                                       locate_tol=WHIRL_LOCATE_TOL, progress=progress, on_point=grown)
-    if confirm:
-        branch = _confirmed(rc, system, branch, bearings, confirm_steps, confirm_budget_s)
-    return result(branch)
+                                       locate_tol=WHIRL_LOCATE_TOL, progress=progress,
+                                       on_point=None if on_point is None else (lambda br: on_point(result(br))))
+    return result(_confirmed(rc, system, branch, bearings, confirm_steps, confirm_budget_s) if confirm else branch)
+
+
+def _start_cycle(rc, start_speed, amplitude):
+    """The whirl cycle at ``start_speed`` (rad/s) from the critical mode at ``amplitude`` (m); ConvergenceError
+    naming both where there is none."""
+    try:
+        return whirl_module.whirl_cycle(rc, start_speed, amplitude)
+    except ConvergenceError as exc:
+        raise ConvergenceError(f"no whirl cycle found at {start_speed * RPM_PER_RAD_S:.0f} rpm from the critical mode at "
+                               f"amplitude = {amplitude:g} m ({exc}); try another amplitude or start_rpm") from exc
+
+
+def _speed_range(end_rpm, start_rpm):
+    """(end_rpm, start_rpm) checked: speeds > 0, start_rpm (or None) below end_rpm; OptionError otherwise."""
+    end_rpm = arguments.speed_rpm("end_rpm", end_rpm, positive=True)
+    if start_rpm is not None:
+        start_rpm = arguments.speed_rpm("start_rpm", start_rpm, positive=True)
+        if not start_rpm < end_rpm:
+            raise OptionError(f"start_rpm = {start_rpm:g} and end_rpm = {end_rpm:g}: allowed is start_rpm < end_rpm")
+    return end_rpm, start_rpm
 
 
 def _confirmed(rc, system, branch, bearings, steps, budget_s):
