@@ -177,6 +177,8 @@ def test_whirl_refuses_a_rotor_without_seal_and_a_start_below_the_hopf_point(rot
     (lambda r: whirl(r, 9000, start_rpm=9500), r"start_rpm = 9500 and end_rpm = 9000: allowed is start_rpm < end_rpm"),
     (lambda r: whirl(r, harmonics=0), r"harmonics = 0: allowed a whole number >= 1"),
     (lambda r: whirl(r, node=7), r"node = 7: allowed a node of 'turbocharger', 0..4"),
+    (lambda r: whirl(r, confirm_steps=2), r"confirm_steps = 2: allowed a whole number >= 4"),
+    (lambda r: whirl(r, confirm_budget_s=-1), r"confirm_budget_s = -1"),
 ])
 def test_bad_arguments_are_refused_by_name(rotor, call, message):
     with pytest.raises(OptionError, match=message):
