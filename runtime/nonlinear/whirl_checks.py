@@ -113,7 +113,11 @@ def shooting_state(hb, u, speed):
     return np.concatenate([s.q(0.0)[:, 0], s.q(0.0, 1)[:, 0]])
 
 
-def correct_on_plane(lc, z_ref, omega, speed, direction, tol=1e-9, max_iter=8):
+class OutOfTime(Exception):
+    """The time budget of the confirmation ran out during a shooting correction."""
+
+
+def correct_on_plane(lc, z_ref, omega, speed, direction, tol=1e-9, max_iter=8, deadline=None):
     """Shooting's cycle on the hyperplane through x* = (z_ref, ω, speed) orthogonal to ``direction``.
 
     Newton on [G(z₀, ω, λ); dᵀ(x − x*)] = 0, G the shooting residual and the phase condition through ``z_ref``
@@ -131,6 +135,8 @@ def correct_on_plane(lc, z_ref, omega, speed, direction, tol=1e-9, max_iter=8):
         d, in (z₀, ω, λ).
     tol, max_iter : float, int
         converged when max |dx| ≤ tol·(1 + max |x|).
+    deadline : float, optional
+        a time.perf_counter() value after which no further Jacobian is evaluated (OutOfTime).
 
     Returns
     -------
@@ -141,6 +147,8 @@ def correct_on_plane(lc, z_ref, omega, speed, direction, tol=1e-9, max_iter=8):
     ------
     ShootingConvergenceError
         where Newton does not converge (or the integrator's inner solver fails).
+    OutOfTime
+        where the deadline passed between two iterations.
     """
     n = lc.n
     problem = lc.zero_problem(_Reference(np.asarray(z_ref, float), np.array([float(speed)])), 0)
@@ -148,6 +156,8 @@ def correct_on_plane(lc, z_ref, omega, speed, direction, tol=1e-9, max_iter=8):
     d = np.asarray(direction, float) / np.linalg.norm(direction)
     x = x_ref.copy()
     for it in range(1, max_iter + 1):
+        if deadline is not None and time.perf_counter() > deadline:
+            raise OutOfTime(f"after {it - 1} Newton iteration(s)")
         G, G_x, G_l = problem.evaluate(x[:-1], x[-1])
         A = np.vstack([np.column_stack([G_x, G_l]), d])
         dx = np.linalg.solve(A, -np.append(G, d @ (x - x_ref)))
@@ -170,7 +180,7 @@ class _Reference:
     p: np.ndarray
 
 
-def check_site(hb, lc, branch, site, tolerance, multiplier_tol):
+def check_site(hb, lc, branch, site, tolerance, multiplier_tol, deadline=None):
     """Shooting's verdict on one site of :func:`sites` (module docstring); a SpecialCheck."""
     kind, after, u, lam, mu_hb = site
     t0 = time.perf_counter()
@@ -180,7 +190,11 @@ def check_site(hb, lc, branch, site, tolerance, multiplier_tol):
     direction = x_b - x_a if np.any(x_b != x_a) else np.eye(x_a.size)[-1]
     z = shooting_state(hb, u, lam)
     try:
-        x, rest, trivial_error = correct_on_plane(lc, z, u[-1], lam, direction)
+        x, rest, trivial_error = correct_on_plane(lc, z, u[-1], lam, direction, deadline=deadline)
+    except OutOfTime as exc:
+        return SpecialCheck(kind, after, lam, mu_hb, None, None, False, "skipped", tolerance,
+                            f"{kind} at {lam:.6g} rad/s: shooting stopped by its time budget ({exc})",
+                            time.perf_counter() - t0)
     except (ShootingConvergenceError, ShootingError, np.linalg.LinAlgError) as exc:
         return SpecialCheck(kind, after, lam, mu_hb, None, None, False, "failed", tolerance,
                             f"{kind} at {lam:.6g} rad/s: shooting failed ({exc})", time.perf_counter() - t0)
@@ -221,7 +235,8 @@ def confirm_special(hb, lc, branch, tolerance=0.01, multiplier_tol=0.01, budget_
     multiplier_tol : float, default 0.01
         how far from 1 shooting's multiplier at a fold may be.
     budget_s : float, optional
-        wall time (s) after which the sites left are "skipped"; default none.
+        wall time (s) after which the sites left are "skipped" (a shooting under way stops at its next Newton
+        iteration); default none.
 
     Returns
     -------
@@ -229,13 +244,14 @@ def confirm_special(hb, lc, branch, tolerance=0.01, multiplier_tol=0.01, budget_
         one per site; a warning for every one not confirmed.
     """
     checks, t0 = [], time.perf_counter()
+    deadline = None if budget_s is None else t0 + budget_s
     for site in sites(branch):
         if budget_s is not None and time.perf_counter() - t0 > budget_s:
             check = SpecialCheck(site[0], site[1], site[3], site[4], None, None, False, "skipped", tolerance,
                                  f"{site[0]} at {site[3]:.6g} rad/s: not examined by shooting, its time budget of "
                                  f"{budget_s:g} s spent")
         else:
-            check = check_site(hb, lc, branch, site, tolerance, multiplier_tol)
+            check = check_site(hb, lc, branch, site, tolerance, multiplier_tol, deadline)
         if not check.confirmed:
             warnings.warn(f"whirl: {check.message}", stacklevel=2)
         checks.append(check)

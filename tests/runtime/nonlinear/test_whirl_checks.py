@@ -20,7 +20,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from rotorgen.runtime.nonlinear.whirl_checks import confirm_special, sites
+from rotorgen.runtime.nonlinear.whirl_checks import check_site, confirm_special, sites
 from rotorgen.runtime.numerics.hb_condensed import CondensedHarmonicBalance
 from rotorgen.runtime.numerics.hb_limit_cycles import CondensedLimitCycles
 from rotorgen.runtime.numerics.limit_cycles import LimitCycles
@@ -116,3 +116,6 @@ def test_budget_skips_and_says_so(branch):
     with pytest.warns(UserWarning, match="time budget"):
         (check,) = confirm_special(lc.hb, shooting(), br, budget_s=-1.0)
     assert check.status == "skipped" and not check.confirmed and check.shooting_speed is None
+    # a shooting under way stops at its next Newton iteration once the deadline has passed
+    late = check_site(lc.hb, shooting(), br, sites(br)[0], 1e-3, 1e-3, deadline=0.0)
+    assert late.status == "skipped" and "stopped by its time budget (after 0 Newton iteration(s))" in late.message
