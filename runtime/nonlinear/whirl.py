@@ -66,7 +66,8 @@ class RotorCycles:
 
 
 def autonomous_hb(rotor, H: int, bearings: str = "averaged", stiffness_shift=None, n_time: Optional[int] = None,
-                  multiplier_tol: Optional[float] = None, **autonomous_options) -> RotorCycles:
+                  multiplier_tol: Optional[float] = None, jacobian_samples: Optional[int] = None,
+                  **autonomous_options) -> RotorCycles:
     """The rotor without unbalance as a condensed harmonic balance of its limit cycles, ω unknown.
 
     The rotor is that of :func:`rotorgen.runtime.nonlinear.equilibria.autonomous` (gravity, seals, ball bearings
@@ -88,6 +89,10 @@ def autonomous_hb(rotor, H: int, bearings: str = "averaged", stiffness_shift=Non
         AFT samples per period.
     multiplier_tol : float, optional
         the Lawson steps' stopping rule of :class:`CondensedLimitCycles` (None: Liouville's check).
+    jacobian_samples : int, optional
+        the force Jacobians of the monodromy interpolated from this many equidistant times of the period
+        (:class:`~rotorgen.runtime.numerics.lawson_monodromy.LawsonMonodromy`'s ``jacobian_samples``; None: evaluated
+        at every stage time).
     **autonomous_options
         go to :func:`~rotorgen.runtime.nonlinear.equilibria.autonomous`.
 
@@ -122,6 +127,7 @@ def autonomous_hb(rotor, H: int, bearings: str = "averaged", stiffness_shift=Non
     shift = float(np.mean(np.diag(system.K)[S])) if stiffness_shift is None else stiffness_shift
     hb = CondensedHarmonicBalance(system.M, system.C, system.K, H, f_nl=f_nl, f_ex=gravity, nl_dofs=S,
                                   D_omega=system.G, n_time=n_time, nonsmooth=auto.note, stiffness_shift=shift)
+    hb.lawson.jacobian_samples = jacobian_samples
     return RotorCycles(CondensedLimitCycles(hb, multiplier_tol=multiplier_tol), auto, system)
 
 

@@ -153,6 +153,9 @@ class LawsonMonodromy:
 
     def __init__(self, hb):
         self.hb = hb
+        #: None, or the samples per period n of the force Jacobians with the default steps: evaluated at n
+        #: equidistant times and interpolated by their trigonometric polynomial to the stage times (:meth:`monodromy`)
+        self.jacobian_samples = None
         self._maps, self._state = {}, {}
         self._stage_calls = {}  # samples per call -> the mapped force Jacobians (``stage_jacobians``)
 
@@ -251,6 +254,12 @@ class LawsonMonodromy:
             damped modes dominate: the turbocharger's whirl cycle at 5,815 rpm has its largest |μ| 0.9961812 at
             2,632 steps and 0.996181 at 5,264, where Liouville's check asks for 5,264).
 
+        With ``jacobian_samples`` n set, the force Jacobians of the default steps are those at n equidistant times,
+        interpolated by their trigonometric polynomial: n evaluations instead of 2s + 1, exact for Jacobians that are
+        trigonometric polynomials of degree < n/2 along the orbit, an approximation for contacts that open and
+        close (the doublings then control the RK4 error only; the turbocharger's whirl cycle at 5,815 rpm:
+        multipliers of modulus ≥ 0.1 within 7e-4, 3e-4, 4e-5 of the direct ones at n = 128, 256, 512).
+
         Returns
         -------
         tuple
@@ -261,16 +270,21 @@ class LawsonMonodromy:
         speed = omega if speed is None else float(speed)
         md = self.state_modes(speed)
         s = int(steps or self.hb.floquet_steps or max(8 * self.hb.nh, 64))
-        Jq, Jqd, Jqdd = self.stage_jacobians(Y, omega, s, speed)
         if steps or self.hb.floquet_steps:
-            return self._lawson(omega, speed, md, s, Jq, Jqd, Jqdd)
+            return self._lawson(omega, speed, md, s, *self.stage_jacobians(Y, omega, s, speed))
+        if self.jacobian_samples:
+            return self._ladder(omega, speed, md, s, T, start_steps, multiplier_tol,
+                                self._interpolated(Y, omega, speed, self.jacobian_samples))
+        return self._ladder(omega, speed, md, s, T, start_steps, multiplier_tol,
+                            lambda s, coarse=None: self.stage_jacobians(Y, omega, s, speed, coarse))
+
+    def _ladder(self, omega, speed, md, s, T, start_steps, multiplier_tol, jacobians):
+        """:meth:`monodromy` with the default steps, its stage Jacobians of s steps by ``jacobians(s, coarse)``."""
+        Jq, Jqd, Jqdd = jacobians(s)
         need = max(int(np.ceil(4 * T * self._rate(Jq, Jqd, md["G"]))), int(start_steps or 0))  # the contact's rate too
         if need > s:
-            s = need
-            Jq, Jqd, Jqdd = self.stage_jacobians(Y, omega, s, speed)
-        if multiplier_tol is not None and s % 2:  # s/2 steps on the even stage times
-            s += 1
-            Jq, Jqd, Jqdd = self.stage_jacobians(Y, omega, s, speed)
+            s = need + (need % 2 if multiplier_tol is not None else 0)  # with s/2 steps on the even stage times
+            Jq, Jqd, Jqdd = jacobians(s)
         out = self._lawson(omega, speed, md, s, Jq, Jqd, Jqdd)
         coarse = None if multiplier_tol is None else self._lawson(omega, speed, md, s // 2, Jq[::2], Jqd[::2], Jqdd[::2])
         for _ in range(MAX_STEP_DOUBLINGS):
@@ -279,7 +293,7 @@ class LawsonMonodromy:
             if coarse is not None and _multipliers_agree(out[1], coarse[1], multiplier_tol):
                 break
             s *= 2
-            Jq, Jqd, Jqdd = self.stage_jacobians(Y, omega, s, speed, coarse=(Jq, Jqd, Jqdd))
+            Jq, Jqd, Jqdd = jacobians(s, (Jq, Jqd, Jqdd))
             coarse, out = (None if coarse is None else out), self._lawson(omega, speed, md, s, Jq, Jqd, Jqdd)
         return out
 
@@ -316,6 +330,20 @@ class LawsonMonodromy:
         log_det = float(np.sum(lam.real) * h * s + np.sum(np.log(np.abs(np.linalg.det(small)))))
         ref = float(h / 2 * (np.sum(trace) - (trace[0] + trace[-1]) / 2))  # ∮ tr A dt, trapezoid on the stage grid
         return Mono, Xi, s, log_det, ref
+
+    def _interpolated(self, Y, omega, speed, n):
+        """``jacobians(s, coarse=None)``: the stage Jacobians of s steps by the trigonometric interpolation of those
+        at n equidistant times of the period (n even; the stage times of n/2 steps), evaluated once."""
+        n += n % 2
+        c = [np.fft.rfft(J[:n], axis=0) / n for J in self.stage_jacobians(Y, omega, n // 2, speed)]
+        weight = np.full(n // 2 + 1, 2.0)
+        weight[[0, -1]] = 1.0  # the mean and the Nyquist term once
+
+        def jacobians(s, coarse=None):
+            E = np.exp(2j * np.pi * np.outer(np.arange(2 * s + 1) / (2 * s), np.arange(n // 2 + 1))) * weight
+            return tuple(np.tensordot(E, ck, axes=(1, 0)).real for ck in c)
+
+        return jacobians
 
     def stage_jacobians(self, Y, omega, s, speed=None, coarse=None):
         """J_q − K_s, J_q̇, J_q̈ of the orbit at t = jh/2, j = 0 … 2s (the RK4 stage times of s steps).

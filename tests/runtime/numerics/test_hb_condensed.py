@@ -511,3 +511,23 @@ def test_whirl_branch_shrinks_to_the_hopf_point_of_the_equilibrium():
     slope, icpt = np.polyfit(br.lam[near], amp2[near], 1)
     assert abs(-icpt / slope - p_h) <= 2e-3 * p_h  # amplitude² → 0 at the Hopf point
     assert abs(br.u[-1, -1] - w_h) <= 2e-3 * w_h
+
+
+def test_interpolated_jacobians_are_exact_for_a_polynomial_force_and_the_multiplier_rule_converges():
+    """van der Pol, H = 25, μ = 1: its force Jacobians μx², 2μxẋ along the orbit are trigonometric polynomials of
+    degree 2H = 50, so their interpolation from n = 128 > 2·50 equidistant samples is exact and the monodromy is
+    the direct one to rounding; with the multiplier stopping rule (1e-8) the nontrivial multiplier is Liouville's
+    exp(∮ μ(1 − x²) dt) of the DOP853 orbit (van_der_pol_reference) to 1e-6."""
+    lc = van_der_pol(25)
+    c = lc.solve(1.0, lc.guess(1.0, 2.0), stability=False)
+    lw = lc.hb.lawson
+    direct = lw.monodromy(c.u[:-1], c.u[-1], None, 1.0, multiplier_tol=1e-8)
+    lw.jacobian_samples = 128
+    try:
+        interpolated = lw.monodromy(c.u[:-1], c.u[-1], None, 1.0, multiplier_tol=1e-8)
+    finally:
+        lw.jacobian_samples = None
+    assert interpolated[2] == direct[2]  # the same steps
+    assert np.max(np.abs(interpolated[1] - direct[1])) <= 1e-10 * np.max(np.abs(direct[1]))
+    mu = np.sort(np.abs(np.linalg.eigvals(interpolated[1])))
+    assert abs(mu[0] - van_der_pol_reference(1.0)[2]) <= 1e-6 and abs(mu[1] - 1) <= 1e-6
