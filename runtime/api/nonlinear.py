@@ -35,12 +35,9 @@ BEARINGS = ("averaged", "linear")
 WHIRL_MAX_STEP_RPM = 60 * RPM_PER_RAD_S
 #: The lowest speed and the number of speeds of the whirl's search for the Hopf point (rpm; the command's).
 HOPF_SEARCH_FROM_RPM, HOPF_SEARCH_SPEEDS = 500.0, 40
-#: The whirl's Lawson steps are doubled until the multipliers of modulus ≥ 0.1 move by at most this between s/2 and
-#: s steps (whirl.autonomous_hb's multiplier_tol): at the turbocharger's third-order convergence (the averaged
-#: contacts are C¹) the error at s is about a seventh of that, 1.4e-5 (benchmarks/RESULTS_floquet.md).
-WHIRL_MULTIPLIER_TOL = 1e-4
 #: The localisation of the whirl's special points stops at this relative arclength: the test functions are known to
-#: the multipliers' accuracy only (WHIRL_MULTIPLIER_TOL), far coarser than the continuation's default 1e-13.
+#: the multipliers' accuracy only (about 1e-5, Liouville's check on the Lawson steps), far coarser than the
+#: continuation's default 1e-13 (at which a localisation on the turbocharger took 26 monodromies and did not end).
 WHIRL_LOCATE_TOL = 1e-7
 #: Shooting's confirmation of the whirl's special points (runtime/nonlinear/whirl_checks.py): Gauss–Legendre steps a
 #: period, the relative speed within which it confirms, and its time budget (s) by default.
@@ -247,7 +244,7 @@ def whirl(rotor, end_rpm=15000.0, start_rpm=None, harmonics=5, amplitude=1e-5, m
         raise ModelError("whirl: the rotor has no seal; the whirl cycles start at a Hopf point of a seal's cross-coupling")
     node = rotor.model.seals[0].node if node is None else arguments.node(rotor.model, "node", node)
     system, top = System(replace(rotor.model, unbalances=())), end_rpm / RPM_PER_RAD_S
-    rc = whirl_module.autonomous_hb(system, harmonics, bearings, multiplier_tol=WHIRL_MULTIPLIER_TOL)
+    rc = whirl_module.autonomous_hb(system, harmonics, bearings)
     hopf, start_speed = _hopf_and_start(rc, system, start_rpm, end_rpm)
     log.info("whirl: Hopf point at %.1f rpm (%.3f Hz, %s); cycle at %.0f rpm, H = %d, %d unknowns",
              hopf.speed * RPM_PER_RAD_S, hopf.frequency_hz, hopf.whirl, start_speed * RPM_PER_RAD_S, harmonics, rc.cycles.N)

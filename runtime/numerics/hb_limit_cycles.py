@@ -208,13 +208,14 @@ class CondensedLimitCycles:
         return CondensedCycle(sol, float(speed), rest, complex(trivial), float(abs(trivial - 1)),
                               abs(log_det - ref), bool(np.all(np.abs(rest) < 1)), s, u)
 
-    def zero_problem(self, stability=True, start: CondensedCycle = None):
+    def zero_problem(self, stability=True, start: CondensedCycle = None, chain_steps: bool = False):
         """G(u, speed) = 0 as a ZeroProblem in λ = speed; its monodromy the nontrivial multipliers (real form).
 
-        Along a branch each monodromy starts its Lawson steps at the count the previous one ended with
-        (:meth:`LawsonMonodromy.monodromy`'s ``start_steps``): the doublings Liouville's check asked for are not
-        redone at every point, and the points of a localisation see one discretisation, so that its test
-        functions are smooth in the arclength.
+        With ``chain_steps`` each monodromy starts its Lawson steps at the count the previous one ended with
+        (:meth:`LawsonMonodromy.monodromy`'s ``start_steps``): the doublings are not redone at every point, but the
+        count never falls along the branch; measured on the turbocharger's whirl branch (8 points from 5,815 rpm,
+        benchmarks/RESULTS_floquet.md) that costs more than the fresh ladder at every point, so it is off by
+        default.
 
         Parameters
         ----------
@@ -222,13 +223,14 @@ class CondensedLimitCycles:
             "periodic" with that monodromy; else "algebraic".
         start : CondensedCycle, optional
             the branch's first point: at its unknowns its multipliers are taken as they are (not computed again)
-            and its Lawson steps start the next point's.
+            (and, with ``chain_steps``, its Lawson steps start the next point's).
+        chain_steps : bool, default False
 
         Returns
         -------
         ZeroProblem
         """
-        last = {"steps": None if start is None else start.steps}
+        last = {"steps": None if start is None or not chain_steps else start.steps}
         known = {}
         if start is not None and start.multipliers is not None:
             known[self._key(self._unknowns(start), start.speed)] = start.multipliers
@@ -236,8 +238,9 @@ class CondensedLimitCycles:
         def monodromy(u, speed, G_u):
             rest = known.get(self._key(u, speed))
             if rest is None:
-                _, Xi, last["steps"], _, _ = self.hb.lawson.monodromy(u[:-1], u[-1], None, speed, last["steps"],
-                                                                      self.multiplier_tol)
+                _, Xi, steps, _, _ = self.hb.lawson.monodromy(u[:-1], u[-1], None, speed, last["steps"],
+                                                              self.multiplier_tol)
+                last["steps"] = steps if chain_steps else None
                 rest = split_trivial(np.linalg.eigvals(Xi))[1]
             return real_form(rest, "the nontrivial Floquet multipliers")
 
