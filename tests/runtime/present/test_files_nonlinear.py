@@ -13,7 +13,7 @@ import pytest
 import xarray
 
 from rotors import short_rotor
-from rotorgen.runtime.present.files_nonlinear import save_cycles, save_hb_branch, save_shooting_branch
+from rotorgen.runtime.present.files_nonlinear import cycles_dataset, save_cycles, save_hb_branch, save_shooting_branch
 from rotorgen.runtime.present.results import read_netcdf
 
 ROTOR = short_rotor()  # 2 nodes, 8 coordinates
@@ -141,3 +141,6 @@ def test_a_whirl_cycle_file_holds_the_whirl_frequency_and_the_extra_attributes(t
     np.testing.assert_array_equal(data["check_hb_multiplier"], [0.6 + 0.8j, 1.0])
     assert data["check_status"].tolist() == [0, 3] and data["check_kind"].tolist() == [4, 6]
     assert data["check_message"].tolist() == ["ok", "budget"]
+    from rotorgen.runtime.api.open import _special_checks  # rg.open reads them back as they were
+
+    assert _special_checks(cycles_dataset(rc, branch, AMPLITUDE)) == checks
