@@ -35,10 +35,12 @@ BEARINGS = ("averaged", "linear")
 WHIRL_MAX_STEP_RPM = 60 * RPM_PER_RAD_S
 #: The lowest speed and the number of speeds of the whirl's search for the Hopf point (rpm; the command's).
 HOPF_SEARCH_FROM_RPM, HOPF_SEARCH_SPEEDS = 500.0, 40
-#: The localisation of the whirl's special points stops at this relative arclength: the test functions are known to
-#: the multipliers' accuracy only (about 1e-5, Liouville's check on the Lawson steps), far coarser than the
-#: continuation's default 1e-13 (at which a localisation on the turbocharger took 26 monodromies and did not end).
-WHIRL_LOCATE_TOL = 1e-7
+#: The localisation of the whirl's special points stops at this relative arclength, about 0.06 rpm at the largest
+#: step (60 rad/s): the test functions are known to the multipliers' accuracy only (about 1e-5, Liouville's check on
+#: the Lawson steps, whose count can change between the secant's points and make them jump), and shooting confirms
+#: within 1 % of the speed.  At the continuation's default 1e-13 a localisation on the turbocharger took 26
+#: monodromies and did not end; each halving of the tolerance costs about one monodromy more.
+WHIRL_LOCATE_TOL = 1e-4
 #: Shooting's confirmation of the whirl's special points (runtime/nonlinear/whirl_checks.py): Gauss–Legendre steps a
 #: period, the relative speed within which it confirms, and its time budget (s) by default.
 CONFIRM_STEPS, CONFIRM_TOLERANCE, CONFIRM_BUDGET_S = 50, 0.01, 120.0
