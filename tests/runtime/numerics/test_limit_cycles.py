@@ -99,4 +99,3 @@ def test_bad_inputs_name_the_field():
         lc.continue_branch(lc.solve([0.7, 0.0], 6.3), "nu", (0.5, 1.0))
     with pytest.raises(ModelError, match="z0 has 3 entries"):
         lc.solve([1.0, 0.0, 0.0], 6.0)
-
