@@ -17,7 +17,9 @@ from rotorgen.runtime.api.branches import BranchResult, special_records
 from rotorgen.runtime.api.result import Result
 from rotorgen.runtime.errors import ConvergenceError, ModelError, OptionError
 from rotorgen.runtime.nonlinear import equilibria as eq_module
+from rotorgen.runtime.interrupts import reason
 from rotorgen.runtime.nonlinear import whirl as whirl_module
+from rotorgen.runtime.nonlinear import whirl_checks
 from rotorgen.runtime.nonlinear.measure import measure
 from rotorgen.runtime.present import files_nonlinear
 from rotorgen.runtime.system.static import linear_guess
@@ -33,6 +35,15 @@ BEARINGS = ("averaged", "linear")
 WHIRL_MAX_STEP_RPM = 60 * RPM_PER_RAD_S
 #: The lowest speed and the number of speeds of the whirl's search for the Hopf point (rpm; the command's).
 HOPF_SEARCH_FROM_RPM, HOPF_SEARCH_SPEEDS = 500.0, 40
+#: The localisation of the whirl's special points stops at this relative arclength, about 0.06 rpm at the largest
+#: step (60 rad/s): the test functions are known to the multipliers' accuracy only (about 1e-5, Liouville's check on
+#: the Lawson steps, whose count can change between the secant's points and make them jump), and shooting confirms
+#: within 1 % of the speed.  At the continuation's default 1e-13 a localisation on the turbocharger took 26
+#: monodromies and did not end; each halving of the tolerance costs about one monodromy more.
+WHIRL_LOCATE_TOL = 1e-4
+#: Shooting's confirmation of the whirl's special points (runtime/nonlinear/whirl_checks.py): Gauss–Legendre steps a
+#: period, the relative speed within which it confirms, and its time budget (s) by default.
+CONFIRM_STEPS, CONFIRM_TOLERANCE, CONFIRM_BUDGET_S = 50, 0.01, 120.0
 
 
 # -- the equilibria and their stability ------------------------------------------------------------------------------
@@ -171,7 +182,8 @@ class EquilibriaResult(Result):
 
 
 def whirl(rotor, end_rpm=15000.0, start_rpm=None, harmonics=5, amplitude=1e-5, max_step_rpm=WHIRL_MAX_STEP_RPM,
-          max_points=40, node=None, bearings="averaged", progress=None, on_point=None):
+          max_points=40, node=None, bearings="averaged", progress=None, on_point=None, confirm=True,
+          confirm_steps=CONFIRM_STEPS, confirm_budget_s=CONFIRM_BUDGET_S):
     """The seal-whirl limit cycles of the rotor without unbalance, born at the Hopf point of its equilibrium,
     continued in speed by the condensed harmonic balance with their Floquet stability.
 
@@ -200,6 +212,12 @@ def whirl(rotor, end_rpm=15000.0, start_rpm=None, harmonics=5, amplitude=1e-5, m
     on_point : callable, optional
         ``on_point(result)`` after each point, with the WhirlResult of the branch so far (status "running"): e.g.
         ``lambda r: r.to_netcdf("whirl.nc")`` keeps a long branch's points in a file as it grows.
+    confirm : bool, optional
+        re-examine every special point (and change of stability) by shooting (default True;
+        :mod:`rotorgen.runtime.nonlinear.whirl_checks`): verdicts in ``data.checks``, a warning where they disagree.
+    confirm_steps, confirm_budget_s : int, float, optional
+        the shooting's Gauss–Legendre steps a period (default 50), and its wall time (s) after which the special
+        points left are reported "skipped" (default 120).
 
     Returns
     -------
@@ -216,38 +234,73 @@ def whirl(rotor, end_rpm=15000.0, start_rpm=None, harmonics=5, amplitude=1e-5, m
     ConvergenceError
         where no whirl cycle is found at the start speed.
     """
-    end_rpm = arguments.speed_rpm("end_rpm", end_rpm, positive=True)
-    if start_rpm is not None:
-        start_rpm = arguments.speed_rpm("start_rpm", start_rpm, positive=True)
-        if not start_rpm < end_rpm:
-            raise OptionError(f"start_rpm = {start_rpm:g} and end_rpm = {end_rpm:g}: allowed is start_rpm < end_rpm")
+    end_rpm, start_rpm = _speed_range(end_rpm, start_rpm)
     harmonics = arguments.whole("harmonics", harmonics, 1)
     amplitude = arguments.number("amplitude", amplitude, 0.0, low_open=True)
     step = arguments.number("max_step_rpm", max_step_rpm, 0.0, low_open=True) / RPM_PER_RAD_S
     max_points = arguments.whole("max_points", max_points, 1, MAX_POINTS)
     arguments.choice("bearings", bearings, BEARINGS)
+    confirm_steps = arguments.whole("confirm_steps", confirm_steps, 4)
+    confirm_budget_s = arguments.number("confirm_budget_s", confirm_budget_s, 0.0)
     if not rotor.model.seals:
         raise ModelError("whirl: the rotor has no seal; the whirl cycles start at a Hopf point of a seal's cross-coupling")
     node = rotor.model.seals[0].node if node is None else arguments.node(rotor.model, "node", node)
-    system = System(replace(rotor.model, unbalances=()))
-    top = end_rpm / RPM_PER_RAD_S
+    system, top = System(replace(rotor.model, unbalances=())), end_rpm / RPM_PER_RAD_S
     rc = whirl_module.autonomous_hb(system, harmonics, bearings)
     hopf, start_speed = _hopf_and_start(rc, system, start_rpm, end_rpm)
     log.info("whirl: Hopf point at %.1f rpm (%.3f Hz, %s); cycle at %.0f rpm, H = %d, %d unknowns",
              hopf.speed * RPM_PER_RAD_S, hopf.frequency_hz, hopf.whirl, start_speed * RPM_PER_RAD_S, harmonics, rc.cycles.N)
-    try:
-        start = whirl_module.whirl_cycle(rc, start_speed, amplitude)
-    except ConvergenceError as exc:
-        raise ConvergenceError(f"no whirl cycle found at {start_speed * RPM_PER_RAD_S:.0f} rpm from the critical mode at "
-                               f"amplitude = {amplitude:g} m ({exc}); try another amplitude or start_rpm") from exc
+    start = _start_cycle(rc, start_speed, amplitude)
 
     def result(branch):
         return WhirlResult(rotor, branch, rc, measure(rc, branch, node), (start_speed * RPM_PER_RAD_S, end_rpm), hopf,
                            start, bearings)
 
-    grown = None if on_point is None else (lambda branch: on_point(result(branch)))
-    return result(rc.cycles.continue_branch(start, top, h0=min(5.0, step), h_max=step, max_points=max_points,
-                                            progress=progress, on_point=grown))
+    branch = rc.cycles.continue_branch(start, top, h0=min(5.0, step), h_max=step, max_points=max_points,
+                                       locate_tol=WHIRL_LOCATE_TOL, progress=progress,
+                                       on_point=None if on_point is None else (lambda br: on_point(result(br))))
+    return result(_confirmed(rc, system, branch, bearings, confirm_steps, confirm_budget_s) if confirm else branch)
+
+
+def _start_cycle(rc, start_speed, amplitude):
+    """The whirl cycle at ``start_speed`` (rad/s) from the critical mode at ``amplitude`` (m); ConvergenceError
+    naming both where there is none."""
+    try:
+        return whirl_module.whirl_cycle(rc, start_speed, amplitude)
+    except ConvergenceError as exc:
+        raise ConvergenceError(f"no whirl cycle found at {start_speed * RPM_PER_RAD_S:.0f} rpm from the critical mode at "
+                               f"amplitude = {amplitude:g} m ({exc}); try another amplitude or start_rpm") from exc
+
+
+def _speed_range(end_rpm, start_rpm):
+    """(end_rpm, start_rpm) checked: speeds > 0, start_rpm (or None) below end_rpm; OptionError otherwise."""
+    end_rpm = arguments.speed_rpm("end_rpm", end_rpm, positive=True)
+    if start_rpm is not None:
+        start_rpm = arguments.speed_rpm("start_rpm", start_rpm, positive=True)
+        if not start_rpm < end_rpm:
+            raise OptionError(f"start_rpm = {start_rpm:g} and end_rpm = {end_rpm:g}: allowed is start_rpm < end_rpm")
+    return end_rpm, start_rpm
+
+
+def _confirmed(rc, system, branch, bearings, steps, budget_s):
+    """``branch`` with shooting's verdicts on its special points in ``checks`` (whirl_checks.confirm_special); an
+    interrupted branch, or an interruption of the shooting, leaves them out and says so in the message."""
+    found = whirl_checks.sites(branch)
+    if not found:
+        return branch
+    left = f"{len(found)} special point(s) not examined by shooting"
+    if branch.interrupted:
+        return replace(branch, message=f"{branch.message}; {left}")
+    log.info("whirl: %d special point(s) to confirm by shooting (%d steps a period, budget %g s)", len(found), steps,
+             budget_s)
+    try:
+        lc = whirl_module.rotor_limit_cycles(system, bearings, n_steps=steps)
+        return replace(branch, checks=whirl_checks.confirm_special(rc.cycles.hb, lc, branch, CONFIRM_TOLERANCE,
+                                                                   budget_s=budget_s))
+    except KeyboardInterrupt as exc:
+        return replace(branch, status="interrupted", interrupted_by=reason(exc),
+                       message=f"{branch.message}; interrupted ({reason(exc)}) while shooting confirmed the special "
+                               f"points: {left}")
 
 
 def _hopf_and_start(rc, system, start_rpm, end_rpm):
@@ -377,6 +430,13 @@ class WhirlResult(BranchResult):
             "start": {"trivial_multiplier_error": s.trivial_error, "liouville_error": s.liouville_error,
                       "lawson_steps": s.steps},
             "points": self.points(), "special": special_records(b),
+            "checks": [{"kind": c.kind, "status": c.status, "confirmed": c.confirmed,
+                        "hb_speed_rpm": c.hb_speed * RPM_PER_RAD_S, "hb_multiplier": [c.hb_multiplier.real,
+                                                                                        c.hb_multiplier.imag],
+                        "shooting_speed_rpm": None if c.shooting_speed is None else c.shooting_speed * RPM_PER_RAD_S,
+                        "shooting_multiplier": None if c.shooting_multiplier is None else
+                        [c.shooting_multiplier.real, c.shooting_multiplier.imag],
+                        "tolerance": c.tolerance, "seconds": c.seconds, "message": c.message} for c in b.checks],
         }
 
     def summary(self):
@@ -395,7 +455,13 @@ class WhirlResult(BranchResult):
         lines += [f"  {p['speed_rpm']:9.1f} rpm  {p['whirl_frequency_hz']:8.3f} Hz  max |mu| {p['max_multiplier_modulus']:.6f}  "
                   f"{'stable  ' if p['stable'] else 'unstable'}  {amp.label} {p['amplitude_m'] * 1e6:.3f} um"
                   for p in self.points()]
-        return lines + [f"  {sp.kind} at {sp.lam * RPM_PER_RAD_S:.1f} rpm (not confirmed by shooting)" for sp in b.special]
+        lines += [f"  {sp.kind} at {sp.lam * RPM_PER_RAD_S:.1f} rpm" for sp in b.special]
+        lines += [f"  shooting: {c.kind} at {c.hb_speed * RPM_PER_RAD_S:.1f} rpm by harmonic balance (mu "
+                  f"{c.hb_multiplier:.4f}), " + (f"{c.shooting_speed * RPM_PER_RAD_S:.1f} rpm by shooting (mu "
+                                                 f"{c.shooting_multiplier:.4f}): " if c.shooting_speed is not None
+                                                 else "") + f"{c.status.upper()}" for c in b.checks]
+        unexamined = len(whirl_checks.sites(b)) - len(b.checks)
+        return lines + ([f"  {unexamined} special point(s) not examined by shooting"] if unexamined > 0 else [])
 
     def _title(self):
         return (f"seal-whirl limit cycles, H = {self.harmonics} (Hopf point "
