@@ -9,7 +9,7 @@ from rotorgen.runtime.api import arguments
 from rotorgen.runtime.api.result import Result
 from rotorgen.runtime.errors import OptionError
 from rotorgen.runtime.forces.reporting import force_name
-from rotorgen.runtime.model.rotor import DOFS_PER_NODE, StaticLoad
+from rotorgen.runtime.model.rotor import StaticLoad
 from rotorgen.runtime.present.files_static import static_dataset
 from rotorgen.runtime.system.diagrams import section_forces
 from rotorgen.runtime.units import RAD_S_PER_RPM, RPM_PER_RAD_S

@@ -12,7 +12,6 @@ its own force).  A rotor without such forces keeps its Assembly as it is (the sa
 
 from dataclasses import replace
 
-import numpy as np
 
 from rotorgen.runtime.errors import EquilibriumError
 from rotorgen.runtime.system.assembly import Assembly

@@ -23,7 +23,7 @@ from rotors import JEFFCOTT_MASS, jeffcott_stiffness, massless_jeffcott, overhun
 from rotorgen.runtime.errors import ModelError, OptionError
 from rotorgen.runtime.linear.level1 import Stage, anticipated_cross_coupling, level1, placement
 from rotorgen.runtime.linear.modal import modes
-from rotorgen.runtime.model.rotor import Disc, Rotor
+from rotorgen.runtime.model.rotor import Disc
 from rotorgen.runtime.system.assembly import assemble
 
 SPEED = 3000 * np.pi / 30

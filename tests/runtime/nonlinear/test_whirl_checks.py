@@ -24,7 +24,6 @@ from rotorgen.runtime.nonlinear.whirl_checks import check_site, confirm_special,
 from rotorgen.runtime.numerics.hb_condensed import CondensedHarmonicBalance
 from rotorgen.runtime.numerics.hb_limit_cycles import CondensedLimitCycles
 from rotorgen.runtime.numerics.limit_cycles import LimitCycles
-from rotorgen.runtime.numerics.spectra import split_trivial
 
 K_STIFF, C0, A, B = 1.0, 0.3, 0.4, 0.5
 S_FOLD = A / (2 * B)
