@@ -39,8 +39,8 @@ class Stepper:
       constant speed, the seals' speed factors (K0, D0, m_g) (:meth:`System.speed_factors`);
     - ``tol`` = (force tolerance N, floor N/m, first_check): a step is converged when its residual is at most
       tol[0] + tol[1] ‖q_n‖∞, compared from its first_check-th Newton iteration on (:meth:`tolerance`);
-    - the data inputs ``D_linear``, ``D_predict``, ``D_iterate``, ``D_finish`` (``data[scheme name]``): the model's
-      numbers (:class:`~rotorgen.runtime.transient.pieces.Pieces`; empty under a ramp).
+    - the data inputs ``D_linear``, ``D_predict``, ``D_iterate``, ``D_finish`` and ``h`` (``data[scheme name]``):
+      the model's numbers (:class:`~rotorgen.runtime.transient.pieces.Pieces`; empty under a ramp) and the step (s).
 
     ``step(X, A, t, p, L, tol, *data) -> (X_next, A_next, diag)``, diag = (final residual N, smallest limit,
     ‖q_n‖∞, Newton iterations taken, iterations after which the residual first met the tolerance or
@@ -63,7 +63,7 @@ class Stepper:
         self.looped = (not self.ramp and linear_operations(system) > LOOP_ABOVE) if looped is None else looped
         self.newton = NewtonStep(system, h, self.ramp, newton_iterations, CHUNK if self.looped else None)
         self.first_check = max(1, min(first_check, self.newton.iterations))
-        self._data = {}
+        self._speed_data = {}
         self._calls = []  # (function, BufferedCall) of the functions advance() has called
         self.stages = {}  # scheme name -> its SX functions (for counting operations)
         self.data = {}  # scheme name -> the values of its step's data inputs (pieces.DATA)
@@ -144,9 +144,9 @@ class Stepper:
             L, flat (``newton.L_layout``); at constant speed with the seals' speed factors.
         """
         key = (scheme.name, scheme.alpha, float(speed), float(self.p[1]))
-        if key not in self._data:
-            if len(self._data) > 4:
-                self._data.clear()
+        if key not in self._speed_data:
+            if len(self._speed_data) > 4:
+                self._speed_data.clear()
             J = self.jacobian_linear(scheme, speed)
             nw = self.newton
             Lb, Ub = band_lu(J if nw.order is None else J[np.ix_(nw.order, nw.order)], nw.b)
@@ -158,8 +158,8 @@ class Stepper:
             damping = np.zeros(0)
             if nw.products:  # looped: C + Ω G at the speed, in the band order, laid out for its product
                 damping = nw.products["D"].values(nw.banded(self.system.C + speed * self.system.G))
-            self._data[key] = np.concatenate([Lb.ravel(), Ub.ravel(), P.ravel(order="F"), factors, damping])
-        return self._data[key]
+            self._speed_data[key] = np.concatenate([Lb.ravel(), Ub.ravel(), P.ravel(order="F"), factors, damping])
+        return self._speed_data[key]
 
     def _step(self, scheme):
         """(step, expand): the MX step function of ``scheme`` and the step as MX expressions of MX inputs; its data
