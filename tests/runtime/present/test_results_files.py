@@ -135,8 +135,12 @@ def _hb_branch():
 
 def _cycles():
     H, S = 1, [4, 5]  # node 1: v, w
+    checks = [SimpleNamespace(kind="PD", after=1, hb_speed=312.0, hb_multiplier=-1.0 + 0j, shooting_speed=312.1,
+                              shooting_multiplier=-1.0 + 1e-4j, confirmed=True, status="confirmed", tolerance=1e-2,
+                              message="confirmed by shooting", seconds=3.0)]
     branch = SimpleNamespace(lam=SPEEDS, u=np.column_stack([RNG.standard_normal((3, 3 * len(S))), [600.0, 601.0, 602.0]]),
-                             spectrum=np.array([[0.5], [0.7], [0.99]]), stable=np.array([True] * 3), special=[], **STATUS)
+                             spectrum=np.array([[0.5], [0.7], [0.99]]), stable=np.array([True] * 3), special=[],
+                             checks=checks, **STATUS)
     rc = SimpleNamespace(system=SimpleNamespace(rotor=ROTOR), cycles=SimpleNamespace(hb=SimpleNamespace(H=H)), S=S)
     amplitude = SimpleNamespace(values=AMPLITUDE.values, special=np.zeros(0), label=AMPLITUDE.label,
                                 node=1, dof="v", kind="peak_to_peak")
