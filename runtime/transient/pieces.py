@@ -47,7 +47,7 @@ class Pieces:
         self.predict, d_predict, self.iterate, d_iterate = self._newton() if m else (None, np.zeros(0), None, np.zeros(0))
         self.data = [d_linear, d_predict, d_iterate, d_finish, np.array([newton.h])]
 
-    # -- the looped linear part ----------------------------------------------------------------------
+    # -- the linear part ---------------------------------------------------------------------------------
     def _unbalance(self):
         """The inputs and output of the discs' unbalance force F_u(t, p) (:meth:`System.unbalance`)."""
         t, p = ca.SX.sym("t"), ca.SX.sym("p", 2)
