@@ -123,7 +123,7 @@ class Pieces:
         X, base, L = kind.sym("X", 3 * n), kind.sym("base", 4 * n), kind.sym("L", nw.L_layout.size)
         I_sym = kind.sym("I", self.I_layout.size)
         numbers = scheme_numbers(scheme, nw.h)
-        D = kind.sym(DATA[3], len(numbers) if self.looped else 0)
+        D = kind.sym(DATA[3], len(numbers)) if self.looped else None  # written out: lift makes the numbers data
         k = {name: D[j] for j, name in enumerate(numbers)} if self.looped else numbers
         opa = k["one_plus_alpha"] if scheme.alpha != 0 else 1
         q_lin, q_pred, v_pred, a_pred = (base[j * n : (j + 1) * n] for j in range(4))

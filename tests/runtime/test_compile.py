@@ -155,6 +155,8 @@ def test_a_failed_optimised_build_keeps_the_quick_one(tmp_path, monkeypatch, cap
     monkeypatch.undo()
     monkeypatch.setenv("ROTORGEN_CACHE", str(tmp_path))
     other = compile_module.Upgradable(_function())
+    quick_other = other.current()
     other.upgrade()
+    assert list(tmp_path.glob(".build-*"))  # the background build's directory, while it runs
     other.stop()
-    assert not list(tmp_path.glob(".build-*")) and other.current() is not None
+    assert not list(tmp_path.glob(".build-*")) and other.current() is quick_other and not other.optimised
