@@ -129,6 +129,33 @@ def test_the_looped_step_of_a_linear_rotor_on_pedestals_computes_the_written_out
     assert np.all(np.abs(looped.q - written.q) <= 1e-10 * np.ptp(written.q, axis=0) + floor)
 
 
+@pytest.mark.parametrize("scheme", [integrate.Scheme("newmark"), integrate.Scheme("hht", -0.1)])
+def test_the_looped_step_in_several_chunks_with_a_seal_on_a_rotor_on_pedestals_computes_the_written_out_step(
+        scheme, monkeypatch):
+    """examples/pedestals.toml with the turbocharger's seal at mid-span (nonlinear coordinates, linear bearings on
+    pedestals: the node-by-node band order) in chunks of 8 rows (32 coordinates: four chunks, the products' windows
+    across their boundaries): looped and written out agree to round-off over 60 steps from rest."""
+    from pathlib import Path
+
+    from rotorgen.runtime.model.toml_io import loads
+
+    turbocharger = Path(bundled_example()).read_text()
+    seal = turbocharger[turbocharger.index("[[seal]]") : turbocharger.index("[damping]")].replace("node = 2 ", "node = 3 ")
+    system = System(loads((Path(bundled_example()).parent / "pedestals.toml").read_text() + "\n" + seal))
+    assert system.m == 2 and system.n == 32
+    monkeypatch.setattr(stepper_module, "CHUNK", 8)
+    runs = []
+    for above in (10**9, 0):
+        monkeypatch.setattr(stepper_module, "LOOP_ABOVE", above)
+        system.steppers.clear()
+        runs.append(integrate.run(system, scheme, 1e-4, 0.006, 3000 * np.pi / 30, block_size=20, compile=False))
+    written, looped = runs
+    stepper = next(iter(system.steppers.values()))
+    assert looped.steps == written.steps == 60 and stepper.looped and stepper.newton.order is not None
+    floor = 1e-12 * np.abs(written.q).max()  # some coordinates stay at round-off (4e-19 m) throughout
+    assert np.all(np.abs(looped.q - written.q) <= 1e-11 * np.ptp(written.q, axis=0) + floor)
+
+
 def test_the_looped_band_substitutions_are_the_written_out_ones():
     """band_solve_looped in chunks (with padding rows, any chunk size) returns band_solve's solution bit for bit
     (the same products in the same order), and it solves J x = r (backward error of round-off)."""
