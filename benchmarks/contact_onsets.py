@@ -218,11 +218,12 @@ def crossings(model, t, Q):
     """The balls' δ = 0 crossings along a trajectory (times t (s), displacements Q (len(t), n)): their times (s,
     linearly interpolated, sorted) and how many are onsets."""
     d = Balls(model).delta(Q, t)
+    touching = d > 0  # in contact: δ > 0 (the Hertz load is max(δ, 0)^{3/2})
     times, onsets = [], 0
     for b in range(d.shape[1]):
-        k = np.nonzero(np.sign(d[1:, b]) * np.sign(d[:-1, b]) < 0)[0]
+        k = np.nonzero(touching[1:, b] != touching[:-1, b])[0]
         times += list(t[k] + (t[k + 1] - t[k]) * d[k, b] / (d[k, b] - d[k + 1, b]))
-        onsets += int(np.sum(d[k + 1, b] > 0))
+        onsets += int(np.sum(touching[k + 1, b]))
     return np.sort(times), onsets
 
 
