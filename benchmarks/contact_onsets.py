@@ -167,16 +167,18 @@ class Integrator:
         t, f = 0.0, self.model.rhs(0.0, z)
         T, Z = [t], [z]
         self.nfev = 0
-        trials, skip, queue, located = 0, set(), [], []
+        trials, unresolved, skip, queue, located = 0, 0, set(), [], []
         while t < t_end - 1e-9 * h:
             h_try = min(queue.pop(0) * h if queue else h, t_end - t)
             ball = None
             for attempt in range(LOCATE_TRIES):
                 z1, f1 = self.step(scheme, t, z, f, h_try)
                 trials += 1
-                last = attempt == LOCATE_TRIES - 1
-                hit = self.crossing(t, z, z1, h_try, skip) if mode != "fixed" and not last else None
+                hit = self.crossing(t, z, z1, h_try, skip) if mode != "fixed" else None
                 if hit is None:
+                    break
+                if attempt == LOCATE_TRIES - 1:  # out of tries: the step keeps a crossing inside
+                    unresolved += 1
                     break
                 h_try, ball = hit  # redo the step to the crossing
             skip = set()
@@ -189,7 +191,7 @@ class Integrator:
             T.append(t)
             Z.append(z)
         return np.array(T), np.array(Z), dict(steps=len(T) - 1, trials=trials, nfev=self.nfev, roots=len(located),
-                                              located=np.array(located))
+                                              located=np.array(located), unresolved=unresolved)
 
 
 class LinearBearings(ts.NumpyModel):
@@ -267,7 +269,7 @@ def contacts_case(rpm):
                 if c["roots"]:  # each located time against the nearest crossing of the reference (its own root)
                     gap = np.abs(c["located"][:, None] - times[None, :]).min(axis=1)
                     found = (f"; located vs reference crossings: median {np.median(gap) * 1e9:.1f} ns, "
-                             f"{np.sum(gap < 1e-7)} within 0.1 µs")
+                             f"{np.sum(gap < 1e-7)} within 0.1 µs; steps left with a crossing inside {c['unresolved']}")
                 print(f"   {scheme:9s} {mode:8s} h {h:9.3g}: error {e:.2e}, steps {c['steps']}, trials {c['trials']}, "
                       f"f {c['nfev']}, roots {c['roots']}; compiled estimate {est:.3f} s a second  ({cpu:.1f} s here)"
                       + found, flush=True)
