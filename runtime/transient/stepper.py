@@ -11,6 +11,7 @@ import numpy as np
 from rotorgen.runtime.compile import BufferedCall, Upgradable
 from rotorgen.runtime.system.system import System
 from rotorgen.runtime.transient.banded import band_lu, band_order, bandwidth
+from rotorgen.runtime.transient.lifting import lift
 from rotorgen.runtime.transient.newton import SX_OPTIONS, NewtonStep
 from rotorgen.runtime.transient.pieces import DATA, Pieces
 from rotorgen.runtime.transient.schemes import SDIRK_A, SDIRK_C, Scheme
@@ -167,7 +168,7 @@ class Stepper:
         nw = self.newton
         n = nw.n
         if self.ramp:
-            stage, data = self._ramp_step(scheme), [np.zeros(0)] * (len(DATA) - 1) + [np.array([self.h])]
+            stage, data = self._ramp_step(scheme)
         else:
             pieces = Pieces(nw, scheme, self.looped)
             stage, data = pieces.expand(), pieces.data
@@ -183,9 +184,11 @@ class Stepper:
         return step, expand
 
     def _ramp_step(self, scheme):
-        """The step under a speed ramp as MX expressions of MX inputs: start (the linear solve, the predictor and the
-        first iteration, with the state it gives), then, only while needed, further iterations, each followed by the
-        state they give; every iteration re-solves in all n coordinates (module newton)."""
+        """(expand, data): the step under a speed ramp as MX expressions of MX inputs, and its data inputs' values:
+        start (the linear solve, the predictor and the first iteration, with the state it gives), then, only while
+        needed, further iterations, each followed by the state they give; every iteration re-solves in all n
+        coordinates (module newton).  Both SX functions lifted (the model's numbers in ``D_linear`` and
+        ``D_iterate``): a ramp of another model of the same structure is the same code."""
         nw = self.newton
         n = nw.n
         X, A, t, p = ca.SX.sym("X", 3 * n), ca.SX.sym("A", nw.A_layout.size), ca.SX.sym("t"), ca.SX.sym("p", 2)
@@ -195,14 +198,17 @@ class Stepper:
         pack = lambda I: ca.densify(nw.I_layout.pack(**I))  # noqa: E731
         ctx = nw.context(scheme, X, A, t, p, L)
         I0 = nw.start(scheme, *args)
-        start = ca.Function(f"start_{scheme.name}", args, [pack(I0), *nw.finish(ctx, X, I0)], names, ["I", *outs], SX_OPTIONS)
+        start, d_start = lift(ca.Function(f"start_{scheme.name}", args, [pack(I0), *nw.finish(ctx, X, I0)], names,
+                                          ["I", *outs], SX_OPTIONS), DATA[0])
         I_sym = ca.SX.sym("I", nw.I_layout.size)
         I1 = nw.iterate(ctx, nw.I_layout.unpack(I_sym), tol)
-        iterate = ca.Function(f"newton_{scheme.name}", [I_sym, *args], [pack(I1), *nw.finish(ctx, X, I1)],
-                              ["I", *names], ["I_next", *outs], SX_OPTIONS)
+        iterate, d_iterate = lift(ca.Function(f"newton_{scheme.name}", [I_sym, *args], [pack(I1), *nw.finish(ctx, X, I1)],
+                                              ["I", *names], ["I_next", *outs], SX_OPTIONS), DATA[2])
         self.stages[scheme.name] = dict(start=start, newton=iterate)
         flag = nw.I_layout.offsets["more"]
-        Ix = [ca.MX.sym("I", nw.I_layout.size), *(ca.MX.sym(nm, a.sparsity()) for nm, a in zip(names, args))]
+        names = [*names, DATA[2]]
+        Ix = [ca.MX.sym("I", nw.I_layout.size), *(ca.MX.sym(nm, a.sparsity()) for nm, a in zip(names, args)),
+              ca.MX.sym(DATA[2], len(d_iterate))]
         Ox = [ca.MX.sym(nm, sx.sparsity()) for nm, sx in zip(outs, nw.finish(ctx, X, I0))]
         tentative = ["X_tentative", "A_tentative", "diag_tentative"]
         keep = ca.Function("converged", [Ix[0], *Ox, *Ix[1:]], Ox, ["I", *tentative, *names], outs)
@@ -215,11 +221,12 @@ class Stepper:
             more = ca.Function.if_else(f"newton_more_{scheme.name}", body, keep)
 
         def expand(X, A, t, p, L, tol, *data):
-            """The step as MX expressions of MX inputs: (X_next, A_next, diag); no data inputs are read."""
-            I, *state = start(X, A, t, p, L, tol)
-            return more(I[flag], I, *state, X, A, t, p, L, tol) if more is not None else state
+            """The step as MX expressions of MX inputs: (X_next, A_next, diag)."""
+            I, *state = start(X, A, t, p, L, tol, data[0])
+            return more(I[flag], I, *state, X, A, t, p, L, tol, data[2]) if more is not None else state
 
-        return expand
+        empty = np.zeros(0)
+        return expand, [d_start, empty, d_iterate, empty, np.array([self.h])]
 
     def _sdirk_step(self, stage):
         """The SDIRK step (MX) from its ``stage`` (the expand function of one stage, X = (q̂, v̂, A_g)):

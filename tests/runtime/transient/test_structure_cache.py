@@ -57,7 +57,8 @@ def test_a_lifted_function_computes_the_original_bit_for_bit_and_its_code_holds_
 def test_a_model_with_other_numbers_or_another_step_shares_the_compiled_block(rotor):
     """The block of the turbocharger, of the same rotor with other numbers, and at another step size are one
     function (one cache key, :func:`rotorgen.runtime.compile.compiled`); their data inputs carry the difference.
-    A rotor of another structure (a ball more in a bearing) is another function."""
+    A rotor of another structure (a ball more in a bearing) is another function.  So are the ramp steps of the
+    turbocharger and of the varied one."""
     def block(r, h=1e-4):
         s = Stepper(System(r), integrate.Scheme("newmark"), h, [SPEED, 0.0], block_size=30, compile=False)
         return s.block.serialize(), s.data["newmark"]
@@ -70,6 +71,13 @@ def test_a_model_with_other_numbers_or_another_step_shares_the_compiled_block(ro
     sdirk = [Stepper(System(rotor), integrate.Scheme("sdirk"), h, [SPEED, 0.0], block_size=5, compile=False).block
              for h in (1e-3, 5e-4)]  # SDIRK's stage times t + c_i h: h an input too
     assert sdirk[0].serialize() == sdirk[1].serialize()
+    # under a speed ramp (Ω̇ = 100 rad/s², the step written out whole) likewise, the seal's clearance kept: in the
+    # ramp's expressions (the seal's speed factors follow Ω(t)) the bundled clearance and the one 10 % larger give
+    # another structure (found: 94 against 95 numbers; two equal numbers are one CasADi node, lifting.py)
+    ramps = [Stepper(System(r), integrate.Scheme("newmark"), 1e-4, [SPEED, 100.0], block_size=5, compile=False)
+             for r in (rotor, dataclasses.replace(varied(rotor), seals=rotor.seals))]
+    assert all(s.ramp for s in ramps) and ramps[0].block.serialize() == ramps[1].block.serialize()
+    assert any(not np.array_equal(a, b) for a, b in zip(ramps[0].data["newmark"], ramps[1].data["newmark"]))
 
 
 def test_the_compiled_block_of_one_model_runs_another_with_its_numbers(rotor, tmp_path, monkeypatch):
