@@ -36,9 +36,8 @@ def run(system, scheme=Scheme(), h=1e-4, t_end=1.0, speed=0.0, q0=None, v0=None,
 
     Starts from ``q0`` (default: rest, zero) with velocity ``v0`` (default zero).  Each step (for SDIRK:
     each of its stages) takes ``first_check`` Newton iterations and then more, one at a time, while its
-    residual is above the tolerance, up to ``newton_iterations`` (None: 4, and 6 for an SDIRK stage, which
-    starts up to half a step from the last linearisation; on the turbocharger at h = 1 ms a stage or two a
-    second needs a fifth).  ``first_check`` None chooses 1 or 2 for each block from the last
+    residual is above the tolerance, up to ``newton_iterations`` (None: :func:`default_newton_iterations`, 12
+    and 18 for an SDIRK stage).  ``first_check`` None chooses 1 or 2 for each block from the last
     (:func:`next_first_check`, starting at 1).  A block with a step still above the tolerance is redone with
     three times as many iterations (CasADi's virtual machine; counted in ``retries``).  The run stops at the
     first step whose residual still exceeds ``rtol`` times the force scale (plus the round-off floor), whose
@@ -106,7 +105,14 @@ def run(system, scheme=Scheme(), h=1e-4, t_end=1.0, speed=0.0, q0=None, v0=None,
 
 
 def default_newton_iterations(scheme):
-    """The most Newton iterations of a step by default: 4, and 6 for an SDIRK stage (see :func:`run`).
+    """The most Newton iterations of a step by default: 12, and 18 for an SDIRK stage (see :func:`run`).
+
+    The iterations after the first are calls of one compiled function, each taken only while needed, so a
+    higher limit costs no code and no time where the steps converge sooner (the turbocharger's block compiles in
+    the same time with 12 as with 4); a step short of the tolerance at the limit sends its whole block to the
+    virtual machine with three times as many.  With the limit 4 (and 6), which a step of the turbocharger at
+    8,000 rpm and h = 0.1 ms exceeds about once a block (5 iterations), 2 s took 1.36 s instead of 0.15 s:
+    25 of its 40 blocks redone (the trajectories identical).  Most steps take 1–3.
 
     Parameters
     ----------
@@ -116,7 +122,7 @@ def default_newton_iterations(scheme):
     -------
     int
     """
-    return 6 if scheme.name == "sdirk" else 4
+    return 18 if scheme.name == "sdirk" else 12
 
 
 def _check_settings(h, t_end, rtol, output_every):
