@@ -291,6 +291,17 @@ def test_a_block_whose_step_needs_more_iterations_is_redone_and_reported(system)
     np.testing.assert_allclose(tr.q, six.q, rtol=0, atol=1e-12 * np.abs(six.q).max())
 
 
+def test_the_default_iteration_limit_takes_the_steps_that_need_five_in_the_block(system):
+    """At 15,000 rpm and h = 0.1 ms some steps of the turbocharger need five Newton iterations (the 7th, of the
+    first 100): the default limit (12) takes them inside the block, none redone; with the earlier default 4 their
+    blocks are redone, to the same trajectory (the redo is the same step with more iterations allowed)."""
+    speed = 15000 * np.pi / 30
+    kw = dict(h=1e-4, t_end=0.01, speed=speed, q0=system.static_equilibrium(speed), block_size=100, compile=False)
+    default, four = (integrate.run(system, integrate.Scheme("newmark"), newton_iterations=k, **kw) for k in (None, 4))
+    assert default.status == four.status == "completed" and default.iterations.max() >= 5
+    assert default.retries == 0 < four.retries and np.array_equal(default.q, four.q)
+
+
 @pytest.mark.parametrize("scheme, acceleration", [(integrate.Scheme("newmark"), 0.0), (integrate.Scheme("hht", -0.1), 0.0),
                                                   (integrate.Scheme("houbolt"), 0.0), (integrate.Scheme("newmark"), 2000.0),
                                                   (integrate.Scheme("sdirk"), 0.0), (integrate.Scheme("sdirk"), 2000.0)])
