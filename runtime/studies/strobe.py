@@ -7,10 +7,10 @@ O(h²) error would smear a single periodic point into a short line).  This is th
 bifurcation diagram (:mod:`rotorgen.runtime.studies.bifurcation_diagram`) and of its Dask task
 (:class:`rotorgen.runtime.studies.tasks.PoincarePoint`).
 
-The time step's compiled code depends on the speed (its linear factorisation is a constant of it), so every
-point is a new function: ``compile="auto"`` compiles to C only for runs of more than :data:`COMPILE_MIN_STEPS`
-steps and otherwise uses CasADi's virtual machine (on the bundled turbocharger compiling costs about 4 s, the
-virtual machine about 90 µs per step).
+The time step's compiled code takes the speed as an input (one compiled function serves every speed, cached on
+disk), but a point that compiles first pays for it: ``compile="auto"`` compiles to C only for runs of more than
+:data:`COMPILE_MIN_STEPS` steps and otherwise uses CasADi's virtual machine (on the bundled turbocharger compiling
+costs about 3–5 s, the virtual machine about 50 µs per step).
 """
 
 import time

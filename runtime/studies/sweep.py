@@ -11,7 +11,10 @@ Each worker owns one :class:`WorkerCache` (a Dask worker plugin; in the serial c
 ``cache.system(rotor)`` builds a model's CasADi System once per worker, keyed by the SHA-256 of its
 TOML, so tasks on the same model do not rebuild it.  Code compiled to C is cached on disk by content
 hash (:mod:`rotorgen.runtime.compile`), so a function a worker has once compiled is loaded, not
-compiled again, by every later task and worker on the machine (and by a resumed sweep).
+compiled again, by every later task and worker on the machine (and by a resumed sweep); a runner with a
+``prepare`` (:class:`~rotorgen.runtime.studies.tasks.TransientPoint`) compiles its step once, before the workers
+start (:mod:`rotorgen.runtime.studies.shared_step`).  On a cluster the points start dearest first where the runner
+estimates their ``cost``: the last to start, which no other point can balance, are then the short ones.
 
 The results folder (:mod:`rotorgen.runtime.studies.folder`) is ``results_path``: a header ``sweep.json``, one
 line per finished point in ``index.jsonl``, each point's NumPy arrays in ``points/<key>.npz``.  A damaged folder
@@ -294,7 +297,10 @@ def sweep(tasks, run_one, results_path, scheduler=None, workers=2, progress=None
     run_one : callable
         picklable, ``(params, WorkerCache) -> {name: value}``; NumPy arrays go to the point's ``.npz``, everything
         else to its index line.  An optional ``run_one.describe()`` identifies it in the folder, an optional
-        ``run_one.check(tasks)`` refuses bad tasks (raising :class:`SweepError`) before any runs.
+        ``run_one.check(tasks)`` refuses bad tasks (raising :class:`SweepError`) before any runs, an optional
+        ``run_one.prepare(tasks, cache)`` returns the runner to use for the points still to run, prepared here once
+        for all of them (e.g. its step compiled: :mod:`rotorgen.runtime.studies.shared_step`), and an optional
+        ``run_one.cost(params)`` (a relative estimate) makes the workers take the dearest points first.
     results_path : str or Path
         the results folder (:mod:`rotorgen.runtime.studies.folder`); points it has as done are not run again, nor
         failed ones unless ``retry_failed``.
@@ -346,13 +352,17 @@ def sweep(tasks, run_one, results_path, scheduler=None, workers=2, progress=None
                                    (now - running[0]) / ran * left, records[keys[k]]))
 
     interrupted = False
+    cache = WorkerCache()  # the serial sweep's; else what prepare() builds here
     try:
+        if pending and hasattr(run_one, "prepare"):
+            run_one = run_one.prepare([tasks[k] for k in pending], cache)
         if pending and scheduler is None and workers == 1:
-            cache = WorkerCache()
             begin()
             for k in pending:
                 record(k, _execute(run_one, tasks[k], cache))
         elif pending:
+            if hasattr(run_one, "cost"):  # the dearest first, so that the last points to start are the short ones
+                pending = sorted(pending, key=lambda k: -run_one.cost(tasks[k]))
             _distributed(run_one, tasks, pending, scheduler, workers, begin, record)
     except KeyboardInterrupt:
         interrupted = True
@@ -386,7 +396,8 @@ def _distributed(run_one, tasks, pending, scheduler, workers, begin, record):
     try:
         client.register_plugin(_worker_plugin())
         runner = client.scatter(run_one, broadcast=True, hash=False)  # sent once, not with every task
-        futures = {client.submit(_execute, runner, tasks[k], pure=False): k for k in pending}
+        futures = {client.submit(_execute, runner, tasks[k], pure=False, priority=len(pending) - rank): k
+                   for rank, k in enumerate(pending)}  # in the order of pending
         begin()
         killed = []
         for future in distributed.as_completed(futures):

@@ -29,7 +29,8 @@ from rotorgen.runtime.linear.campbell import campbell
 from rotorgen.runtime.model.reader import Reader
 from rotorgen.runtime.model.toml_io import loads, to_toml
 from rotorgen.runtime.present.files_transient import transient_summary
-from rotorgen.runtime.studies.strobe import COMPILE_MIN_STEPS, SAMPLINGS, Options, run_point
+from rotorgen.runtime.studies.shared_step import SharedStep, sweep_compiles
+from rotorgen.runtime.studies.strobe import SAMPLINGS, Options, run_point
 from rotorgen.runtime.system.assembly import assemble
 from rotorgen.runtime.transient import integrate
 from rotorgen.runtime.transient.post import spectrum
@@ -123,13 +124,14 @@ def perturbed(rotor, me_scale=1.0, clearance_scale=1.0):
 
 
 @dataclass(frozen=True)
-class TransientPoint:
+class TransientPoint(SharedStep):
     """The transient of a model at one speed, summarised: the runner of ``rotorgen sweep``.
 
     ``model_toml`` the model's TOML text; ``t_end`` (s), ``h`` (s), ``scheme`` and ``alpha`` as
     :func:`rotorgen.runtime.transient.integrate.run`; ``start`` "equilibrium" (static, under gravity) or "rest";
-    ``compile`` True, False or "auto" (C for runs of more than
-    :data:`rotorgen.runtime.studies.strobe.COMPILE_MIN_STEPS` steps); ``nodes`` the reported nodes
+    ``compile`` True, False or "auto" (C for sweeps of more than
+    :data:`rotorgen.runtime.studies.strobe.COMPILE_MIN_STEPS` steps in all, compiled once: :mod:`.shared_step`);
+    ``nodes`` the reported nodes
     (default: the discs'); ``skip`` the fraction of the run left out of the peak-to-peak;
     ``allow_python_elements`` as :func:`rotorgen.runtime.model.toml_io.loads` (element paths in ``model_toml`` are
     read from the current folder: give them absolute, as :func:`rotorgen.runtime.model.toml_io.to_toml` writes them).
@@ -156,16 +158,33 @@ class TransientPoint:
         config = {k: getattr(self, k) for k in ("t_end", "h", "scheme", "alpha", "start", "compile", "nodes", "skip")}
         return {"runner": "transient", "model_sha256": hashlib.sha256(self.model_toml.encode()).hexdigest(), **config}
 
-    def __call__(self, params, cache):
-        base = cache.get(("rotor", hashlib.sha256(self.model_toml.encode()).hexdigest()),
+    def cost(self, params):
+        """A point's relative cost, so that the dearest run first: its unbalance force me Ω², as the Newton iterations
+        a step needs grow with it (the turbocharger: 2.0 a step at 1000 rpm, 3.7 at 8000; benchmarks/RESULTS_sweep.md).
+
+        Parameters
+        ----------
+        params : dict
+            the point's.
+
+        Returns
+        -------
+        float
+        """
+        return params.get("me_scale", 1.0) * params["speed_rpm"] ** 2
+
+    def _base(self, cache):
+        return cache.get(("rotor", hashlib.sha256(self.model_toml.encode()).hexdigest()),
                          lambda: loads(self.model_toml, allow_python_elements=self.allow_python_elements))
+
+    def __call__(self, params, cache):
+        base = self._base(cache)
         me, clearance = params.get("me_scale", 1.0), params.get("clearance_scale", 1.0)
         rotor = base if me == 1.0 and clearance == 1.0 else perturbed(base, me, clearance)
         system = cache.system(rotor)
         speed = params["speed_rpm"] / RPM_PER_RAD_S
         q0 = system.static_equilibrium(speed) if self.start == "equilibrium" else None
-        steps = int(round(self.t_end / self.h))
-        compile = steps > COMPILE_MIN_STEPS if self.compile == "auto" else bool(self.compile)
+        compile = sweep_compiles(self.compile, int(round(self.t_end / self.h)), 1)
         tr = integrate.run(system, integrate.Scheme(self.scheme, self.alpha), h=self.h, t_end=self.t_end, speed=speed,
                            q0=q0, compile=compile)
         if tr.status == "interrupted":  # Ctrl-C or SIGTERM in a serial sweep: the point is not finished, not recorded
