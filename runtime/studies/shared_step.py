@@ -9,7 +9,8 @@ a background compiler (:class:`~rotorgen.runtime.compile.Upgradable`), on the co
 :func:`compile_shared_step` builds the optimised library once, in the process that starts the sweep, into the
 on-disk cache (:mod:`rotorgen.runtime.compile`): a worker's Upgradable then finds it, loads it (about 0.1 s) and
 has nothing left to build.  Compiled and virtual-machine steps compute the same operations in the same order, so a
-point's results do not depend on which ran it.
+point's results do not depend on which ran it.  (Workers on other machines, which do not share this cache, compile
+it once each, as before.)
 
 ``compile="auto"`` is decided for the sweep, not the point: the one compile is shared by all the points, so the
 sweep compiles when its steps in all exceed :data:`~rotorgen.runtime.studies.strobe.COMPILE_MIN_STEPS`.

@@ -352,18 +352,9 @@ def sweep(tasks, run_one, results_path, scheduler=None, workers=2, progress=None
                                    (now - running[0]) / ran * left, records[keys[k]]))
 
     interrupted = False
-    cache = WorkerCache()  # the serial sweep's; else what prepare() builds here
     try:
-        if pending and hasattr(run_one, "prepare"):
-            run_one = run_one.prepare([tasks[k] for k in pending], cache)
-        if pending and scheduler is None and workers == 1:
-            begin()
-            for k in pending:
-                record(k, _execute(run_one, tasks[k], cache))
-        elif pending:
-            if hasattr(run_one, "cost"):  # the dearest first, so that the last points to start are the short ones
-                pending = sorted(pending, key=lambda k: -run_one.cost(tasks[k]))
-            _distributed(run_one, tasks, pending, scheduler, workers, begin, record)
+        if pending:
+            _run(run_one, tasks, pending, scheduler, workers, begin, record)
     except KeyboardInterrupt:
         interrupted = True
     finally:
@@ -371,6 +362,43 @@ def sweep(tasks, run_one, results_path, scheduler=None, workers=2, progress=None
     status = tuple(records[key]["status"] if key in records else "not run" for key in keys)
     return SweepResult(folder.path, tuple(tasks), tuple(keys), status, tuple(records.get(key) for key in keys),
                        interrupted or "not run" in status, time.perf_counter() - start)
+
+
+def _run(run_one, tasks, pending, scheduler, workers, begin, record):
+    """The points ``pending`` (indices into ``tasks``): the runner prepared once, then here or on the cluster."""
+    cache = WorkerCache()  # the serial sweep's; else what prepare() builds here
+    if hasattr(run_one, "prepare"):
+        run_one = run_one.prepare([tasks[k] for k in pending], cache)
+    if scheduler is None and workers == 1:
+        begin()
+        for k in pending:
+            record(k, _execute(run_one, tasks[k], cache))
+        return
+    if hasattr(run_one, "cost"):  # the dearest first, so that the last points to start are the short ones
+        pending = sorted(pending, key=lambda k: -run_one.cost(tasks[k]))
+    _distributed(run_one, tasks, pending, scheduler, workers, begin, record)
+
+
+def local_cluster(workers):
+    """The LocalCluster of a sweep without scheduler: ``workers`` processes of one thread each (CasADi's code and
+    NumPy's BLAS each get a core), no dashboard and so no statistical profiler in the workers (it samples every
+    thread's stack every 10 ms, which took 5-10 % of a core beside each point's thread, on the points' cores:
+    benchmarks/RESULTS_sweep.md).
+
+    Parameters
+    ----------
+    workers : int
+        worker processes.
+
+    Returns
+    -------
+    distributed.LocalCluster
+    """
+    import dask
+    import distributed
+
+    with dask.config.set({"distributed.worker.profile.enabled": False}):  # read by the workers as they start
+        return distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
 
 
 def _distributed(run_one, tasks, pending, scheduler, workers, begin, record):
@@ -381,9 +409,7 @@ def _distributed(run_one, tasks, pending, scheduler, workers, begin, record):
         client, own_client = scheduler, False
     else:
         if scheduler is None:
-            # One thread per process: CasADi's compiled code and NumPy's BLAS each get a core.
-            cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                               dashboard_address=None)
+            cluster = local_cluster(workers)
         try:
             client = distributed.Client(cluster if cluster is not None else scheduler, timeout="30s")
         except (OSError, TimeoutError) as exc:

@@ -136,7 +136,7 @@ class TransientPoint(SharedStep):
     ``allow_python_elements`` as :func:`rotorgen.runtime.model.toml_io.loads` (element paths in ``model_toml`` are
     read from the current folder: give them absolute, as :func:`rotorgen.runtime.model.toml_io.to_toml` writes them).
 
-    Returns per point: ``status`` and ``message`` of the transient, ``steps``, ``worst_residual_N``,
+    Returns per point: ``status`` and ``message`` of the transient, ``steps``, ``retries``, ``worst_residual_N``,
     ``nodes``, ``peak_to_peak_v_m`` and ``peak_to_peak_w_m`` (lists, one per node), ``transient_wall_time_s``;
     arrays ``q_end`` and ``qd_end`` (the last state, m or rad and per s) and, for a completed run, the amplitude
     spectrum of v over the kept part at each node (:func:`rotorgen.runtime.transient.post.spectrum`):
@@ -198,7 +198,7 @@ class TransientPoint(SharedStep):
             spectra = {"spectrum_hz": rows[0].frequency_hz, "spectrum_v_m": np.array([r.amplitude for r in rows])}
         return {
             "status": tr.status, "message": tr.message, "steps": tr.steps, "worst_residual_N": tr.worst_residual,
-            "transient_wall_time_s": tr.wall_time, "nodes": nodes,
+            "transient_wall_time_s": tr.wall_time, "retries": tr.retries, "nodes": nodes,
             "peak_to_peak_v_m": [n["peak_to_peak_v_m"] for n in summary["nodes"]],
             "peak_to_peak_w_m": [n["peak_to_peak_w_m"] for n in summary["nodes"]],
             "q_end": tr.q[-1], "qd_end": tr.qd[-1], **spectra,

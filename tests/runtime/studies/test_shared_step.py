@@ -11,6 +11,7 @@ import sys
 import time
 
 import cloudpickle
+import dask
 import numpy as np
 import pytest
 
@@ -37,12 +38,12 @@ T_END = 0.05  # 500 steps a point: one block
 
 @pytest.fixture(scope="module")
 def cache_and_client(tmp_path_factory):
-    """A compile cache of the module's own (set before the workers start: they read it from their environment) and a
-    LocalCluster of 2 single-threaded workers."""
+    """A compile cache of the module's own (set before the workers start: they read it from their environment) and the
+    LocalCluster a sweep makes for itself, of 2 workers."""
     folder = tmp_path_factory.mktemp("compile-cache")
     with pytest.MonkeyPatch.context() as mp:
         mp.setenv("ROTORGEN_CACHE", str(folder))
-        cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None)
+        cluster = sw.local_cluster(2)
         client = distributed.Client(cluster)
         yield folder, client
         client.close()
@@ -105,3 +106,13 @@ def test_the_workers_take_the_dearest_points_first(cache_and_client, tmp_path):
     result = sw.sweep([{"x": float(x)} for x in range(6)], Stamped(), tmp_path, scheduler=client)
     order = np.argsort(result.values("start"))
     assert sorted(order[:2]) == [4, 5] and sorted(order[-2:]) == [0, 1]
+
+
+def test_the_sweeps_own_workers_run_no_statistical_profiler(cache_and_client):
+    """Dask's default (distributed.yaml, ``distributed.worker.profile.enabled: True``) samples every worker thread's
+    stack every 10 ms for a dashboard the sweep does not start: its workers have it off, one thread each."""
+    _, client = cache_and_client
+    assert dask.config.get("distributed.worker.profile.enabled") is True  # the default, here
+    seen = client.run(lambda: dask.config.get("distributed.worker.profile.enabled"))
+    assert list(seen.values()) == [False, False]
+    assert {w["nthreads"] for w in client.scheduler_info()["workers"].values()} == {1}
