@@ -64,6 +64,8 @@ def test_a_sweep_compiles_its_step_once_for_every_speed_and_draw_and_equals_the_
     assert compiled.status == ("done",) * len(tasks), compiled.errors
     assert len(libraries(folder)) == 1 and not list(folder.glob(".build-*"))
     assert {r["worker"] for r in compiled.records} == set(client.scheduler_info()["workers"])  # both took points
+    # a linear rotor at constant speed: Newton's first iteration is exact, no block is redone in the VM
+    assert [r["values"]["retries"] for r in compiled.records] == [0] * len(tasks)
     vm = sw.sweep(tasks, TransientPoint(to_toml(JEFFCOTT), T_END, compile=False), tmp_path / "vm", workers=1)
     for k in range(len(tasks)):
         a, b = compiled.arrays(k), vm.arrays(k)
