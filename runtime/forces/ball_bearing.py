@@ -19,12 +19,14 @@ viscous damping adds −c ẋ.  The stiffness varies with the ball positions at 
 frequency N_b c Ω / (2π).
 """
 
+import functools
 import math
 from dataclasses import dataclass, replace
 from typing import Optional
 
 import casadi as ca
 import numpy as np
+import scipy.special
 
 from rotorgen.runtime import tables
 from rotorgen.runtime.errors import ModelError
@@ -102,6 +104,71 @@ def deflection(bearing, v, w, theta):
     """
     ops = ca if isinstance(theta, (ca.SX, ca.MX)) or isinstance(v, (ca.SX, ca.MX)) else np
     return w * ops.cos(theta) + v * ops.sin(theta) - bearing.clearance
+
+
+@functools.lru_cache(maxsize=None)
+def _arc_rule(n):
+    """The n-point Gauss–Jacobi rule of weight (1 − u²)^(3/2) on [−1, 1] folded onto u² (the integrand is even).
+
+    Parameters
+    ----------
+    n : int
+        points of the rule (>= 1).
+
+    Returns
+    -------
+    (tuple of float, tuple of float)
+        the distinct u² and their weights (a node at u = 0, for odd n, counted once).
+    """
+    u, weight = scipy.special.roots_jacobi(n, 1.5, 1.5)
+    keep = u >= 0
+    return tuple(u[keep] ** 2), tuple(np.where(u[keep] > 0, 2 * weight[keep], weight[keep]))
+
+
+def averaged_hertz_force(bearing, v, w, quadrature):
+    """The Hertz force of Eqs. 14–16 averaged over one ball pass, without the damping (CasADi SX).
+
+    Over one ball pass 2π/(N_b c) of φ the N_b balls' angles sweep the circle once between them, so the mean of
+    Σ_j f(θ_j) is (N_b/2π) ∮ f(θ) dθ.  With r = |(v, w)| and ψ = θ − α (α the direction of (w, v)), a ball is
+    loaded where r cos ψ > r0, |ψ| < ψ0 = arccos(r0/r); the odd part sin ψ integrates to zero, so
+
+        F̄ = −C_b (N_b/2π) G(r) (v, w)/r,   G(r) = ∫_{−ψ0}^{ψ0} (r cos ψ − r0)^{3/2} cos ψ dψ.
+
+    The substitution sin(ψ/2) = k u, k² = sin²(ψ0/2) = m = (r − r0)/(2r) (the large-amplitude pendulum's) gives r cos ψ − r0 = (r − r0)(1 − u²) and dψ = 2k du/√(1 − m u²):
+
+        G(r)/r = √2 (r − r0)² r^(−3/2) J(m),   J(m) = ∫_{−1}^{1} (1 − u²)^{3/2} (1 − 2m u²) / √(1 − m u²) du,
+
+    the edge's (ψ0 − |ψ|)^{3/2} now the Jacobi weight (1 − u²)^{3/2} and the rest analytic (m <= ½ for
+    r0 >= 0: its singularity at |u| = 1/√m >= √2), so Gauss–Jacobi converges geometrically: 16 points within
+    3e-14 relative of J at m = ½, fewer where m is smaller (J in elliptic integrals: the tests).  F̄ is C¹: zero
+    with its Jacobian for r <= r0 (no ball touches), growing like (r − r0)²; at the centre of a bearing without
+    clearance F̄ = −C_b (N_b/2π) √2 J(½) √r (v, w), whose Jacobian (∝ √r) tends to zero: both are 0 at r = 0.
+
+    Parameters
+    ----------
+    bearing : BallBearing
+    v, w : casadi.SX
+        the journal's displacement relative to the outer race (m).
+    quadrature : int
+        points of the Gauss–Jacobi rule (>= 1).
+
+    Returns
+    -------
+    casadi.SX of shape (2,)
+        (F̄_v, F̄_w) (N).
+    """
+    r0 = bearing.clearance
+    r2 = v * v + w * w
+    loaded = r2 > r0 * r0
+    # r where no ball touches is a guard (1 m) that keeps the unused branch's AD derivatives finite (√r2's is
+    # infinite at the centre); the force there is the if_else's 0.
+    r = ca.sqrt(ca.if_else(loaded, r2, 1))
+    m = (r - r0) / (2 * r)
+    nodes, weights = _arc_rule(quadrature)
+    J = sum(weight * (1 - 2 * m * u2) / ca.sqrt(1 - m * u2) for u2, weight in zip(nodes, weights))
+    g = bearing.contact_stiffness * bearing.n_balls / (2 * math.pi) * math.sqrt(2) * (r - r0) ** 2 / (r * ca.sqrt(r)) * J
+    g = ca.if_else(loaded, g, 0)
+    return -ca.vertcat(g * v, g * w)
 
 
 @dataclass(frozen=True)
@@ -292,13 +359,14 @@ class BallBearing(Force):
         return self.linear_stiffness * np.eye(2), self.damping * np.eye(2)
 
     def averaged_force(self, function, x, xd, xdd, Omega, bearings, quadrature):
-        """The Hertz force averaged over a ball pass 2π/(N_b c) of φ, or (bearings = "linear") −k x − c ẋ with its
-        linear_stiffness k.
+        """The Hertz force averaged over a ball pass 2π/(N_b c) of φ, exactly (:func:`averaged_hertz_force`, its
+        loaded arc by a ``quadrature``-point Gauss–Jacobi rule), plus the viscous −c ẋ; or (bearings = "linear")
+        −k x − c ẋ with its linear_stiffness k.
 
         Parameters
         ----------
         function : casadi.Function
-            its :meth:`function`.
+            its :meth:`function` (unused: the average is in closed form over the circle).
         x, xd, xdd : casadi.SX of shape (2,)
             x = (v, w) (m), ẋ (m/s), ẍ (m/s²; unused).
         Omega : casadi.SX or float
@@ -306,7 +374,8 @@ class BallBearing(Force):
         bearings : str
             "averaged" or "linear".
         quadrature : int
-            the number of points of the periodic trapezoidal rule.
+            the number of Gauss–Jacobi points on the loaded arc (16: within 3e-14 relative of the exact
+            integral at any displacement).
 
         Returns
         -------
@@ -323,17 +392,16 @@ class BallBearing(Force):
                 raise ModelError(f"ball bearing at node {self.node}: bearings = 'linear' needs its linear_stiffness (N/m); "
                                  "give it in the model or use bearings = 'averaged'")
             return -self.linear_stiffness * x - self.damping * xd
-        ball_pass = 2 * np.pi / (self.n_balls * cage_ratio(self))  # of the spin angle φ
-        return sum(function(x=x, xd=xd, phi=k * ball_pass / quadrature)["F"] for k in range(quadrature)) / quadrature
+        return averaged_hertz_force(self, x[0], x[1], quadrature) - self.damping * xd
 
     @classmethod
     def averaged_note(cls, forces, bearings, quadrature):
         if not forces:
             return "no ball bearings"
         if bearings == "averaged":
-            return (f"ball bearings: Hertz force averaged over one ball-pass period 2π/(N_b c) of the spin angle by the "
-                    f"{quadrature}-point periodic trapezoidal rule (exact max(δ, 0)^1.5, no smoothing; the varying "
-                    "compliance is left out)")
+            return (f"ball bearings: Hertz force averaged over one ball-pass period 2π/(N_b c) of the spin angle, exactly "
+                    f"(the integral over the loaded arc by a {quadrature}-point Gauss–Jacobi rule; exact max(δ, 0)^1.5, "
+                    "no smoothing; the varying compliance is left out)")
         return "ball bearings: linear_stiffness k I and their viscous damping (no clearance, no Hertz law)"
 
     def static_stiffness(self):

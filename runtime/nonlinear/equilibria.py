@@ -21,10 +21,11 @@ from rotorgen.runtime.linear.whirl import orbits, whirl_direction
 from rotorgen.runtime.model.rotor import DOFS_PER_NODE
 
 BEARING_MODELS = ("averaged", "linear")
-#: Points of the periodic trapezoidal rule over one ball-pass period (the averaged bearing).  The force is
-#: C¹ (its stiffness has a √δ edge), so the rule converges slowly: on the bundled turbocharger the Hopf
-#: speed moves by 0.4 rpm from 64 to 128 points and by 0.15 rpm from 128 to 512 (of 5,592 rpm).
-DEFAULT_QUADRATURE = 128
+#: Points of the Gauss–Jacobi rule on the loaded arc of the averaged ball bearing (its force over a ball pass is
+#: an integral over the circle, exactly: forces/ball_bearing.py's averaged_hertz_force): 16 points are within
+#: 3e-14 relative of the integral at any displacement (the 128-point periodic trapezoidal rule over a ball pass
+#: that it replaces converged slowly, the Hopf speed of the bundled turbocharger 0.15 rpm off at 128 points).
+DEFAULT_QUADRATURE = 16
 #: |Re λ| below NOISE · |λ| is round-off of an undamped mode: "marginal", not a sign.
 NOISE = 1e-9
 
@@ -78,7 +79,8 @@ def autonomous(system, bearings="averaged", quadrature=DEFAULT_QUADRATURE, extra
     bearings : str, optional
         ball bearings ``"averaged"`` over a ball-pass period (default) or ``"linear"``.
     quadrature : int, optional
-        points per ball-pass period of the averaged bearings; default ``DEFAULT_QUADRATURE``.
+        points of the Gauss–Jacobi rule on the loaded arc of the averaged ball bearings
+        (:func:`~rotorgen.runtime.forces.ball_bearing.averaged_hertz_force`); default ``DEFAULT_QUADRATURE``.
     extra_forces : tuple of NodeForce, optional
         forces added at nodes; default none.
 
@@ -95,7 +97,8 @@ def autonomous(system, bearings="averaged", quadrature=DEFAULT_QUADRATURE, extra
     if bearings not in BEARING_MODELS:
         raise ModelError(f"bearings = {bearings!r}; allowed: one of {', '.join(map(repr, BEARING_MODELS))}")
     if bearings == "averaged" and not (isinstance(quadrature, int) and quadrature >= 1):
-        raise ModelError(f"quadrature = {quadrature!r}; allowed: an integer >= 1 (points per ball-pass period)")
+        raise ModelError(f"quadrature = {quadrature!r}; allowed: an integer >= 1 (points of the Gauss–Jacobi rule on "
+                         "the ball bearings' loaded arc)")
     n = system.n
     q, qd, qdd, Omega = ca.SX.sym("q", n), ca.SX.sym("qd", n), ca.SX.sym("qdd", n), ca.SX.sym("Omega")
     r = (ca.mtimes(ca.DM(system.M), qdd) + ca.mtimes(ca.DM(system.C) + Omega * ca.DM(system.G), qd)
