@@ -27,7 +27,10 @@ TARGET_POINT_S, TARGET_TOTAL_S = 1.0, 300.0
 #: (module, class or None, function, bucket): the functions timed.
 TIMED = [
     ("rotorgen.runtime.numerics.lawson_monodromy", "LawsonMonodromy", "stage_jacobians", "Floquet: force Jacobians"),
-    ("rotorgen.runtime.numerics.lawson_monodromy", "LawsonMonodromy", "_lawson", "Floquet: Lawson product"),
+    # _lawson: the base's steps and product together (on this branch only the calls of _steps and _monodromy_of)
+    ("rotorgen.runtime.numerics.lawson_monodromy", "LawsonMonodromy", "_lawson", "Floquet: Lawson steps and product"),
+    ("rotorgen.runtime.numerics.lawson_monodromy", "LawsonMonodromy", "_steps", "Floquet: Lawson steps' maps"),
+    ("rotorgen.runtime.numerics.lawson_monodromy", "LawsonMonodromy", "_monodromy_of", "Floquet: Lawson product"),
     ("rotorgen.runtime.numerics.hb_limit_cycles", "CondensedLimitCycles", "evaluate", "HB corrector (G, G_u)"),
     ("rotorgen.runtime.numerics.shooting", "Shooting", "_call", "shooting (confirmation)"),
     ("rotorgen.runtime.api.result", "Result", "to_netcdf", "results files"),

@@ -79,10 +79,34 @@ def _to_real_columns(X, pairs):
     return out
 
 
+def _rows(d, X, pairs):
+    """D X in the real modal coordinates T ξ (``pairs`` given) or in ξ (None): D = diag d in ξ, T D T⁻¹ the 2×2
+    blocks [[Re d_p, Im d_p], [−Im d_p, Re d_p]] on each pair.  d (..., N), X (..., N, k), broadcast."""
+    if pairs is None:
+        return d[..., :, None] * X
+    out = d.real[..., :, None] * X
+    im = d[..., pairs].imag[..., None]
+    out[..., pairs, :] += im * X[..., pairs + 1, :]
+    out[..., pairs + 1, :] -= im * X[..., pairs, :]
+    return out
+
+
+def _columns(X, d, pairs):
+    """X D in the real modal coordinates T ξ (``pairs`` given) or in ξ (None), D as in :func:`_rows`.
+    X (..., k, N), d (..., N), broadcast."""
+    if pairs is None:
+        return X * d[..., None, :]
+    out = X * d.real[..., None, :]
+    im = d[..., pairs].imag[..., None, :]
+    out[..., :, pairs] -= im * X[..., :, pairs + 1]
+    out[..., :, pairs + 1] += im * X[..., :, pairs]
+    return out
+
+
 def _product(d, Ut, Vt, pairs, group=8):
-    """Π_j (diag d + Ut Vt_j), j = 0 … s−1 (the Lawson steps' maps in the modal coordinates ξ; d (N,), Ut (N, r),
-    Vt (s, r, N)), in the real modal coordinates T ξ when ``pairs`` is given (T Π T⁻¹, real: a quarter of the
-    complex flops).
+    """Π_j (D + Ut Vt_j), j = 0 … s−1 (the Lawson steps' maps; D = diag d in the modal coordinates ξ, d (N,), Ut
+    (N, r), Vt (s, r, N)), in the real modal coordinates T ξ when ``pairs`` is given (Ut, Vt real there, D the 2×2
+    blocks of :func:`_rows`: a quarter of the complex flops), else in ξ.
 
     The steps are taken ``group`` at a time: the product of k consecutive maps is D^k + Ũ P̃ with the same
     Ũ = [D^{k−1}Ut … Ut] for every group and P̃ = [P_0; …; P_{k−1}], P_i = V_i D^i + Σ_{l<i} (V_i D^{i−1−l} Ut) P_l
@@ -90,7 +114,8 @@ def _product(d, Ut, Vt, pairs, group=8):
     one product, are then multiplied pairwise (log₂(s/k) batched products): about the flops of the step-by-step
     product, in a few dozen NumPy calls instead of s."""
     s, r, N = Vt.shape
-    X = np.eye(N) if pairs is not None else np.eye(N, dtype=complex)
+    dtype = float if pairs is not None else complex
+    X = np.eye(N, dtype=dtype)
     k = min(group, s)
     full = s // k * k
     for start, stop, size in ((0, full, k), (full, s, s - full)):
@@ -99,16 +124,14 @@ def _product(d, Ut, Vt, pairs, group=8):
         V = Vt[start:stop].reshape(-1, size, r, N)  # (groups, size, r, N)
         groups = V.shape[0]
         powers = d[None, :] ** np.arange(size + 1)[:, None]  # D^p, p = 0 … size
-        Ug = (powers[size - 1::-1, :, None] * Ut).transpose(1, 0, 2).reshape(N, size * r)  # [D^{size−1}Ut … Ut]
-        Pt = np.empty((groups, size * r, N), complex)  # rows i·r … (i+1)·r − 1: P_i
+        Ug = _rows(powers[size - 1::-1], Ut, pairs).transpose(1, 0, 2).reshape(N, size * r)  # [D^{size−1}Ut … Ut]
+        Pt = np.empty((groups, size * r, N), dtype)  # rows i·r … (i+1)·r − 1: P_i
         for i in range(size):
             Pi = Pt[:, i * r:(i + 1) * r]
-            np.multiply(V[:, i], powers[i], out=Pi)
+            Pi[...] = _columns(V[:, i], powers[i], pairs)
             if i:  # + Σ_l (V_i D^{i−1−l} Ut) P_l, l = 0 … i−1: [D^{i−1}Ut … Ut] is Ũ's last i·r columns
                 Pi += (V[:, i].reshape(-1, N) @ Ug[:, (size - i) * r:]).reshape(groups, r, i * r) @ Pt[:, :i * r]
         dk = powers[size]
-        if pairs is not None:
-            Ug, Pt = _to_real_rows(Ug, pairs), _to_real_columns(Pt, pairs)
         maps = Ug @ Pt  # (groups, N, N): each group's map D^k + Ũ P̃, then their product by pairs
         diag = np.arange(N)
         maps[:, diag, diag] += dk.real if pairs is not None else dk
@@ -183,7 +206,7 @@ class LawsonMonodromy:
         Returns
         -------
         dict
-            ``lam``, ``V``, ``Vinv``, ``cond``, ``right``, ``U``, ``W``, ``WU``, ``pairs``, ``Q``, ``Qinv``, ``trace``,
+            ``lam``, ``V``, ``Vinv``, ``cond``, ``right``, ``U``, ``W``, ``Ur``, ``Wr``, ``WU``, ``pairs``, ``Q``, ``Qinv``, ``trace``,
             ``G``.
 
         Raises
@@ -218,8 +241,11 @@ class LawsonMonodromy:
             Q, Qinv = V, Vinv
         else:  # the real modal basis Q = V T⁻¹ (Re v, Im v of each pair), Q⁻¹ = T V⁻¹
             Q, Qinv = _to_real_columns(V, pairs), _to_real_rows(Vinv, pairs)
+        # U, W in the coordinates of the Lawson steps (T ξ: real; or ξ): T U, W T⁻¹
+        Ur, Wr = (U, W) if pairs is None else (_to_real_rows(U, pairs), _to_real_columns(W, pairs))
         self._state[key] = out = dict(trace=float(np.trace(A0)), G=Minv[np.ix_(S, S)], lam=lam, V=V, Vinv=Vinv,
-                                      cond=cond, right=right, U=U, W=W, WU=W @ U, pairs=pairs, Q=Q, Qinv=Qinv)
+                                      cond=cond, right=right, U=U, W=W, WU=Wr @ Ur, pairs=pairs, Q=Q, Qinv=Qinv,
+                                      Ur=Ur, Wr=Wr)
         return out
 
     def monodromy(self, Y, omega, steps=None, speed=None, start_steps=None, multiplier_tol=None):
@@ -285,50 +311,70 @@ class LawsonMonodromy:
         if need > s:
             s = need + (need % 2 if multiplier_tol is not None else 0)  # with s/2 steps on the even stage times
             Jq, Jqd, Jqdd = jacobians(s)
+        if multiplier_tol is None:  # Liouville's check needs the steps' determinants only: one product, at the last s
+            steps = self._steps(omega, md, s, Jq, Jqd, Jqdd)
+            for _ in range(MAX_STEP_DOUBLINGS):
+                if abs(steps[2] - steps[3]) <= LIOUVILLE_TOL * max(1.0, abs(steps[3])):
+                    break
+                s *= 2
+                Jq, Jqd, Jqdd = jacobians(s, (Jq, Jqd, Jqdd))
+                steps = self._steps(omega, md, s, Jq, Jqd, Jqdd)
+            return self._monodromy_of(omega, speed, md, s, *steps)
         out = self._lawson(omega, speed, md, s, Jq, Jqd, Jqdd)
-        coarse = None if multiplier_tol is None else self._lawson(omega, speed, md, s // 2, Jq[::2], Jqd[::2], Jqdd[::2])
+        coarse = self._lawson(omega, speed, md, s // 2, Jq[::2], Jqd[::2], Jqdd[::2])
         for _ in range(MAX_STEP_DOUBLINGS):
-            if coarse is None and abs(out[3] - out[4]) <= LIOUVILLE_TOL * max(1.0, abs(out[4])):
-                break
-            if coarse is not None and _multipliers_agree(out[1], coarse[1], multiplier_tol):
+            if _multipliers_agree(out[1], coarse[1], multiplier_tol):
                 break
             s *= 2
             Jq, Jqd, Jqdd = jacobians(s, (Jq, Jqd, Jqdd))
-            coarse, out = (None if coarse is None else out), self._lawson(omega, speed, md, s, Jq, Jqd, Jqdd)
+            coarse, out = out, self._lawson(omega, speed, md, s, Jq, Jqd, Jqdd)
         return out
 
     def _lawson(self, omega, speed, md, s, Jq, Jqd, Jqdd):
         """_monodromy's result for ``s`` steps from the stage Jacobians (2s+1, m, m) at the RK4 stage times."""
+        return self._monodromy_of(omega, speed, md, s, *self._steps(omega, md, s, Jq, Jqd, Jqdd))
+
+    def _steps(self, omega, md, s, Jq, Jqd, Jqdd):
+        """(Ut, Vt, ln |det Φ|, ∮ tr A dt): the ``s`` Lawson steps' maps ξ ↦ e^{Λh} ξ + Ut Vt_j ξ (Ut (2n, 3m),
+        Vt (s, 3m, 2n)) from the stage Jacobians (2s+1, m, m) at the RK4 stage times, and Liouville's two sides.
+
+        In the real modal coordinates T ξ where the eigenpairs are LAPACK's conjugate pairs (``md["pairs"]``; U, W
+        real there, e^{Λh} the 2×2 blocks of :func:`_rows`), else in ξ."""
         m = self.hb.m
-        G, lam, U, W, WU = (md[k] for k in ("G", "lam", "U", "W", "WU"))
+        G, lam, U, W, WU, pairs = (md[k] for k in ("G", "lam", "Ur", "Wr", "WU", "pairs"))
         h = 2 * np.pi / omega / s
         Jhat = np.linalg.solve(np.eye(m) + Jqdd @ G, np.concatenate([Jq, Jqd, Jqdd], axis=2))  # (2s+1, m, 3m)
         trace = md["trace"] + np.trace(Jhat @ WU, axis1=1, axis2=2).real
         e1 = np.exp(lam * (h / 2))
         e2 = e1 * e1
-        U1, U2 = e1[:, None] * U, e2[:, None] * U
-        WE1, WE2, WU1 = W * e1, W * e2, W @ U1
+        U1, U2 = _rows(e1, U, pairs), _rows(e2, U, pairs)
+        WE1, WE2, WU1 = _columns(W, e1, pairs), _columns(W, e2, pairs), W @ U1
         J0, Jh, J1 = Jhat[0:-1:2], Jhat[1::2], Jhat[2::2]  # the stage Jacobians of the s steps
 
         def times(J, X):  # J (s, m, 3m) @ X (3m, N) as one product
             return (J.reshape(-1, 3 * m) @ X).reshape(s, m, -1)
 
         JhWE1 = times(Jh, WE1)
-        C1 = times(J0, W)                                                   # k1 = U C1 ξ
-        C2 = JhWE1 + np.einsum("sab,sbn->san", times(Jh, h / 2 * WU1), C1)  # e^{Λh/2} k2 = U C2 ξ
-        C3 = JhWE1 + np.einsum("sab,sbn->san", times(Jh, h / 2 * WU), C2)   # e^{Λh/2} k3 = U C3 ξ
-        C4 = times(J1, WE2) + np.einsum("sab,sbn->san", times(J1, h * WU1), C3)  # e^{Λh} k4 = U C4 ξ
+        C1 = times(J0, W)                                   # k1 = U C1 ξ
+        C2 = JhWE1 + times(Jh, h / 2 * WU1) @ C1            # e^{Λh/2} k2 = U C2 ξ
+        C3 = JhWE1 + times(Jh, h / 2 * WU) @ C2             # e^{Λh/2} k3 = U C3 ξ
+        C4 = times(J1, WE2) + times(J1, h * WU1) @ C3       # e^{Λh} k4 = U C4 ξ
         Ut = h / 6 * np.hstack([U2, 2 * U1, U])       # (2n, 3m)
-        Vt = np.concatenate([C1, C2 + C3, C4], axis=1)  # (s, 3m, 2n): step j maps ξ to e2 ξ + Ut Vt_j ξ
-        Xi = _product(e2, Ut, Vt, md["pairs"])  # the monodromy in the real modal coordinates T ξ (or in ξ)
+        Vt = np.concatenate([C1, C2 + C3, C4], axis=1)  # (s, 3m, 2n): step j maps ξ to e^{Λh} ξ + Ut Vt_j ξ
+        # ln det of each step's map by the determinant lemma: det(e^{Λh} + Ut Vt_j) = e^{tr Λh} det(I + Vt_j e^{−Λh} Ut)
+        small = np.eye(3 * m) + Vt @ _rows(1 / e2, Ut, pairs)
+        log_det = float(np.sum(lam.real) * h * s + np.sum(np.log(np.abs(np.linalg.det(small)))))
+        ref = float(h / 2 * (np.sum(trace) - (trace[0] + trace[-1]) / 2))  # ∮ tr A dt, trapezoid on the stage grid
+        return Ut, Vt, log_det, ref
+
+    def _monodromy_of(self, omega, speed, md, s, Ut, Vt, log_det, ref):
+        """_monodromy's result from the steps' maps of :meth:`_steps`: their product."""
+        e1 = np.exp(md["lam"] * (np.pi / omega / s))  # e^{Λh/2}, squared as in _steps
+        Xi = _product(e1 * e1, Ut, Vt, md["pairs"])  # the monodromy in the real modal coordinates T ξ (or in ξ)
         Mono = (md["Q"] @ Xi @ md["Qinv"]).real
         if not np.all(np.isfinite(Mono)):
             raise ConvergenceError(f"condensed harmonic balance at ω = {omega:.8g} rad/s (speed {speed:.8g}): the "
                                    f"monodromy matrix is not finite with {s} Lawson steps; take more floquet_steps")
-        # ln det of each step's map by the determinant lemma: det(e^{Λh} + Ut Vt_j) = e^{tr Λh} det(I + Vt_j e^{−Λh} Ut)
-        small = np.eye(3 * m) + Vt @ (Ut / e2[:, None])
-        log_det = float(np.sum(lam.real) * h * s + np.sum(np.log(np.abs(np.linalg.det(small)))))
-        ref = float(h / 2 * (np.sum(trace) - (trace[0] + trace[-1]) / 2))  # ∮ tr A dt, trapezoid on the stage grid
         return Mono, Xi, s, log_det, ref
 
     def _interpolated(self, Y, omega, speed, n):

@@ -251,8 +251,8 @@ def test_lawson_steps_converge_at_fourth_order():
 
 @pytest.mark.parametrize("steps, group", [(21, 1), (21, 4), (21, 8), (21, 30), (16, 8)])
 def test_grouped_product_of_the_step_maps_equals_the_step_by_step_product(steps, group):
-    """_product's grouping (D^k + Ũ P̃ for k steps at a time) and its real modal form are algebra, not
-    approximations: equal to the plain product Π_j (D + Ut V_j), step by step in complex arithmetic, at round-off
+    """_product's grouping (D^k + Ũ P̃ for k steps at a time) and its real modal form (all in real arithmetic, D's
+    2×2 blocks) are algebra, not approximations: equal to the plain product Π_j (D + Ut V_j), step by step in complex arithmetic, at round-off
     (a random real matrix's eigenpairs, including real eigenvalues, and a remainder group when k ∤ s)."""
     from rotorgen.runtime.numerics.lawson_monodromy import _conjugate_pairs, _product, _to_real_columns, _to_real_rows
 
@@ -268,10 +268,12 @@ def test_grouped_product_of_the_step_maps_equals_the_step_by_step_product(steps,
     for Vj in Vt:
         X = d[:, None] * X + Ut @ (Vj @ X)
     expected = V @ X @ Vinv
-    real = _to_real_columns(V, pairs) @ _product(d, Ut, Vt, pairs, group) @ _to_real_rows(Vinv, pairs)
+    # in the real modal coordinates T ξ: T Ut and Vt T⁻¹ real (their rows, columns of a pair conjugate)
+    real_maps = _product(d, _to_real_rows(Ut, pairs), _to_real_columns(Vt, pairs), pairs, group)
+    real = _to_real_columns(V, pairs) @ real_maps @ _to_real_rows(Vinv, pairs)
     complex_ = V @ _product(d, Ut, Vt, None, group) @ Vinv
     scale = np.abs(expected).max()
-    assert np.isrealobj(real)
+    assert np.isrealobj(real_maps)
     assert np.abs(real - expected).max() <= 1e-12 * scale
     assert np.abs(complex_ - expected).max() <= 1e-12 * scale
 
