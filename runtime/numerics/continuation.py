@@ -2,8 +2,8 @@
 detection.
 
 Keller's predictor along the tangent, a Newton or Broyden corrector on the bordered system, step control, and test
-functions localised by the Illinois secant on the arclength (the method, its references and its choices:
-docs/continuation.md).  Every continuation of the project reduces to a :class:`ZeroProblem` and its
+functions localised by the Illinois secant on the arclength (:mod:`rotorgen.runtime.numerics.special_points`; the
+method, its references and its choices: docs/continuation.md).  Every continuation of the project reduces to a :class:`ZeroProblem` and its
 :meth:`ZeroProblem.continue_branch`, and returns a :class:`Branch`.
 """
 
@@ -18,11 +18,7 @@ import scipy.linalg
 
 from rotorgen.runtime.errors import ContinuationError, EvaluationFailure
 from rotorgen.runtime.interrupts import raise_pending, reason
-from rotorgen.runtime.numerics.spectra import bialternate_product, scaled_det, undo_root
-
-#: The bifurcations a continuation detects by default (their test functions: docs/continuation.md).
-DETECT = ("fold", "BP", "PD", "NS", "Hopf")
-
+from rotorgen.runtime.numerics.special_points import DETECT, branch_point, detect
 
 @dataclass
 class ZeroProblem:
@@ -137,26 +133,6 @@ class ZeroProblem:
 
 
 @dataclass
-class SpecialPoint:
-    """A localised bifurcation or fold on a branch.
-
-    ``kind`` "fold", "BP", "PD", "NS" or "Hopf"; ``u``, ``lam`` its location; ``after`` the index of the branch
-    point it follows; ``test_value`` the test function there (should be ~0); ``spectrum`` the multipliers or
-    eigenvalues there; ``vector`` the critical eigenvector (Floquet eigenvector of −1 at PD, the null vector of G_u at
-    a fold), or None; ``tangent`` the branch tangent (u, λ) there.
-    """
-
-    kind: str
-    u: np.ndarray
-    lam: float
-    after: int
-    test_value: float
-    spectrum: Optional[np.ndarray] = None
-    vector: Optional[np.ndarray] = None
-    tangent: Optional[np.ndarray] = None
-
-
-@dataclass
 class Branch:
     """A continued branch, the one result of every continuation.
 
@@ -203,17 +179,6 @@ class Branch:
     def interrupted(self):
         """Whether Ctrl-C or SIGTERM stopped the continuation (the branch holds the points finished before)."""
         return self.status == "interrupted"
-
-
-@dataclass
-class _Point:
-    x: np.ndarray
-    J: np.ndarray
-    t: np.ndarray
-    spectrum: np.ndarray = None
-    stable: bool = False
-    tests: dict = field(default_factory=dict)
-    Phi: np.ndarray = None
 
 
 class _Continuer:
@@ -325,76 +290,21 @@ class _Continuer:
         return t / np.linalg.norm(t)
 
     def point(self, x, J, t):
-        """Stability and test functions at a corrected point."""
-        p = _Point(x=x, J=J, t=t)
-        p.tests["fold"] = t[-1]
-        p.tests["BP"] = scaled_det(np.vstack([J, t]))
-        kind = self.pb.kind
-        if kind == "periodic":
-            Phi = np.asarray(self.pb.monodromy(x[:-1], x[-1], J[:, :-1]))
-            mu = np.linalg.eigvals(Phi)
-            p.Phi = Phi
-            p.spectrum = mu[np.argsort(-np.abs(mu))]
-            p.stable = bool(np.max(np.abs(mu)) < 1.0)
-            p.tests["PD"] = scaled_det(Phi + np.eye(len(Phi)))
-            p.tests["NS"] = bialternate_product(mu, lambda a, b: a * b - 1.0)
-        elif kind == "equilibrium":
-            ev = np.linalg.eigvals(J[:, :-1])
-            p.spectrum = ev[np.argsort(-ev.real)]
-            p.stable = bool(np.max(ev.real) < 0.0)
-            p.tests["Hopf"] = bialternate_product(ev, lambda a, b: a + b)
-        return p
+        """The BranchPoint at a corrected x: stability and test functions (special_points.branch_point)."""
+        return branch_point(self.pb, x, J, t)
 
-    def genuine(self, kind, p):
-        """Discard the neutral saddles that also zero the NS and Hopf test functions."""
-        s = p.spectrum
-        if kind == "NS":
-            return bool(np.any((np.abs(s.imag) > self.unit_tol) & (np.abs(np.abs(s) - 1) < math.sqrt(self.unit_tol))))
-        if kind == "Hopf":
-            return bool(np.any((np.abs(s.imag) > self.unit_tol) & (np.abs(s.real) < math.sqrt(self.unit_tol) * (1 + np.abs(s)))))
-        return True
-
-    def locate(self, kind, a, b, h, s_tol):
-        """Illinois secant on the arclength s ∈ (0, h) from point a along a.t for the zero of test `kind`, on the
-        product behind the test (:func:`~rotorgen.runtime.numerics.spectra.undo_root`, docs/continuation.md)."""
-        k, scale = (0 if a.spectrum is None else len(a.spectrum)), max(abs(a.tests[kind]), abs(b.tests[kind]))
-        N = {"BP": len(a.t), "PD": k, "NS": k * (k - 1) // 2, "Hopf": k * (k - 1) // 2}.get(kind, 1)
-
-        def at(s):
+    def at(self, a, s):
+        """The corrected point at arclength s from point ``a`` along its tangent (a localisation's iterate); a
+        corrector failure as EvaluationFailure."""
+        try:
             x, J, _ = self.correct(a.x + s * a.t, a.t, a.J)
-            return self.point(x, J, self.tangent(J, a.t))
-
-        s0, f0, s1, f1 = 0.0, undo_root(a.tests[kind], N, scale), h, undo_root(b.tests[kind], N, scale)
-        best, s_prev = b, h
-        for _ in range(60):
-            s = s1 - f1 * (s1 - s0) / (f1 - f0)
-            if not (min(s0, s1) < s < max(s0, s1)):
-                s = 0.5 * (s0 + s1)
-            best = at(s)
-            f = undo_root(best.tests[kind], N, scale)
-            if f == 0.0 or abs(s - s_prev) < s_tol:
-                break
-            if np.sign(f) != np.sign(f1):
-                s0, f0 = s1, f1
-            else:
-                f0 *= 0.5  # Illinois: halve the retained end's value
-            s1, f1, s_prev = s, f, s
-        return best
-
-    def special(self, kind, p, after):
-        vec = None
-        if kind == "fold":
-            vec = np.linalg.svd(p.J[:, :-1])[2][-1]
-        elif kind == "PD":
-            w, V = np.linalg.eig(p.Phi)
-            k = np.argmin(np.abs(w + 1))
-            vec = np.real(V[:, k])
-            vec = vec / np.linalg.norm(vec)
-        return SpecialPoint(kind, p.x[:-1].copy(), float(p.x[-1]), after, float(p.tests[kind]), p.spectrum, vec, p.t.copy())
+        except _Fail as f:
+            raise EvaluationFailure(str(f)) from None
+        return self.point(x, J, self.tangent(J, a.t))
 
     # -- the run: start, steps, detection, the Branch ------------------------------------------------------------
     def first_point(self, u0, lam0, tangent, direction):
-        """The first _Point: (u0, lam0) corrected at fixed λ with the tangent of sign(t_λ) = ``direction``, or taken
+        """The first BranchPoint: (u0, lam0) corrected at fixed λ with the tangent of sign(t_λ) = ``direction``, or taken
         as it is with the given ``tangent``."""
         pb = self.pb
         x = np.concatenate([np.asarray(u0, float).ravel(), [float(lam0)]])
@@ -425,23 +335,8 @@ class _Continuer:
                         f"{self.max_turn_deg}° at λ = {xn[-1]:.12g}")
         return xn, Jn, tn, easy
 
-    def detect(self, kinds, a, b, h, locate_tol, after):
-        """The special points between points ``a`` and ``b`` (a step h apart): each test of ``kinds`` that changes
-        sign, localised (or ``b`` where the localisation fails), neutral saddles discarded."""
-        found = []
-        for kind in kinds:
-            if kind in a.tests and kind in b.tests and np.sign(a.tests[kind]) * np.sign(b.tests[kind]) < 0:
-                try:
-                    p = self.locate(kind, a, b, h, locate_tol * (1 + h))
-                except (_Fail, EvaluationFailure):
-                    raise_pending()
-                    p = b
-                if self.genuine(kind, p):
-                    found.append(self.special(kind, p, after))
-        return found
-
-    def run(self, first, lam_range, h, h_max, grow, max_points, detect, locate_tol, progress, on_point):
-        """The continuation loop from the _Point ``first`` (ZeroProblem.continue_branch)."""
+    def run(self, first, lam_range, h, h_max, grow, max_points, kinds, locate_tol, progress, on_point):
+        """The continuation loop from the BranchPoint ``first`` (ZeroProblem.continue_branch)."""
         pts, steps, special, rejected = [first], [0.0], [], 0
         lo, hi = lam_range
         name = self.pb.parameter
@@ -463,7 +358,7 @@ class _Continuer:
                         break
                     continue
                 b = self.point(xn, Jn, tn)
-                special += self.detect(detect, a, b, h, locate_tol, len(pts) - 1)
+                special += detect(kinds, a, b, h, locate_tol, len(pts) - 1, lambda s, a=a: self.at(a, s), self.unit_tol)
                 steps.append(h)  # before the point: an interruption between the two leaves a step to cut, not one missing
                 pts.append(b)
                 if on_point is not None:
