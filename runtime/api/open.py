@@ -42,8 +42,7 @@ from rotorgen.runtime.nonlinear import whirl as whirl_module
 from rotorgen.runtime.nonlinear.equilibria import Equilibria, HopfPoint
 from rotorgen.runtime.nonlinear.measure import BranchMeasure
 from rotorgen.runtime.nonlinear.whirl_checks import SpecialCheck
-from rotorgen.runtime.numerics.continuation import Branch
-from rotorgen.runtime.numerics.special_points import SpecialPoint
+from rotorgen.runtime.numerics.continuation import Branch, SpecialPoint
 from rotorgen.runtime.numerics.fourier import HBSolution, harmonic_amplitudes
 from rotorgen.runtime.numerics.hb_limit_cycles import CondensedCycle
 from rotorgen.runtime.numerics.shooting import PeriodicOrbit

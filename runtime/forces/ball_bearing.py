@@ -365,12 +365,10 @@ class BallBearing(Force):
 
         Parameters
         ----------
-        function : casadi.Function
-            its :meth:`function` (unused: the average is in closed form over the circle).
-        x, xd, xdd : casadi.SX of shape (2,)
-            x = (v, w) (m), ẋ (m/s), ẍ (m/s²; unused).
-        Omega : casadi.SX or float
-            speed (rad/s; unused).
+        function, xdd, Omega : casadi.Function, casadi.SX, casadi.SX or float
+            unused (the protocol's: the kind's :meth:`function`, ẍ, speed).
+        x, xd : casadi.SX of shape (2,)
+            x = (v, w) (m), ẋ (m/s).
         bearings : str
             "averaged" or "linear".
         quadrature : int

@@ -18,8 +18,7 @@ import numpy as np
 
 from rotorgen.runtime.nonlinear import equilibria
 from rotorgen.runtime.transient import integrate
-from rotorgen.runtime.numerics.continuation import Branch, ZeroProblem
-from rotorgen.runtime.numerics.special_points import SpecialPoint
+from rotorgen.runtime.numerics.continuation import Branch, SpecialPoint, ZeroProblem
 from rotorgen.runtime.errors import ModelError, ShootingError
 from rotorgen.runtime.forces.base import contact_laws
 from rotorgen.runtime.model.rotor import Rotor

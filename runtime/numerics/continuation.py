@@ -18,7 +18,8 @@ import scipy.linalg
 
 from rotorgen.runtime.errors import ContinuationError, EvaluationFailure
 from rotorgen.runtime.interrupts import raise_pending, reason
-from rotorgen.runtime.numerics.special_points import DETECT, branch_point, detect
+# SpecialPoint: the records of Branch.special, imported from here by the continuations' users
+from rotorgen.runtime.numerics.special_points import DETECT, SpecialPoint, branch_point, detect  # noqa: F401
 
 @dataclass
 class ZeroProblem:

@@ -4,8 +4,7 @@ Theory*, §10.2.1), followed by :meth:`rotorgen.runtime.numerics.continuation.Ze
 import casadi as ca
 import numpy as np
 
-from rotorgen.runtime.numerics.continuation import ZeroProblem
-from rotorgen.runtime.numerics.special_points import SpecialPoint
+from rotorgen.runtime.numerics.continuation import SpecialPoint, ZeroProblem
 
 
 def fold_problem(G, p, lam_index: int, mu_index: int, fold: SpecialPoint, names=("lambda", "mu"),

@@ -18,8 +18,7 @@ import numpy as np
 
 from rotorgen.runtime.numerics.collocation import STAGE_TOL, CollocationSegment
 from rotorgen.runtime.numerics.forced_system import ForcedSystem, PeriodicOrbit
-from rotorgen.runtime.numerics.continuation import Branch, ZeroProblem
-from rotorgen.runtime.numerics.special_points import SpecialPoint
+from rotorgen.runtime.numerics.continuation import Branch, SpecialPoint, ZeroProblem
 from rotorgen.runtime.numerics.shooting_functions import compiled_pair, cvodes, shooting_functions
 from rotorgen.runtime.errors import ShootingConvergenceError, ShootingError
 from rotorgen.runtime.interrupts import raise_pending
