@@ -70,7 +70,19 @@ def timed_run(argv):
     total, cpu = time.perf_counter() - t0, time.process_time() - c0
     with open(os.path.join(out, "summary.json")) as f:
         summary = json.load(f)["whirl"]
+    summary["instructions"] = force_instructions()
     return buckets, total, cpu, summary
+
+
+def force_instructions():
+    """SX instructions of the harmonic balance's nonlinear forces with their Jacobians (the averaged ball contacts
+    and the seal, the function the Lawson stage times and the shooting evaluate), on the bundled turbocharger."""
+    from rotorgen.runtime.model.toml_io import load
+    from rotorgen.runtime.nonlinear.whirl import autonomous_hb
+    import rotorgen.examples
+
+    rotor = load(os.path.join(rotorgen.examples.__path__[0], "turbocharger.toml"))
+    return autonomous_hb(rotor, 5).cycles.hb._f_one.n_instructions()
 
 
 def report(label, buckets, total, cpu, summary):
@@ -89,7 +101,8 @@ def report(label, buckets, total, cpu, summary):
         print(f"  shooting: {c['status']}: {c['message']} ({c['seconds']:.0f} s)")
     for sp in summary.get("special", []):
         print(f"  special point: {sp}")
-    print(f"  speeds {points[0]['speed_rpm']:.0f} … {max(p['speed_rpm'] for p in points):.0f} rpm")
+    print(f"  speeds {points[0]['speed_rpm']:.0f} … {max(p['speed_rpm'] for p in points):.0f} rpm; the forces with "
+          f"their Jacobians {summary['instructions']:,} SX instructions")
 
 
 def compare(a, b):

@@ -4,11 +4,10 @@ points, and the :class:`SpecialPoint` record (docs/continuation.md).
 The tests are those of AUTO and MatCont (Doedel et al., AUTO-07p manual, 2007, §10; Kuznetsov, *Elements of Applied
 Bifurcation Theory*, 3rd ed. 2004, §10.2): fold t_λ, branch point det [G_u G_λ; tᵀ], period doubling det(Φ + I),
 Neimark–Sacker the bialternate product Π_{i<j}(μ_i μ_j − 1), Hopf Π_{i<j}(λ_i + λ_j).  A sign change between two
-points is localised by the Illinois secant on the arclength.  A period doubling or Neimark–Sacker point is localised
-on its crossing multiplier, |μ| − 1 of the multiplier that crosses the unit circle (linear in the arclength near the
-crossing, where the determinant's other factors make the test nearly ±constant on both sides: tens of iterations),
-followed from one end of the step to the other; the determinant test where no single multiplier crosses (a
-conservative system's pair colliding at −1).
+points is localised by the Illinois secant on the arclength.  A period doubling is localised on the factors μ + 1
+of det(Φ + I) near zero only (:func:`crossing_test`: the crossing multiplier's, with those that move with it),
+smooth in the arclength, where the whole determinant's other factors vary along a long step and make it strongly
+curved (the secant then crawls from the far end in tens of iterations).
 """
 
 import math
@@ -25,6 +24,8 @@ from rotorgen.runtime.numerics.spectra import bialternate_product, scaled_det, u
 DETECT = ("fold", "BP", "PD", "NS", "Hopf")
 #: The most secant iterations of a localisation.
 MAX_LOCATE = 60
+#: The PD localisation's crossing factors are the μ + 1 within this of zero (:func:`crossing_test`).
+CROSSING_RADIUS = 0.5
 
 
 @dataclass
@@ -121,55 +122,37 @@ def genuine(kind, p, unit_tol):
     return True
 
 
-def crossing_multipliers(kind, a, b, unit_tol):
-    """The multiplier that crosses the unit circle between points ``a`` and ``b`` at a PD or NS: (μ_a, μ_b), or None.
+def crossing_test(spectrum, radius=CROSSING_RADIUS):
+    """Re Π (μ_i + 1) over the multipliers within ``radius`` of −1 (1 where none is): the PD test det(Φ + I) with
+    the factors far from zero divided out.
 
-    PD: the real multiplier nearest −1 at each end; NS: the multiplier of positive imaginary part at ``b`` nearest
-    the unit circle whose nearest at ``a`` lies on the other side.  None where they are not on opposite sides of
-    the unit circle by more than √unit_tol (a conservative pair colliding at −1 sits on it on one side).
+    A real multiplier crossing −1 changes its factor's sign; a complex pair near −1 gives |μ + 1|² > 0, so a pair
+    that meets on the real axis and splits, one of the two then crossing −1 (within one step, as on the
+    turbocharger's whirl branch), gives the characteristic polynomial at −1 of that pair, smooth through the
+    meeting.  The sign changes where a real multiplier crosses −1 or −1 − radius (entering or leaving the disc
+    there, a sign change :func:`locate` tells apart); other multipliers entering or leaving only scale it.
 
     Parameters
     ----------
-    kind : str
-        "PD" or "NS".
-    a, b : BranchPoint
-    unit_tol : float
+    spectrum : array_like of complex
+        the multipliers.
+    radius : float, optional
+        default :data:`CROSSING_RADIUS`.
 
     Returns
     -------
-    (complex, complex) or None
+    float
     """
-    margin = math.sqrt(unit_tol)
-
-    def off(mu):
-        return abs(mu) - 1.0
-
-    if kind == "PD":
-        ends = []
-        for p in (a, b):
-            real = p.spectrum[np.abs(p.spectrum.imag) <= unit_tol * (1 + np.abs(p.spectrum))]
-            if real.size == 0:
-                return None
-            ends.append(complex(real[np.argmin(np.abs(real + 1))]))
-        pair = tuple(ends)
-    else:
-        upper = b.spectrum[b.spectrum.imag > unit_tol]
-        pair = None
-        for mu_b in upper[np.argsort(np.abs(np.abs(upper) - 1))]:
-            mu_a = complex(a.spectrum[np.argmin(np.abs(a.spectrum - mu_b))])
-            if off(mu_a) * off(mu_b) < 0:
-                pair = (mu_a, complex(mu_b))
-                break
-    if pair is None or off(pair[0]) * off(pair[1]) >= 0 or min(abs(off(pair[0])), abs(off(pair[1]))) <= margin:
-        return None
-    return pair
+    f = np.asarray(spectrum, complex) + 1.0
+    return float(np.prod(f[np.abs(f) < radius]).real)
 
 
-def locate(kind, a, b, h, s_tol, at, unit_tol):
+def locate(kind, a, b, h, s_tol, at):
     """The zero of test ``kind`` between points ``a`` and ``b`` (a step h apart along a.t) by the Illinois secant on
-    the arclength s ∈ (0, h): on |μ| − 1 of the crossing multiplier for PD and NS where one crosses
-    (:func:`crossing_multipliers`; followed at each iterate as the multiplier nearest its linear interpolation
-    between the ends), else on the product behind the test (:func:`~rotorgen.runtime.numerics.spectra.undo_root`).
+    the arclength s ∈ (0, h): for a PD on the crossing factors (:func:`crossing_test`) where they change sign and
+    the whole test changes sign across their zero too (else a multiplier entering or leaving the disc made their
+    sign change: the whole test from ``a`` and ``b`` again), otherwise on the product behind the test
+    (:func:`~rotorgen.runtime.numerics.spectra.undo_root`).
 
     Parameters
     ----------
@@ -183,47 +166,40 @@ def locate(kind, a, b, h, s_tol, at, unit_tol):
     at : callable
         ``at(s) -> BranchPoint``, the corrected point at arclength s from ``a`` (raises EvaluationFailure where
         its corrector fails).
-    unit_tol : float
-        as :func:`genuine`.
 
     Returns
     -------
     BranchPoint
         the last iterate.
     """
-    crossing = crossing_multipliers(kind, a, b, unit_tol) if kind in ("PD", "NS") else None
-    if crossing is not None:
-        mu_a, mu_b = crossing
+    if kind == "PD" and crossing_test(a.spectrum) * crossing_test(b.spectrum) < 0:
+        best, other = _secant(a, b, h, s_tol, at, lambda p: crossing_test(p.spectrum))
+        if np.sign(best.tests[kind]) * np.sign(other.tests[kind]) <= 0:
+            return best
+    k, scale = (0 if a.spectrum is None else len(a.spectrum)), max(abs(a.tests[kind]), abs(b.tests[kind]))
+    N = {"BP": len(a.t), "PD": k, "NS": k * (k - 1) // 2, "Hopf": k * (k - 1) // 2}.get(kind, 1)
+    return _secant(a, b, h, s_tol, at, lambda p: undo_root(p.tests[kind], N, scale))[0]
 
-        def value(p, s):
-            guess = mu_a + (s / h) * (mu_b - mu_a)
-            return abs(p.spectrum[np.argmin(np.abs(p.spectrum - guess))]) - 1.0
 
-        f0, f1 = abs(mu_a) - 1.0, abs(mu_b) - 1.0
-    else:
-        k, scale = (0 if a.spectrum is None else len(a.spectrum)), max(abs(a.tests[kind]), abs(b.tests[kind]))
-        N = {"BP": len(a.t), "PD": k, "NS": k * (k - 1) // 2, "Hopf": k * (k - 1) // 2}.get(kind, 1)
-
-        def value(p, s):
-            return undo_root(p.tests[kind], N, scale)
-
-        f0, f1 = value(a, 0.0), value(b, h)
-    s0, s1 = 0.0, h
-    best, s_prev = b, h
+def _secant(a, b, h, s_tol, at, value):
+    """(the last iterate, the bracket's other end): the Illinois secant on ``value(point)`` from a (s = 0) to b
+    (s = h)."""
+    (s0, f0, p0), (s1, f1, p1) = (0.0, value(a), a), (h, value(b), b)
     for _ in range(MAX_LOCATE):
         s = s1 - f1 * (s1 - s0) / (f1 - f0)
         if not (min(s0, s1) < s < max(s0, s1)):
             s = 0.5 * (s0 + s1)
-        best = at(s)
-        f = value(best, s)
-        if f == 0.0 or abs(s - s_prev) < s_tol:
-            break
+        p = at(s)
+        f = value(p)
+        moved = abs(s - s1)
         if np.sign(f) != np.sign(f1):
-            s0, f0 = s1, f1
+            s0, f0, p0 = s1, f1, p1
         else:
             f0 *= 0.5  # Illinois: halve the retained end's value
-        s1, f1, s_prev = s, f, s
-    return best
+        s1, f1, p1 = s, f, p
+        if f == 0.0 or moved < s_tol:
+            break
+    return p1, p0
 
 
 def special_point(kind, p, after):
@@ -279,7 +255,7 @@ def detect(kinds, a, b, h, locate_tol, after, at: Callable, unit_tol):
     for kind in kinds:
         if kind in a.tests and kind in b.tests and np.sign(a.tests[kind]) * np.sign(b.tests[kind]) < 0:
             try:
-                p = locate(kind, a, b, h, locate_tol * (1 + h), at, unit_tol)
+                p = locate(kind, a, b, h, locate_tol * (1 + h), at)
             except EvaluationFailure:
                 raise_pending()
                 p = b

@@ -1,6 +1,6 @@
-"""The special points' localisation (runtime/numerics/special_points.py): period doubling and Neimark–Sacker on the
-crossing multiplier, against multipliers given in closed form and against an independent integrator (SciPy's
-DOP853) for the damped Mathieu oscillator; the determinant test where no single multiplier crosses."""
+"""The special points' localisation (runtime/numerics/special_points.py): a period doubling on the crossing factors of
+det(Φ + I), against multipliers given in closed form and against an independent integrator (SciPy's DOP853) for the
+damped Mathieu oscillator; Neimark–Sacker on the whole test."""
 
 import math
 
@@ -14,14 +14,19 @@ from rotorgen.runtime.numerics import special_points
 from rotorgen.runtime.numerics.continuation import ZeroProblem
 from rotorgen.runtime.numerics.shooting import ForcedSystem, Shooting
 
-PD_AT, NS_AT = 0.3137, 0.7071  # λ of the closed-form crossings below
+PD_AT, NS_AT = 0.35, 0.7071  # λ of the closed-form crossings below
 
 
 def closed_form_multipliers(lam):
-    """μ = −e^{2(λ − PD_AT)} (crosses −1 at PD_AT), e^{λ − NS_AT ± 1.1i} (crosses the unit circle at NS_AT), and six
-    pairs 0.95 e^{±i(0.3 + 3kλ)} turning fast with λ: they make det(Φ + I) and the bialternate product vary along a
-    step as the crossing factor does not."""
-    mu = [-math.exp(2 * (lam - PD_AT))]
+    """The roots of z² − T z + D, T = −1.5 − 1.2λ, D = 0.92: a complex pair that meets on the real axis at
+    |T| = 2√D (λ = 0.3486) and splits, one root then crossing −1 where 1 + T + D = 0, λ = PD_AT = 0.35 (in the same
+    step, as on the turbocharger's whirl branch); e^{λ − NS_AT ± 1.1i} crossing the unit circle at NS_AT; and six
+    pairs 0.95 e^{±i(0.3 + 3kλ)} turning fast with λ, which make det(Φ + I) and the bialternate product vary along a
+    step as the crossing factors do not."""
+    T, D = -1.5 - 1.2 * lam, 0.92
+    root = np.sqrt(complex(T * T - 4 * D))
+    mu = [(T + root) / 2, (T - root) / 2]
+    mu = [complex(z.real, 0.0) for z in mu] if T * T >= 4 * D else mu
     mu += [math.exp(lam - NS_AT) * np.exp(1.1j), math.exp(lam - NS_AT) * np.exp(-1.1j)]
     for k in range(1, 7):
         mu += [0.95 * np.exp(1j * (0.3 + 3 * k * lam)), 0.95 * np.exp(-1j * (0.3 + 3 * k * lam))]
@@ -32,7 +37,7 @@ def real_matrix(mu):
     """A real matrix with eigenvalues ``mu`` (conjugate pairs as 2×2 rotation-scaling blocks), in a fixed basis."""
     blocks, i = [], 0
     while i < len(mu):
-        if abs(mu[i].imag) > 0:
+        if mu[i].imag != 0:
             a, b = mu[i].real, mu[i].imag
             blocks.append(np.array([[a, b], [-b, a]]))
             i += 2
@@ -58,38 +63,38 @@ def synthetic(calls):
                        monodromy=monodromy)
 
 
-def test_pd_and_ns_located_on_the_crossing_multiplier_in_a_few_monodromies(monkeypatch):
-    """Both crossings to 1e-10 (closed form) in at most 8 monodromies each over a step of 0.21, localised to 1e-13 of
-    the arclength; the determinant tests on the same steps (the crossing multiplier switched off: 24 and 49 on this
-    problem) at least three times as many for the same accuracy."""
-    calls = []
-    b = synthetic(calls).continue_branch([0.0], 0.0, lam_range=(0.0, 1.0), h0=0.3, h_max=0.3, detect=("PD", "NS"))
+def test_pd_located_on_the_crossing_factors_in_a_few_monodromies(monkeypatch):
+    """Both crossings to 1e-10 (closed form) at 1e-13 of the arclength (steps of 0.21), the NS on the bialternate
+    product; at the whirl command's 1e-4 the PD in at most 8 monodromies, at least three times fewer than on the
+    whole det(Φ + I) (the crossing factors switched off: 22 on this problem) for the same tolerance."""
+    def run(locate_tol, detect=("PD",)):
+        calls = []
+        b = synthetic(calls).continue_branch([0.0], 0.0, lam_range=(0.0, 1.0), h0=0.3, h_max=0.3, detect=detect,
+                                             locate_tol=locate_tol)
+        along = set(np.round(b.lam, 12))
+        return b, [lam for lam in calls if round(lam, 12) not in along and abs(lam - PD_AT) < 0.2]
+
+    b, _ = run(1e-13, ("PD", "NS"))
     found = {s.kind: s for s in b.special}
     assert sorted(found) == ["NS", "PD"]
     assert abs(found["PD"].lam - PD_AT) < 1e-10 and abs(found["NS"].lam - NS_AT) < 1e-10
-    along = set(np.round(b.lam, 12))
-    located = [lam for lam in calls if round(lam, 12) not in along]  # the localisation's monodromies
-    assert len(located) <= 16
-    calls.clear()
-    monkeypatch.setattr(special_points, "crossing_multipliers", lambda *a: None)
-    old = synthetic(calls).continue_branch([0.0], 0.0, lam_range=(0.0, 1.0), h0=0.3, h_max=0.3, detect=("PD", "NS"))
-    by_det = {s.kind: s for s in old.special}
-    assert abs(by_det["PD"].lam - PD_AT) < 1e-10 and abs(by_det["NS"].lam - NS_AT) < 1e-10
-    assert len([lam for lam in calls if round(lam, 12) not in along]) >= 3 * len(located)
+    b, located = run(1e-4)
+    assert abs(b.points_of("PD")[0].lam - PD_AT) < 1e-4 and len(located) <= 8
+    monkeypatch.setattr(special_points, "crossing_test", lambda spectrum, radius=0.5: 1.0)  # never a sign change
+    old, by_det = run(1e-4)
+    assert abs(old.points_of("PD")[0].lam - PD_AT) < 1e-4 and len(by_det) >= 3 * len(located)
 
 
-def test_no_single_crossing_multiplier_falls_back_to_the_determinant():
-    """A conservative pair on the unit circle colliding at −1 (|μ| − 1 = 0 on one side) has no crossing multiplier;
-    a real one crossing −1 has, and so has a complex one crossing the circle (NS)."""
-    def point(mu):
-        return special_points.BranchPoint(x=np.zeros(2), J=np.zeros((1, 2)), t=np.array([0.0, 1.0]),
-                                          spectrum=np.asarray(mu, complex))
-
-    collide = (point([np.exp(3.0j), np.exp(-3.0j), 0.5]), point([-1.05, -1 / 1.05, 0.5]))
-    assert special_points.crossing_multipliers("PD", *collide, 1e-6) is None
-    assert special_points.crossing_multipliers("PD", point([-0.97, 0.5]), point([-1.02, 0.5]), 1e-6) == (-0.97, -1.02)
-    ns = special_points.crossing_multipliers("NS", point([0.99j, -0.99j, 0.2]), point([1.01j, -1.01j, 0.2]), 1e-6)
-    assert ns == (0.99j, 1.01j)
+def test_crossing_factors_change_sign_where_a_multiplier_crosses_minus_one():
+    """A conservative pair on the unit circle meeting at −1 and splitting into μ, 1/μ: |μ + 1|² > 0 before, (μ + 1)
+    (1/μ + 1) < 0 after; a pair meeting on the real axis near −1, one of its roots then crossing: the sign of
+    1 + T + D, its value (μ_1 + 1)(μ_2 + 1); the far multipliers are left out."""
+    before, after = [np.exp(3.0j), np.exp(-3.0j), 0.5], [-1.05, -1 / 1.05, 0.5]
+    assert special_points.crossing_test(before) > 0 > special_points.crossing_test(after)
+    for lam in (0.34, 0.36):
+        near = closed_form_multipliers(lam)[:2]
+        assert special_points.crossing_test(near) == pytest.approx(1 + (-1.5 - 1.2 * lam) + 0.92, rel=1e-12)
+    assert special_points.crossing_test([0.3, 0.2 + 0.1j, 0.2 - 0.1j]) == 1.0
 
 
 DELTA, EPS = 0.05, 0.2
