@@ -257,7 +257,7 @@ def whirl(rotor, end_rpm=15000.0, start_rpm=None, harmonics=5, amplitude=1e-5, m
                            start, bearings)
 
     branch = rc.cycles.continue_branch(start, top, h0=min(5.0, step), h_max=step, max_points=max_points,
-                                       locate_tol=WHIRL_LOCATE_TOL, progress=progress,
+                                       locate_tol=WHIRL_LOCATE_TOL, progress=progress, chain_steps=True,
                                        on_point=None if on_point is None else (lambda br: on_point(result(br))))
     return result(_confirmed(rc, system, branch, bearings, confirm_steps, confirm_budget_s) if confirm else branch)
 

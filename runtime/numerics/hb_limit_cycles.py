@@ -213,9 +213,10 @@ class CondensedLimitCycles:
 
         With ``chain_steps`` each monodromy starts its Lawson steps at the count the previous one ended with
         (:meth:`LawsonMonodromy.monodromy`'s ``start_steps``): the doublings are not redone at every point, but the
-        count never falls along the branch; measured on the turbocharger's whirl branch (8 points from 5,815 rpm,
-        benchmarks/RESULTS_floquet.md) that costs more than the fresh ladder at every point, so it is off by
-        default.
+        count never falls along the branch.  On the turbocharger's whirl branch (40 points from 5,815 rpm,
+        benchmarks/RESULTS_floquet.md) with the exact averaged ball contacts: 17 % less CPU time, the largest
+        multiplier moduli within 1.3e-7 (with the 128-point averaged contacts, whose force Jacobians dominated, it
+        cost more).
 
         Parameters
         ----------
@@ -257,7 +258,7 @@ class CondensedLimitCycles:
         return np.asarray(u, float).tobytes() + np.float64(speed).tobytes()
 
     def continue_branch(self, start: CondensedCycle, speed_end, h0: float = 0.01, h_max: float = 0.1,
-                        stability: bool = True, **options) -> Branch:
+                        stability: bool = True, chain_steps: bool = False, **options) -> Branch:
         """Continue ``start`` in the speed until it passes ``speed_end``.
 
         ``start`` is taken as a point of the branch as it is (it was solved; not corrected again), with its
@@ -269,6 +270,7 @@ class CondensedLimitCycles:
         speed_end : where to stop, in the unit of the speed parameter
         h0, h_max : first and largest step, arclength in (Y, ω, speed)
         stability : the nontrivial multipliers at every point (and the PD and NS tests)
+        chain_steps : each point's Lawson steps start at the count the previous point ended with (:meth:`zero_problem`)
         options : for :meth:`rotorgen.runtime.numerics.continuation.ZeroProblem.continue_branch`
 
         Returns
@@ -282,6 +284,6 @@ class CondensedLimitCycles:
         _, G_u, G_s = self.evaluate(u0, start.speed)
         tangent = np.linalg.svd(np.column_stack([G_u, G_s]))[2][-1]  # the null vector of [G_u G_s], as first_point's
         tangent = tangent if tangent[-1] * direction > 0 else -tangent
-        return self.zero_problem(stability, start).continue_branch(u0, start.speed, h0=h0, h_max=h_max,
-                                                                   direction=direction, tangent=tangent,
-                                                                   lam_range=(lo, hi), **options)
+        problem = self.zero_problem(stability, start, chain_steps)
+        return problem.continue_branch(u0, start.speed, h0=h0, h_max=h_max, direction=direction, tangent=tangent,
+                                       lam_range=(lo, hi), **options)

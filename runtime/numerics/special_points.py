@@ -1,13 +1,10 @@
 """The special points of a continuation: the test functions at a branch point, their localisation between two
 points, and the :class:`SpecialPoint` record (docs/continuation.md).
 
-The tests are those of AUTO and MatCont (Doedel et al., AUTO-07p manual, 2007, §10; Kuznetsov, *Elements of Applied
+The tests are those of AUTO and MatCont (Doedel et al., AUTO-07p manual, 2007; Kuznetsov, *Elements of Applied
 Bifurcation Theory*, 3rd ed. 2004, §10.2): fold t_λ, branch point det [G_u G_λ; tᵀ], period doubling det(Φ + I),
 Neimark–Sacker the bialternate product Π_{i<j}(μ_i μ_j − 1), Hopf Π_{i<j}(λ_i + λ_j).  A sign change between two
-points is localised by the Illinois secant on the arclength.  A period doubling is localised on the factors μ + 1
-of det(Φ + I) near zero only (:func:`crossing_test`: the crossing multiplier's, with those that move with it),
-smooth in the arclength, where the whole determinant's other factors vary along a long step and make it strongly
-curved (the secant then crawls from the far end in tens of iterations).
+points is localised by the Illinois secant on the arclength, on the test's product itself (docs/continuation.md).
 """
 
 import math
@@ -24,8 +21,6 @@ from rotorgen.runtime.numerics.spectra import bialternate_product, scaled_det, u
 DETECT = ("fold", "BP", "PD", "NS", "Hopf")
 #: The most secant iterations of a localisation.
 MAX_LOCATE = 60
-#: The PD localisation's crossing factors are the μ + 1 within this of zero (:func:`crossing_test`).
-CROSSING_RADIUS = 0.5
 
 
 @dataclass
@@ -122,37 +117,9 @@ def genuine(kind, p, unit_tol):
     return True
 
 
-def crossing_test(spectrum, radius=CROSSING_RADIUS):
-    """Re Π (μ_i + 1) over the multipliers within ``radius`` of −1 (1 where none is): the PD test det(Φ + I) with
-    the factors far from zero divided out.
-
-    A real multiplier crossing −1 changes its factor's sign; a complex pair near −1 gives |μ + 1|² > 0, so a pair
-    that meets on the real axis and splits, one of the two then crossing −1 (within one step, as on the
-    turbocharger's whirl branch), gives the characteristic polynomial at −1 of that pair, smooth through the
-    meeting.  The sign changes where a real multiplier crosses −1 or −1 − radius (entering or leaving the disc
-    there, a sign change :func:`locate` tells apart); other multipliers entering or leaving only scale it.
-
-    Parameters
-    ----------
-    spectrum : array_like of complex
-        the multipliers.
-    radius : float, optional
-        default :data:`CROSSING_RADIUS`.
-
-    Returns
-    -------
-    float
-    """
-    f = np.asarray(spectrum, complex) + 1.0
-    return float(np.prod(f[np.abs(f) < radius]).real)
-
-
 def locate(kind, a, b, h, s_tol, at):
     """The zero of test ``kind`` between points ``a`` and ``b`` (a step h apart along a.t) by the Illinois secant on
-    the arclength s ∈ (0, h): for a PD on the crossing factors (:func:`crossing_test`) where they change sign and
-    the whole test changes sign across their zero too (else a multiplier entering or leaving the disc made their
-    sign change: the whole test from ``a`` and ``b`` again), otherwise on the product behind the test
-    (:func:`~rotorgen.runtime.numerics.spectra.undo_root`).
+    the arclength s ∈ (0, h), on the product behind the test (:func:`~rotorgen.runtime.numerics.spectra.undo_root`).
 
     Parameters
     ----------
@@ -172,34 +139,24 @@ def locate(kind, a, b, h, s_tol, at):
     BranchPoint
         the last iterate.
     """
-    if kind == "PD" and crossing_test(a.spectrum) * crossing_test(b.spectrum) < 0:
-        best, other = _secant(a, b, h, s_tol, at, lambda p: crossing_test(p.spectrum))
-        if np.sign(best.tests[kind]) * np.sign(other.tests[kind]) <= 0:
-            return best
     k, scale = (0 if a.spectrum is None else len(a.spectrum)), max(abs(a.tests[kind]), abs(b.tests[kind]))
     N = {"BP": len(a.t), "PD": k, "NS": k * (k - 1) // 2, "Hopf": k * (k - 1) // 2}.get(kind, 1)
-    return _secant(a, b, h, s_tol, at, lambda p: undo_root(p.tests[kind], N, scale))[0]
-
-
-def _secant(a, b, h, s_tol, at, value):
-    """(the last iterate, the bracket's other end): the Illinois secant on ``value(point)`` from a (s = 0) to b
-    (s = h)."""
-    (s0, f0, p0), (s1, f1, p1) = (0.0, value(a), a), (h, value(b), b)
+    s0, f0, s1, f1 = 0.0, undo_root(a.tests[kind], N, scale), h, undo_root(b.tests[kind], N, scale)
+    best, s_prev = b, h
     for _ in range(MAX_LOCATE):
         s = s1 - f1 * (s1 - s0) / (f1 - f0)
         if not (min(s0, s1) < s < max(s0, s1)):
             s = 0.5 * (s0 + s1)
-        p = at(s)
-        f = value(p)
-        moved = abs(s - s1)
+        best = at(s)
+        f = undo_root(best.tests[kind], N, scale)
+        if f == 0.0 or abs(s - s_prev) < s_tol:
+            break
         if np.sign(f) != np.sign(f1):
-            s0, f0, p0 = s1, f1, p1
+            s0, f0 = s1, f1
         else:
             f0 *= 0.5  # Illinois: halve the retained end's value
-        s1, f1, p1 = s, f, p
-        if f == 0.0 or moved < s_tol:
-            break
-    return p1, p0
+        s1, f1, s_prev = s, f, s
+    return best
 
 
 def special_point(kind, p, after):

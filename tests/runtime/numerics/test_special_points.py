@@ -1,12 +1,11 @@
-"""The special points' localisation (runtime/numerics/special_points.py): a period doubling on the crossing factors of
-det(Φ + I), against multipliers given in closed form and against an independent integrator (SciPy's DOP853) for the
-damped Mathieu oscillator; Neimark–Sacker on the whole test."""
+"""The special points' localisation (runtime/numerics/special_points.py): period doubling and Neimark–Sacker against
+multipliers given in closed form, and the period doublings of the damped Mathieu oscillator against an independent
+integrator (SciPy's DOP853)."""
 
 import math
 
 import casadi as ca
 import numpy as np
-import pytest
 import scipy.integrate
 import scipy.optimize
 
@@ -22,7 +21,7 @@ def closed_form_multipliers(lam):
     |T| = 2√D (λ = 0.3486) and splits, one root then crossing −1 where 1 + T + D = 0, λ = PD_AT = 0.35 (in the same
     step, as on the turbocharger's whirl branch); e^{λ − NS_AT ± 1.1i} crossing the unit circle at NS_AT; and six
     pairs 0.95 e^{±i(0.3 + 3kλ)} turning fast with λ, which make det(Φ + I) and the bialternate product vary along a
-    step as the crossing factors do not."""
+    step."""
     T, D = -1.5 - 1.2 * lam, 0.92
     root = np.sqrt(complex(T * T - 4 * D))
     mu = [(T + root) / 2, (T - root) / 2]
@@ -63,38 +62,17 @@ def synthetic(calls):
                        monodromy=monodromy)
 
 
-def test_pd_located_on_the_crossing_factors_in_a_few_monodromies(monkeypatch):
-    """Both crossings to 1e-10 (closed form) at 1e-13 of the arclength (steps of 0.21), the NS on the bialternate
-    product; at the whirl command's 1e-4 the PD in at most 8 monodromies, at least three times fewer than on the
-    whole det(Φ + I) (the crossing factors switched off: 22 on this problem) for the same tolerance."""
-    def run(locate_tol, detect=("PD",)):
-        calls = []
-        b = synthetic(calls).continue_branch([0.0], 0.0, lam_range=(0.0, 1.0), h0=0.3, h_max=0.3, detect=detect,
-                                             locate_tol=locate_tol)
-        along = set(np.round(b.lam, 12))
-        return b, [lam for lam in calls if round(lam, 12) not in along and abs(lam - PD_AT) < 0.2]
-
-    b, _ = run(1e-13, ("PD", "NS"))
-    found = {s.kind: s for s in b.special}
-    assert sorted(found) == ["NS", "PD"]
-    assert abs(found["PD"].lam - PD_AT) < 1e-10 and abs(found["NS"].lam - NS_AT) < 1e-10
-    b, located = run(1e-4)
-    assert abs(b.points_of("PD")[0].lam - PD_AT) < 1e-4 and len(located) <= 8
-    monkeypatch.setattr(special_points, "crossing_test", lambda spectrum, radius=0.5: 1.0)  # never a sign change
-    old, by_det = run(1e-4)
-    assert abs(old.points_of("PD")[0].lam - PD_AT) < 1e-4 and len(by_det) >= 3 * len(located)
-
-
-def test_crossing_factors_change_sign_where_a_multiplier_crosses_minus_one():
-    """A conservative pair on the unit circle meeting at −1 and splitting into μ, 1/μ: |μ + 1|² > 0 before, (μ + 1)
-    (1/μ + 1) < 0 after; a pair meeting on the real axis near −1, one of its roots then crossing: the sign of
-    1 + T + D, its value (μ_1 + 1)(μ_2 + 1); the far multipliers are left out."""
-    before, after = [np.exp(3.0j), np.exp(-3.0j), 0.5], [-1.05, -1 / 1.05, 0.5]
-    assert special_points.crossing_test(before) > 0 > special_points.crossing_test(after)
-    for lam in (0.34, 0.36):
-        near = closed_form_multipliers(lam)[:2]
-        assert special_points.crossing_test(near) == pytest.approx(1 + (-1.5 - 1.2 * lam) + 0.92, rel=1e-12)
-    assert special_points.crossing_test([0.3, 0.2 + 0.1j, 0.2 - 0.1j]) == 1.0
+def test_pd_and_ns_located_against_closed_form_multipliers():
+    """Both crossings to 1e-10 of λ at the continuation's default 1e-13 of the arclength, over steps of 0.21 on which
+    the pair of the PD meets on the real axis before one root crosses −1 (as on the turbocharger's whirl branch),
+    and to 1e-4 at the whirl command's 1e-4."""
+    for locate_tol, tol in ((1e-13, 1e-10), (1e-4, 1e-4)):
+        b = synthetic([]).continue_branch([0.0], 0.0, lam_range=(0.0, 1.0), h0=0.3, h_max=0.3, detect=("PD", "NS"),
+                                          locate_tol=locate_tol)
+        found = {s.kind: s for s in b.special}
+        assert sorted(found) == ["NS", "PD"]
+        assert abs(found["PD"].lam - PD_AT) < tol and abs(found["NS"].lam - NS_AT) < tol
+        assert np.min(np.abs(found["PD"].spectrum + 1)) < 10 * tol
 
 
 DELTA, EPS = 0.05, 0.2
@@ -122,9 +100,8 @@ def pd_by_dop853(bracket):
 
 
 def test_damped_mathieu_period_doublings_against_an_independent_integrator():
-    """The two edges of the first tongue of the damped linear Mathieu oscillator (its multipliers real there, so the
-    crossing multiplier is used) by shooting at 50 collocation steps, located to 1e-13 of the arclength, against
-    DOP853's: within 1e-7 (the collocation's error)."""
+    """The two edges of the first tongue of the damped linear Mathieu oscillator by shooting at 50 collocation steps,
+    located to 1e-13 of the arclength, against DOP853's: within 1e-7 (the collocation's error)."""
     b = damped_mathieu().continue_branch([0.0, 0.0], "Omega", lam_range=(1.6, 2.4), h0=0.05, h_max=0.1, direction=-1,
                                          detect=("PD",))
     pds = sorted(s.lam for s in b.points_of("PD"))
