@@ -120,7 +120,7 @@ def main():
     ap.add_argument("--max-points", default=None)
     ap.add_argument("--base", default=None, help="a copy of the package to compare with, run alternately")
     ap.add_argument("--repeat", type=int, default=1)
-    ap.add_argument("--no-confirm", action="store_true", help="this branch without the shooting (the base has none)")
+    ap.add_argument("--no-confirm", action="store_true", help="without the shooting that confirms the special points")
     ap.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
     args, rest = ap.parse_known_args()
     argv = rest + ([f"--speeds-rpm={args.speeds_rpm}"] if args.speeds_rpm else []) + \
@@ -135,7 +135,7 @@ def main():
     for _ in range(args.repeat):
         for label, path in runs:
             env = dict(os.environ, **({"PYTHONPATH": path} if path else {}))
-            extra = ["--no-confirm"] if args.no_confirm and path is None else []
+            extra = ["--no-confirm"] if args.no_confirm else []
             load = " ".join(f"{x:.2f}" for x in os.getloadavg())
             proc = subprocess.run([sys.executable, __file__, "--child", *argv, *extra], env=env, stdout=subprocess.PIPE,
                                   text=True)  # the command's progress on stderr, passed through

@@ -182,7 +182,7 @@ class EquilibriaResult(Result):
 
 
 def whirl(rotor, end_rpm=15000.0, start_rpm=None, harmonics=5, amplitude=1e-5, max_step_rpm=WHIRL_MAX_STEP_RPM,
-          max_points=40, node=None, bearings="averaged", progress=None, on_point=None, confirm=True,
+          max_points=100, node=None, bearings="averaged", progress=None, on_point=None, confirm=True,
           confirm_steps=CONFIRM_STEPS, confirm_budget_s=CONFIRM_BUDGET_S):
     """The seal-whirl limit cycles of the rotor without unbalance, born at the Hopf point of its equilibrium,
     continued in speed by the condensed harmonic balance with their Floquet stability.
@@ -202,7 +202,7 @@ def whirl(rotor, end_rpm=15000.0, start_rpm=None, harmonics=5, amplitude=1e-5, m
     max_step_rpm : float, optional
         the largest continuation step in speed (rpm); default 573 (60 rad/s).
     max_points : int, optional
-        most points on the branch; default 40.
+        most points on the branch; default 100 (the bundled turbocharger's default branch, to 15,000 rpm: 42).
     node : int, optional
         node of the amplitude; default the first seal's.
     bearings : str, optional

@@ -90,7 +90,7 @@ def add_whirl(p):
     p.add_argument("--arc-step", metavar="H", type=options.positive_float, default=60.0,
                    help="largest continuation step, an arclength in (harmonic amplitudes in m, whirl frequency and speed "
                         "in rad/s): about the change of speed per step in rad/s (default 60, about 573 rpm)")
-    p.add_argument("--max-points", metavar="N", type=options.points, default=40, help="most points on the branch (default 40)")
+    p.add_argument("--max-points", metavar="N", type=options.points, default=100, help="most points on the branch (default 100)")
     p.add_argument("--node", metavar="NODE", type=options.nonnegative_int, default=None,
                    help="node of the amplitude, numbered as in the model file (default: the first seal's)")
     p.add_argument("--bearings", choices=("averaged", "linear"), default="averaged",
