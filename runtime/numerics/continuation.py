@@ -3,8 +3,8 @@ detection.
 
 Keller's predictor along the tangent, a Newton or Broyden corrector on the bordered system, step control, and test
 functions localised by the Illinois secant on the arclength (:mod:`rotorgen.runtime.numerics.special_points`; the
-method, its references and its choices: docs/continuation.md).  Every continuation of the project reduces to a :class:`ZeroProblem` and its
-:meth:`ZeroProblem.continue_branch`, and returns a :class:`Branch`.
+method, its references and its choices: docs/continuation.md).  Every continuation of the project reduces to a
+:class:`ZeroProblem` and its :meth:`ZeroProblem.continue_branch`, and returns a :class:`Branch`.
 """
 
 import math
@@ -20,6 +20,7 @@ from rotorgen.runtime.errors import ContinuationError, EvaluationFailure
 from rotorgen.runtime.interrupts import raise_pending, reason
 # SpecialPoint: the records of Branch.special, imported from here by the continuations' users
 from rotorgen.runtime.numerics.special_points import DETECT, SpecialPoint, branch_point, detect  # noqa: F401
+
 
 @dataclass
 class ZeroProblem:
