@@ -77,12 +77,17 @@ def timed_run(argv):
 def force_instructions():
     """SX instructions of the harmonic balance's nonlinear forces with their Jacobians (the averaged ball contacts
     and the seal, the function the Lawson stage times and the shooting evaluate), on the bundled turbocharger."""
+    import casadi as ca
+    import rotorgen.examples
     from rotorgen.runtime.model.toml_io import load
     from rotorgen.runtime.nonlinear.whirl import autonomous_hb
-    import rotorgen.examples
+    from rotorgen.runtime.numerics.hb_structured import with_jacobians
 
     rotor = load(os.path.join(rotorgen.examples.__path__[0], "turbocharger.toml"))
-    return autonomous_hb(rotor, 5).cycles.hb._f_one.n_instructions()
+    hb = autonomous_hb(rotor, 5).cycles.hb
+    f = with_jacobians(hb.f_nl, hb.m, hb.f_nl.name_in(), ca.SX)
+    x = f.sx_in()
+    return ca.Function("dense", x, [ca.densify(o) for o in f.call(x)]).n_instructions()  # as the stage times call it
 
 
 def report(label, buckets, total, cpu, summary):

@@ -128,6 +128,7 @@ def autonomous_hb(rotor, H: int, bearings: str = "averaged", stiffness_shift=Non
     hb = CondensedHarmonicBalance(system.M, system.C, system.K, H, f_nl=f_nl, f_ex=gravity, nl_dofs=S,
                                   D_omega=system.G, n_time=n_time, nonsmooth=auto.note, stiffness_shift=shift)
     hb.lawson.jacobian_samples = jacobian_samples
+    hb.compile_forces()  # the Lawson stage times evaluate them thousands of times a monodromy
     return RotorCycles(CondensedLimitCycles(hb, multiplier_tol=multiplier_tol), auto, system)
 
 

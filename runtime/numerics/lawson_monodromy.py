@@ -182,6 +182,10 @@ class LawsonMonodromy:
         self._maps, self._state = {}, {}
         self._stage_calls = {}  # samples per call -> the mapped force Jacobians (``stage_jacobians``)
 
+    def clear_calls(self):
+        """Forget the mapped force calls (after the harmonic balance's force function changed)."""
+        self._stage_calls.clear()
+
     def _rate(self, Jq, Jqd, G):
         """ω_nl = √ρ(G (J_q − K_s)) + ρ(G J_q̇), 1/s, at the samples where they are largest: the fastest rate the
         forces add."""

@@ -182,6 +182,23 @@ def test_duffing_multipliers_against_variational_equations_and_liouville(Omega, 
     assert fr.stable == bool(np.all(np.abs(ref) < 1))
 
 
+def test_compiled_forces_give_the_virtual_machines_numbers():
+    """compile_forces (f_nl and its Jacobians in C, the same IEEE operations: rotorgen.runtime.compile's flags keep
+    them) leaves the solution and the multipliers as the virtual machine computes them, to round-off, and both
+    within 1e-6 of the variational equations' multipliers."""
+    Omega = 1.15
+    a = closed_form_amplitudes(Omega)[0]
+    start = np.r_[0.0, closed_form_coefficients(Omega, a), np.zeros(24)]
+    vm, c = duffing(13), duffing(13)
+    c.compile_forces()
+    s_vm, s_c = vm.solve(Omega, start), c.solve(Omega, start)
+    np.testing.assert_allclose(c.unknowns(s_c), vm.unknowns(s_vm), rtol=0, atol=1e-14)
+    f_vm, f_c = vm.floquet(s_vm), c.floquet(s_c)
+    assert f_c.steps == f_vm.steps and matched(f_c.multipliers, f_vm.multipliers) <= 1e-13
+    z0 = np.r_[s_c.q(0.0)[0], s_c.q(0.0, 1)[0]]
+    assert matched(f_c.multipliers, np.linalg.eigvals(monodromy(Omega, z0))) <= 1e-6
+
+
 def test_default_steps_double_while_liouvilles_check_fails(monkeypatch):
     """With the default steps the monodromy doubles them while |ln det Φ − ∮ tr A dt| > LIOUVILLE_TOL·max(1, |∮|),
     at most MAX_STEP_DOUBLINGS times: none on the Duffing orbit at the module's tolerance, all at an unreachable one;
