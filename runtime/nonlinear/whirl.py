@@ -15,7 +15,7 @@ import numpy as np
 from rotorgen.runtime.errors import ModelError
 from rotorgen.runtime.nonlinear import equilibria
 from rotorgen.runtime.nonlinear.rotor_periodic import RotorForced
-from rotorgen.runtime.numerics.hb_condensed import CondensedHarmonicBalance
+from rotorgen.runtime.numerics.hb_condensed import CondensedHarmonicBalance, compile_forces
 from rotorgen.runtime.numerics.hb_limit_cycles import CondensedLimitCycles
 from rotorgen.runtime.numerics.limit_cycles import LimitCycles
 from rotorgen.runtime.system.static import linear_guess
@@ -128,7 +128,7 @@ def autonomous_hb(rotor, H: int, bearings: str = "averaged", stiffness_shift=Non
     hb = CondensedHarmonicBalance(system.M, system.C, system.K, H, f_nl=f_nl, f_ex=gravity, nl_dofs=S,
                                   D_omega=system.G, n_time=n_time, nonsmooth=auto.note, stiffness_shift=shift)
     hb.lawson.jacobian_samples = jacobian_samples
-    hb.compile_forces()  # the Lawson stage times evaluate them thousands of times a monodromy
+    compile_forces(hb)  # the Lawson stage times evaluate them thousands of times a monodromy
     return RotorCycles(CondensedLimitCycles(hb, multiplier_tol=multiplier_tol), auto, system)
 
 

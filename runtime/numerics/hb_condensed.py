@@ -112,14 +112,6 @@ class CondensedHarmonicBalance(OmegaContinuation):
         self.lawson = LawsonMonodromy(self)  # the monodromy along the orbits, and its caches
         self.receptances = Receptances(self)  # the linear part per ω, and its caches
 
-    def compile_forces(self):
-        """f_nl with its Jacobians compiled to C (:func:`rotorgen.runtime.compile.compiled`, cached on disk): the same
-        numbers, about 9× faster than CasADi's virtual machine on the turbocharger's averaged contacts (1,342
-        instructions, compiled in 0.4 s); the virtual machine where no compiler is found."""
-        self._f_one = compiled(self._f_one)
-        self._f = BufferedCall(self._f_one.map(self.n_time))
-        self.lawson.clear_calls()
-
     def _complex(self, C):
         """Real coefficient rows (2H+1, k) → complex harmonics c_j = a_j − i b_j (H+1, k), c_0 = a_0."""
         out = np.empty((self.H + 1,) + C.shape[1:], complex)
@@ -340,3 +332,18 @@ class CondensedHarmonicBalance(OmegaContinuation):
 
         kind = "periodic" if stability else "algebraic"
         return ZeroProblem(self.evaluate, self.N, kind, monodromy if stability else None, "omega", self.nonsmooth)
+
+
+def compile_forces(hb):
+    """``hb``'s f_nl with its Jacobians compiled to C (:func:`rotorgen.runtime.compile.compiled`, cached on disk):
+    the same numbers, about 9× faster than CasADi's virtual machine on the turbocharger's averaged contacts (1,342
+    instructions, compiled in 0.4 s); the virtual machine where no compiler is found.
+
+    Parameters
+    ----------
+    hb : CondensedHarmonicBalance
+        changed in place.
+    """
+    hb._f_one = compiled(hb._f_one)
+    hb._f = BufferedCall(hb._f_one.map(hb.n_time))
+    hb.lawson.clear_calls()

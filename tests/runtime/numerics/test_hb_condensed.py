@@ -22,7 +22,7 @@ from test_harmonic_balance import (DELTA, F, GAMMA, closed_form_amplitudes, clos
 
 from rotorgen.runtime.errors import ModelError
 from rotorgen.runtime.numerics.harmonic_balance import HarmonicBalance
-from rotorgen.runtime.numerics.hb_condensed import CondensedHarmonicBalance
+from rotorgen.runtime.numerics.hb_condensed import CondensedHarmonicBalance, compile_forces
 
 
 def duffing(H, **kw):
@@ -190,7 +190,7 @@ def test_compiled_forces_give_the_virtual_machines_numbers():
     a = closed_form_amplitudes(Omega)[0]
     start = np.r_[0.0, closed_form_coefficients(Omega, a), np.zeros(24)]
     vm, c = duffing(13), duffing(13)
-    c.compile_forces()
+    compile_forces(c)
     s_vm, s_c = vm.solve(Omega, start), c.solve(Omega, start)
     np.testing.assert_allclose(c.unknowns(s_c), vm.unknowns(s_vm), rtol=0, atol=1e-14)
     f_vm, f_c = vm.floquet(s_vm), c.floquet(s_c)
