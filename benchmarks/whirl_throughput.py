@@ -27,7 +27,10 @@ TARGET_POINT_S, TARGET_TOTAL_S = 1.0, 300.0
 #: (module, class or None, function, bucket): the functions timed.
 TIMED = [
     ("rotorgen.runtime.numerics.lawson_monodromy", "LawsonMonodromy", "stage_jacobians", "Floquet: force Jacobians"),
-    ("rotorgen.runtime.numerics.lawson_monodromy", "LawsonMonodromy", "_lawson", "Floquet: Lawson product"),
+    # _lawson: the base's steps and product together (on this branch only the calls of _steps and _monodromy_of)
+    ("rotorgen.runtime.numerics.lawson_monodromy", "LawsonMonodromy", "_lawson", "Floquet: Lawson steps and product"),
+    ("rotorgen.runtime.numerics.lawson_monodromy", "LawsonMonodromy", "_steps", "Floquet: Lawson steps' maps"),
+    ("rotorgen.runtime.numerics.lawson_monodromy", "LawsonMonodromy", "_monodromy_of", "Floquet: Lawson product"),
     ("rotorgen.runtime.numerics.hb_limit_cycles", "CondensedLimitCycles", "evaluate", "HB corrector (G, G_u)"),
     ("rotorgen.runtime.numerics.shooting", "Shooting", "_call", "shooting (confirmation)"),
     ("rotorgen.runtime.api.result", "Result", "to_netcdf", "results files"),
@@ -67,7 +70,24 @@ def timed_run(argv):
     total, cpu = time.perf_counter() - t0, time.process_time() - c0
     with open(os.path.join(out, "summary.json")) as f:
         summary = json.load(f)["whirl"]
+    summary["instructions"] = force_instructions()
     return buckets, total, cpu, summary
+
+
+def force_instructions():
+    """SX instructions of the harmonic balance's nonlinear forces with their Jacobians (the averaged ball contacts
+    and the seal, the function the Lawson stage times and the shooting evaluate), on the bundled turbocharger."""
+    import casadi as ca
+    import rotorgen.examples
+    from rotorgen.runtime.model.toml_io import load
+    from rotorgen.runtime.nonlinear.whirl import autonomous_hb
+    from rotorgen.runtime.numerics.hb_structured import with_jacobians
+
+    rotor = load(os.path.join(rotorgen.examples.__path__[0], "turbocharger.toml"))
+    hb = autonomous_hb(rotor, 5).cycles.hb
+    f = with_jacobians(hb.f_nl, hb.m, hb.f_nl.name_in(), ca.SX)
+    x = f.sx_in()
+    return ca.Function("dense", x, [ca.densify(o) for o in f.call(x)]).n_instructions()  # as the stage times call it
 
 
 def report(label, buckets, total, cpu, summary):
@@ -86,7 +106,8 @@ def report(label, buckets, total, cpu, summary):
         print(f"  shooting: {c['status']}: {c['message']} ({c['seconds']:.0f} s)")
     for sp in summary.get("special", []):
         print(f"  special point: {sp}")
-    print(f"  speeds {points[0]['speed_rpm']:.0f} … {max(p['speed_rpm'] for p in points):.0f} rpm")
+    print(f"  speeds {points[0]['speed_rpm']:.0f} … {max(p['speed_rpm'] for p in points):.0f} rpm; the forces with "
+          f"their Jacobians {summary['instructions']:,} SX instructions")
 
 
 def compare(a, b):
@@ -104,7 +125,7 @@ def main():
     ap.add_argument("--max-points", default=None)
     ap.add_argument("--base", default=None, help="a copy of the package to compare with, run alternately")
     ap.add_argument("--repeat", type=int, default=1)
-    ap.add_argument("--no-confirm", action="store_true", help="this branch without the shooting (the base has none)")
+    ap.add_argument("--no-confirm", action="store_true", help="without the shooting that confirms the special points")
     ap.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
     args, rest = ap.parse_known_args()
     argv = rest + ([f"--speeds-rpm={args.speeds_rpm}"] if args.speeds_rpm else []) + \
@@ -119,7 +140,7 @@ def main():
     for _ in range(args.repeat):
         for label, path in runs:
             env = dict(os.environ, **({"PYTHONPATH": path} if path else {}))
-            extra = ["--no-confirm"] if args.no_confirm and path is None else []
+            extra = ["--no-confirm"] if args.no_confirm else []
             load = " ".join(f"{x:.2f}" for x in os.getloadavg())
             proc = subprocess.run([sys.executable, __file__, "--child", *argv, *extra], env=env, stdout=subprocess.PIPE,
                                   text=True)  # the command's progress on stderr, passed through

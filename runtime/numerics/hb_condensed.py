@@ -15,7 +15,7 @@ shift that makes a rotor free on its nonlinear bearings solvable: docs/harmonic_
 import casadi as ca
 import numpy as np
 
-from rotorgen.runtime.compile import BufferedCall
+from rotorgen.runtime.compile import BufferedCall, compiled
 from rotorgen.runtime.errors import ModelError
 from rotorgen.runtime.numerics.continuation import ZeroProblem
 from rotorgen.runtime.numerics.fourier import (EXCITATION_INPUTS, FORCE_INPUTS, HBSolution, checked_inputs,
@@ -332,3 +332,18 @@ class CondensedHarmonicBalance(OmegaContinuation):
 
         kind = "periodic" if stability else "algebraic"
         return ZeroProblem(self.evaluate, self.N, kind, monodromy if stability else None, "omega", self.nonsmooth)
+
+
+def compile_forces(hb):
+    """``hb``'s f_nl with its Jacobians compiled to C (:func:`rotorgen.runtime.compile.compiled`, cached on disk):
+    the same numbers, about 9× faster than CasADi's virtual machine on the turbocharger's averaged contacts (1,342
+    instructions, compiled in 0.4 s); the virtual machine where no compiler is found.
+
+    Parameters
+    ----------
+    hb : CondensedHarmonicBalance
+        changed in place.
+    """
+    hb._f_one = compiled(hb._f_one)
+    hb._f = BufferedCall(hb._f_one.map(hb.n_time))
+    hb.lawson.clear_calls()

@@ -22,7 +22,7 @@ from test_harmonic_balance import (DELTA, F, GAMMA, closed_form_amplitudes, clos
 
 from rotorgen.runtime.errors import ModelError
 from rotorgen.runtime.numerics.harmonic_balance import HarmonicBalance
-from rotorgen.runtime.numerics.hb_condensed import CondensedHarmonicBalance
+from rotorgen.runtime.numerics.hb_condensed import CondensedHarmonicBalance, compile_forces
 
 
 def duffing(H, **kw):
@@ -182,6 +182,23 @@ def test_duffing_multipliers_against_variational_equations_and_liouville(Omega, 
     assert fr.stable == bool(np.all(np.abs(ref) < 1))
 
 
+def test_compiled_forces_give_the_virtual_machines_numbers():
+    """compile_forces (f_nl and its Jacobians in C, the same IEEE operations: rotorgen.runtime.compile's flags keep
+    them) leaves the solution and the multipliers as the virtual machine computes them, to round-off, and both
+    within 1e-6 of the variational equations' multipliers."""
+    Omega = 1.15
+    a = closed_form_amplitudes(Omega)[0]
+    start = np.r_[0.0, closed_form_coefficients(Omega, a), np.zeros(24)]
+    vm, c = duffing(13), duffing(13)
+    compile_forces(c)
+    s_vm, s_c = vm.solve(Omega, start), c.solve(Omega, start)
+    np.testing.assert_allclose(c.unknowns(s_c), vm.unknowns(s_vm), rtol=0, atol=1e-14)
+    f_vm, f_c = vm.floquet(s_vm), c.floquet(s_c)
+    assert f_c.steps == f_vm.steps and matched(f_c.multipliers, f_vm.multipliers) <= 1e-13
+    z0 = np.r_[s_c.q(0.0)[0], s_c.q(0.0, 1)[0]]
+    assert matched(f_c.multipliers, np.linalg.eigvals(monodromy(Omega, z0))) <= 1e-6
+
+
 def test_default_steps_double_while_liouvilles_check_fails(monkeypatch):
     """With the default steps the monodromy doubles them while |ln det Φ − ∮ tr A dt| > LIOUVILLE_TOL·max(1, |∮|),
     at most MAX_STEP_DOUBLINGS times: none on the Duffing orbit at the module's tolerance, all at an unreachable one;
@@ -251,8 +268,8 @@ def test_lawson_steps_converge_at_fourth_order():
 
 @pytest.mark.parametrize("steps, group", [(21, 1), (21, 4), (21, 8), (21, 30), (16, 8)])
 def test_grouped_product_of_the_step_maps_equals_the_step_by_step_product(steps, group):
-    """_product's grouping (D^k + Ũ P̃ for k steps at a time) and its real modal form are algebra, not
-    approximations: equal to the plain product Π_j (D + Ut V_j), step by step in complex arithmetic, at round-off
+    """_product's grouping (D^k + Ũ P̃ for k steps at a time) and its real modal form (all in real arithmetic, D's
+    2×2 blocks) are algebra, not approximations: equal to the plain product Π_j (D + Ut V_j), step by step in complex arithmetic, at round-off
     (a random real matrix's eigenpairs, including real eigenvalues, and a remainder group when k ∤ s)."""
     from rotorgen.runtime.numerics.lawson_monodromy import _conjugate_pairs, _product, _to_real_columns, _to_real_rows
 
@@ -268,10 +285,12 @@ def test_grouped_product_of_the_step_maps_equals_the_step_by_step_product(steps,
     for Vj in Vt:
         X = d[:, None] * X + Ut @ (Vj @ X)
     expected = V @ X @ Vinv
-    real = _to_real_columns(V, pairs) @ _product(d, Ut, Vt, pairs, group) @ _to_real_rows(Vinv, pairs)
+    # in the real modal coordinates T ξ: T Ut and Vt T⁻¹ real (their rows, columns of a pair conjugate)
+    real_maps = _product(d, _to_real_rows(Ut, pairs), _to_real_columns(Vt, pairs), pairs, group)
+    real = _to_real_columns(V, pairs) @ real_maps @ _to_real_rows(Vinv, pairs)
     complex_ = V @ _product(d, Ut, Vt, None, group) @ Vinv
     scale = np.abs(expected).max()
-    assert np.isrealobj(real)
+    assert np.isrealobj(real_maps)
     assert np.abs(real - expected).max() <= 1e-12 * scale
     assert np.abs(complex_ - expected).max() <= 1e-12 * scale
 
