@@ -95,6 +95,16 @@ def test_the_compiled_block_of_one_model_runs_another_with_its_numbers(rotor, tm
     assert np.array_equal(vm.q, runs["varied"].q) and not np.array_equal(vm.q, runs["original"].q)
 
 
+def written_and_looped(system, scheme, monkeypatch, h, t_end, speed, **kw):
+    """The run of ``system`` with its step's linear part written out, and looped (every size), in CasADi's VM."""
+    runs = []
+    for above in (10**9, 0):
+        monkeypatch.setattr(stepper_module, "LOOP_ABOVE", above)
+        system.steppers.clear()
+        runs.append(integrate.run(system, scheme, h, t_end, speed, compile=False, **kw))
+    return runs
+
+
 @pytest.mark.parametrize("scheme", [integrate.Scheme("newmark"), integrate.Scheme("hht", -0.1),
                                     integrate.Scheme("houbolt"), integrate.Scheme("sdirk")])
 def test_the_looped_step_computes_the_written_out_step(rotor, scheme, monkeypatch):
@@ -104,12 +114,7 @@ def test_the_looped_step_computes_the_written_out_step(rotor, scheme, monkeypatc
     system = System(rotor)
     h = 1e-3 if scheme.name == "sdirk" else 1e-4
     q0 = system.static_equilibrium(SPEED)
-    runs = []
-    for above in (10**9, 0):
-        monkeypatch.setattr(stepper_module, "LOOP_ABOVE", above)
-        system.steppers.clear()
-        runs.append(integrate.run(system, scheme, h, 60 * h, SPEED, q0=q0, block_size=20, compile=False))
-    written, looped = runs
+    written, looped = written_and_looped(system, scheme, monkeypatch, h, 60 * h, SPEED, q0=q0, block_size=20)
     assert looped.steps == written.steps == 60 and all(s.looped for s in system.steppers.values())
     swing = np.ptp(written.q, axis=0) + 1e-30
     assert np.all(np.abs(looped.q - written.q) <= 1e-11 * swing + 1e-18)
@@ -124,12 +129,7 @@ def test_the_looped_step_of_a_linear_rotor_on_pedestals_computes_the_written_out
 
     system = System(load(Path(bundled_example()).parent / "pedestals.toml"))
     assert system.m == 0 and system.rotor.supports
-    runs = []
-    for above in (10**9, 0):
-        monkeypatch.setattr(stepper_module, "LOOP_ABOVE", above)
-        system.steppers.clear()
-        runs.append(integrate.run(system, scheme, 1e-4, 0.02, 3000 * np.pi / 30, block_size=50, compile=False))
-    written, looped = runs
+    written, looped = written_and_looped(system, scheme, monkeypatch, 1e-4, 0.02, 3000 * np.pi / 30, block_size=50)
     assert looped.steps == written.steps == 200 and all(s.looped for s in system.steppers.values())
     assert looped.status == written.status == "completed" and looped.worst_residual <= looped.tolerance[0]
     # each coordinate within 1e-10 of its swing, or of 1e-12 of the largest (the round-off of the sums of products)
@@ -152,12 +152,7 @@ def test_the_looped_step_in_several_chunks_with_a_seal_on_a_rotor_on_pedestals_c
     system = System(loads((Path(bundled_example()).parent / "pedestals.toml").read_text() + "\n" + seal))
     assert system.m == 2 and system.n == 32
     monkeypatch.setattr(stepper_module, "CHUNK", 8)
-    runs = []
-    for above in (10**9, 0):
-        monkeypatch.setattr(stepper_module, "LOOP_ABOVE", above)
-        system.steppers.clear()
-        runs.append(integrate.run(system, scheme, 1e-4, 0.006, 3000 * np.pi / 30, block_size=20, compile=False))
-    written, looped = runs
+    written, looped = written_and_looped(system, scheme, monkeypatch, 1e-4, 0.006, 3000 * np.pi / 30, block_size=20)
     stepper = next(iter(system.steppers.values()))
     assert looped.steps == written.steps == 60 and stepper.looped and stepper.newton.order is not None
     floor = 1e-12 * np.abs(written.q).max()  # some coordinates stay at round-off (4e-19 m) throughout
