@@ -2,6 +2,9 @@
 shooting or harmonic balance, with Floquet stability) and ``whirl`` (the seal-whirl limit cycles past the Hopf point
 of the equilibrium, by the condensed harmonic balance)."""
 
+import math
+import time
+
 from rotorgen.runtime.api.nonlinear import CONFIRM_BUDGET_S, CONFIRM_STEPS, whirl
 from rotorgen.runtime.api.periodic import continuation
 from rotorgen.runtime.cli import options
@@ -10,6 +13,9 @@ from rotorgen.runtime.errors import OptionError
 from rotorgen.runtime.interrupts import say_kept
 from rotorgen.runtime.progress import Progress
 from rotorgen.runtime.units import RPM_PER_RAD_S
+
+#: The branch file of a running continuation is rewritten at most this often (s): _kept_in.
+KEEP_EVERY_S = 10.0
 
 
 def add_continue(p):
@@ -195,10 +201,21 @@ def _kept(job, by, speed, points):
                     job.summary["files"])
 
 
-def _kept_in(path):
-    """The ``on_point`` of a continuation: the branch so far written to ``path`` (atomically) at every point, so that
-    a run killed at any time keeps what it computed (a point takes seconds to minutes, a write milliseconds)."""
-    return lambda result: result.to_netcdf(path)
+def _kept_in(path, every_s=KEEP_EVERY_S):
+    """The ``on_point`` of a continuation: the branch so far written to ``path`` (atomically) at its first point and
+    then at the first point ``every_s`` seconds or more after the last write, so that a run killed at any time keeps
+    what it computed but its last seconds (an interrupted or finished run writes its whole branch at the end).
+
+    A point of the bundled turbocharger's whirl takes about a second and the file of a 40-point branch 0.2 s to
+    write: rewritten at every point, the file was a sixth of the command's time, and it grows with the branch."""
+    last = [-math.inf]
+
+    def keep(result):
+        if time.monotonic() - last[0] >= every_s:
+            result.to_netcdf(path)
+            last[0] = time.monotonic()
+
+    return keep
 
 
 class _PointReport(Progress):

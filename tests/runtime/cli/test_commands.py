@@ -371,3 +371,25 @@ def test_transient_at_constant_speed_draws_its_poincare_section_and_waterfall_in
     assert len(rows) == len(one.get_ydata()) >= 4 and np.all(np.diff(one.get_ydata()) > 0)
     for name in ("poincare.png", "waterfall.png", "spectrum.png"):
         assert_figure_file(tmp_path / name, drawn[name])
+
+
+def test_a_running_branch_file_is_rewritten_at_its_first_point_and_then_every_ten_seconds_at_most(monkeypatch):
+    """The continuation's on_point (_kept_in): the first point written at once; later points only once 10 s have
+    passed since the last write (a write of a long branch costs as much as a point); the clock is the test's."""
+    from rotorgen.runtime.cli import nonlinear
+
+    clock, writes = [100.0], []
+    monkeypatch.setattr(nonlinear.time, "monotonic", lambda: clock[0])
+
+    class Branch:
+        def __init__(self, points):
+            self.points = points
+
+        def to_netcdf(self, path):
+            writes.append((path, self.points))
+
+    keep = nonlinear._kept_in("whirl.nc")
+    for points, t in ((1, 100.0), (2, 101.0), (3, 109.9), (4, 110.0), (5, 115.0), (6, 120.5)):
+        clock[0] = t
+        keep(Branch(points))
+    assert nonlinear.KEEP_EVERY_S == 10.0 and writes == [("whirl.nc", 1), ("whirl.nc", 4), ("whirl.nc", 6)]
