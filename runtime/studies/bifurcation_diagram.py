@@ -21,7 +21,7 @@ from rotorgen.runtime.model.rotor import DOF_NAMES
 from rotorgen.runtime.model.toml_io import to_toml
 from rotorgen.runtime.studies.strobe import SAMPLINGS, Options, run_point
 from rotorgen.runtime.studies.sweep import sweep as run_sweep
-from rotorgen.runtime.studies.tasks import PoincarePoint
+from rotorgen.runtime.studies.poincare_point import PoincarePoint
 from rotorgen.runtime.system.system import System
 from rotorgen.runtime.transient import integrate
 

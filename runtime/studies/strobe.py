@@ -5,7 +5,7 @@ pass (T = 2π/(N_b c Ω), the period of the varying compliance) or any T(Ω).  T
 t = kT by cubic Hermite interpolation of (q, q̇) between steps (fourth order in h, where linear interpolation's
 O(h²) error would smear a single periodic point into a short line).  This is the point of a brute-force
 bifurcation diagram (:mod:`rotorgen.runtime.studies.bifurcation_diagram`) and of its Dask task
-(:class:`rotorgen.runtime.studies.tasks.PoincarePoint`).
+(:class:`rotorgen.runtime.studies.poincare_point.PoincarePoint`).
 
 The time step's compiled code takes the speed as an input (one compiled function serves every speed, cached on
 disk), but a point that compiles first pays for it: ``compile="auto"`` compiles to C only for runs of more than

@@ -6,10 +6,9 @@
 absent), summarised by the peak-to-peak motion at the reported nodes.  :func:`speed_tasks` and
 :func:`monte_carlo_tasks` make its task lists.  :class:`CampbellPoint` is a Campbell diagram of the
 model with parameters set by path (``{"bearing.0.kvv": 2e7, "disc.1.mass": 8.0}``, see
-:func:`apply_changes`), over a full factorial grid from :func:`grid_tasks`.  :class:`PoincarePoint`
-is one independent point of a brute-force bifurcation diagram (a transient from the start state,
-sampled once per revolution or ball pass by :mod:`rotorgen.runtime.studies.strobe`), so that a diagram
-over many speeds runs on a Dask cluster and resumes.  Any other study is a ``run_one`` of its own.
+:func:`apply_changes`), over a full factorial grid from :func:`grid_tasks`
+(:class:`~rotorgen.runtime.studies.poincare_point.PoincarePoint`, one independent point of a brute-force bifurcation
+diagram, has its own module).  Any other study is a ``run_one`` of its own.
 
 The task types are frozen dataclasses of plain values, pickled to the Dask workers, which import them from
 this module.
@@ -30,7 +29,6 @@ from rotorgen.runtime.model.reader import Reader
 from rotorgen.runtime.model.toml_io import loads, to_toml
 from rotorgen.runtime.present.files_transient import transient_summary
 from rotorgen.runtime.studies.shared_step import SharedStep, sweep_compiles
-from rotorgen.runtime.studies.strobe import SAMPLINGS, Options, run_point
 from rotorgen.runtime.system.assembly import assemble
 from rotorgen.runtime.transient import integrate
 from rotorgen.runtime.transient.post import spectrum
@@ -415,85 +413,3 @@ class CampbellPoint:
             "branch_whirl": list(c.branch_whirl),
             "threshold_speeds_rpm": [float(t.speed * RPM_PER_RAD_S) for t in c.thresholds],
         }
-
-
-@dataclass(frozen=True)
-class PoincarePoint:
-    """One independent point of a brute-force bifurcation diagram: a transient at one speed from the start
-    state, sampled once per revolution or per ball pass (the sampling, the run and the start state are those
-    of :mod:`rotorgen.runtime.studies.bifurcation_diagram` with ``continuation=False``: :mod:`rotorgen.runtime.studies.strobe`).
-
-    ``model_toml``; ``node``, ``dof`` the sampled coordinate; ``t_end`` (s, rounded up to whole sampling
-    periods), ``h`` (s), ``skip``, ``sampling`` ("revolution" or "ball_pass"), ``scheme``, ``alpha``,
-    ``start`` ("equilibrium" or "rest"), ``compile`` as ``bifurcation_diagram.sweep``; ``changes``
-    parameter paths set at every point.  Each task holds the speed, ``"speed_rpm"`` or ``"speed_rad_s"``,
-    and optionally parameter paths (a diagram against a model parameter: ``grid_tasks`` over a path at
-    one speed).  A diagram over many speeds: ``sweep(speed_tasks(rpm), PoincarePoint(...), folder,
-    scheduler=...)``, or ``bifurcation_diagram.speed_sweep(..., continuation=False, results_path=folder)``.
-
-    Returns per point: values ``status`` ("completed" or "stopped"; a failed run is a failed point),
-    ``message``, ``period_s``, ``speed_rad_s``, ``n_samples``, ``transient_wall_time_s``; arrays ``samples``
-    and, for a completed run, ``q_end``, ``qd_end``.
-    """
-
-    model_toml: str
-    node: int
-    dof: str = "v"
-    t_end: float = 1.0
-    h: float = 1e-4
-    skip: float = 0.5
-    sampling: str = "revolution"
-    scheme: str = "newmark"
-    alpha: float = 0.0
-    start: str = "equilibrium"
-    compile: object = "auto"
-    changes: dict = field(default_factory=dict)
-    allow_python_elements: bool = False
-
-    SPEEDS = ("speed_rpm", "speed_rad_s")
-
-    def describe(self):
-        config = {k: getattr(self, k) for k in ("node", "dof", "t_end", "h", "skip", "sampling", "scheme", "alpha",
-                                                "start", "compile")}
-        return {"runner": "poincare", "model_sha256": hashlib.sha256(self.model_toml.encode()).hexdigest(),
-                **config, "changes": dict(self.changes)}
-
-    def check(self, tasks):
-        """Refuse bad tasks before any runs: the sampling, each task's speed and the parameter paths.
-
-        Parameters
-        ----------
-        tasks : sequence of dict
-            the points' parameters: one of ``"speed_rpm"`` or ``"speed_rad_s"`` and optionally parameter paths.
-
-        Raises
-        ------
-        SweepError
-            for a sampling not in SAMPLINGS, a task without exactly one speed, a path that is both in ``changes``
-            and swept, or a path that names no value of the model.
-        """
-        if self.sampling not in SAMPLINGS:
-            raise SweepError(f"PoincarePoint: sampling = {self.sampling!r}; allowed: {', '.join(map(repr, SAMPLINGS))}")
-        for k, t in enumerate(tasks):
-            if sum(s in t for s in self.SPEEDS) != 1:
-                raise SweepError(f"tasks[{k}] = {t!r}: a Poincaré point needs one of 'speed_rpm' or 'speed_rad_s'")
-            _merged(self.changes, t, self.SPEEDS)
-        check_paths(self.model_toml, set(self.changes) | {p for t in tasks for p in t if p not in self.SPEEDS},
-                    self.allow_python_elements)
-
-    def __call__(self, params, cache):
-        rotor = _model_cached(cache, self.model_toml, _merged(self.changes, params, self.SPEEDS), self.allow_python_elements)
-        system = cache.system(rotor)
-        speed = params["speed_rad_s"] if "speed_rad_s" in params else params["speed_rpm"] / RPM_PER_RAD_S
-        opts = Options(self.node, self.dof, float(self.t_end), float(self.h), float(self.skip), self.sampling,
-                       integrate.Scheme(self.scheme, self.alpha), self.start, self.compile)
-        samples, period, status, message, q_end, qd_end, wall = run_point(system, speed, None, opts)
-        if status == "interrupted":
-            raise KeyboardInterrupt  # Ctrl-C in a serial sweep: the point is not finished, it is not recorded
-        if status == "failed":
-            raise SweepError(message)
-        out = {"status": status, "message": message, "period_s": period, "speed_rad_s": speed,
-               "n_samples": len(samples), "transient_wall_time_s": wall, "samples": np.asarray(samples, float)}
-        if q_end is not None:
-            out.update(q_end=np.asarray(q_end, float), qd_end=np.asarray(qd_end, float))
-        return out

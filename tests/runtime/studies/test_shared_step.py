@@ -19,6 +19,7 @@ from rotorgen.runtime.forces.linear_bearing import LinearBearing
 from rotorgen.runtime.model.rotor import Damping, Disc, Material, Rotor, ShaftSection, Unbalance
 from rotorgen.runtime.model.toml_io import to_toml
 from rotorgen.runtime.studies import sweep as sw
+from rotorgen.runtime.studies.poincare_point import PoincarePoint
 from rotorgen.runtime.studies.strobe import COMPILE_MIN_STEPS
 from rotorgen.runtime.studies.tasks import TransientPoint, monte_carlo_tasks, speed_tasks
 
@@ -88,6 +89,25 @@ def test_auto_compiles_a_sweep_whose_steps_in_all_exceed_the_threshold(cache_and
     assert runner.prepare(below + [{"speed_rpm": 999.0}], sw.WorkerCache()).compile is True
     assert len(libraries(folder)) == 1
     assert TransientPoint(to_toml(JEFFCOTT), T_END, compile=False).prepare(below * 2, sw.WorkerCache()).compile is False
+
+
+def test_a_bifurcation_sweep_of_short_points_compiles_its_step_once_and_equals_the_virtual_machine(tmp_path,
+                                                                                                  monkeypatch):
+    """Ten Poincaré points of 6,000 steps: each alone below COMPILE_MIN_STEPS (by itself a point would run in the VM),
+    together above it: "auto" compiles the step once, before the points (one library in a fresh cache), and every
+    point's once-per-revolution samples equal the VM's to round-off."""
+    monkeypatch.setenv("ROTORGEN_CACHE", str(tmp_path / "cache"))
+    runner = PoincarePoint(to_toml(JEFFCOTT), node=1, t_end=0.6, skip=0.5)
+    tasks = speed_tasks(list(np.linspace(1200.0, 4800.0, 10)))
+    assert 6000 < COMPILE_MIN_STEPS < 10 * 6000
+    auto = sw.sweep(tasks, runner, tmp_path / "auto", workers=1)
+    vm = sw.sweep(tasks, PoincarePoint(to_toml(JEFFCOTT), node=1, t_end=0.6, skip=0.5, compile=False), tmp_path / "vm",
+                  workers=1)
+    assert auto.status == vm.status == ("done",) * len(tasks) and len(libraries(tmp_path / "cache")) == 1
+    for k in range(len(tasks)):
+        a, b = auto.arrays(k)["samples"], vm.arrays(k)["samples"]
+        assert len(a) == len(b) >= 6  # the second half of 12–48 revolutions
+        np.testing.assert_allclose(a, b, rtol=0, atol=1e-12 * np.abs(b).max())
 
 
 class Stamped:

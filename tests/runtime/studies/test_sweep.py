@@ -20,7 +20,8 @@ import pytest
 
 from rotorgen.runtime.studies import sweep as sw
 from rotorgen.runtime.studies.folder import read_index, task_key
-from rotorgen.runtime.studies.tasks import (CampbellPoint, PoincarePoint, TransientPoint, apply_changes, grid_tasks,
+from rotorgen.runtime.studies.poincare_point import PoincarePoint
+from rotorgen.runtime.studies.tasks import (CampbellPoint, TransientPoint, apply_changes, grid_tasks,
                                             monte_carlo_tasks, perturbed, speed_tasks)
 from rotorgen.runtime.cli.main import main
 from rotorgen.runtime.forces.ball_bearing import BallBearing
