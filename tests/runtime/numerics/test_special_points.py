@@ -9,7 +9,6 @@ import numpy as np
 import scipy.integrate
 import scipy.optimize
 
-from rotorgen.runtime.numerics import special_points
 from rotorgen.runtime.numerics.continuation import ZeroProblem
 from rotorgen.runtime.numerics.shooting import ForcedSystem, Shooting
 
